@@ -1,0 +1,5 @@
+"""``python -m hexagait``: the command line."""
+
+from hexagait.cli import main
+
+main()

@@ -1,0 +1,154 @@
+"""The ``hexagait`` command line."""
+
+from __future__ import annotations
+
+import csv
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from hexagait import states as st
+from hexagait.robot.geometry import DEFAULT_GEOMETRY
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Learn and analyse six-legged walking gaits: MuJoCo physics, Q-learning, fuzzy rewards.",
+)
+console = Console()
+err_console = Console(stderr=True)
+
+USAGE_ERROR = 2
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn a bad input or unwritable path into one sentence on stderr and exit code 2."""
+    try:
+        yield
+    except (ValueError, OSError) as exc:
+        message = (
+            str(exc)
+            if isinstance(exc, ValueError)
+            else f"cannot use {exc.filename}: {exc.strerror}"
+        )
+        err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+        raise typer.Exit(USAGE_ERROR) from None
+
+
+@app.command()
+def model(
+    out: Annotated[Path, typer.Option(help="Folder for hexapod.xml and scene.xml.")],
+) -> None:
+    """Write the MuJoCo model (robot and scene) that stock MuJoCo opens."""
+    from hexagait.robot.mjcf import load_model, write_model
+
+    with user_errors():
+        scene = write_model(out)
+    mj = load_model()
+    g = DEFAULT_GEOMETRY
+    console.print(f"wrote {scene.parent / 'hexapod.xml'} and {scene}")
+    console.print(
+        f"{mj.nu} position actuators, {mj.nsensor} foot touch sensors, "
+        f"{g.total_mass_kg:.2f} kg, timestep {mj.opt.timestep * 1e3:g} ms"
+    )
+    console.print(f"view it: python -m mujoco.viewer --mjcf={scene}")
+
+
+def _format_margin(margin_m: float) -> str:
+    return "no support" if margin_m == float("-inf") else f"{margin_m * 1e3:.1f} mm"
+
+
+@app.command()
+def states(
+    state: Annotated[
+        str | None, typer.Argument(help="A state: index 0..728 or six letters of L, F, B.")
+    ] = None,
+    all_states: Annotated[bool, typer.Option("--all", help="Every state.")] = False,
+    as_csv: Annotated[bool, typer.Option("--csv", help="CSV on stdout.")] = False,
+) -> None:
+    """Show a state's legs, stance set and static stability margin, or the whole table."""
+    with user_errors():
+        if all_states == (state is not None):
+            raise ValueError("give either a state or --all")
+        indices = range(st.N_STATES) if all_states else [st.parse_state(state or "")]
+        rows = [st.state_info(i) for i in indices]
+    if as_csv:
+        writer = csv.writer(sys.stdout, lineterminator="\n")
+        writer.writerow(["index", "legs", *st.LEGS, "n_stance", "stance", "stability_margin_m"])
+        for row in rows:
+            leg_names = [s.name for s in st.decode(row.index)]
+            stance = " ".join(row.stance)
+            writer.writerow(
+                [row.index, row.legs, *leg_names, len(row.stance), stance, row.stability_margin_m]
+            )
+        return
+    if not all_states:
+        row = rows[0]
+        legs = "  ".join(
+            f"{leg} {s.name}" for leg, s in zip(st.LEGS, st.decode(row.index), strict=True)
+        )
+        console.print(f"state {row.index}  {row.legs}\n  {legs}")
+        console.print(f"  stance: {' '.join(row.stance) or '-'} ({len(row.stance)} legs)")
+        console.print(f"  static stability margin: {_format_margin(row.stability_margin_m)}")
+        return
+    table = Table("state", "legs", "stance legs", "margin", title="L lifted, F front, B back")
+    for row in rows:
+        table.add_row(
+            str(row.index), row.legs, str(len(row.stance)), _format_margin(row.stability_margin_m)
+        )
+    console.print(table)
+
+
+@app.command()
+def stand(
+    min_margin_m: Annotated[
+        float, typer.Option(help="Check the states whose stability margin exceeds this.")
+    ] = 0.01,
+    duration_s: Annotated[float, typer.Option(help="Simulated time to hold each pose.")] = 2.0,
+) -> None:
+    """Hold every stable state's pose in MuJoCo and report whether the robot stands."""
+    import mujoco
+    import numpy as np
+
+    from hexagait.robot.mjcf import load_model
+    from hexagait.sim.hold import hold_state
+
+    with user_errors():
+        if duration_s <= 0:
+            raise ValueError(f"--duration-s must be positive, got {duration_s}")
+    mj = load_model()
+    data = mujoco.MjData(mj)
+    g = DEFAULT_GEOMETRY
+    chosen = np.flatnonzero(st.stability_margins() > min_margin_m)
+    standing = 0
+    worst_tilt_deg = worst_sag_m = 0.0
+    start = time.perf_counter()
+    with console.status(f"holding {len(chosen)} states for {duration_s:g} s each"):
+        for s in chosen:
+            held = hold_state(mj, data, int(s), duration_s)
+            sag_m = abs(held.height_m - g.body_height_m)
+            worst_tilt_deg, worst_sag_m = (
+                max(worst_tilt_deg, held.tilt_deg),
+                max(worst_sag_m, sag_m),
+            )
+            standing += held.tilt_deg < 2.0 and sag_m < 0.005
+    elapsed = time.perf_counter() - start
+    steps = len(chosen) * round(duration_s / mj.opt.timestep)
+    console.print(
+        f"{standing} of {len(chosen)} states with margin > {min_margin_m * 1e3:g} mm stand "
+        f"(tilt < 2 deg, height within 5 mm); worst tilt {worst_tilt_deg:.2f} deg, "
+        f"worst sag {worst_sag_m * 1e3:.2f} mm; {steps / elapsed:,.0f} mj_step/s"
+    )
+
+
+def main() -> None:
+    """Entry point of the ``hexagait`` console script."""
+    app(prog_name="hexagait")

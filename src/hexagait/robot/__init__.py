@@ -1,0 +1,1 @@
+"""The robot: geometry, kinematics, foot targets, tables and the MuJoCo model."""

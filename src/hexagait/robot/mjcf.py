@@ -1,0 +1,216 @@
+"""MuJoCo model (MJCF) of the hexapod and its scene, built from the geometry.
+
+The robot and the scene are separate files, as in MuJoCo Menagerie: the scene
+includes the robot and adds the floor, light, physics options and the ``home``
+keyframe. Only feet and torso collide, and only with the floor (contype /
+conaffinity bits), because every extra contact pair costs simulation speed.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hexagait.atomic import atomic_write_text
+from hexagait.robot import names
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.robot.legs import LEGS
+from hexagait.robot.tables import ik_table
+
+ROBOT_FILE = "hexapod.xml"
+SCENE_FILE = "scene.xml"
+HOME_STATE = 455
+"""State of the ``home`` keyframe: FBFBFB, standing, the tripod gait's first state."""
+
+# Collision bits: robot colliders touch the floor and nothing else, the floor only the robot.
+_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
+_FLOOR_CONTYPE, _FLOOR_CONAFFINITY = 1, 2
+_TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius: holds the contact points
+
+
+def _fmt(*values: float) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def _range(deg: tuple[float, float]) -> str:
+    return _fmt(*np.radians(deg))
+
+
+def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
+    """MJCF of the robot alone: bodies, joints, actuators and foot touch sensors."""
+    g = geometry
+    root = ET.Element("mujoco", model="hexagait_hexapod")
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+
+    default = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": "hexapod"})
+    ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1", rgba="0.25 0.3 0.35 1")
+    ET.SubElement(
+        default,
+        "joint",
+        type="hinge",
+        damping=_fmt(g.servo_damping_nm_s_per_rad),
+        armature=_fmt(g.servo_armature_kg_m2),
+    )
+    ET.SubElement(
+        default,
+        "position",
+        kp=_fmt(g.servo_kp_nm_per_rad),
+        forcerange=_fmt(-g.servo_stall_torque_nm, g.servo_stall_torque_nm),
+    )
+    axes = {"coxa": "0 0 1", "femur": "0 -1 0", "tibia": "0 -1 0"}
+    ranges = {"coxa": g.coxa_range_deg, "femur": g.femur_range_deg, "tibia": g.tibia_range_deg}
+    for part in names.LEG_PARTS:
+        cls = ET.SubElement(default, "default", {"class": part})
+        ET.SubElement(cls, "joint", axis=axes[part], range=_range(ranges[part]))
+        ET.SubElement(cls, "position", ctrlrange=_range(ranges[part]))
+    collider = {
+        "contype": str(_ROBOT_CONTYPE),
+        "conaffinity": str(_ROBOT_CONAFFINITY),
+        "condim": "3",
+        "friction": _fmt(g.foot_friction, 0.005, 0.0001),
+    }
+    foot = ET.SubElement(default, "default", {"class": "foot"})
+    ET.SubElement(
+        foot,
+        "geom",
+        type="sphere",
+        size=_fmt(g.foot_radius_m),
+        mass="0",
+        rgba="0.1 0.1 0.1 1",
+        **collider,
+    )
+    ET.SubElement(foot, "site", type="sphere", size=_fmt(_TOUCH_SITE_SCALE * g.foot_radius_m))
+    torso_class = ET.SubElement(default, "default", {"class": "torso"})
+    ET.SubElement(torso_class, "geom", type="box", rgba="0.8 0.45 0.1 1", **collider)
+
+    world = ET.SubElement(root, "worldbody")
+    torso = ET.SubElement(
+        world, "body", name=names.TORSO, pos=_fmt(0, 0, g.body_height_m), childclass="hexapod"
+    )
+    ET.SubElement(torso, "freejoint", name=names.ROOT_JOINT)
+    ET.SubElement(
+        torso,
+        "camera",
+        name=names.TRACK_CAMERA,
+        mode="trackcom",
+        pos=_fmt(0.0, -0.8, 0.45),
+        xyaxes=_fmt(1, 0, 0, 0, 0.87, 0.49),
+    )
+    ET.SubElement(
+        torso,
+        "geom",
+        {"class": "torso"},
+        name=names.TORSO,
+        size=_fmt(g.body_length_m / 2, g.body_width_m / 2, g.body_thickness_m / 2),
+        mass=_fmt(g.body_mass_kg),
+    )
+    lengths = {"coxa": g.coxa_length_m, "femur": g.femur_length_m, "tibia": g.tibia_length_m}
+    masses = {"coxa": g.coxa_mass_kg, "femur": g.femur_mass_kg, "tibia": g.tibia_mass_kg}
+    for leg, mount in zip(LEGS, g.mounts, strict=True):
+        parent = torso
+        pos = _fmt(mount.x_m, mount.y_m, 0.0)
+        for part in names.LEG_PARTS:
+            attrs = {"name": names.link(leg, part), "pos": pos}
+            if part == "coxa":
+                attrs["euler"] = _fmt(0, 0, np.radians(mount.yaw_deg))
+            parent = ET.SubElement(parent, "body", attrs)
+            ET.SubElement(parent, "joint", {"class": part}, name=names.joint(leg, part))
+            ET.SubElement(
+                parent,
+                "geom",
+                type="capsule",
+                fromto=_fmt(0, 0, 0, lengths[part], 0, 0),
+                size=_fmt(g.link_radius_m),
+                mass=_fmt(masses[part]),
+            )
+            pos = _fmt(lengths[part], 0, 0)
+        ET.SubElement(parent, "geom", {"class": "foot"}, name=names.foot_geom(leg), pos=pos)
+        ET.SubElement(parent, "site", {"class": "foot"}, name=names.foot_site(leg), pos=pos)
+
+    actuator = ET.SubElement(root, "actuator")
+    for leg in LEGS:
+        for part in names.LEG_PARTS:
+            joint = names.joint(leg, part)
+            ET.SubElement(actuator, "position", {"class": part}, name=joint, joint=joint)
+    sensor = ET.SubElement(root, "sensor")
+    for leg in LEGS:
+        ET.SubElement(sensor, "touch", name=names.foot_touch(leg), site=names.foot_site(leg))
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def scene_xml(
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    timestep_s: float = 0.002,
+    robot_file: str = ROBOT_FILE,
+) -> str:
+    """MJCF of the scene: includes the robot; floor, light, options, ``home`` keyframe."""
+    root = ET.Element("mujoco", model="hexagait_scene")
+    ET.SubElement(root, "include", file=robot_file)
+    ET.SubElement(root, "option", timestep=_fmt(timestep_s), integrator="implicitfast")
+    visual = ET.SubElement(root, "visual")
+    ET.SubElement(visual, "headlight", diffuse="0.6 0.6 0.6", ambient="0.3 0.3 0.3")
+    ET.SubElement(visual, "global", offwidth="1280", offheight="720")
+    asset = ET.SubElement(root, "asset")
+    ET.SubElement(
+        asset,
+        "texture",
+        name="grid",
+        type="2d",
+        builtin="checker",
+        width="512",
+        height="512",
+        rgb1="0.85 0.85 0.85",
+        rgb2="0.7 0.7 0.7",
+    )
+    ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="10 10")
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
+    ET.SubElement(
+        world,
+        "geom",
+        name=names.FLOOR,
+        type="plane",
+        size="0 0 0.05",
+        material="grid",
+        contype=str(_FLOOR_CONTYPE),
+        conaffinity=str(_FLOOR_CONAFFINITY),
+    )
+    home = ik_table(geometry)[HOME_STATE]
+    qpos = np.concatenate([[0.0, 0.0, geometry.body_height_m, 1.0, 0.0, 0.0, 0.0], home])
+    keyframe = ET.SubElement(root, "keyframe")
+    ET.SubElement(keyframe, "key", name=names.HOME_KEYFRAME, qpos=_fmt(*qpos), ctrl=_fmt(*home))
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def load_model(
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY, timestep_s: float = 0.002
+) -> mujoco.MjModel:
+    """Compile the scene with the robot in memory, no files written."""
+    assets = {ROBOT_FILE: robot_xml(geometry).encode()}
+    return mujoco.MjModel.from_xml_string(scene_xml(geometry, timestep_s), assets)
+
+
+def write_model(
+    out_dir: str | os.PathLike[str],
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    timestep_s: float = 0.002,
+) -> Path:
+    """Write ``hexapod.xml`` and ``scene.xml`` into ``out_dir``; return the scene's path.
+
+    Each file is written to a temporary file and renamed, so a reader never
+    sees half a model.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for name, text in (
+        (ROBOT_FILE, robot_xml(geometry)),
+        (SCENE_FILE, scene_xml(geometry, timestep_s)),
+    ):
+        atomic_write_text(out / name, text)
+    return out / SCENE_FILE

@@ -1,0 +1,89 @@
+"""The IK table and the transition table: all kinematics solved once, before learning.
+
+The IK table holds the 18 joint angles of every robot state. The transition
+table holds, for each leg and each of the 9 (from, to) leg-state pairs, joint
+waypoints along a straight Cartesian foot path, so that the simulator only
+looks angles up. A BACK->FRONT move on the ground drags the foot forward; it is
+kept as it is: which moves are useful is for the learner to find out.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.robot.kinematics import leg_ik
+from hexagait.robot.legs import N_LEG_STATES, N_LEGS
+from hexagait.states import N_STATES, state_legs_table
+
+DEFAULT_WAYPOINTS = 16
+"""Waypoints per leg move, both ends included."""
+
+
+@functools.cache
+def leg_state_angles_rad(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+    """Joint angles of each leg in each leg state, shape (6, 3, 3): ``[leg, leg_state, joint]``."""
+    targets = foot_targets_m(geometry)
+    angles = np.stack([leg_ik(geometry, leg, targets[leg]) for leg in range(N_LEGS)])
+    angles.setflags(write=False)
+    return angles
+
+
+@functools.cache
+def ik_table(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+    """Joint angles of every robot state, shape (729, 18), columns in ``names.JOINTS`` order."""
+    per_leg = leg_state_angles_rad(geometry)
+    legs = state_legs_table()
+    table = per_leg[np.arange(N_LEGS)[None, :], legs].reshape(N_STATES, N_LEGS * 3)
+    table.setflags(write=False)
+    return table
+
+
+@dataclass(frozen=True)
+class TransitionTable:
+    """Joint waypoints of every leg move.
+
+    Attributes
+    ----------
+    waypoints_rad:
+        Shape (6, 3, 3, W, 3): ``[leg, from_state, to_state, waypoint, joint]``;
+        waypoint 0 is the from-state's pose and W-1 the to-state's.
+    """
+
+    waypoints_rad: np.ndarray
+
+    @property
+    def n_waypoints(self) -> int:
+        """Waypoints per move, W."""
+        return self.waypoints_rad.shape[3]
+
+    def joint_paths(self, from_states: np.ndarray, to_states: np.ndarray) -> np.ndarray:
+        """Joint paths of robot transitions, shape (N, W, 18), for state index arrays (N,)."""
+        legs = state_legs_table()
+        src = legs[np.asarray(from_states)]
+        dst = legs[np.asarray(to_states)]
+        paths = self.waypoints_rad[np.arange(N_LEGS)[None, :], src, dst]  # (N, 6, W, 3)
+        return paths.transpose(0, 2, 1, 3).reshape(len(src), self.n_waypoints, N_LEGS * 3)
+
+
+@functools.cache
+def transition_table(
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY, n_waypoints: int = DEFAULT_WAYPOINTS
+) -> TransitionTable:
+    """Waypoints for all 6 x 9 leg moves along straight foot paths (IK at each waypoint)."""
+    if n_waypoints < 2:
+        raise ValueError(f"a move needs at least 2 waypoints, got {n_waypoints}")
+    targets = foot_targets_m(geometry)  # (6, 3, 3)
+    fraction = np.linspace(0.0, 1.0, n_waypoints)[:, None]
+    waypoints = np.empty((N_LEGS, N_LEG_STATES, N_LEG_STATES, n_waypoints, 3))
+    for leg in range(N_LEGS):
+        for src in range(N_LEG_STATES):
+            for dst in range(N_LEG_STATES):
+                path = targets[leg, src] + fraction * (targets[leg, dst] - targets[leg, src])
+                waypoints[leg, src, dst] = leg_ik(geometry, leg, path)
+    waypoints.setflags(write=False)
+    return TransitionTable(waypoints)

@@ -1,0 +1,73 @@
+import mujoco
+import numpy as np
+import pytest
+
+from hexagait.robot import names
+from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
+from hexagait.robot.kinematics import leg_fk
+from hexagait.robot.legs import LEGS
+from hexagait.robot.mjcf import HOME_STATE, load_model, write_model
+from hexagait.robot.tables import ik_table
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_model()
+
+
+def test_written_xml_loads_in_stock_mujoco(tmp_path):
+    scene = write_model(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["hexapod.xml", "scene.xml"]
+    loaded = mujoco.MjModel.from_xml_path(str(scene))
+    assert loaded.nu == 18
+    robot_only = mujoco.MjModel.from_xml_path(str(tmp_path / "hexapod.xml"))
+    assert robot_only.nu == 18 and robot_only.ngeom == loaded.ngeom - 1  # no floor
+
+
+def test_model_has_actuators_foot_sites_and_touch_sensors(model):
+    assert model.nu == 18
+    assert [model.actuator(i).name for i in range(model.nu)] == list(names.JOINTS)
+    for leg in LEGS:
+        assert model.site(names.foot_site(leg)).id >= 0
+        sensor = model.sensor(names.foot_touch(leg))
+        assert sensor.type[0] == mujoco.mjtSensor.mjSENS_TOUCH
+    assert model.nsite == 6
+    assert model.nsensor == 6
+    assert sum(model.body_mass) == pytest.approx(G.total_mass_kg)
+
+
+def test_actuator_force_limits_come_from_the_servo(model):
+    np.testing.assert_allclose(model.actuator_forcerange, [[-1.5, 1.5]] * 18)
+    assert np.all(model.actuator_forcelimited)
+
+
+def test_only_feet_and_torso_collide_and_only_with_the_floor(model):
+    colliders = set()
+    for g1 in range(model.ngeom):
+        for g2 in range(g1 + 1, model.ngeom):
+            t1, a1 = model.geom_contype[g1], model.geom_conaffinity[g1]
+            t2, a2 = model.geom_contype[g2], model.geom_conaffinity[g2]
+            if (t1 & a2) or (t2 & a1):
+                colliders.add(frozenset((model.geom(g1).name, model.geom(g2).name)))
+    expected = {frozenset((names.FLOOR, names.foot_geom(leg))) for leg in LEGS}
+    expected.add(frozenset((names.FLOOR, names.TORSO)))
+    assert colliders == expected
+
+
+def test_model_joints_follow_the_kinematics(model):
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    data.qpos[7:] = rng.uniform(-0.6, 0.6, 18)
+    mujoco.mj_kinematics(model, data)
+    body = data.xpos[model.body(names.TORSO).id]
+    for i, leg in enumerate(LEGS):
+        site = data.site_xpos[model.site(names.foot_site(leg)).id]
+        np.testing.assert_allclose(
+            site - body, leg_fk(G, leg, data.qpos[7 + 3 * i : 10 + 3 * i]), atol=1e-9
+        )
+
+
+def test_home_keyframe_stands_in_the_tripod_state(model):
+    key = model.key(names.HOME_KEYFRAME)
+    np.testing.assert_allclose(key.ctrl, ik_table()[HOME_STATE])
+    assert key.qpos[2] == pytest.approx(G.body_height_m)
