@@ -149,6 +149,42 @@ def stand(
     )
 
 
+@app.command()
+def gait(
+    name: Annotated[str, typer.Argument(help="tripod, tetrapod or wave.")] = "tripod",
+    cycles: Annotated[int, typer.Option(help="Gait cycles to walk.")] = 20,
+    reverse: Annotated[bool, typer.Option(help="Walk the cycle backwards.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="JSON on stdout.")] = False,
+) -> None:
+    """Walk a scripted reference gait in the environment and report how it went."""
+    import json
+
+    from hexagait.env import HexapodGaitEnv
+    from hexagait.gaits import GAITS, run_gait
+
+    with user_errors():
+        if name not in GAITS:
+            raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
+        if cycles < 1:
+            raise ValueError(f"--cycles must be at least 1, got {cycles}")
+        env = HexapodGaitEnv()
+        with console.status(f"walking {cycles} {name} cycles"):
+            summary = run_gait(env, name, cycles, reverse)
+        env.close()
+    if as_json:
+        print(json.dumps(summary.as_dict(), indent=2))
+        return
+    console.print(
+        f"{summary.gait}: {summary.cycles} cycles, {summary.transitions} transitions\n"
+        f"  distance {summary.distance_m:+.3f} m along x, speed {summary.speed_m_s:+.4f} m/s, "
+        f"{summary.body_lengths_per_cycle:+.3f} body lengths a cycle\n"
+        f"  stride efficiency {summary.stride_efficiency:.3f}, heading drift "
+        f"{summary.heading_drift_deg:+.2f} deg, sideways drift {summary.sideways_drift_m:+.3f} m\n"
+        f"  max tilt {summary.max_tilt_deg:.2f} deg, falls {summary.falls}, "
+        f"sensed != commanded {summary.sensed_mismatches} times"
+    )
+
+
 def main() -> None:
     """Entry point of the ``hexagait`` console script."""
     app(prog_name="hexagait")

@@ -31,8 +31,10 @@ def test_model_has_actuators_foot_sites_and_touch_sensors(model):
         assert model.site(names.foot_site(leg)).id >= 0
         sensor = model.sensor(names.foot_touch(leg))
         assert sensor.type[0] == mujoco.mjtSensor.mjSENS_TOUCH
-    assert model.nsite == 6
-    assert model.nsensor == 6
+        assert model.sensor(names.foot_position(leg)).type[0] == mujoco.mjtSensor.mjSENS_FRAMEPOS
+    assert model.sensor(names.BELLY_TOUCH).type[0] == mujoco.mjtSensor.mjSENS_TOUCH
+    assert model.nsite == 7
+    assert model.nsensor == 13
     assert sum(model.body_mass) == pytest.approx(G.total_mass_kg)
 
 
@@ -52,6 +54,17 @@ def test_only_feet_and_torso_collide_and_only_with_the_floor(model):
     expected = {frozenset((names.FLOOR, names.foot_geom(leg))) for leg in LEGS}
     expected.add(frozenset((names.FLOOR, names.TORSO)))
     assert colliders == expected
+
+
+def test_foot_position_sensors_read_the_torso_frame(model):
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_forward(model, data)
+    for i, leg in enumerate(LEGS):
+        angles = data.qpos[7 + 3 * i : 10 + 3 * i]
+        np.testing.assert_allclose(
+            data.sensor(names.foot_position(leg)).data, leg_fk(G, leg, angles), atol=1e-9
+        )
 
 
 def test_model_joints_follow_the_kinematics(model):

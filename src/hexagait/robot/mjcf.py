@@ -30,6 +30,7 @@ HOME_STATE = 455
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _FLOOR_CONTYPE, _FLOOR_CONAFFINITY = 1, 2
 _TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius: holds the contact points
+_BELLY_SITE_MARGIN_M = 0.005  # the belly's touch site is the torso box grown by this
 
 
 def _fmt(*values: float) -> str:
@@ -108,6 +109,18 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
         size=_fmt(g.body_length_m / 2, g.body_width_m / 2, g.body_thickness_m / 2),
         mass=_fmt(g.body_mass_kg),
     )
+    ET.SubElement(
+        torso,
+        "site",
+        name=names.BELLY_SITE,
+        type="box",
+        size=_fmt(
+            g.body_length_m / 2 + _BELLY_SITE_MARGIN_M,
+            g.body_width_m / 2 + _BELLY_SITE_MARGIN_M,
+            g.body_thickness_m / 2 + _BELLY_SITE_MARGIN_M,
+        ),
+        rgba="0 0 0 0",
+    )
     lengths = {"coxa": g.coxa_length_m, "femur": g.femur_length_m, "tibia": g.tibia_length_m}
     masses = {"coxa": g.coxa_mass_kg, "femur": g.femur_mass_kg, "tibia": g.tibia_mass_kg}
     for leg, mount in zip(LEGS, g.mounts, strict=True):
@@ -136,9 +149,21 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
         for part in names.LEG_PARTS:
             joint = names.joint(leg, part)
             ET.SubElement(actuator, "position", {"class": part}, name=joint, joint=joint)
+    # Sensor order is read by hexagait.sim.sensing: foot touch, belly touch, foot positions.
     sensor = ET.SubElement(root, "sensor")
     for leg in LEGS:
         ET.SubElement(sensor, "touch", name=names.foot_touch(leg), site=names.foot_site(leg))
+    ET.SubElement(sensor, "touch", name=names.BELLY_TOUCH, site=names.BELLY_SITE)
+    for leg in LEGS:
+        ET.SubElement(
+            sensor,
+            "framepos",
+            name=names.foot_position(leg),
+            objtype="site",
+            objname=names.foot_site(leg),
+            reftype="body",
+            refname=names.TORSO,
+        )
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
 

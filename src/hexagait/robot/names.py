@@ -9,6 +9,8 @@ ROOT_JOINT = "root"
 FLOOR = "floor"
 TRACK_CAMERA = "track"
 HOME_KEYFRAME = "home"
+BELLY_SITE = "belly"
+BELLY_TOUCH = "belly_touch"
 LEG_PARTS: tuple[str, ...] = ("coxa", "femur", "tibia")
 
 
@@ -35,6 +37,11 @@ def foot_site(leg: str) -> str:
 def foot_touch(leg: str) -> str:
     """Touch sensor of one foot."""
     return f"{leg}_touch"
+
+
+def foot_position(leg: str) -> str:
+    """Sensor of one foot centre's position in the torso frame."""
+    return f"{leg}_foot_pos"
 
 
 JOINTS: tuple[str, ...] = tuple(joint(leg, part) for leg in LEGS for part in LEG_PARTS)

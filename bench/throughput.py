@@ -1,0 +1,91 @@
+"""Transitions per second of the environments against the physical limit, bare ``mujoco.rollout``.
+
+The limit: the same model, the same substeps a transition, the same threads,
+one ``rollout`` call a batch from the same physics states with the same servo
+targets, computed beforehand, and nothing else. The environment adds control
+lookup, sensing, reward and resets on top. Each round times the env's step,
+then the bare rollout of exactly that step, so that both see the same machine
+load; the medians are compared.
+
+    python bench/throughput.py [--robots 64] [--rounds 40]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+import hexagait
+from hexagait.sim.simulator import TransitionSimulator
+from hexagait.states import N_STATES
+
+WARMUP_ROUNDS = 3
+
+
+def paired_rates(
+    step: callable, simulator: TransitionSimulator, robots: int, rounds: int, seed: int
+) -> tuple[float, float]:
+    """Median transitions/s of ``step(actions)`` and of the bare rollout of the same transitions."""
+    rng = np.random.default_rng(seed)
+    threads = simulator.config.thread_count(robots)
+    datas = [mujoco.MjData(simulator.model) for _ in range(threads)]
+    models = [simulator.model] * robots
+    env_s, bare_s = [], []
+    with rollout.Rollout(nthread=threads) as runner:
+        for i in range(rounds + WARMUP_ROUNDS):
+            actions = rng.integers(0, N_STATES, robots)
+            initial = simulator.physics.copy()
+            controls = simulator.controls(simulator.commanded, actions)
+            start = time.perf_counter()
+            step(actions)
+            step_s = time.perf_counter() - start
+            start = time.perf_counter()
+            runner.rollout(models, datas, initial, controls)
+            if i >= WARMUP_ROUNDS:
+                env_s.append(step_s)
+                bare_s.append(time.perf_counter() - start)
+    return robots / statistics.median(env_s), robots / statistics.median(bare_s)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", type=int, default=64)
+    parser.add_argument("--rounds", type=int, default=40)
+    args = parser.parse_args()
+
+    vector = gym.make_vec(
+        hexagait.ENV_ID, num_envs=args.robots, vectorization_mode="vector_entry_point"
+    ).unwrapped
+    vector.reset(seed=0, options={"state": "FBFBFB"})
+    vector_rate, limit_rate = paired_rates(
+        vector.step, vector.simulator, args.robots, args.rounds, seed=0
+    )
+
+    single = gym.make(hexagait.ENV_ID).unwrapped
+    single.reset(seed=0, options={"state": "FBFBFB"})
+    single_rate, single_limit = paired_rates(
+        lambda a: single.step(int(a[0])), single.simulator, 1, args.rounds * 4, seed=1
+    )
+
+    threads = vector.config.thread_count(args.robots)
+    print(
+        f"model: {vector.substeps_per_transition} substeps a transition of "
+        f"{vector.config.transition_s:g} s, timestep {vector.config.timestep_s * 1e3:g} ms, "
+        f"{threads} threads, random actions"
+    )
+    print(f"vector env ({args.robots} robots):   {vector_rate:9,.0f} transitions/s")
+    print(f"bare rollout ({args.robots} robots): {limit_rate:9,.0f} transitions/s")
+    print(f"ratio vector env / limit:   {vector_rate / limit_rate:.3f}")
+    print(f"single env:                 {single_rate:9,.0f} transitions/s")
+    print(f"bare rollout (1 robot):     {single_limit:9,.0f} transitions/s")
+    print(f"ratio single env / limit:   {single_rate / single_limit:.3f}")
+
+
+if __name__ == "__main__":
+    main()

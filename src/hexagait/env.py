@@ -1,0 +1,213 @@
+"""Gymnasium environments over the transition simulator: one robot, and N robots batched."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from hexagait import ENV_ID
+from hexagait.reward import RewardFunction, resolve_reward, total
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.sim.config import SimConfig
+from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
+from hexagait.sim.simulator import TransitionSimulator
+from hexagait.states import N_STATES, parse_state
+
+__all__ = ["ENV_ID", "HexapodGaitEnv", "HexapodGaitVectorEnv"]
+
+
+def _reset_state(options: dict[str, Any] | None) -> int:
+    state = (options or {}).get("state", 0)
+    if isinstance(state, str):
+        return parse_state(state)
+    if isinstance(state, bool) or not isinstance(state, int | np.integer):
+        raise ValueError(f"options['state'] must be a state index or leg letters, got {state!r}")
+    if not 0 <= state < N_STATES:
+        raise ValueError(f"options['state'] {state} is out of range 0..{N_STATES - 1}")
+    return int(state)
+
+
+def _reward_parts(
+    reward: RewardFunction, m: Measurements
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    parts = reward(m)
+    return total(parts), {f"reward_{name}": value for name, value in parts.items()}
+
+
+class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
+    """An 18-DOF hexapod that walks by commanding discrete leg states (the SiWaReL model).
+
+    ## Description
+    Each leg is LIFTED (0), FRONT (1) or BACK (2); the robot's state is the
+    paper's Eq. 1 index of the six (L1, L2, L3, R1, R2, R3). An action is a
+    target state: the servos move every leg along precomputed waypoints from
+    its last commanded state to the target, in MuJoCo rigid-body dynamics with
+    contacts, then hold the pose until the robot is at rest. The observation is
+    the state the foot sensors report, which can differ from the commanded one
+    (a slipping, blocked or unloaded foot).
+
+    ## Action Space
+    ``Discrete(729)``: the commanded target state.
+
+    ## Observation Space
+    ``Discrete(729)``: the sensed state (a foot is on the ground when its touch
+    force exceeds ``SimConfig.contact_force_threshold_n``; FRONT or BACK by its
+    position relative to its neutral point along the body's x axis).
+
+    ## Rewards
+    A pluggable function of the transition's measurements (``reward=``),
+    reported in ``info`` part by part as ``reward_<part>``; the reward is their
+    sum. ``"forward"``: progress along the heading in strokes, minus 1 on a fall.
+
+    ## Starting State
+    At rest at the origin, heading +x, in ``options["state"]`` (default 0, all
+    legs lifted: the body on the floor, the paper's s0).
+
+    ## Episode End
+    Terminated when the robot falls (tilt beyond ``SimConfig.fall_tilt_deg``)
+    or the physics diverges (``unstable``; the robot is then reset). No time
+    limit by default: pass ``max_episode_steps`` to ``gymnasium.make``.
+
+    ## Arguments
+    - ``reward``: ``"forward"`` or a callable ``Measurements -> {part: array}``.
+    - ``config``: ``SimConfig`` (transition timing, physics options, thresholds).
+    - ``geometry``: ``HexapodGeometry`` (the robot's dimensions).
+
+    ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
+    ``sideways``, ``turn_deg``, ``tilt_deg``, ``height``, ``min_height``,
+    ``body_contact``, ``sensed_state``, ``commanded_state``, ``fallen``,
+    ``unstable`` and the reward's parts.
+
+    ## Version History
+    - v0: first version.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (Gymnasium's convention)
+
+    def __init__(
+        self,
+        reward: str | RewardFunction = "forward",
+        config: SimConfig | None = None,
+        geometry: HexapodGeometry | None = None,
+    ) -> None:
+        self.geometry = geometry or DEFAULT_GEOMETRY
+        self.config = config or SimConfig()
+        self.reward_function = resolve_reward(reward, self.geometry)
+        self.simulator = TransitionSimulator(1, self.config, self.geometry)
+        self.model = self.simulator.model
+        self.substeps_per_transition = self.simulator.substeps_per_transition
+        self.observation_space = spaces.Discrete(N_STATES)
+        self.action_space = spaces.Discrete(N_STATES)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.int64, dict[str, Any]]:
+        super().reset(seed=seed)
+        state = _reset_state(options)
+        sensed = self.simulator.reset(np.array([0]), np.array([state]))
+        qpos = self.simulator.physics[0, 1:8]
+        info = {
+            "x": float(qpos[0]),
+            "y": float(qpos[1]),
+            "yaw_deg": float(np.degrees(yaw_rad_from_quat(qpos[3:7]))),
+            "sensed_state": int(sensed[0]),
+            "commanded_state": state,
+        }
+        return np.int64(sensed[0]), info
+
+    def step(self, action: int) -> tuple[np.int64, float, bool, bool, dict[str, Any]]:
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be a state in 0..{N_STATES - 1}, got {action!r}")
+        m = self.simulator.step(np.array([action]))
+        reward, parts = _reward_parts(self.reward_function, m)
+        info: dict[str, Any] = m.robot(0)
+        info.update({name: float(value[0]) for name, value in parts.items()})
+        terminated = bool(m.fallen[0] or m.unstable[0])
+        return np.int64(m.sensed_state[0]), float(reward[0]), terminated, False, info
+
+    def close(self) -> None:
+        self.simulator.close()
+
+
+class HexapodGaitVectorEnv(VectorEnv):
+    """N hexapods in one batched simulator: one ``mujoco.rollout`` call a step.
+
+    Same dynamics, observations, rewards and ``info`` keys as
+    :class:`HexapodGaitEnv`, batched: ``info`` maps each key to an array (N,).
+    Robots that terminate (fall, diverge) or reach ``max_episode_steps`` are
+    reset in the same step (``AutoresetMode.SAME_STEP``) to ``reset_state``;
+    their last sensed state is in ``info["final_obs"]`` where
+    ``info["_final_obs"]`` is true.
+    """
+
+    metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
+        "render_modes": [],
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        reward: str | RewardFunction = "forward",
+        config: SimConfig | None = None,
+        geometry: HexapodGeometry | None = None,
+        reset_state: int = 0,
+        max_episode_steps: int | None = None,
+    ) -> None:
+        self.num_envs = num_envs
+        self.geometry = geometry or DEFAULT_GEOMETRY
+        self.config = config or SimConfig()
+        self.reward_function = resolve_reward(reward, self.geometry)
+        self.reset_state = _reset_state({"state": reset_state})
+        self.max_episode_steps = max_episode_steps
+        self.simulator = TransitionSimulator(num_envs, self.config, self.geometry)
+        self.model = self.simulator.model
+        self.substeps_per_transition = self.simulator.substeps_per_transition
+        self.single_observation_space = spaces.Discrete(N_STATES)
+        self.single_action_space = spaces.Discrete(N_STATES)
+        self.observation_space = spaces.MultiDiscrete(np.full(num_envs, N_STATES))
+        self.action_space = spaces.MultiDiscrete(np.full(num_envs, N_STATES))
+        self.episode_steps = np.zeros(num_envs, dtype=np.int64)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        state = _reset_state({"state": (options or {}).get("state", self.reset_state)})
+        robots = np.arange(self.num_envs)
+        sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
+        self.episode_steps[:] = 0
+        return sensed.copy(), {"sensed_state": sensed.copy()}
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        m = self.simulator.step(np.asarray(actions))
+        reward, parts = _reward_parts(self.reward_function, m)
+        self.episode_steps += 1
+        terminated = m.fallen | m.unstable
+        truncated = (
+            np.zeros(self.num_envs, dtype=bool)
+            if self.max_episode_steps is None
+            else (self.episode_steps >= self.max_episode_steps) & ~terminated
+        )
+        info: dict[str, Any] = {f: getattr(m, f) for f in m.__dataclass_fields__}
+        info.update(parts)
+        observations = m.sensed_state.copy()
+        done = terminated | truncated
+        if np.any(done):
+            robots = np.flatnonzero(done)
+            info["final_obs"] = observations.copy()
+            info["_final_obs"] = done
+            observations[robots] = self.simulator.reset(
+                robots, np.full(len(robots), self.reset_state)
+            )
+            self.episode_steps[robots] = 0
+        return observations, reward, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.simulator.close()

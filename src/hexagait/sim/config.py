@@ -1,0 +1,106 @@
+"""Timing, physics options and sensing thresholds of one transition, in one place."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import mujoco
+
+_INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+_CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """How the simulator carries out one transition; docs/performance.md measures the defaults.
+
+    Attributes
+    ----------
+    move_s:
+        Time the servo targets take to run along the waypoints. The largest
+        joint move is about 57 degrees, 0.16 s at the AX-12A's no-load speed.
+    settle_s:
+        Time the final pose is held after the move, so that the robot is at
+        rest when its state is sensed.
+    timestep_s:
+        Physics timestep.
+    integrator, cone, solver_iterations, ls_iterations:
+        MuJoCo options (``mjOption``) applied to the model.
+    contact_force_threshold_n:
+        A foot is on the ground when its touch sensor reads more than this; a
+        foot resting on the floor without carrying load counts as lifted.
+    body_contact_threshold_n:
+        The belly touches the floor when its touch sensor reads more than this.
+    fall_tilt_deg:
+        A robot whose tilt exceeds this during a transition has fallen.
+    reset_settle_s:
+        Simulated time a reset pose is held so the robot starts at rest.
+    threads:
+        Rollout threads; ``None`` means one a core (never more than robots).
+    """
+
+    move_s: float = 0.3
+    settle_s: float = 0.1
+    timestep_s: float = 0.005
+    integrator: str = "implicitfast"
+    cone: str = "pyramidal"
+    solver_iterations: int = 20
+    ls_iterations: int = 10
+    contact_force_threshold_n: float = 0.5
+    body_contact_threshold_n: float = 0.5
+    fall_tilt_deg: float = 60.0
+    reset_settle_s: float = 0.6
+    threads: int | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("move_s", "timestep_s", "reset_settle_s"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.settle_s < 0:
+            raise ValueError(f"settle_s must be non-negative, got {self.settle_s}")
+        if self.integrator not in _INTEGRATORS:
+            raise ValueError(
+                f"unknown integrator {self.integrator!r}; one of {sorted(_INTEGRATORS)}"
+            )
+        if self.cone not in _CONES:
+            raise ValueError(f"unknown cone {self.cone!r}; one of {sorted(_CONES)}")
+        if self.threads is not None and self.threads < 1:
+            raise ValueError(f"threads must be at least 1, got {self.threads}")
+
+    @property
+    def move_substeps(self) -> int:
+        """Physics steps of the move."""
+        return max(1, round(self.move_s / self.timestep_s))
+
+    @property
+    def settle_substeps(self) -> int:
+        """Physics steps of the settle."""
+        return round(self.settle_s / self.timestep_s)
+
+    @property
+    def substeps_per_transition(self) -> int:
+        """Physics steps of one transition, K."""
+        return self.move_substeps + self.settle_substeps
+
+    @property
+    def transition_s(self) -> float:
+        """Simulated duration of one transition."""
+        return self.substeps_per_transition * self.timestep_s
+
+    def thread_count(self, robots: int) -> int:
+        """Threads to use for ``robots`` robots."""
+        return max(1, min(self.threads or os.cpu_count() or 1, robots))
+
+    def apply(self, model: mujoco.MjModel) -> None:
+        """Set the physics options on a model."""
+        model.opt.timestep = self.timestep_s
+        model.opt.integrator = _INTEGRATORS[self.integrator]
+        model.opt.cone = _CONES[self.cone]
+        model.opt.iterations = self.solver_iterations
+        model.opt.ls_iterations = self.ls_iterations

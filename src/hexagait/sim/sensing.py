@@ -1,0 +1,190 @@
+"""What the robot senses after a transition: its motion and the leg states it really reached.
+
+Everything here is batched numpy over robots (and over the substeps of the
+simulated trajectory); nothing loops over robots in Python.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import mujoco
+import numpy as np
+
+from hexagait.robot import names
+from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.geometry import HexapodGeometry
+from hexagait.robot.legs import LEGS, LegState
+from hexagait.sim.hold import tilt_deg_from_quat
+from hexagait.states import DIGIT_WEIGHTS
+
+
+@dataclass(frozen=True)
+class SensorLayout:
+    """Where each sensor's values sit in ``sensordata``, read from the model by name."""
+
+    foot_touch: np.ndarray  # (6,)
+    belly_touch: int
+    foot_position: np.ndarray  # (6, 3), torso frame
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> SensorLayout:
+        """Addresses of the hexapod's sensors in ``model``."""
+
+        def adr(name: str) -> int:
+            return int(model.sensor(name).adr[0])
+
+        return cls(
+            foot_touch=np.array([adr(names.foot_touch(leg)) for leg in LEGS]),
+            belly_touch=adr(names.BELLY_TOUCH),
+            foot_position=np.array([adr(names.foot_position(leg)) + np.arange(3) for leg in LEGS]),
+        )
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """Per-robot outcome of one transition; every field has shape (N,) unless said.
+
+    Attributes
+    ----------
+    x, y, yaw_deg:
+        World pose of the body at the end (+x is the direction evaluation rewards).
+    dx, dy:
+        World displacement of the body's centre during the transition.
+    forward, sideways:
+        The same displacement in the heading frame at the start of the
+        transition (metres): what a reward should judge, whatever way the robot faces.
+    turn_deg:
+        Heading change, wrapped to (-180, 180].
+    tilt_deg:
+        Largest tilt of the body from upright during the transition.
+    height, min_height:
+        Body centre height at the end, and its minimum during the transition.
+    body_contact:
+        The belly touched the floor at some point of the transition.
+    sensed_state, commanded_state:
+        State the sensors report at the end, and the state that was commanded.
+    fallen:
+        Tilt exceeded the fall threshold.
+    unstable:
+        The physics diverged; the robot was reset and its motion is reported as zero.
+    foot_force_n:
+        Foot touch readings at the end, shape (N, 6).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    yaw_deg: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    forward: np.ndarray
+    sideways: np.ndarray
+    turn_deg: np.ndarray
+    tilt_deg: np.ndarray
+    height: np.ndarray
+    min_height: np.ndarray
+    body_contact: np.ndarray
+    sensed_state: np.ndarray
+    commanded_state: np.ndarray
+    fallen: np.ndarray
+    unstable: np.ndarray
+    foot_force_n: np.ndarray
+
+    def robot(self, i: int) -> dict[str, float | int | bool]:
+        """Scalar measurements of robot ``i`` as plain Python values (for an ``info`` dict)."""
+        out: dict[str, float | int | bool] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)[i]
+            if f.name == "foot_force_n":
+                continue
+            out[f.name] = value.item()
+        return out
+
+
+def yaw_rad_from_quat(quat: np.ndarray) -> np.ndarray:
+    """Heading (rotation about world z) from quaternion(s) ``(w, x, y, z)``."""
+    w, x, y, z = (quat[..., i] for i in range(4))
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def wrap_deg(angle_deg: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-180, 180]."""
+    return 180.0 - np.mod(180.0 - angle_deg, 360.0)
+
+
+def neutral_x_m(geometry: HexapodGeometry) -> np.ndarray:
+    """Each foot's neutral point along the body's x axis, shape (6,): FRONT is ahead of it."""
+    targets = foot_targets_m(geometry)
+    return 0.5 * (targets[:, LegState.FRONT, 0] + targets[:, LegState.BACK, 0])
+
+
+def sense_states(
+    foot_force_n: np.ndarray, foot_x_m: np.ndarray, neutral_x: np.ndarray, threshold_n: float
+) -> np.ndarray:
+    """Robot states from foot forces and foot x positions in the body frame, shapes (N, 6)."""
+    on_ground = foot_force_n > threshold_n
+    legs = np.where(
+        on_ground, np.where(foot_x_m >= neutral_x, LegState.FRONT, LegState.BACK), LegState.LIFTED
+    )
+    return legs @ DIGIT_WEIGHTS
+
+
+def measure(
+    start_qpos: np.ndarray,
+    qpos: np.ndarray,
+    sensordata: np.ndarray,
+    commanded: np.ndarray,
+    completed: np.ndarray,
+    layout: SensorLayout,
+    neutral_x: np.ndarray,
+    contact_force_threshold_n: float,
+    body_contact_threshold_n: float,
+    fall_tilt_deg: float,
+) -> Measurements:
+    """Measurements of N transitions from their simulated trajectories.
+
+    Parameters
+    ----------
+    start_qpos:
+        Generalised positions before the transition, (N, nq).
+    qpos, sensordata:
+        Trajectories, (N, K, nq) and (N, K, nsensordata).
+    commanded:
+        Commanded target states, (N,).
+    completed:
+        False where the physics diverged, (N,).
+    """
+    end_qpos = qpos[:, -1]
+    yaw0 = yaw_rad_from_quat(start_qpos[:, 3:7])
+    yaw1 = yaw_rad_from_quat(end_qpos[:, 3:7])
+    dx = np.where(completed, end_qpos[:, 0] - start_qpos[:, 0], 0.0)
+    dy = np.where(completed, end_qpos[:, 1] - start_qpos[:, 1], 0.0)
+    cos0, sin0 = np.cos(yaw0), np.sin(yaw0)
+    turn_deg = np.where(completed, wrap_deg(np.degrees(yaw1 - yaw0)), 0.0)
+    tilt_deg = np.maximum(
+        tilt_deg_from_quat(start_qpos[:, 3:7]), tilt_deg_from_quat(qpos[:, :, 3:7]).max(axis=1)
+    )
+    end_sensors = sensordata[:, -1]
+    foot_force = end_sensors[:, layout.foot_touch]
+    foot_x = end_sensors[:, layout.foot_position[:, 0]]
+    sensed = sense_states(foot_force, foot_x, neutral_x, contact_force_threshold_n)
+    belly = sensordata[:, :, layout.belly_touch].max(axis=1) > body_contact_threshold_n
+    return Measurements(
+        x=end_qpos[:, 0].copy(),
+        y=end_qpos[:, 1].copy(),
+        yaw_deg=np.degrees(yaw1),
+        dx=dx,
+        dy=dy,
+        forward=cos0 * dx + sin0 * dy,
+        sideways=-sin0 * dx + cos0 * dy,
+        turn_deg=turn_deg,
+        tilt_deg=tilt_deg,
+        height=end_qpos[:, 2].copy(),
+        min_height=qpos[:, :, 2].min(axis=1),
+        body_contact=belly,
+        sensed_state=sensed,
+        commanded_state=np.asarray(commanded).copy(),
+        fallen=completed & (tilt_deg > fall_tilt_deg),
+        unstable=~completed,
+        foot_force_n=foot_force,
+    )

@@ -1,0 +1,25 @@
+import numpy as np
+import pytest
+
+from hexagait import states as st
+from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
+from hexagait.sim.sensing import neutral_x_m, sense_states, wrap_deg, yaw_rad_from_quat
+
+
+def test_sense_states_by_force_threshold_and_foot_position():
+    neutral = neutral_x_m(G)
+    force = np.array([[5.0, 0.2, 3.0, 0.0, 2.0, 1.0]])
+    foot_x = neutral + np.array([0.02, 0.02, -0.02, 0.0, -0.01, 0.03])
+    sensed = sense_states(force, foot_x[None, :], neutral, threshold_n=0.5)
+    # L2 touches with 0.2 N only: below the threshold, so it counts as lifted.
+    assert st.state_string(int(sensed[0])) == "FLBLBF"
+
+
+def test_yaw_from_quaternion_and_wrap():
+    half = np.radians(170.0) / 2
+    assert np.degrees(yaw_rad_from_quat(np.array([np.cos(half), 0, 0, np.sin(half)]))) == (
+        pytest.approx(170.0)
+    )
+    np.testing.assert_allclose(
+        wrap_deg(np.array([190.0, -190.0, 180.0, 10.0])), [-170, 170, 180, 10]
+    )

@@ -1,0 +1,123 @@
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import hexagait
+from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
+from hexagait.states import parse_state
+
+INFO_KEYS = {
+    "x",
+    "y",
+    "yaw_deg",
+    "dx",
+    "dy",
+    "forward",
+    "sideways",
+    "turn_deg",
+    "tilt_deg",
+    "height",
+    "body_contact",
+    "sensed_state",
+    "commanded_state",
+    "fallen",
+    "unstable",
+}
+
+
+def test_check_env_passes_with_warnings_as_errors():
+    env = gym.make(hexagait.ENV_ID)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+def _actions(n):
+    rng = np.random.default_rng(7)
+    # Stand up, then a mix of tripod states and random ones.
+    tripod = [parse_state(s) for s in ("BLBLBL", "BFBFBF", "LBLBLB", "FBFBFB")]
+    return [parse_state("FBFBFB")] + [
+        int(rng.integers(0, 729)) if i % 5 == 4 else tripod[i % 4] for i in range(n - 1)
+    ]
+
+
+def test_same_seed_and_actions_give_equal_observations_and_info():
+    runs = []
+    for _ in range(2):
+        env = gym.make(hexagait.ENV_ID).unwrapped
+        obs, info = env.reset(seed=3)
+        trace = [(obs, info)]
+        for a in _actions(50):
+            obs, reward, terminated, _truncated, info = env.step(a)
+            trace.append((obs, reward, terminated, info))
+            if terminated:
+                trace.append(env.reset())
+        runs.append(trace)
+    assert runs[0] == runs[1]
+
+
+def test_info_has_the_measurements_and_the_reward_is_the_sum_of_its_parts():
+    env = HexapodGaitEnv()
+    env.reset(seed=0)
+    obs, reward, _terminated, _truncated, info = env.step(parse_state("FBFBFB"))
+    assert info.keys() >= INFO_KEYS
+    parts = [v for k, v in info.items() if k.startswith("reward_")]
+    assert len(parts) >= 1 and reward == pytest.approx(sum(parts))
+    assert info["sensed_state"] == obs and info["commanded_state"] == parse_state("FBFBFB")
+    assert isinstance(info["fallen"], bool) and isinstance(info["x"], float)
+    assert env.substeps_per_transition == env.config.substeps_per_transition
+    assert env.model.nu == 18
+
+
+def test_env_pickles_and_the_copy_acts_identically():
+    env = HexapodGaitEnv()
+    env.reset(seed=0, options={"state": "FBFBFB"})
+    env.step(parse_state("BLBLBL"))
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.step(parse_state("BFBFBF")) == env.step(parse_state("BFBFBF"))
+
+
+def test_reset_to_a_state_and_bad_options():
+    env = HexapodGaitEnv()
+    obs, info = env.reset(options={"state": 455})
+    assert obs == 455 and info["x"] == 0.0 and info["y"] == 0.0
+    with pytest.raises(ValueError, match="out of range"):
+        env.reset(options={"state": 800})
+    with pytest.raises(ValueError):
+        env.step(729)
+
+
+def test_make_vec_returns_the_batched_env_that_matches_single_envs():
+    vec = gym.make_vec(hexagait.ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    assert isinstance(vec.unwrapped, HexapodGaitVectorEnv)
+    obs, _ = vec.reset(seed=0)
+    singles = [HexapodGaitEnv() for _ in range(3)]
+    for env in singles:
+        env.reset(seed=0)
+    rng = np.random.default_rng(1)
+    for a in _actions(12):
+        actions = np.array([a, a, int(rng.integers(0, 729))])
+        obs, reward, terminated, _truncated, info = vec.step(actions)
+        for i, env in enumerate(singles):
+            o, r, t, _, inf = env.step(int(actions[i]))
+            if "_final_obs" in info and info["_final_obs"][i]:
+                assert info["final_obs"][i] == o
+                env.reset()
+            else:
+                assert obs[i] == o
+            assert reward[i] == r and terminated[i] == t and info["x"][i] == inf["x"]
+
+
+def test_vector_env_truncates_and_resets_in_the_same_step():
+    vec = HexapodGaitVectorEnv(num_envs=2, max_episode_steps=2, reset_state=0)
+    vec.reset(seed=0)
+    stand = np.full(2, parse_state("FBFBFB"))
+    vec.step(stand)
+    obs, _, terminated, truncated, info = vec.step(stand)
+    assert truncated.all() and not terminated.any()
+    assert np.all(info["final_obs"] == parse_state("FBFBFB"))
+    assert np.all(obs == 0)
