@@ -23,6 +23,8 @@ from hexagait.robot.tables import ik_table
 
 ROBOT_FILE = "hexapod.xml"
 SCENE_FILE = "scene.xml"
+DEFAULT_TIMESTEP_S = 0.005
+"""Physics timestep written into the scene (docs/performance.md: why 5 ms)."""
 HOME_STATE = 455
 """State of the ``home`` keyframe: FBFBFB, standing, the tripod gait's first state."""
 
@@ -170,7 +172,7 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
 
 def scene_xml(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
-    timestep_s: float = 0.002,
+    timestep_s: float = DEFAULT_TIMESTEP_S,
     robot_file: str = ROBOT_FILE,
 ) -> str:
     """MJCF of the scene: includes the robot; floor, light, options, ``home`` keyframe."""
@@ -214,7 +216,7 @@ def scene_xml(
 
 
 def load_model(
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY, timestep_s: float = 0.002
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY, timestep_s: float = DEFAULT_TIMESTEP_S
 ) -> mujoco.MjModel:
     """Compile the scene with the robot in memory, no files written."""
     assets = {ROBOT_FILE: robot_xml(geometry).encode()}
@@ -224,7 +226,7 @@ def load_model(
 def write_model(
     out_dir: str | os.PathLike[str],
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
-    timestep_s: float = 0.002,
+    timestep_s: float = DEFAULT_TIMESTEP_S,
 ) -> Path:
     """Write ``hexapod.xml`` and ``scene.xml`` into ``out_dir``; return the scene's path.
 

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import mujoco
 
+from hexagait.robot.mjcf import DEFAULT_TIMESTEP_S
+
 _INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
@@ -47,7 +49,7 @@ class SimConfig:
 
     move_s: float = 0.3
     settle_s: float = 0.1
-    timestep_s: float = 0.005
+    timestep_s: float = DEFAULT_TIMESTEP_S
     integrator: str = "implicitfast"
     cone: str = "pyramidal"
     solver_iterations: int = 20
