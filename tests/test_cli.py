@@ -41,6 +41,57 @@ def test_bad_input_exits_2_with_one_sentence(args, message):
     assert "Traceback" not in result.output
 
 
+def test_reward_eval_prints_the_value_and_the_fired_rules():
+    result = runner.invoke(app, ["reward", "eval", "forward=0.02", "tilt=3", "lateral=0"])
+    assert result.exit_code == 0, result.output
+    assert "reward +0.200000" in result.output and "forward is slow -> good" in result.output
+
+
+def test_reward_surface_writes_the_figure_and_grid(tmp_path):
+    out, grid = tmp_path / "fig.png", tmp_path / "grid.csv"
+    result = runner.invoke(
+        app,
+        [
+            "reward",
+            "surface",
+            "--fix",
+            "lateral=0",
+            "--out",
+            str(out),
+            "--csv",
+            str(grid),
+            "--points",
+            "5",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_size > 1000
+    assert grid.read_text().splitlines()[0] == "forward,tilt,reward"
+    assert len(grid.read_text().splitlines()) == 26
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["reward", "eval", "speed=1"], "unknown input speed"),
+        (["reward", "eval", "forward"], "NAME=NUMBER"),
+        (["reward", "eval", "--rules", "/nonexistent.toml", "forward=0"], "cannot read"),
+        (["reward", "surface", "--out", "x.gif"], "must end in .png"),
+        (["gait", "trot"], "unknown gait"),
+    ],
+)
+def test_bad_reward_and_gait_input_exits_2(args, message):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert message in result.output and "Traceback" not in result.output
+
+
+def test_gait_json():
+    result = runner.invoke(app, ["gait", "tripod", "--cycles", "2", "--json"])
+    assert result.exit_code == 0, result.output
+    assert '"falls": 0' in result.output
+
+
 def test_model_writes_the_files(tmp_path):
     result = runner.invoke(app, ["model", "--out", str(tmp_path / "m")])
     assert result.exit_code == 0, result.output

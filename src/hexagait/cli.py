@@ -185,6 +185,110 @@ def gait(
     )
 
 
+reward_app = typer.Typer(no_args_is_help=True, help="Inspect reward rule bases.")
+app.add_typer(reward_app, name="reward")
+
+RulesOption = Annotated[
+    str | None,
+    typer.Option("--rules", help="Rule file (.toml); default: the fuzzy rules. 'crisp' for crisp."),
+]
+
+
+def _load_rules(rules: str | None):
+    from hexagait.reward import DEFAULT_CRISP, DEFAULT_RULES, load_rules
+
+    if rules is None:
+        return load_rules(DEFAULT_RULES)
+    if rules == "crisp":
+        return load_rules(DEFAULT_CRISP)
+    return load_rules(rules)
+
+
+def _assignments(pairs: list[str], option: str) -> dict[str, float]:
+    values = {}
+    for pair in pairs:
+        name, sep, text = pair.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            values[name.strip()] = float(text)
+        except ValueError:
+            raise ValueError(f"{option} takes NAME=NUMBER, got {pair!r}") from None
+    return values
+
+
+@reward_app.command("surface")
+def reward_surface_command(
+    out: Annotated[Path, typer.Option(help="Figure file (.png, .svg or .pdf).")],
+    rules: RulesOption = None,
+    fix: Annotated[
+        list[str] | None, typer.Option(help="Hold an input: NAME=VALUE (repeatable); default 0.")
+    ] = None,
+    x: Annotated[str, typer.Option(help="Input on the x axis.")] = "forward",
+    y: Annotated[str, typer.Option(help="Input on the y axis.")] = "tilt",
+    points: Annotated[int, typer.Option(help="Grid points per axis.")] = 61,
+    csv_path: Annotated[
+        Path | None, typer.Option("--csv", help="Also write the grid as CSV.")
+    ] = None,
+) -> None:
+    """Draw the reward over two inputs (forward x tilt: the paper's Fig. 4)."""
+    from hexagait.atomic import atomic_write_text
+    from hexagait.reward.surface import reward_surface
+    from hexagait.viz.reward_surface import plot_reward_surface
+
+    with user_errors():
+        if points < 2:
+            raise ValueError(f"--points must be at least 2, got {points}")
+        if out.suffix.lower() not in (".png", ".svg", ".pdf"):
+            raise ValueError(f"--out must end in .png, .svg or .pdf, got {out.name}")
+        evaluator = _load_rules(rules)
+        surface = reward_surface(evaluator, x, y, _assignments(fix or [], "--fix"), points)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        plot_reward_surface(surface, out)
+        if csv_path is not None:
+            lines = [f"{x},{y},reward"]
+            for i, y_value in enumerate(surface.y):
+                for j, x_value in enumerate(surface.x):
+                    lines.append(f"{x_value!r},{y_value!r},{surface.values[i, j]!r}")
+            atomic_write_text(csv_path, "\n".join(lines) + "\n")
+    console.print(f"wrote {out}" + (f" and {csv_path}" if csv_path else ""))
+    console.print(
+        f"reward from {surface.values.min():+.3f} to {surface.values.max():+.3f}; "
+        f"held: {', '.join(f'{k}={v:g}' for k, v in surface.fixed.items()) or 'nothing'}"
+    )
+
+
+@reward_app.command("eval")
+def reward_eval_command(
+    values: Annotated[list[str], typer.Argument(help="Inputs NAME=VALUE; unnamed inputs are 0.")],
+    rules: RulesOption = None,
+) -> None:
+    """Evaluate the reward of one set of inputs and show which rules fired."""
+    import numpy as np
+
+    with user_errors():
+        evaluator = _load_rules(rules)
+        given = _assignments(values, "an input")
+        unknown = set(given) - set(evaluator.input_names)
+        if unknown:
+            raise ValueError(
+                f"unknown input {', '.join(sorted(unknown))}; "
+                f"inputs are {', '.join(evaluator.input_names)}"
+            )
+        inputs = {name: np.array([given.get(name, 0.0)]) for name in evaluator.input_names}
+        shown = ", ".join(f"{k}={float(v[0]):g}" for k, v in inputs.items())
+        if evaluator.kind == "fuzzy":
+            result = evaluator.evaluate_detailed(inputs)
+            console.print(f"reward {result.value[0]:+.6f}  ({shown})")
+            if result.no_fire[0]:
+                console.print("no rule fired: the rule base's no-fire value")
+            for rule, strength in zip(evaluator.rules, result.firing[:, 0], strict=True):
+                if strength > 0:
+                    console.print(f"  {strength:.3f}  {rule.text}")
+        else:
+            console.print(f"reward {evaluator.evaluate(inputs)[0]:+.6f}  ({shown}, crisp)")
+
+
 def main() -> None:
     """Entry point of the ``hexagait`` console script."""
     app(prog_name="hexagait")

@@ -61,7 +61,12 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     ## Rewards
     A pluggable function of the transition's measurements (``reward=``),
     reported in ``info`` part by part as ``reward_<part>``; the reward is their
-    sum. ``"forward"``: progress along the heading in strokes, minus 1 on a fall.
+    sum. ``"fuzzy"`` (default): the Mamdani rules of
+    ``hexagait.reward.DEFAULT_RULES`` on forward progress, sideways drift,
+    turning and tilt, in [-1, 1]; a fall, an unstable step or the belly
+    touching the floor gets -1 (parts ``reward_fuzzy`` and ``reward_floor``).
+    ``"crisp"``: a weighted sum of the same (``DEFAULT_CRISP``). A path to a
+    rule file (.toml); ``"forward"``: progress in strokes, -1 on a fall.
 
     ## Starting State
     At rest at the origin, heading +x, in ``options["state"]`` (default 0, all
@@ -73,7 +78,8 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     limit by default: pass ``max_episode_steps`` to ``gymnasium.make``.
 
     ## Arguments
-    - ``reward``: ``"forward"`` or a callable ``Measurements -> {part: array}``.
+    - ``reward``: ``"fuzzy"``, ``"crisp"``, ``"forward"``, a rule file's path, or a
+      callable ``Measurements -> {part: array}``.
     - ``config``: ``SimConfig`` (transition timing, physics options, thresholds).
     - ``geometry``: ``HexapodGeometry`` (the robot's dimensions).
 
@@ -90,7 +96,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
 
     def __init__(
         self,
-        reward: str | RewardFunction = "forward",
+        reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
         geometry: HexapodGeometry | None = None,
     ) -> None:
@@ -152,7 +158,7 @@ class HexapodGaitVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        reward: str | RewardFunction = "forward",
+        reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
         geometry: HexapodGeometry | None = None,
         reset_state: int = 0,

@@ -2,17 +2,42 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from hexagait.reward.base import RewardFunction
+from hexagait.reward.crisp import CrispReward
+from hexagait.reward.fuzzy import FuzzyReward, read_toml
 from hexagait.reward.progress import ForwardProgress
+from hexagait.reward.rule_reward import MeasuredReward
 from hexagait.robot.geometry import HexapodGeometry
 
-REWARD_KINDS = ("forward",)
+RULES_DIR = Path(__file__).parent / "rules"
+DEFAULT_RULES = RULES_DIR / "walking.toml"
+DEFAULT_CRISP = RULES_DIR / "crisp.toml"
+REWARD_KINDS = ("fuzzy", "crisp", "forward")
+
+
+def load_rules(path: str | Path) -> FuzzyReward | CrispReward:
+    """A rule file: crisp when it has a ``[crisp]`` table, fuzzy otherwise."""
+    data = read_toml(path)
+    if "crisp" in data:
+        return CrispReward.from_dict(data, str(path))
+    return FuzzyReward.from_dict(data, str(path))
 
 
 def resolve_reward(spec: str | RewardFunction, geometry: HexapodGeometry) -> RewardFunction:
-    """A reward function from a kind's name or a callable given as it is."""
+    """A reward function from a kind (``REWARD_KINDS``), a rule file's path, or a callable."""
     if callable(spec):
         return spec
+    if spec == "fuzzy":
+        return MeasuredReward(FuzzyReward.from_toml(DEFAULT_RULES))
+    if spec == "crisp":
+        return MeasuredReward(CrispReward.from_toml(DEFAULT_CRISP))
     if spec == "forward":
         return ForwardProgress(stroke_m=geometry.stroke_m)
-    raise ValueError(f"unknown reward {spec!r}; use one of {', '.join(REWARD_KINDS)} or a callable")
+    if isinstance(spec, str | Path) and str(spec).endswith(".toml"):
+        return MeasuredReward(load_rules(spec))
+    raise ValueError(
+        f"unknown reward {spec!r}; use one of {', '.join(REWARD_KINDS)}, "
+        "a .toml rule file or a callable"
+    )

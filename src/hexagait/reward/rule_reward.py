@@ -1,0 +1,75 @@
+"""A rule-file reward (fuzzy or crisp) applied to the simulator's measurements."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from hexagait.sim.sensing import Measurements
+
+FLOOR_CONDITIONS = ("fallen", "unstable", "body_contact")
+"""Outcomes that earn the output's minimum unless the rule base takes them as inputs."""
+
+
+class RuleEvaluator(Protocol):
+    """What :class:`MeasuredReward` needs of a fuzzy or crisp rule base."""
+
+    kind: str
+
+    @property
+    def input_names(self) -> tuple[str, ...]: ...
+
+    @property
+    def output_range(self) -> tuple[float, float]: ...
+
+    def evaluate(self, inputs: dict[str, np.ndarray]) -> np.ndarray: ...
+
+
+def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
+    """The reward inputs a rule base may name, from a transition's measurements.
+
+    ``forward`` (metres along the start heading), ``lateral`` (|sideways| metres),
+    ``turn`` (|degrees|), ``tilt`` (degrees), ``height`` (metres), and the flags
+    ``fallen``, ``unstable``, ``body_contact`` as 0.0 / 1.0.
+    """
+    return {
+        "forward": m.forward,
+        "lateral": np.abs(m.sideways),
+        "turn": np.abs(m.turn_deg),
+        "tilt": m.tilt_deg,
+        "height": m.min_height,
+        "fallen": m.fallen.astype(float),
+        "unstable": m.unstable.astype(float),
+        "body_contact": m.body_contact.astype(float),
+    }
+
+
+@dataclass(frozen=True)
+class MeasuredReward:
+    """Reward function of the environment: the rule base's value, then the floor.
+
+    Parts: ``<kind>`` (the rule base's value) and ``floor`` (what the floor
+    subtracts from it on a fall, an unstable step or body contact), so that
+    the reward is their sum.
+    """
+
+    rules: RuleEvaluator
+
+    def __call__(self, m: Measurements) -> dict[str, np.ndarray]:
+        """Parts of the reward of a batch of transitions."""
+        available = measured_inputs(m)
+        unknown = set(self.rules.input_names) - available.keys()
+        if unknown:
+            raise ValueError(
+                f"rule base inputs {sorted(unknown)} are not measured; "
+                f"measured inputs are {', '.join(available)}"
+            )
+        value = self.rules.evaluate({name: available[name] for name in self.rules.input_names})
+        floored = np.zeros(len(value), dtype=bool)
+        for condition in FLOOR_CONDITIONS:
+            if condition not in self.rules.input_names:
+                floored |= getattr(m, condition)
+        floor = self.rules.output_range[0]
+        return {self.rules.kind: value, "floor": np.where(floored, floor - value, 0.0)}

@@ -1,0 +1,211 @@
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hexagait.reward import DEFAULT_RULES, FuzzyReward, RuleBaseError
+from hexagait.reward.oracle import skfuzzy_simulation
+
+HERE = Path(__file__).parent
+GAUSSIAN = HERE / "gaussian.toml"
+GAPPY = HERE / "gappy.toml"
+
+
+def random_inputs(reward, n, seed):
+    """Uniform over each universe widened by 20% on each side: some inputs fall outside."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for v in reward.inputs:
+        lo, hi = v.universe[0], v.universe[-1]
+        out[v.name] = rng.uniform(lo - 0.2 * (hi - lo), hi + 0.2 * (hi - lo), n)
+    return out
+
+
+def oracle_values(path, inputs):
+    """skfuzzy's outputs, NaN where it drops the output (no rule fired)."""
+    simulation = skfuzzy_simulation(path)
+    ((name, _),) = [(k, v) for k, v in _output_names(path).items()]
+    n = len(next(iter(inputs.values())))
+    out = np.full(n, np.nan)
+    for i in range(n):
+        for key, values in inputs.items():
+            simulation.input[key] = values[i]
+        simulation.compute()
+        if name in simulation.output:
+            out[i] = simulation.output[name]
+    return out
+
+
+def _output_names(path):
+    import tomllib
+
+    with open(path, "rb") as handle:
+        return tomllib.load(handle)["output"]
+
+
+@pytest.mark.parametrize(
+    ("path", "n"), [(DEFAULT_RULES, 10_000), (GAUSSIAN, 10_000), (GAPPY, 1_000)]
+)
+def test_engine_agrees_with_skfuzzy(path, n):
+    reward = FuzzyReward.from_toml(path)
+    inputs = random_inputs(reward, n, seed=len(str(path)))
+    expected = oracle_values(path, inputs)
+    result = reward.evaluate_detailed(inputs)
+    fired = ~np.isnan(expected)
+    np.testing.assert_allclose(result.value[fired], expected[fired], atol=1e-6, rtol=0)
+    # Where skfuzzy drops the output, hexagait reports the documented no-fire value.
+    assert np.array_equal(result.no_fire, ~fired)
+    assert np.all(result.value[~fired] == reward.no_fire_value)
+
+
+def test_no_fire_value_and_count():
+    reward = FuzzyReward.from_toml(GAPPY)
+    values = reward.evaluate({"forward": np.array([0.0, 0.7, -0.7, 0.1])})
+    assert values[0] == values[3] == -0.25
+    assert reward.no_fire_count == 2
+    default = FuzzyReward.from_toml(DEFAULT_RULES)
+    assert default.no_fire_value == 0.0  # the universe's midpoint unless a file says otherwise
+
+
+def test_a_sample_does_not_depend_on_its_batch():
+    reward = FuzzyReward.from_toml(DEFAULT_RULES)
+    inputs = random_inputs(reward, 300, seed=3)
+    batch = reward.evaluate(inputs)
+    one_by_one = [
+        reward.evaluate({k: v[i : i + 1] for k, v in inputs.items()})[0] for i in range(300)
+    ]
+    np.testing.assert_array_equal(batch, one_by_one)
+
+
+DEFAULT = FuzzyReward.from_toml(DEFAULT_RULES)
+ROUNDING = 1e-12  # centroids are sums of floats: equal values may differ in the last bits
+inputs_strategy = st.fixed_dictionaries(
+    {
+        "forward": st.floats(-0.09, 0.09),
+        "lateral": st.floats(0.0, 0.04),
+        "turn": st.floats(0.0, 20.0),
+        "tilt": st.floats(0.0, 40.0),
+    }
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(inputs_strategy, st.floats(0.0, 0.05))
+def test_more_forward_progress_never_earns_less(inputs, more):
+    low = DEFAULT.evaluate(inputs)[0]
+    high = DEFAULT.evaluate({**inputs, "forward": inputs["forward"] + more})[0]
+    assert high >= low - ROUNDING
+
+
+@settings(max_examples=300, deadline=None)
+@given(inputs_strategy, st.sampled_from(["lateral", "turn", "tilt"]), st.floats(0.0, 1.0))
+def test_more_drift_turning_or_tilt_never_earns_more(inputs, name, fraction):
+    span = {"lateral": 0.03, "turn": 15.0, "tilt": 30.0}[name]
+    low = DEFAULT.evaluate(inputs)[0]
+    high = DEFAULT.evaluate({**inputs, name: inputs[name] + fraction * span})[0]
+    assert high <= low + ROUNDING
+
+
+def test_default_rules_rank_the_motions_as_the_paper_does():
+    def reward(**kw):
+        return DEFAULT.evaluate({"forward": 0.0, "lateral": 0.0, "turn": 0.0, "tilt": 0.0, **kw})[0]
+
+    straight = reward(forward=0.06)
+    assert straight > reward(forward=0.03) > reward() > reward(forward=-0.03)
+    assert straight > reward(forward=0.06, tilt=10) and straight > reward(
+        forward=0.06, lateral=0.02
+    )
+    assert straight > reward(forward=0.06, turn=8)
+
+
+BASE = """
+[inputs.forward]
+universe = [-1.0, 1.0, 21]
+terms.ahead = { mf = "trimf", params = [0.0, 0.5, 1.0] }
+
+[output.reward]
+universe = [-1.0, 1.0, 21]
+terms.good = { mf = "trimf", params = [0.0, 0.5, 1.0] }
+
+[[rules]]
+if = { forward = "ahead" }
+then = "good"
+"""
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        (
+            'if = { forward = "ahead" }',
+            'if = { forward = "behind" }',
+            r"rules\[0\]\.if\.forward: unknown term 'behind'",
+        ),
+        (
+            'if = { forward = "ahead" }',
+            'if = { speed = "ahead" }',
+            r"rules\[0\]\.if\.speed: unknown input",
+        ),
+        ('then = "good"', 'then = "great"', r"rules\[0\]\.then: unknown output term 'great'"),
+        (
+            'mf = "trimf", params = [0.0, 0.5, 1.0] }\n\n[output',
+            'mf = "trinf", params = [0.0, 0.5, 1.0] }\n\n[output',
+            r"inputs\.forward\.terms\.ahead\.mf: unknown membership function 'trinf'",
+        ),
+        (
+            "universe = [-1.0, 1.0, 21]\nterms.ahead",
+            "universe = [1.0, 1.0, 21]\nterms.ahead",
+            r"inputs\.forward\.universe: min 1 must be less than max 1",
+        ),
+        (
+            "universe = [-1.0, 1.0, 21]\nterms.ahead",
+            "universe = [-1.0, 1.0, 1]\nterms.ahead",
+            r"inputs\.forward\.universe: needs an integer number of points >= 2",
+        ),
+        (
+            "params = [0.0, 0.5, 1.0] }\n\n[output",
+            "params = [0.0, 0.5, 2.0] }\n\n[output",
+            r"inputs\.forward\.terms\.ahead\.params: parameters must lie within the universe",
+        ),
+        (
+            "params = [0.0, 0.5, 1.0] }\n\n[output",
+            "params = [0.5, 0.0, 1.0] }\n\n[output",
+            r"inputs\.forward\.terms\.ahead\.params: parameters must be in non-decreasing order",
+        ),
+        ("[[rules]]", "[[rules]\n", "malformed TOML"),
+    ],
+)
+def test_bad_rule_files_name_the_file_and_the_key(tmp_path, old, new, message):
+    path = tmp_path / "bad.toml"
+    assert old in BASE
+    path.write_text(BASE.replace(old, new, 1))
+    with pytest.raises(RuleBaseError, match=message) as error:
+        FuzzyReward.from_toml(path)
+    assert str(error.value).startswith(str(path))
+
+
+def test_an_output_term_no_rule_uses_warns(tmp_path):
+    path = tmp_path / "unused.toml"
+    path.write_text(
+        BASE.replace(
+            "terms.good =", 'terms.bad = { mf = "trimf", params = [-1.0, -0.5, 0.0] }\nterms.good ='
+        )
+    )
+    with pytest.warns(UserWarning, match=r"output\.reward\.terms\.bad: no rule uses this term"):
+        FuzzyReward.from_toml(path)
+
+
+def test_the_default_rules_load_without_warnings():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        FuzzyReward.from_toml(DEFAULT_RULES)
+
+
+def test_missing_or_unknown_inputs_are_refused():
+    with pytest.raises(ValueError, match=r"missing \['tilt'\]"):
+        DEFAULT.evaluate({"forward": 0.0, "lateral": 0.0, "turn": 0.0})
+    with pytest.raises(ValueError, match="NaN"):
+        DEFAULT.evaluate({"forward": np.nan, "lateral": 0.0, "turn": 0.0, "tilt": 0.0})
