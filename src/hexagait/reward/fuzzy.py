@@ -198,8 +198,9 @@ class _UnimodalTerm:
 
     def _point(self, idx: np.ndarray, level: np.ndarray) -> np.ndarray:
         u, mf = self.universe, self.mf
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return u[idx] + (level - mf[idx]) * (u[idx + 1] - u[idx]) / (mf[idx + 1] - mf[idx])
+        rise = mf[idx + 1] - mf[idx]
+        flat = rise == 0.0  # only where no crossing exists; avoids a division by zero
+        return u[idx] + (level - mf[idx]) * (u[idx + 1] - u[idx]) / np.where(flat, 1.0, rise)
 
 
 def _trapezoid_weights(universe: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
