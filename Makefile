@@ -19,13 +19,10 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@ $(VENV)/.installed
 
-# Until training lands, the main job writes the model, shows the tripod's first
-# state and checks in MuJoCo that every stable state's pose stands.
+# The main job: train the default preset into runs/default (evaluation and the
+# report join it as they land).
 run: $(VENV)/.installed
-	@echo "make run: training is not built yet; writing the model and checking that it stands"
-	$(BIN)/hexagait model --out runs/model
-	$(BIN)/hexagait states FBFBFB
-	$(BIN)/hexagait stand
+	$(BIN)/hexagait train --preset default --out runs/default --force
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m ruff check src tests bench

@@ -42,9 +42,14 @@ def test_bad_input_exits_2_with_one_sentence(args, message):
 
 
 def test_reward_eval_prints_the_value_and_the_fired_rules():
+    from hexagait.reward import DEFAULT_RULES, FuzzyReward
+
     result = runner.invoke(app, ["reward", "eval", "forward=0.02", "tilt=3", "lateral=0"])
     assert result.exit_code == 0, result.output
-    assert "reward +0.200000" in result.output and "forward is slow -> good" in result.output
+    inputs = {"forward": 0.02, "lateral": 0.0, "turn": 0.0, "tilt": 3.0}
+    expected = FuzzyReward.from_toml(DEFAULT_RULES).evaluate(inputs)[0]
+    assert f"reward {expected:+.6f}" in result.output
+    assert "0.500  forward is slow -> good" in result.output
 
 
 def test_reward_surface_writes_the_figure_and_grid(tmp_path):
@@ -96,3 +101,24 @@ def test_model_writes_the_files(tmp_path):
     result = runner.invoke(app, ["model", "--out", str(tmp_path / "m")])
     assert result.exit_code == 0, result.output
     assert (tmp_path / "m" / "scene.xml").is_file()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["train", "--out", "/tmp/hexagait-x", "--epsilon", "1.5"], "epsilon must be in [0, 1]"),
+        (["train", "--out", "/tmp/hexagait-x", "--alpha", "0"], "alpha must be in (0, 1]"),
+        (["train", "--out", "/tmp/hexagait-x", "--space", "tiny"], "unknown space 'tiny'"),
+        (["train", "--out", "/tmp/hexagait-x", "--preset", "fast"], "unknown preset 'fast'"),
+        (["train", "--out", "/proc/hexagait-run"], "cannot use"),
+        (["train"], "give --out DIR"),
+        (
+            ["train", "--resume", "/tmp/hexagait-none", "--seed", "3"],
+            "only --iterations may change",
+        ),
+    ],
+)
+def test_bad_training_input_exits_2(args, message):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert message in result.output and "Traceback" not in result.output

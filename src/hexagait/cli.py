@@ -8,13 +8,18 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
 from hexagait import states as st
+
+if TYPE_CHECKING:
+    from hexagait.learning.trainer import Progress as TrainProgress
+    from hexagait.learning.trainer import Trainer
+    from hexagait.reward import CrispReward, FuzzyReward
 from hexagait.robot.geometry import DEFAULT_GEOMETRY
 
 app = typer.Typer(
@@ -39,7 +44,7 @@ def user_errors() -> Iterator[None]:
             if isinstance(exc, ValueError)
             else f"cannot use {exc.filename}: {exc.strerror}"
         )
-        err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+        err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
         raise typer.Exit(USAGE_ERROR) from None
 
 
@@ -194,7 +199,7 @@ RulesOption = Annotated[
 ]
 
 
-def _load_rules(rules: str | None):
+def _load_rules(rules: str | None) -> FuzzyReward | CrispReward:
     from hexagait.reward import DEFAULT_CRISP, DEFAULT_RULES, load_rules
 
     if rules is None:
@@ -287,6 +292,142 @@ def reward_eval_command(
                     console.print(f"  {strength:.3f}  {rule.text}")
         else:
             console.print(f"reward {evaluator.evaluate(inputs)[0]:+.6f}  ({shown}, crisp)")
+
+
+@app.command()
+def train(
+    out: Annotated[Path | None, typer.Option(help="Run directory to create.")] = None,
+    preset: Annotated[str, typer.Option(help="paper or default.")] = "default",
+    config: Annotated[
+        Path | None, typer.Option("--config", help="TOML with [train] / [sim] settings.")
+    ] = None,
+    iterations: Annotated[int | None, typer.Option(help="Iteration budget.")] = None,
+    robots: Annotated[int | None, typer.Option(help="Robots sharing the table.")] = None,
+    space: Annotated[str | None, typer.Option(help="full, stable or reduced.")] = None,
+    reward: Annotated[str | None, typer.Option(help="fuzzy, crisp or a rule file.")] = None,
+    epsilon: Annotated[float | None, typer.Option(help="(Starting) exploration rate.")] = None,
+    alpha: Annotated[float | None, typer.Option(help="Learning rate, (0, 1].")] = None,
+    gamma: Annotated[float | None, typer.Option(help="Discount, [0, 1).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Random seed.")] = None,
+    resume: Annotated[
+        Path | None, typer.Option(help="Continue this run from its last checkpoint.")
+    ] = None,
+    force: Annotated[bool, typer.Option(help="Replace a run already in --out.")] = False,
+) -> None:
+    """Train the Q-learning agent; writes config.toml, metrics.csv and agent.npz."""
+    from hexagait.learning.config import TrainConfig, preset_config
+    from hexagait.learning.trainer import Trainer
+
+    with user_errors():
+        if resume is not None:
+            others = [config, robots, space, reward, epsilon, alpha, gamma, seed, out]
+            if any(v is not None for v in others):
+                raise ValueError(
+                    "--resume continues a run with its own config.toml; "
+                    "only --iterations may change"
+                )
+            trainer = Trainer.resume(resume, iterations)
+            run_dir = resume
+        else:
+            if out is None:
+                raise ValueError("give --out DIR for the new run (or --resume RUN)")
+            settings: dict[str, object] = {}
+            if config is not None:
+                loaded = TrainConfig.load(config)
+                settings = {k: v for k, v in loaded.__dict__.items() if k != "preset"}
+            chosen = preset_config(preset, **settings)
+            overrides = {
+                "iterations": iterations,
+                "robots": robots,
+                "space": space,
+                "reward": reward,
+                "alpha": alpha,
+                "gamma": gamma,
+                "seed": seed,
+            }
+            if epsilon is not None:
+                overrides["epsilon_start"] = epsilon
+                if chosen.epsilon_decay_iterations == 0:
+                    overrides["epsilon_end"] = epsilon
+            chosen = TrainConfig(
+                **{**chosen.__dict__, **{k: v for k, v in overrides.items() if v is not None}}
+            )
+            if force:
+                for name in ("agent.npz", "metrics.csv", "config.toml"):
+                    (out / name).unlink(missing_ok=True)
+            trainer = Trainer.create(chosen, out)
+            run_dir = out
+    _run_training(trainer, run_dir)
+
+
+def _run_training(trainer: Trainer, run_dir: Path) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from hexagait.analysis.compare import compare_with_tripod
+    from hexagait.learning.trainer import cycle_text, greedy_policy
+
+    config = trainer.config
+    started_at = trainer.agent.iteration
+    began = time.perf_counter()
+    columns = (
+        TextColumn("[bold]training"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn(
+            "{task.fields[rate]:>6} it/s  eps {task.fields[eps]}  reward {task.fields[reward]}"
+        ),
+        TextColumn("greedy {task.fields[speed]} m/s"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console) as bar:
+        task = bar.add_task(
+            "train",
+            total=config.iterations,
+            completed=started_at,
+            rate="-",
+            eps="-",
+            reward="-",
+            speed="-",
+        )
+
+        def report(p: TrainProgress) -> None:
+            rate = (p.iteration - started_at) / max(time.perf_counter() - began, 1e-9)
+            bar.update(
+                task,
+                completed=p.iteration,
+                rate=f"{rate:,.0f}",
+                eps=f"{p.epsilon:.3f}",
+                reward=f"{p.mean_reward:+.3f}",
+                speed=f"{p.greedy_speed_m_s:.4f}",
+            )
+
+        try:
+            result = trainer.run(report)
+        except KeyboardInterrupt:
+            console.print(
+                f"interrupted; the last checkpoint is in {run_dir / 'agent.npz'}: "
+                f"hexagait train --resume {run_dir}"
+            )
+            raise typer.Exit(130) from None
+        bar.update(task, completed=result.iterations)
+    comparison = compare_with_tripod(trainer.evaluator, greedy_policy(result.agent, config.seed))
+    converged = (
+        f"converged at {result.converged_at:,}"
+        if result.converged_at is not None
+        else "not converged"
+    )
+    console.print(
+        f"{result.iterations:,} iterations in {result.wall_s:.1f} s ({converged}); "
+        f"greedy cycle {cycle_text(result.greedy_cycle) or '-'}"
+    )
+    learned, tripod = comparison.learned, comparison.tripod
+    console.print(
+        f"from s0, {learned.transitions} transitions: learned {learned.speed_m_s:.4f} m/s, "
+        f"scripted tripod {tripod.speed_m_s:.4f} m/s, ratio {comparison.speed_ratio:.3f}; "
+        f"heading drift {learned.heading_drift_deg:+.2f} deg, falls {learned.falls}, "
+        f"body contacts after standing {learned.body_contacts_after_standing}"
+    )
+    console.print(f"run: {run_dir}")
 
 
 def main() -> None:

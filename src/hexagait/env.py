@@ -85,7 +85,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
     ``sideways``, ``turn_deg``, ``tilt_deg``, ``height``, ``min_height``,
-    ``body_contact``, ``sensed_state``, ``commanded_state``, ``fallen``,
+    ``body_contact``, ``body_on_floor``, ``sensed_state``, ``commanded_state``, ``fallen``,
     ``unstable`` and the reward's parts.
 
     ## Version History

@@ -24,7 +24,7 @@ def test_floor_applies_to_falls_unstable_steps_and_body_contact(standing_walk):
     fell = dataclasses.replace(standing_walk, fallen=np.array([True, False]))
     parts = reward(fell)
     assert total(parts)[0] == -1.0 and total(parts)[1] == total(clean)[1]
-    dragged = dataclasses.replace(standing_walk, body_contact=np.array([False, True]))
+    dragged = dataclasses.replace(standing_walk, body_on_floor=np.array([False, True]))
     assert total(reward(dragged))[1] == -1.0
 
 

@@ -37,7 +37,7 @@ def test_state_zero_leaves_the_body_on_the_floor_not_fallen(sim):
     np.testing.assert_allclose(m.height, G.body_thickness_m / 2, atol=0.002)
     assert not m.fallen.any() and not m.unstable.any()
     assert np.all(m.sensed_state == 0)
-    assert m.body_contact.all()
+    assert m.body_contact.all() and m.body_on_floor.all()
 
 
 def test_standing_up_from_s0_reaches_the_commanded_state(sim):
@@ -45,6 +45,8 @@ def test_standing_up_from_s0_reaches_the_commanded_state(sim):
     m = sim.step(np.full(4, STAND))
     assert np.all(m.sensed_state == STAND)
     np.testing.assert_allclose(m.height, G.body_height_m, atol=0.005)
+    # It started on its belly: contact, but standing up is not lying on the floor.
+    assert m.body_contact.all() and not m.body_on_floor.any()
 
 
 def test_holding_a_stable_state_keeps_x_within_a_millimetre(sim):

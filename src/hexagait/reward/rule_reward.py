@@ -9,7 +9,7 @@ import numpy as np
 
 from hexagait.sim.sensing import Measurements
 
-FLOOR_CONDITIONS = ("fallen", "unstable", "body_contact")
+FLOOR_CONDITIONS = ("fallen", "unstable", "body_on_floor")
 """Outcomes that earn the output's minimum unless the rule base takes them as inputs."""
 
 
@@ -32,7 +32,7 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
 
     ``forward`` (metres along the start heading), ``lateral`` (|sideways| metres),
     ``turn`` (|degrees|), ``tilt`` (degrees), ``height`` (metres), and the flags
-    ``fallen``, ``unstable``, ``body_contact`` as 0.0 / 1.0.
+    ``fallen``, ``unstable``, ``body_contact``, ``body_on_floor`` as 0.0 / 1.0.
     """
     return {
         "forward": m.forward,
@@ -43,6 +43,7 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
         "fallen": m.fallen.astype(float),
         "unstable": m.unstable.astype(float),
         "body_contact": m.body_contact.astype(float),
+        "body_on_floor": m.body_on_floor.astype(float),
     }
 
 
@@ -51,8 +52,8 @@ class MeasuredReward:
     """Reward function of the environment: the rule base's value, then the floor.
 
     Parts: ``<kind>`` (the rule base's value) and ``floor`` (what the floor
-    subtracts from it on a fall, an unstable step or body contact), so that
-    the reward is their sum.
+    subtracts from it on a fall, an unstable step or the body on the floor:
+    lying there at the end, dropped or dragged), so that the reward is their sum.
     """
 
     rules: RuleEvaluator

@@ -62,6 +62,10 @@ class Measurements:
         Body centre height at the end, and its minimum during the transition.
     body_contact:
         The belly touched the floor at some point of the transition.
+    body_on_floor:
+        The belly lies on the floor at the end, or touched it during a
+        transition that started with the body off the floor (a drop or a drag).
+        Standing up from the belly is not on the floor.
     sensed_state, commanded_state:
         State the sensors report at the end, and the state that was commanded.
     fallen:
@@ -84,6 +88,7 @@ class Measurements:
     height: np.ndarray
     min_height: np.ndarray
     body_contact: np.ndarray
+    body_on_floor: np.ndarray
     sensed_state: np.ndarray
     commanded_state: np.ndarray
     fallen: np.ndarray
@@ -168,7 +173,9 @@ def measure(
     foot_force = end_sensors[:, layout.foot_touch]
     foot_x = end_sensors[:, layout.foot_position[:, 0]]
     sensed = sense_states(foot_force, foot_x, neutral_x, contact_force_threshold_n)
-    belly = sensordata[:, :, layout.belly_touch].max(axis=1) > body_contact_threshold_n
+    belly_touch = sensordata[:, :, layout.belly_touch] > body_contact_threshold_n
+    belly = belly_touch.any(axis=1)
+    on_floor = belly_touch[:, -1] | (belly & ~belly_touch[:, 0])
     return Measurements(
         x=end_qpos[:, 0].copy(),
         y=end_qpos[:, 1].copy(),
@@ -182,6 +189,7 @@ def measure(
         height=end_qpos[:, 2].copy(),
         min_height=qpos[:, :, 2].min(axis=1),
         body_contact=belly,
+        body_on_floor=on_floor,
         sensed_state=sensed,
         commanded_state=np.asarray(commanded).copy(),
         fallen=completed & (tilt_deg > fall_tilt_deg),

@@ -1,0 +1,1 @@
+"""Running policies on the dynamic model and analysing the gaits they walk."""

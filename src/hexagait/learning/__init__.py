@@ -1,0 +1,1 @@
+"""Tabular Q-learning: the agent, state-action space reduction, training, checkpoints."""

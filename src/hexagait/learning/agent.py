@@ -1,0 +1,230 @@
+"""The tabular Q-learning agent of the paper, batched over robots, with optional planning.
+
+Q is a 729 x 729 table. After each transition (s, a, R, s') — s' the *sensed*
+next state, not the commanded one — the paper's Eq. 4:
+
+    Q(s, a) <- alpha * [R + gamma * max_a' Q(s', a')] + (1 - alpha) * Q(s, a)
+
+with no bootstrap when the transition ended the episode (a fall, diverged
+physics). The max runs over the allowed actions of s' only (the space's mask).
+
+Batches: the N robots of a vector-env step are applied in robot order, one
+after another, as if their transitions had happened in that order; two robots
+updating the same pair therefore give a well-defined, deterministic result.
+
+Optional levers, all off in the ``paper`` preset:
+
+- ``mirror``: the robot is left-right symmetric, so each transition also
+  teaches its mirror image (legs L1-L3 swapped with R1-R3; the reward's
+  inputs are mirror-invariant).
+- ``planning_sweeps``: Dyna-Q. A model keeps, per visited pair, the mean
+  reward and the last sensed next state; each step then applies Eq. 4 to every
+  modelled pair at once, this many times (alpha 1: the model is the estimate).
+- ``initial_q``: optimistic initial values make the greedy policy try every
+  allowed action of the states it visits.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from hexagait.robot.legs import N_LEGS
+from hexagait.states import DIGIT_WEIGHTS, N_STATES, state_legs_table
+
+
+@functools.cache
+def mirror_states() -> np.ndarray:
+    """Index of each state's left-right mirror image, shape (729,)."""
+    legs = state_legs_table()
+    half = N_LEGS // 2
+    mirrored = np.concatenate([legs[:, half:], legs[:, :half]], axis=1)
+    out = (mirrored.astype(np.int64) @ DIGIT_WEIGHTS).astype(np.int64)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass
+class EpsilonSchedule:
+    """Exploration rate: ``start`` decaying linearly to ``end`` over ``decay_iterations``.
+
+    With ``decay_iterations`` 0 it stays at ``start`` (the paper's constant 0.2).
+    """
+
+    start: float = 0.2
+    end: float = 0.2
+    decay_iterations: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("start", "end"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"epsilon {name} must be in [0, 1], got {value}")
+        if self.decay_iterations < 0:
+            raise ValueError(f"epsilon decay must be non-negative, got {self.decay_iterations}")
+
+    def at(self, iteration: int) -> float:
+        """Epsilon after ``iteration`` iterations."""
+        if self.decay_iterations == 0:
+            return self.start
+        fraction = min(1.0, iteration / self.decay_iterations)
+        return self.start + fraction * (self.end - self.start)
+
+
+class QAgent:
+    """Tabular Q-learning over a masked state-action space.
+
+    Parameters
+    ----------
+    mask:
+        Allowed pairs (729, 729).
+    alpha, gamma:
+        Learning rate in (0, 1] and discount in [0, 1).
+    epsilon:
+        Exploration schedule.
+    seed:
+        Seeds the generator that draws exploration and breaks greedy ties.
+    initial_q, mirror, planning_sweeps:
+        Optional levers (module docstring).
+    """
+
+    def __init__(
+        self,
+        mask: np.ndarray,
+        alpha: float = 0.1,
+        gamma: float = 0.9,
+        epsilon: EpsilonSchedule | None = None,
+        seed: int = 0,
+        initial_q: float = 0.0,
+        mirror: bool = False,
+        planning_sweeps: int = 0,
+    ) -> None:
+        if not 0.0 < alpha <= 1.0:
+            raise ValueError(f"alpha must be in (0, 1], got {alpha}")
+        if not 0.0 <= gamma < 1.0:
+            raise ValueError(f"gamma must be in [0, 1), got {gamma}")
+        if planning_sweeps < 0:
+            raise ValueError(f"planning sweeps must be non-negative, got {planning_sweeps}")
+        if mask.shape != (N_STATES, N_STATES) or not mask.any(axis=1).all():
+            raise ValueError("the mask must be 729 x 729 with an allowed action in every state")
+        self.mask = np.ascontiguousarray(mask, dtype=bool)
+        self.alpha, self.gamma = alpha, gamma
+        self.epsilon = epsilon or EpsilonSchedule()
+        self.initial_q = initial_q
+        self.mirror, self.planning_sweeps = mirror, planning_sweeps
+        self.q = np.where(self.mask, initial_q, -np.inf)
+        self.visits = np.zeros((N_STATES, N_STATES), dtype=np.int64)
+        self.iteration = 0
+        self.rng = np.random.Generator(np.random.PCG64(seed))
+        # Dyna-Q model: reward sums and counts, last sensed next state, last terminal flag.
+        self.model_reward_sum = np.zeros((N_STATES, N_STATES))
+        self.model_count = np.zeros((N_STATES, N_STATES), dtype=np.int64)
+        self.model_next = np.full((N_STATES, N_STATES), -1, dtype=np.int16)
+        self.model_terminal = np.zeros((N_STATES, N_STATES), dtype=bool)
+
+    # Action selection ---------------------------------------------------------
+
+    def greedy(self, states: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
+        """Greedy actions of ``states`` (N,), ties among the best broken at random by ``rng``."""
+        rng = rng or self.rng
+        rows = self.q[np.asarray(states)]
+        best = rows == rows.max(axis=1, keepdims=True)
+        keys = np.where(best, rng.random(rows.shape), -1.0)
+        return keys.argmax(axis=1)
+
+    def select(self, states: np.ndarray) -> np.ndarray:
+        """Epsilon-greedy actions of ``states`` (N,) over the allowed ones."""
+        states = np.asarray(states)
+        explore = self.rng.random(len(states)) < self.epsilon.at(self.iteration)
+        keys = np.where(self.mask[states], self.rng.random((len(states), N_STATES)), -1.0)
+        random_actions = keys.argmax(axis=1)
+        return np.where(explore, random_actions, self.greedy(states))
+
+    # Learning -----------------------------------------------------------------
+
+    def state_values(self) -> np.ndarray:
+        """max_a Q(s, a) over allowed actions, shape (729,)."""
+        return self.q.max(axis=1)
+
+    def update(
+        self,
+        states: np.ndarray,
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        next_states: np.ndarray,
+        terminal: np.ndarray,
+    ) -> float:
+        """Apply Eq. 4 for each robot's transition, in robot order; return the largest |change|."""
+        largest = 0.0
+        batch = [(states, actions, next_states)]
+        if self.mirror:
+            mirror = mirror_states()
+            batch.append((mirror[states], mirror[actions], mirror[next_states]))
+        for s_all, a_all, n_all in batch:
+            for s, a, r, n, done in zip(
+                s_all.tolist(),
+                a_all.tolist(),
+                rewards.tolist(),
+                n_all.tolist(),
+                terminal.tolist(),
+                strict=True,
+            ):
+                if not self.mask[s, a]:
+                    continue  # a mirrored pair outside the space
+                target = r if done else r + self.gamma * self.q[n].max()
+                old = self.q[s, a]
+                new = self.alpha * target + (1.0 - self.alpha) * old  # Eq. 4
+                self.q[s, a] = new
+                largest = max(largest, abs(new - old))
+                self.visits[s, a] += 1
+                self.model_reward_sum[s, a] += r
+                self.model_count[s, a] += 1
+                self.model_next[s, a] = n
+                self.model_terminal[s, a] = done
+        self.iteration += len(states)
+        if self.planning_sweeps:
+            largest = max(largest, self.plan(self.planning_sweeps))
+        return largest
+
+    def plan(self, sweeps: int) -> float:
+        """Dyna-Q sweeps of Eq. 4 (alpha 1) over every modelled pair; return the largest change."""
+        s, a = np.nonzero(self.model_count)
+        if len(s) == 0:
+            return 0.0
+        reward = self.model_reward_sum[s, a] / self.model_count[s, a]
+        nxt = self.model_next[s, a].astype(np.int64)
+        live = ~self.model_terminal[s, a]
+        largest = 0.0
+        for _ in range(sweeps):
+            target = reward + np.where(live, self.gamma * self.state_values()[nxt], 0.0)
+            largest = max(largest, float(np.abs(target - self.q[s, a]).max()))
+            self.q[s, a] = target
+        return largest
+
+    # Checkpoints --------------------------------------------------------------
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Everything that defines the agent's state, for a checkpoint."""
+        return {
+            "q": self.q,
+            "visits": self.visits,
+            "mask": self.mask,
+            "iteration": np.array(self.iteration),
+            "generator_state": np.array(json.dumps(self.rng.bit_generator.state)),
+            "model_reward_sum": self.model_reward_sum,
+            "model_count": self.model_count,
+            "model_next": self.model_next,
+            "model_terminal": self.model_terminal,
+        }
+
+    def restore(self, arrays: dict[str, np.ndarray]) -> None:
+        """Take the state saved by :meth:`arrays` (shapes already checked)."""
+        self.q = arrays["q"].copy()
+        self.visits = arrays["visits"].copy()
+        self.iteration = int(arrays["iteration"])
+        self.rng.bit_generator.state = json.loads(str(arrays["generator_state"]))
+        for name in ("model_reward_sum", "model_count", "model_next", "model_terminal"):
+            setattr(self, name, arrays[name].copy())

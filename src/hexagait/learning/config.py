@@ -1,0 +1,195 @@
+"""Training parameters, the presets, and ``config.toml``."""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import tomli_w
+
+from hexagait.atomic import atomic_write_text
+from hexagait.learning.spaces import SPACES
+from hexagait.reward.choice import REWARD_KINDS
+from hexagait.sim.config import SimConfig
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything a training run depends on; saved as the run's ``config.toml``.
+
+    Attributes
+    ----------
+    preset:
+        Name of the preset the run started from (``paper`` or ``default``).
+    iterations:
+        Budget of iterations; one iteration is one transition of one robot
+        (so that counts compare with the paper's).
+    robots:
+        Robots sharing the table, simulated together.
+    space:
+        State-action space (``hexagait.learning.spaces.SPACES``).
+    reward:
+        ``fuzzy``, ``crisp`` or a rule file's path.
+    epsilon_start, epsilon_end, epsilon_decay_iterations:
+        Exploration: linear decay from start to end; decay 0 keeps it at start.
+    alpha, gamma:
+        Learning rate and discount of Eq. 4.
+    seed:
+        Seeds exploration, tie-breaking and nothing else (the physics is deterministic).
+    initial_q:
+        Initial value of every allowed pair (optimism explores).
+    mirror:
+        Learn each transition's left-right mirror image too.
+    planning_sweeps:
+        Dyna-Q sweeps over the learned model after each step (0: plain Q-learning).
+    horizon:
+        Transitions after which a robot is reset to s0 (0: only on a fall or divergence).
+    eval_every:
+        Iterations between greedy-gait evaluations and metrics rows.
+    checkpoint_every:
+        Iterations between checkpoints (a multiple of ``eval_every``).
+    eval_transitions:
+        Transitions of each greedy-gait evaluation, from s0.
+    patience:
+        Convergence: evaluations in a row with the same greedy cycle and speed...
+    convergence_tol:
+        ...and a largest |dQ| of each window below this.
+    stop_on_convergence:
+        End the run once converged.
+    sim:
+        The simulator's configuration.
+    """
+
+    preset: str = "default"
+    iterations: int = 50_000
+    robots: int = 64
+    space: str = "reduced"
+    reward: str = "fuzzy"
+    epsilon_start: float = 0.2
+    epsilon_end: float = 0.2
+    epsilon_decay_iterations: int = 0
+    alpha: float = 0.1
+    gamma: float = 0.9
+    seed: int = 0
+    initial_q: float = 0.0
+    mirror: bool = False
+    planning_sweeps: int = 0
+    horizon: int = 0
+    eval_every: int = 2048
+    checkpoint_every: int = 8192
+    eval_transitions: int = 40
+    patience: int = 4
+    convergence_tol: float = 0.05
+    stop_on_convergence: bool = True
+    sim: SimConfig = field(default_factory=SimConfig)
+
+    def __post_init__(self) -> None:
+        checks = [
+            (self.iterations >= 1, f"iterations must be at least 1, got {self.iterations}"),
+            (self.robots >= 1, f"robots must be at least 1, got {self.robots}"),
+            (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
+            (
+                self.reward in REWARD_KINDS[:2] or self.reward.endswith(".toml"),
+                f"reward must be fuzzy, crisp or a .toml rule file, got {self.reward!r}",
+            ),
+            (
+                0.0 <= self.epsilon_start <= 1.0,
+                f"epsilon must be in [0, 1], got {self.epsilon_start}",
+            ),
+            (
+                0.0 <= self.epsilon_end <= 1.0,
+                f"epsilon end must be in [0, 1], got {self.epsilon_end}",
+            ),
+            (self.epsilon_decay_iterations >= 0, "epsilon decay must be non-negative"),
+            (0.0 < self.alpha <= 1.0, f"alpha must be in (0, 1], got {self.alpha}"),
+            (0.0 <= self.gamma < 1.0, f"gamma must be in [0, 1), got {self.gamma}"),
+            (self.planning_sweeps >= 0, "planning sweeps must be non-negative"),
+            (self.horizon >= 0, "horizon must be non-negative"),
+            (self.eval_every >= 1, "eval_every must be at least 1"),
+            (
+                self.checkpoint_every >= self.eval_every
+                and self.checkpoint_every % self.eval_every == 0,
+                "checkpoint_every must be a multiple of eval_every",
+            ),
+            (self.eval_transitions >= 8, "eval_transitions must be at least 8"),
+            (self.patience >= 1, "patience must be at least 1"),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(message)
+
+    def to_toml(self) -> str:
+        """The configuration as TOML, the simulator in its own table."""
+        data = dataclasses.asdict(self)
+        sim = {k: v for k, v in data.pop("sim").items() if v is not None}
+        return tomli_w.dumps({"train": data, "sim": sim})
+
+    def save(self, path: str | Path) -> None:
+        """Write ``config.toml`` atomically."""
+        atomic_write_text(path, self.to_toml())
+
+    @classmethod
+    def load(cls, path: str | Path) -> TrainConfig:
+        """Read a ``config.toml`` (unknown keys are an error naming them)."""
+        try:
+            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ValueError(f"{path}: cannot read the configuration ({exc})") from None
+        return cls.from_dict(data.get("train", {}), data.get("sim", {}), source=str(path))
+
+    @classmethod
+    def from_dict(
+        cls, train: dict[str, object], sim: dict[str, object] | None = None, source: str = "config"
+    ) -> TrainConfig:
+        """Build from plain tables, checking the keys."""
+        names = {f.name for f in dataclasses.fields(cls)} - {"sim"}
+        unknown = set(train) - names
+        sim_names = {f.name for f in dataclasses.fields(SimConfig)}
+        unknown |= {f"sim.{k}" for k in set(sim or {}) - sim_names}
+        if unknown:
+            raise ValueError(f"{source}: unknown setting {', '.join(sorted(unknown))}")
+        return cls(**train, sim=SimConfig(**(sim or {})))  # type: ignore[arg-type]
+
+
+PRESETS: dict[str, dict[str, object]] = {
+    # The paper's setting, literally: the full space, constant epsilon 0.2, the
+    # fuzzy reward, 150,000 iterations, plain Q-learning.
+    "paper": {
+        "preset": "paper",
+        "iterations": 150_000,
+        "space": "full",
+        "epsilon_start": 0.2,
+        "epsilon_end": 0.2,
+        "alpha": 0.1,
+        "gamma": 0.9,
+        "stop_on_convergence": False,
+    },
+    # The fastest configuration measured to learn a gait at least as fast as
+    # the tripod (docs/results.md): the reduced space, optimistic values,
+    # mirror symmetry, Dyna-Q planning, and a reset to s0 every 40 transitions
+    # so that standing up is learned as well as walking.
+    "default": {
+        "preset": "default",
+        "iterations": 50_000,
+        "space": "reduced",
+        "epsilon_start": 0.2,
+        "epsilon_end": 0.0,
+        "epsilon_decay_iterations": 20_000,
+        "alpha": 0.5,
+        "gamma": 0.9,
+        "initial_q": 2.0,
+        "mirror": True,
+        "planning_sweeps": 3,
+        "horizon": 40,
+    },
+}
+
+
+def preset_config(name: str, **overrides: object) -> TrainConfig:
+    """A preset with some settings changed."""
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; one of {', '.join(PRESETS)}")
+    settings = {**PRESETS[name], **{k: v for k, v in overrides.items() if v is not None}}
+    return TrainConfig(**settings)  # type: ignore[arg-type]

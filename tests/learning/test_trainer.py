@@ -1,0 +1,109 @@
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from hexagait.learning.checkpoint import load_checkpoint
+from hexagait.learning.config import TrainConfig, preset_config
+from hexagait.learning.trainer import Trainer, cycle_text
+
+SMALL = {
+    "robots": 8,
+    "iterations": 1024,
+    "eval_every": 256,
+    "checkpoint_every": 512,
+    "eval_transitions": 8,
+}
+
+
+def read_metrics(run):
+    with open(run / "metrics.csv", newline="") as handle:
+        return list(csv.reader(handle))
+
+
+def small(**kw):
+    return preset_config("default", **{**SMALL, **kw})
+
+
+def test_same_seed_gives_a_byte_identical_agent(tmp_path):
+    for name in ("a", "b"):
+        Trainer.create(small(seed=5), tmp_path / name).run()
+    assert (tmp_path / "a" / "agent.npz").read_bytes() == (
+        tmp_path / "b" / "agent.npz"
+    ).read_bytes()
+    Trainer.create(small(seed=6), tmp_path / "c").run()
+    assert (tmp_path / "c" / "agent.npz").read_bytes() != (
+        tmp_path / "a" / "agent.npz"
+    ).read_bytes()
+
+
+def test_resume_equals_an_uninterrupted_run(tmp_path):
+    Trainer.create(small(seed=2), tmp_path / "whole").run()
+    Trainer.create(small(seed=2, iterations=512), tmp_path / "split").run()
+    Trainer.resume(tmp_path / "split", iterations=1024).run()
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    assert (whole / "agent.npz").read_bytes() == (split / "agent.npz").read_bytes()
+    rows = [read_metrics(run)[1:] for run in (whole, split)]
+    assert [r[:8] for r in rows[0]] == [r[:8] for r in rows[1]]  # all but wall time
+
+
+def test_run_directory_files(tmp_path):
+    result = Trainer.create(small(), tmp_path / "run").run()
+    run = tmp_path / "run"
+    config = TrainConfig.load(run / "config.toml")
+    assert config == small()
+    arrays = load_checkpoint(run / "agent.npz")
+    assert int(arrays["iteration"]) == result.iterations == 1024
+    header, *rows = read_metrics(run)
+    assert header[:3] == ["iteration", "epsilon", "mean_reward"] and len(rows) == 4
+    with pytest.raises(ValueError, match="already holds a run"):
+        Trainer.create(small(), run)
+
+
+def test_killed_run_leaves_a_loadable_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    command = [
+        sys.executable,
+        "-m",
+        "hexagait",
+        "train",
+        "--out",
+        str(run),
+        "--robots",
+        "8",
+        "--iterations",
+        "1000000",
+    ]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while not (run / "agent.npz").exists() and time.time() < deadline:
+            time.sleep(0.2)
+        time.sleep(0.5)
+    finally:
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait()
+    arrays = load_checkpoint(run / "agent.npz")
+    assert int(arrays["iteration"]) >= 8192
+    resumed = Trainer.resume(run, iterations=int(arrays["iteration"]) + 64)
+    assert resumed.agent.iteration == int(arrays["iteration"])
+
+
+def test_default_preset_learns_the_tripod_from_s0(tmp_path):
+    from hexagait.analysis.compare import compare_with_tripod
+    from hexagait.gaits import GAITS, cycle_states
+    from hexagait.learning.trainer import greedy_policy
+
+    trainer = Trainer.create(preset_config("default", iterations=30_000, seed=0), tmp_path / "run")
+    result = trainer.run()
+    tripod = tuple(sorted(cycle_states(GAITS["tripod"])))
+    assert tuple(sorted(result.greedy_cycle)) == tripod, cycle_text(result.greedy_cycle)
+    assert result.converged_at is not None and result.converged_at <= 30_000
+    comparison = compare_with_tripod(trainer.evaluator, greedy_policy(result.agent, 0))
+    assert comparison.speed_ratio >= 1.0 - 1e-9
+    assert abs(comparison.learned.heading_drift_deg) <= 5.0
+    assert comparison.learned.falls == 0 and comparison.learned.body_contacts_after_standing == 0
