@@ -19,10 +19,12 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@ $(VENV)/.installed
 
-# The main job: train the default preset into runs/default (evaluation and the
-# report join it as they land).
+# The main job: train the default preset into runs/default, evaluate it on the
+# dynamic model against the scripted tripod, and write the figures and report.
 run: $(VENV)/.installed
 	$(BIN)/hexagait train --preset default --out runs/default --force
+	$(BIN)/hexagait evaluate runs/default
+	$(BIN)/hexagait report runs/default
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m ruff check src tests bench

@@ -26,6 +26,7 @@ from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES
 
 WARMUP_ROUNDS = 3
+TRAINING_ITERATIONS = 8192 * 2
 
 
 def paired_rates(
@@ -53,10 +54,45 @@ def paired_rates(
     return robots / statistics.median(env_s), robots / statistics.median(bare_s)
 
 
+def training_rates(robots: int, rounds: int) -> tuple[float, float]:
+    """Transitions/s of the whole training loop (default preset: selection, physics, reward,
+    updates, Dyna-Q planning, greedy evaluations, checkpoints) and of bare rollouts of the
+    same robots, alternated ``rounds`` times; the best of each."""
+    import tempfile
+
+    from hexagait.learning.config import preset_config
+    from hexagait.learning.trainer import Trainer
+
+    best_train = best_bare = 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(rounds):
+            config = preset_config("default", robots=robots, iterations=TRAINING_ITERATIONS)
+            config = type(config)(**{**config.__dict__, "stop_on_convergence": False})
+            trainer = Trainer.create(config, f"{tmp}/run{r}")
+            start = time.perf_counter()
+            result = trainer.run()
+            best_train = max(best_train, result.iterations / (time.perf_counter() - start))
+            sim = trainer.env.simulator
+            rng = np.random.default_rng(r)
+            threads = sim.config.thread_count(robots)
+            datas = [mujoco.MjData(sim.model) for _ in range(threads)]
+            steps = result.iterations // robots
+            batches = [
+                sim.controls(sim.commanded, rng.integers(0, N_STATES, robots)) for _ in range(8)
+            ]
+            with rollout.Rollout(nthread=threads) as runner:
+                start = time.perf_counter()
+                for i in range(steps):
+                    runner.rollout([sim.model] * robots, datas, sim.physics, batches[i % 8])
+                best_bare = max(best_bare, steps * robots / (time.perf_counter() - start))
+    return best_train, best_bare
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", type=int, default=64)
     parser.add_argument("--rounds", type=int, default=40)
+    parser.add_argument("--training-rounds", type=int, default=2)
     args = parser.parse_args()
 
     vector = gym.make_vec(
@@ -85,6 +121,10 @@ def main() -> None:
     print(f"single env:                 {single_rate:9,.0f} transitions/s")
     print(f"bare rollout (1 robot):     {single_limit:9,.0f} transitions/s")
     print(f"ratio single env / limit:   {single_rate / single_limit:.3f}")
+    train_rate, train_limit = training_rates(args.robots, args.training_rounds)
+    print(f"training, default preset:   {train_rate:9,.0f} transitions/s (iterations/s)")
+    print(f"bare rollout, same robots:  {train_limit:9,.0f} transitions/s")
+    print(f"ratio training / limit:     {train_rate / train_limit:.3f}")
 
 
 if __name__ == "__main__":

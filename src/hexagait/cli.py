@@ -353,7 +353,13 @@ def train(
                 **{**chosen.__dict__, **{k: v for k, v in overrides.items() if v is not None}}
             )
             if force:
-                for name in ("agent.npz", "metrics.csv", "config.toml"):
+                for name in (
+                    "agent.npz",
+                    "metrics.csv",
+                    "config.toml",
+                    "evaluation.json",
+                    "report.html",
+                ):
                     (out / name).unlink(missing_ok=True)
             trainer = Trainer.create(chosen, out)
             run_dir = out
@@ -428,6 +434,47 @@ def _run_training(trainer: Trainer, run_dir: Path) -> None:
         f"body contacts after standing {learned.body_contacts_after_standing}"
     )
     console.print(f"run: {run_dir}")
+
+
+@app.command()
+def evaluate(
+    run: Annotated[Path, typer.Argument(help="A training run directory.")],
+    transitions: Annotated[int, typer.Option(help="Transitions of each walk.")] = 120,
+    starts: Annotated[int, typer.Option(help="Also walk from this many random stable states.")] = 0,
+) -> None:
+    """Walk the learned greedy policy and the scripted tripod from s0; write evaluation.json."""
+    from hexagait.analysis.evaluate import EVALUATION_FILE, evaluate_run
+
+    with user_errors():
+        result = evaluate_run(run, transitions, starts)
+    learned, tripod = result["learned"], result["tripod"]
+    gait = learned.get("gait", {})
+    console.print(
+        f"learned: {learned['speed_m_s']:.4f} m/s, {learned['distance_m']:+.3f} m in "
+        f"{learned['transitions']} transitions, "
+        f"heading drift {learned['heading_drift_deg']:+.2f} deg, falls {learned['falls']}; "
+        f"gait {gait.get('gait_class', '-')}: {result['learned_cycle_text'] or '-'}"
+    )
+    console.print(
+        f"tripod:  {tripod['speed_m_s']:.4f} m/s; "
+        f"learned / tripod speed {result['speed_ratio']:.3f}"
+    )
+    for other in result["from_random_stable_states"]:
+        console.print(
+            f"  from {other['start']}: {other['speed_m_s']:.4f} m/s, falls {other['falls']}, "
+            f"cycle {'>'.join(other['cycle']) or '-'}"
+        )
+    console.print(f"wrote {Path(run) / EVALUATION_FILE}")
+
+
+@app.command()
+def report(run: Annotated[Path, typer.Argument(help="A training run directory.")]) -> None:
+    """Write the run's figures (PNG, SVG) and a self-contained report.html."""
+    from hexagait.viz.report import write_report
+
+    with user_errors(), console.status("figures and report"):
+        page = write_report(run)
+    console.print(f"wrote {page} and {Path(run) / 'figures'}")
 
 
 def main() -> None:

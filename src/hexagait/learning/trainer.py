@@ -263,12 +263,14 @@ class Trainer:
     ) -> None:
         cycle, speed = self.evaluate_greedy()
         self.last_speed = speed
-        if cycle and cycle == self.streak_cycle and largest_dq < self.config.convergence_tol:
+        steady = bool(cycle) and largest_dq < self.config.convergence_tol
+        if steady and self.streak > 0 and cycle == self.streak_cycle:
             self.streak += 1
+        elif steady:
+            self.streak, self.streak_start = 1, self.agent.iteration
         else:
-            self.streak_cycle = cycle
-            self.streak = 1 if largest_dq < self.config.convergence_tol and cycle else 0
-            self.streak_start = self.agent.iteration
+            self.streak = 0
+        self.streak_cycle = cycle
         if self.converged_at is None and self.streak >= self.config.patience:
             self.converged_at = self.streak_start
         metrics.writerow(

@@ -1,0 +1,165 @@
+"""``RUN/report.html``: one self-contained page (figures embedded) that opens with no server."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+
+from hexagait.analysis.evaluate import EVALUATION_FILE, evaluate_run, load_agent
+from hexagait.atomic import atomic_write_text
+from hexagait.learning.checkpoint import load_checkpoint
+from hexagait.learning.trainer import AGENT_FILE, CONFIG_FILE, METRICS_FILE
+from hexagait.reward import DEFAULT_RULES, load_rules
+from hexagait.reward.surface import reward_surface
+from hexagait.viz.figures import (
+    plot_cycle_footprints,
+    plot_gait_diagram,
+    plot_learning_curve,
+    plot_q_table,
+    plot_trajectory,
+    read_metrics,
+)
+from hexagait.viz.reward_surface import plot_reward_surface
+
+PAPER_CONVERGENCE_ITERATIONS = 150_000
+REPORT_FILE = "report.html"
+FIGURES = (
+    ("reward_surface", "Reward over forward progress and tilt (the paper's Fig. 4)"),
+    ("q_table", "Q values and explored state-action pairs (the paper's Fig. 7)"),
+    ("trajectory", "Evaluated trajectories (the paper's Fig. 8)"),
+    ("gait_diagram", "Gait diagram of the learned policy"),
+    ("learning_curve", "Learning curve"),
+    ("cycle_footprints", "The learned gait cycle"),
+)
+
+
+def make_figures(run_dir: str | Path) -> dict[str, Path]:
+    """Write every figure of a run as PNG and SVG under ``RUN/figures``; return the PNGs."""
+    run = Path(run_dir)
+    if not (run / EVALUATION_FILE).is_file():
+        evaluate_run(run)
+    evaluation = json.loads((run / EVALUATION_FILE).read_text(encoding="utf-8"))
+    agent, config = load_agent(run)
+    converged = int(load_checkpoint(run / AGENT_FILE)["converged_at"])
+    out = run / "figures"
+    out.mkdir(exist_ok=True)
+    rules = (
+        load_rules(DEFAULT_RULES if config.reward == "fuzzy" else config.reward)
+        if config.reward != "crisp"
+        else None
+    )
+    pngs: dict[str, Path] = {}
+    for suffix in ("png", "svg"):
+        if rules is not None:
+            plot_reward_surface(reward_surface(rules), out / f"reward_surface.{suffix}")
+        plot_q_table(agent.q, agent.visits, out / f"q_table.{suffix}")
+        plot_trajectory(evaluation, out / f"trajectory.{suffix}")
+        sensed = evaluation["learned"]["trajectory"]["sensed"][:32]
+        plot_gait_diagram(sensed, evaluation["transition_s"], out / f"gait_diagram.{suffix}")
+        plot_learning_curve(
+            read_metrics(run / METRICS_FILE),
+            out / f"learning_curve.{suffix}",
+            tripod_speed_m_s=evaluation["tripod"]["speed_m_s"],
+            converged_at=None if converged < 0 else converged,
+        )
+        plot_cycle_footprints(evaluation["learned"]["cycle"], out / f"cycle_footprints.{suffix}")
+    for name, _ in FIGURES:
+        if (out / f"{name}.png").is_file():
+            pngs[name] = out / f"{name}.png"
+    return pngs
+
+
+def _table(rows: list[tuple[str, object]]) -> str:
+    body = "".join(
+        f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows
+    )
+    return f"<table>{body}</table>"
+
+
+def write_report(run_dir: str | Path) -> Path:
+    """Figures, then the report page; returns its path."""
+    run = Path(run_dir)
+    pngs = make_figures(run)
+    evaluation = json.loads((run / EVALUATION_FILE).read_text(encoding="utf-8"))
+    checkpoint = load_checkpoint(run / AGENT_FILE)
+    converged = int(checkpoint["converged_at"])
+    learned, tripod = evaluation["learned"], evaluation["tripod"]
+    gait = learned.get("gait", {})
+    key_numbers = [
+        ("learned / tripod speed (from s0)", f"{evaluation['speed_ratio']:.4f}"),
+        ("learned speed", f"{learned['speed_m_s']:.4f} m/s"),
+        ("scripted tripod speed", f"{tripod['speed_m_s']:.4f} m/s"),
+        ("iterations run", f"{evaluation['iterations']:,}"),
+        ("converged at", f"{converged:,}" if converged >= 0 else "not converged"),
+        ("gait class", gait.get("gait_class", "-")),
+        ("heading drift", f"{learned['heading_drift_deg']:+.2f} deg"),
+        ("sideways drift", f"{learned['sideways_drift_m']:+.3f} m"),
+        ("max tilt", f"{learned['max_tilt_deg']:.2f} deg"),
+        ("falls", learned["falls"]),
+        (
+            "stride",
+            "-"
+            if learned.get("stride_length_m") is None
+            else f"{learned['stride_length_m']:.3f} m in {learned['stride_period_s']:.2f} s",
+        ),
+        ("duty factors (L1..R3)", ", ".join(f"{d:.2f}" for d in gait.get("duty_factor", []))),
+        (
+            "stability margin along the cycle",
+            "-"
+            if gait.get("min_margin_m") is None
+            else f"min {gait['min_margin_m'] * 1e3:.0f} mm, "
+            f"mean {gait['mean_margin_m'] * 1e3:.0f} mm",
+        ),
+    ]
+    paper_iterations = f"{PAPER_CONVERGENCE_ITERATIONS:,}"
+    if converged >= 0:
+        share = converged / PAPER_CONVERGENCE_ITERATIONS
+        paper = (
+            f"{converged:,} iterations against the paper's about {paper_iterations} ({share:.0%})"
+        )
+    else:
+        paper = (
+            f"not converged in {evaluation['iterations']:,} iterations "
+            f"(the paper: about {paper_iterations})"
+        )
+    config_text = (run / CONFIG_FILE).read_text(encoding="utf-8")
+    figures_html = "".join(
+        f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,"
+        f"{base64.b64encode(pngs[name].read_bytes()).decode()}'><figcaption>{html.escape(caption)}</figcaption></figure>"
+        for name, caption in FIGURES
+        if name in pngs
+    )
+    cycle = " &rarr; ".join(html.escape(s) for s in learned["cycle"]) or "no cycle"
+    page = f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>hexagait run {html.escape(run.name)}</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+th, td {{ text-align: left; padding: 0.25em 0.8em; border-bottom: 1px solid #ddd; }}
+figure {{ margin: 2em 0; }} img {{ max-width: 100%; }}
+figcaption {{ color: #555; font-size: 0.9em; }}
+code, pre {{ background: #f4f4f4; padding: 0.2em 0.4em; }}
+.cycle {{ font-family: monospace; font-size: 1.2em; }}
+</style>
+<script>
+// Marks whether every figure decoded: read by the tests through headless Chromium.
+window.addEventListener("load", () => {{
+  const ok = [...document.images].every(i => i.complete && i.naturalWidth > 0);
+  document.body.dataset.images = ok ? "loaded" : "broken";
+}});
+</script></head><body>
+<h1>hexagait run <code>{html.escape(run.name)}</code></h1>
+<p>A six-legged robot learned to walk by tabular Q-learning with a fuzzy reward
+(the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
+each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
+on the floor).</p>
+<h2>Key numbers</h2>{_table(key_numbers)}
+<h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
+<p>Convergence: {html.escape(paper)}.</p>
+<h2>Figures</h2>{figures_html}
+<h2>What was run</h2><pre>{html.escape(config_text)}</pre>
+</body></html>
+"""
+    return atomic_write_text(run / REPORT_FILE, page)

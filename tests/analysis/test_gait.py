@@ -1,0 +1,57 @@
+import numpy as np
+import pytest
+
+from hexagait.analysis.gait import analyse_cycle, stride
+from hexagait.analysis.rollout import gait_cycle
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.states import center_of_mass_m, parse_state, stability_margin, support_polygon
+
+
+def test_scripted_tripod_is_a_tripod_with_half_duty_and_half_cycle_offsets():
+    analysis = analyse_cycle(tuple(cycle_states(GAITS["tripod"])))
+    assert analysis.gait_class == "tripod"
+    assert analysis.duty_factor == (0.5,) * 6
+    # L1, L3, R2 lift together; L2, R1, R3 half a cycle later.
+    assert analysis.phase == (0.0, 0.5, 0.0, 0.5, 0.0, 0.5)
+    assert set(analysis.swing_groups) == {("L1", "L3", "R2"), ("L2", "R1", "R3")}
+
+
+def test_other_scripted_gaits_are_classed():
+    assert analyse_cycle(tuple(cycle_states(GAITS["tetrapod"]))).gait_class == "tetrapod"
+    wave = analyse_cycle(tuple(cycle_states(GAITS["wave"])))
+    assert wave.gait_class == "wave" and wave.duty_factor == (0.75,) * 6
+
+
+def test_a_cycle_that_never_lifts_a_leg_has_no_stride():
+    standing = (parse_state("FBFBFB"),)
+    length, period = stride(standing, speed_m_s=0.0, transition_s=0.4)
+    assert length is None and period == pytest.approx(0.4)
+    assert analyse_cycle(standing).gait_class == "free"
+    assert analyse_cycle(standing).duty_factor == (1.0,) * 6
+    tripod = tuple(cycle_states(GAITS["tripod"]))
+    assert stride(tripod, 0.075, 0.4)[0] == pytest.approx(0.075 * 1.6)
+
+
+def test_stability_margin_of_a_known_state_by_hand():
+    # All six feet at FRONT: a hexagon; the nearest edge to the centre of mass.
+    state = parse_state("FFFFFF")
+    polygon = support_polygon(state)
+    com = center_of_mass_m(state)[:2]
+    best = np.inf
+    for a, b in zip(polygon, np.roll(polygon, -1, axis=0), strict=True):
+        edge = b - a
+        normal = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)
+        best = min(best, abs(np.dot(com - a, normal)))
+    assert stability_margin(state) == pytest.approx(best, abs=1e-12)
+    analysis = analyse_cycle(tuple(cycle_states(GAITS["tripod"])))
+    assert analysis.min_margin_m == pytest.approx(
+        min(stability_margin(s) for s in cycle_states(GAITS["tripod"]))
+    )
+
+
+def test_gait_cycle_of_a_walk():
+    tripod = cycle_states(GAITS["tripod"])
+    walk = [parse_state("FBFBFB"), *tripod * 3]
+    cycle = gait_cycle(walk, start=0)
+    assert sorted(cycle) == sorted(tripod) and cycle[0] == min(tripod)
+    assert gait_cycle([1, 2, 3], start=0) == ()

@@ -1,0 +1,97 @@
+import json
+import os
+import re
+import shutil
+import subprocess
+
+import matplotlib.image
+import pytest
+
+from hexagait.analysis.evaluate import evaluate_run
+from hexagait.learning.config import preset_config
+from hexagait.learning.trainer import Trainer
+from hexagait.viz.report import FIGURES, write_report
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+HEADLESS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking"]
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("report") / "run"
+    config = preset_config(
+        "default",
+        robots=8,
+        iterations=2048,
+        eval_every=256,
+        checkpoint_every=512,
+        eval_transitions=8,
+    )
+    Trainer.create(config, run).run()
+    evaluate_run(run, transitions=24, starts=2)
+    write_report(run)
+    return run
+
+
+def test_evaluation_has_the_gait_analysis(run):
+    evaluation = json.loads((run / "evaluation.json").read_text())
+    learned = evaluation["learned"]
+    for key in (
+        "distance_m",
+        "speed_m_s",
+        "heading_drift_deg",
+        "sideways_drift_m",
+        "mean_tilt_deg",
+        "max_tilt_deg",
+        "falls",
+        "cycle",
+    ):
+        assert key in learned
+    assert evaluation["tripod"]["gait"]["gait_class"] == "tripod"
+    assert evaluation["tripod"]["gait"]["duty_factor"] == [0.5] * 6
+    assert len(evaluation["from_random_stable_states"]) == 2
+    assert evaluation["speed_ratio"] == pytest.approx(
+        learned["speed_m_s"] / evaluation["tripod"]["speed_m_s"]
+    )
+
+
+@pytest.mark.parametrize("name", [name for name, _ in FIGURES])
+def test_each_figure_is_drawn_with_labelled_axes(run, name):
+    pixels = matplotlib.image.imread(run / "figures" / f"{name}.png")
+    assert pixels.std() > 0.02, f"{name} looks blank"
+    svg = (run / "figures" / f"{name}.svg").read_text()
+    labels = {
+        "reward_surface": ["forward (m)", "tilt (deg)", "reward"],
+        "q_table": ["state index", "target state index", "visits"],
+        "trajectory": ["x (m)", "y (m)"],
+        "gait_diagram": ["time (s)", "leg"],
+        "learning_curve": ["iterations", "speed (m/s)", "mean reward"],
+        "cycle_footprints": ["x (m)", "y (m)"],
+    }[name]
+    for label in labels:
+        assert label in svg, f"{name}: no {label!r}"
+
+
+def test_report_is_self_contained(run):
+    page = (run / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == len(FIGURES)
+    assert not re.search(r"""src=['"](?!data:)""", page)  # nothing loaded from elsewhere
+    assert "150,000" in page and "Key numbers" in page
+
+
+@pytest.mark.skipif(CHROMIUM is None and not os.environ.get("CI"), reason="needs Debian's chromium")
+def test_report_renders_in_headless_chromium_with_every_image(run):
+    assert CHROMIUM is not None, "CI installs chromium (.ci/run)"
+    url = (run / "report.html").resolve().as_uri()
+    profile = run / "chromium-profile"
+    common = [CHROMIUM, *HEADLESS, f"--user-data-dir={profile}", "--virtual-time-budget=5000"]
+    dom = subprocess.run([*common, "--dump-dom", url], capture_output=True, text=True, timeout=120)
+    assert 'data-images="loaded"' in dom.stdout, dom.stderr[-2000:]
+    shot = run / "report.png"
+    subprocess.run(
+        [*common, f"--screenshot={shot}", "--window-size=1200,2400", url],
+        capture_output=True,
+        timeout=120,
+        check=True,
+    )
+    assert shot.stat().st_size > 10_000
