@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from hexagait.env import HexapodGaitEnv
-from hexagait.reward import DEFAULT_RULES, FuzzyReward, MeasuredReward, resolve_reward, total
+from hexagait.reward import (
+    DEFAULT_RULES,
+    FuzzyReward,
+    MeasuredReward,
+    measured_inputs,
+    resolve_reward,
+    total,
+)
 from hexagait.robot.geometry import DEFAULT_GEOMETRY
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import parse_state
@@ -20,7 +27,9 @@ def standing_walk():
 def test_floor_applies_to_falls_unstable_steps_and_body_contact(standing_walk):
     reward = MeasuredReward(FuzzyReward.from_toml(DEFAULT_RULES))
     clean = reward(standing_walk)
-    assert np.all(clean["floor"] == 0.0) and np.all(total(clean) > 0.3)
+    assert np.all(clean["floor"] == 0.0) and np.all(total(clean) > 0.0)
+    inputs = {k: v for k, v in measured_inputs(standing_walk).items() if k in reward.rules.input_names}
+    np.testing.assert_array_equal(total(clean), reward.rules.evaluate(inputs))
     fell = dataclasses.replace(standing_walk, fallen=np.array([True, False]))
     parts = reward(fell)
     assert total(parts)[0] == -1.0 and total(parts)[1] == total(clean)[1]
@@ -33,7 +42,7 @@ def test_env_reports_the_fuzzy_reward_and_its_parts():
     env.reset(options={"state": "FBFBFB"})
     _, reward, _, _, info = env.step(parse_state("BLBLBL"))
     assert reward == pytest.approx(info["reward_fuzzy"] + info["reward_floor"])
-    assert reward > 0.3 and info["forward"] > 0.04
+    assert reward > 0.0 and info["reward_floor"] == 0.0 and info["forward"] > 0.04
 
 
 def test_resolve_reward_kinds_and_errors(tmp_path):

@@ -53,9 +53,9 @@ class TrainConfig:
     eval_transitions:
         Transitions of each greedy-gait evaluation, from s0.
     patience:
-        Convergence: evaluations in a row with the same greedy cycle and speed...
+        Convergence: evaluations in a row with the same greedy cycle...
     convergence_tol:
-        ...and a largest |dQ| of each window below this.
+        ...whose pairs' Q values moved by less than this between evaluations.
     stop_on_convergence:
         End the run once converged.
     sim:

@@ -4,8 +4,12 @@ Convergence, as this trainer defines it: at every evaluation (``eval_every``
 iterations) the greedy policy walks ``eval_transitions`` transitions from s0
 in its own simulator; its gait cycle is the loop of sensed states it settles
 into. The run has converged when, for ``patience`` evaluations in a row, that
-cycle is the same and the largest |dQ| of each window is below
-``convergence_tol``. The iteration reported is the first of that streak.
+cycle is the same and the Q values of its pairs (each cycle state with its
+greedy action) moved by less than ``convergence_tol`` since the evaluation
+before. The iteration reported is the first of that streak. (The largest
+|dQ| over the whole table is reported too, but a constant exploration rate
+keeps giving first updates to never-tried pairs of a 531,441-pair table, so it
+does not settle; the values the learned gait stands on do.)
 """
 
 from __future__ import annotations
@@ -117,6 +121,7 @@ class Trainer:
         self.evaluator = TransitionSimulator(1, config.sim)
         self.observations = self.env.reset(seed=config.seed)[0]
         self.streak_cycle: tuple[int, ...] = ()
+        self.cycle_values = np.zeros(0)
         self.streak = 0
         self.streak_start = 0
         self.converged_at: int | None = None
@@ -159,6 +164,7 @@ class Trainer:
         trainer.observations = arrays["observations"].copy()
         trainer.streak_cycle = tuple(int(s) for s in arrays["streak_cycle"])
         trainer.streak, trainer.streak_start = int(arrays["streak"]), int(arrays["streak_start"])
+        trainer.cycle_values = arrays["cycle_values"].copy()
         converged = int(arrays["converged_at"])
         trainer.converged_at = None if converged < 0 else converged
         trainer.last_speed = float(arrays["last_speed"])
@@ -186,6 +192,7 @@ class Trainer:
             observations=self.observations,
             streak_cycle=np.array(self.streak_cycle, dtype=np.int64),
             streak=np.array(self.streak),
+            cycle_values=self.cycle_values,
             streak_start=np.array(self.streak_start),
             converged_at=np.array(-1 if self.converged_at is None else self.converged_at),
             last_speed=np.array(self.last_speed),
@@ -194,11 +201,14 @@ class Trainer:
 
     # Learning -----------------------------------------------------------------
 
-    def evaluate_greedy(self) -> tuple[tuple[int, ...], float]:
-        """The greedy policy's gait cycle from s0 and its speed over the second half of the walk."""
+    def evaluate_greedy(self) -> tuple[tuple[int, ...], float, np.ndarray]:
+        """The greedy policy's gait cycle from s0, its speed over the second half of the walk,
+        and the Q values of the cycle's (state, greedy action) pairs."""
         policy = greedy_policy(self.agent, self.config.seed)
         run = run_policy(self.evaluator, policy, self.config.eval_transitions)
-        return gait_cycle(run.sensed), run.speed_m_s(skip=self.config.eval_transitions // 2)
+        cycle = gait_cycle(run.sensed)
+        values = np.array([self.agent.q[s, policy(s)] for s in cycle])
+        return cycle, run.speed_m_s(skip=self.config.eval_transitions // 2), values
 
     def run(self, on_progress: Callable[[Progress], None] | None = None) -> TrainResult:
         """Train until the budget is spent (or convergence, if configured)."""
@@ -261,9 +271,12 @@ class Trainer:
         largest_dq: float,
         started: float,
     ) -> None:
-        cycle, speed = self.evaluate_greedy()
+        cycle, speed, values = self.evaluate_greedy()
         self.last_speed = speed
-        steady = bool(cycle) and largest_dq < self.config.convergence_tol
+        same = cycle == self.streak_cycle and len(values) == len(self.cycle_values)
+        moved = float(np.abs(values - self.cycle_values).max()) if same and cycle else np.inf
+        self.cycle_values = values
+        steady = bool(cycle) and moved < self.config.convergence_tol
         if steady and self.streak > 0 and cycle == self.streak_cycle:
             self.streak += 1
         elif steady:
