@@ -28,7 +28,9 @@ def test_floor_applies_to_falls_unstable_steps_and_body_contact(standing_walk):
     reward = MeasuredReward(FuzzyReward.from_toml(DEFAULT_RULES))
     clean = reward(standing_walk)
     assert np.all(clean["floor"] == 0.0) and np.all(total(clean) > 0.0)
-    inputs = {k: v for k, v in measured_inputs(standing_walk).items() if k in reward.rules.input_names}
+    inputs = {
+        k: v for k, v in measured_inputs(standing_walk).items() if k in reward.rules.input_names
+    }
     np.testing.assert_array_equal(total(clean), reward.rules.evaluate(inputs))
     fell = dataclasses.replace(standing_walk, fallen=np.array([True, False]))
     parts = reward(fell)
