@@ -20,11 +20,14 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	touch $@ $(VENV)/.installed
 
 # The main job: train the default preset into runs/default, evaluate it on the
-# dynamic model against the scripted tripod, and write the figures and report.
+# dynamic model against the scripted tripod, write the figures and report, and
+# a video where MuJoCo can render offscreen (the leading '-': a missing GL
+# library prints what to install and does not fail the job).
 run: $(VENV)/.installed
 	$(BIN)/hexagait train --preset default --out runs/default --force
 	$(BIN)/hexagait evaluate runs/default
 	$(BIN)/hexagait report runs/default
+	-$(BIN)/hexagait render runs/default --out runs/default/walk.mp4
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m ruff check src tests bench

@@ -4,7 +4,14 @@ Importing the package registers the Gymnasium environment ``hexagait/HexapodGait
 (and its vector entry point).
 """
 
+import os
+import sys
 from importlib.metadata import PackageNotFoundError, version
+
+# MuJoCo picks its GL backend when it is first imported: without a display,
+# render offscreen through EGL unless the user chose otherwise.
+if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium
 

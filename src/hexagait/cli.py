@@ -477,6 +477,35 @@ def report(run: Annotated[Path, typer.Argument(help="A training run directory.")
     console.print(f"wrote {page} and {Path(run) / 'figures'}")
 
 
+@app.command()
+def render(
+    run: Annotated[Path, typer.Argument(help="A training run directory.")],
+    out: Annotated[Path, typer.Option(help="Video file, .mp4 or .gif.")] = Path("walk.mp4"),
+    seconds: Annotated[float, typer.Option(help="Length of the video.")] = 12.0,
+    fps: Annotated[int, typer.Option(help="Frames per second.")] = 25,
+) -> None:
+    """Render the learned gait from s0 with MuJoCo's offscreen renderer."""
+    from hexagait.analysis.evaluate import load_agent
+    from hexagait.learning.trainer import greedy_policy
+    from hexagait.sim.simulator import TransitionSimulator
+    from hexagait.viz.video import render_policy
+
+    with user_errors():
+        agent, config = load_agent(run)
+        try:
+            with console.status(f"rendering {seconds:g} s"):
+                frames = render_policy(
+                    TransitionSimulator(1, config.sim),
+                    greedy_policy(agent, config.seed),
+                    out,
+                    seconds,
+                    fps,
+                )
+        except RuntimeError as exc:
+            raise ValueError(str(exc)) from None
+    console.print(f"wrote {out}: {frames} frames at {fps} fps")
+
+
 def main() -> None:
     """Entry point of the ``hexagait`` console script."""
     app(prog_name="hexagait")

@@ -101,7 +101,7 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
         name=names.TRACK_CAMERA,
         mode="trackcom",
         pos=_fmt(0.0, -0.8, 0.45),
-        xyaxes=_fmt(1, 0, 0, 0, 0.87, 0.49),
+        xyaxes=_fmt(1, 0, 0, 0, 0.49, 0.87),  # looks along +y, 29 deg down
     )
     ET.SubElement(
         torso,
@@ -191,8 +191,8 @@ def scene_xml(
         builtin="checker",
         width="512",
         height="512",
-        rgb1="0.85 0.85 0.85",
-        rgb2="0.7 0.7 0.7",
+        rgb1="0.62 0.66 0.7",
+        rgb2="0.48 0.52 0.56",
     )
     ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="10 10")
     world = ET.SubElement(root, "worldbody")

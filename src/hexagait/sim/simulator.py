@@ -96,6 +96,7 @@ class TransitionSimulator:
         self._runner: rollout.Rollout | None = None
         self._rest: dict[int, tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
+        self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
         self.commanded = np.zeros(n_robots, dtype=np.int64)
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
@@ -205,6 +206,7 @@ class TransitionSimulator:
             self.config.body_contact_threshold_n,
             self.config.fall_tilt_deg,
         )
+        self.last_trajectory = trajectory  # (N, K, nstate), for rendering
         self.physics = trajectory[:, -1].copy()
         self.commanded = actions.copy()
         self.sensed = result.sensed_state.copy()

@@ -1,0 +1,88 @@
+"""A video of the learned gait: MuJoCo offscreen rendering, a tracking camera, leg states."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from PIL import Image, ImageDraw
+
+from hexagait.atomic import atomic_write
+from hexagait.robot import names
+from hexagait.sim.simulator import TransitionSimulator
+from hexagait.states import state_string
+
+NO_GL = (
+    "MuJoCo cannot render offscreen here: install Debian's libegl1 and libegl-mesa0 "
+    "(MUJOCO_GL=egl, the default) or libosmesa6 and set MUJOCO_GL=osmesa"
+)
+
+
+def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as exc:  # MuJoCo raises several kinds when no GL context can be made
+        raise RuntimeError(NO_GL) from exc
+
+
+def render_policy(
+    simulator: TransitionSimulator,
+    policy: Callable[[int], int],
+    path: str | Path,
+    seconds: float = 12.0,
+    fps: int = 25,
+    size: tuple[int, int] = (480, 640),
+) -> int:
+    """Walk ``policy`` from s0 and write ``seconds`` of video (.mp4 or .gif); return the frames."""
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix not in (".mp4", ".gif"):
+        raise ValueError(f"the video must end in .mp4 or .gif, got {target.name}")
+    if seconds <= 0 or fps < 1:
+        raise ValueError("--seconds must be positive and --fps at least 1")
+    model = simulator.model
+    renderer = _renderer(model, *size)
+    data = mujoco.MjData(model)
+    camera = model.camera(names.TRACK_CAMERA).id
+    frames_wanted = round(seconds * fps)
+    substeps = simulator.substeps_per_transition
+    every = max(1, round(substeps / (simulator.config.transition_s * fps)))
+    frames: list[np.ndarray] = []
+    sensed = int(simulator.reset(np.array([0]), np.array([0]))[0])
+    while len(frames) < frames_wanted:
+        action = int(policy(sensed))
+        m = simulator.step(np.array([action]))
+        for k in range(every - 1, substeps, every):
+            mujoco.mj_setState(
+                model, data, simulator.last_trajectory[0, k], mujoco.mjtState.mjSTATE_FULLPHYSICS
+            )
+            mujoco.mj_forward(model, data)
+            renderer.update_scene(data, camera=camera)
+            image = Image.fromarray(renderer.render())
+            draw = ImageDraw.Draw(image)
+            label = (
+                f"t = {data.time:5.1f} s   from {state_string(sensed)} to {state_string(action)}"
+            )
+            draw.rectangle((0, 0, size[1], 22), fill=(0, 0, 0))
+            draw.text((8, 5), label, fill=(255, 255, 255))
+            frames.append(np.asarray(image))
+            if len(frames) == frames_wanted:
+                break
+        sensed = int(m.sensed_state[0])
+    renderer.close()
+    _write_video(target, frames, fps)
+    return len(frames)
+
+
+def _write_video(path: Path, frames: list[np.ndarray], fps: int) -> None:
+    import imageio.v3 as iio
+
+    if path.suffix.lower() == ".gif":
+        data = iio.imwrite(
+            "<bytes>", np.stack(frames), extension=".gif", duration=1000 / fps, loop=0
+        )
+    else:
+        data = iio.imwrite("<bytes>", np.stack(frames), extension=".mp4", fps=fps, codec="libx264")
+    atomic_write(path, lambda handle: handle.write(data))
