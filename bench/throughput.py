@@ -55,9 +55,14 @@ def paired_rates(
 
 
 def training_rates(robots: int, rounds: int) -> tuple[float, float]:
-    """Transitions/s of the whole training loop (default preset: selection, physics, reward,
-    updates, Dyna-Q planning, greedy evaluations, checkpoints) and of bare rollouts of the
-    same robots, alternated ``rounds`` times; the best of each."""
+    """Transitions/s of the whole training loop and of the bare rollouts of exactly its physics.
+
+    The training loop is the default preset's: selection, physics, sensing,
+    reward, updates, Dyna-Q planning, greedy evaluations and checkpoints. Its
+    robots' rollout calls are recorded (initial states and servo targets) and
+    replayed afterwards with nothing else: the physical limit of the same
+    transitions. Best of ``rounds`` for each.
+    """
     import tempfile
 
     from hexagait.learning.config import preset_config
@@ -69,22 +74,29 @@ def training_rates(robots: int, rounds: int) -> tuple[float, float]:
             config = preset_config("default", robots=robots, iterations=TRAINING_ITERATIONS)
             config = type(config)(**{**config.__dict__, "stop_on_convergence": False})
             trainer = Trainer.create(config, f"{tmp}/run{r}")
+            sim = trainer.env.simulator
+            calls: list[tuple[np.ndarray, np.ndarray]] = []
+            original = sim._rollout
+
+            def recording(initial, controls, original=original, calls=calls):
+                calls.append((initial.copy(), controls.copy()))
+                return original(initial, controls)
+
+            sim._rollout = recording  # bench instrumentation only
             start = time.perf_counter()
             result = trainer.run()
             best_train = max(best_train, result.iterations / (time.perf_counter() - start))
-            sim = trainer.env.simulator
-            rng = np.random.default_rng(r)
             threads = sim.config.thread_count(robots)
             datas = [mujoco.MjData(sim.model) for _ in range(threads)]
-            steps = result.iterations // robots
-            batches = [
-                sim.controls(sim.commanded, rng.integers(0, N_STATES, robots)) for _ in range(8)
-            ]
             with rollout.Rollout(nthread=threads) as runner:
                 start = time.perf_counter()
-                for i in range(steps):
-                    runner.rollout([sim.model] * robots, datas, sim.physics, batches[i % 8])
-                best_bare = max(best_bare, steps * robots / (time.perf_counter() - start))
+                replayed = 0
+                for initial, controls in calls:
+                    runner.rollout([sim.model] * len(initial), datas, initial, controls)
+                    replayed += (
+                        len(initial) if controls.shape[1] == sim.substeps_per_transition else 0
+                    )
+                best_bare = max(best_bare, replayed / (time.perf_counter() - start))
     return best_train, best_bare
 
 

@@ -8,9 +8,11 @@ next state, not the commanded one — the paper's Eq. 4:
 with no bootstrap when the transition ended the episode (a fall, diverged
 physics). The max runs over the allowed actions of s' only (the space's mask).
 
-Batches: the N robots of a vector-env step are applied in robot order, one
-after another, as if their transitions had happened in that order; two robots
-updating the same pair therefore give a well-defined, deterministic result.
+Batches: the N robots of a vector-env step (and, with ``mirror``, their mirror
+images after them) are applied synchronously, as in batched Q-learning: every
+target bootstraps from the table as it was before the batch. Robots that
+update the same pair apply Eq. 4 to it one after another in robot order, so
+the result is well defined and deterministic.
 
 Optional levers, all off in the ``paper`` preset:
 
@@ -124,6 +126,9 @@ class QAgent:
         self.model_count = np.zeros((N_STATES, N_STATES), dtype=np.int64)
         self.model_next = np.full((N_STATES, N_STATES), -1, dtype=np.int16)
         self.model_terminal = np.zeros((N_STATES, N_STATES), dtype=bool)
+        # Modelled pairs in first-visit order (a sweep updates them all at once: order is moot).
+        self._modelled = np.zeros((N_STATES * N_STATES, 2), dtype=np.int64)
+        self._n_modelled = 0
 
     # Action selection ---------------------------------------------------------
 
@@ -157,33 +162,47 @@ class QAgent:
         next_states: np.ndarray,
         terminal: np.ndarray,
     ) -> float:
-        """Apply Eq. 4 for each robot's transition, in robot order; return the largest |change|."""
-        largest = 0.0
-        batch = [(states, actions, next_states)]
+        """Apply Eq. 4 to a batch of transitions (module docstring); return the largest |change|."""
+        s, a, n = np.asarray(states), np.asarray(actions), np.asarray(next_states)
+        r, done = np.asarray(rewards, dtype=float), np.asarray(terminal, dtype=bool)
         if self.mirror:
             mirror = mirror_states()
-            batch.append((mirror[states], mirror[actions], mirror[next_states]))
-        for s_all, a_all, n_all in batch:
-            for s, a, r, n, done in zip(
-                s_all.tolist(),
-                a_all.tolist(),
-                rewards.tolist(),
-                n_all.tolist(),
-                terminal.tolist(),
-                strict=True,
-            ):
-                if not self.mask[s, a]:
-                    continue  # a mirrored pair outside the space
-                target = r if done else r + self.gamma * self.q[n].max()
-                old = self.q[s, a]
-                new = self.alpha * target + (1.0 - self.alpha) * old  # Eq. 4
-                self.q[s, a] = new
-                largest = max(largest, abs(new - old))
-                self.visits[s, a] += 1
-                self.model_reward_sum[s, a] += r
-                self.model_count[s, a] += 1
-                self.model_next[s, a] = n
-                self.model_terminal[s, a] = done
+            s, a, n = (
+                np.concatenate([s, mirror[s]]),
+                np.concatenate([a, mirror[a]]),
+                np.concatenate([n, mirror[n]]),
+            )
+            r, done = np.concatenate([r, r]), np.concatenate([done, done])
+        allowed = self.mask[s, a]  # a mirrored pair may fall outside the space
+        s, a, n, r, done = s[allowed], a[allowed], n[allowed], r[allowed], done[allowed]
+        # Every target bootstraps from the table as it was before the batch.
+        targets = r + np.where(done, 0.0, self.gamma * self.q[n].max(axis=1))
+        old = self.q[s, a]
+        flat = s * N_STATES + a
+        unique, first, counts = np.unique(flat, return_index=True, return_counts=True)
+        new = self.alpha * targets + (1.0 - self.alpha) * old  # Eq. 4
+        self.q[s, a] = new  # pairs that occur once
+        for pair in unique[counts > 1]:  # the same pair twice: one after another, in order
+            value = old[np.flatnonzero(flat == pair)[0]]
+            for i in np.flatnonzero(flat == pair):
+                value = self.alpha * targets[i] + (1.0 - self.alpha) * value
+            self.q[pair // N_STATES, pair % N_STATES] = value
+        largest = float(np.abs(self.q[s, a] - old).max(initial=0.0))
+        fresh = first[self.model_count[s[first], a[first]] == 0]
+        fresh.sort()
+        count = len(fresh)
+        self._modelled[self._n_modelled : self._n_modelled + count] = np.stack(
+            [s[fresh], a[fresh]], axis=1
+        )
+        self._n_modelled += count
+        np.add.at(self.visits, (s, a), 1)
+        np.add.at(self.model_reward_sum, (s, a), r)
+        np.add.at(self.model_count, (s, a), 1)
+        last = (
+            len(flat) - 1 - np.unique(flat[::-1], return_index=True)[1]
+        )  # last occurrence of each
+        self.model_next[s[last], a[last]] = n[last]
+        self.model_terminal[s[last], a[last]] = done[last]
         self.iteration += len(states)
         if self.planning_sweeps:
             largest = max(largest, self.plan(self.planning_sweeps))
@@ -191,9 +210,9 @@ class QAgent:
 
     def plan(self, sweeps: int) -> float:
         """Dyna-Q sweeps of Eq. 4 (alpha 1) over every modelled pair; return the largest change."""
-        s, a = np.nonzero(self.model_count)
-        if len(s) == 0:
+        if not self._n_modelled:
             return 0.0
+        s, a = self._modelled[: self._n_modelled].T
         reward = self.model_reward_sum[s, a] / self.model_count[s, a]
         nxt = self.model_next[s, a].astype(np.int64)
         live = ~self.model_terminal[s, a]
@@ -228,3 +247,6 @@ class QAgent:
         self.rng.bit_generator.state = json.loads(str(arrays["generator_state"]))
         for name in ("model_reward_sum", "model_count", "model_next", "model_terminal"):
             setattr(self, name, arrays[name].copy())
+        pairs = np.argwhere(self.model_count > 0)
+        self._modelled[: len(pairs)] = pairs
+        self._n_modelled = len(pairs)

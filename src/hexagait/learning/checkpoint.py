@@ -44,12 +44,14 @@ def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray]) -> Path:
     payload["format_version"] = np.array(FORMAT_VERSION)
     payload["hexagait_version"] = np.array(hexagait.__version__)
     buffer = io.BytesIO()
+    # Level 1: most of the size gain of deflate at a fraction of its time (saved mid-training).
     with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED) as archive:
         for name in sorted(payload):
+            array_bytes = io.BytesIO()
+            np.lib.format.write_array(array_bytes, np.asarray(payload[name]), allow_pickle=False)
             info = zipfile.ZipInfo(f"{name}.npy", date_time=_FIXED_TIME)
             info.compress_type = zipfile.ZIP_DEFLATED
-            with archive.open(info, "w") as entry:
-                np.lib.format.write_array(entry, np.asarray(payload[name]), allow_pickle=False)
+            archive.writestr(info, array_bytes.getvalue(), compresslevel=1)
     return atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
 
 

@@ -79,7 +79,7 @@ class TrainConfig:
     horizon: int = 0
     eval_every: int = 2048
     checkpoint_every: int = 8192
-    eval_transitions: int = 40
+    eval_transitions: int = 24
     patience: int = 4
     convergence_tol: float = 0.05
     stop_on_convergence: bool = True
@@ -181,7 +181,7 @@ PRESETS: dict[str, dict[str, object]] = {
         "gamma": 0.9,
         "initial_q": 2.0,
         "mirror": True,
-        "planning_sweeps": 3,
+        "planning_sweeps": 1,
         "horizon": 40,
     },
 }
