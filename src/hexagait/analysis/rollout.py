@@ -42,6 +42,10 @@ class PolicyRun:
         return float((self.x[-1] - x0) / ((self.transitions - skip) * self.transition_s))
 
 
+_MEASURED = ("x", "y", "yaw_deg", "tilt_deg", "min_height", "body_contact", "fallen", "unstable")
+"""Measurements a PolicyRun keeps from each transition."""
+
+
 def run_policy(
     simulator: TransitionSimulator,
     policy: Callable[[int], int],
@@ -54,37 +58,14 @@ def run_policy(
     stop the run (it is recorded); a diverged step resets the robot to s0.
     """
     sensed = int(simulator.reset(np.array([0]), np.array([start_state]))[0])
-    rows: dict[str, list] = {
-        k: []
-        for k in (
-            "commanded",
-            "sensed",
-            "x",
-            "y",
-            "yaw_deg",
-            "tilt_deg",
-            "min_height",
-            "body_contact",
-            "fallen",
-            "unstable",
-        )
-    }
+    rows: dict[str, list] = {k: [] for k in ("commanded", "sensed", *_MEASURED)}
     for _ in range(transitions):
         action = int(policy(sensed))
         m = simulator.step(np.array([action]))
         sensed = int(m.sensed_state[0])
         rows["commanded"].append(action)
         rows["sensed"].append(sensed)
-        for key in (
-            "x",
-            "y",
-            "yaw_deg",
-            "tilt_deg",
-            "min_height",
-            "body_contact",
-            "fallen",
-            "unstable",
-        ):
+        for key in _MEASURED:
             rows[key].append(getattr(m, key)[0])
     return PolicyRun(
         start=start_state,
