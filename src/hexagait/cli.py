@@ -470,11 +470,22 @@ def evaluate(
 @app.command()
 def report(run: Annotated[Path, typer.Argument(help="A training run directory.")]) -> None:
     """Write the run's figures (PNG, SVG) and a self-contained report.html."""
+    import json
+
     from hexagait.viz.report import write_report
 
-    with user_errors(), console.status("figures and report"):
-        page = write_report(run)
-    console.print(f"wrote {page} and {Path(run) / 'figures'}")
+    with user_errors():
+        with console.status("figures and report"):
+            page = write_report(run)
+        evaluation = json.loads((Path(run) / "evaluation.json").read_text(encoding="utf-8"))
+    learned = evaluation["learned"]
+    console.print(f"report: {page} (figures in {Path(run) / 'figures'})")
+    console.print(
+        f"learned / tripod speed {evaluation['speed_ratio']:.3f}; "
+        f"learned {learned['speed_m_s']:.4f} m/s, gait "
+        f"{learned.get('gait', {}).get('gait_class', '-')}; "
+        f"{evaluation['iterations']:,} training iterations"
+    )
 
 
 @app.command()
