@@ -200,13 +200,9 @@ RulesOption = Annotated[
 
 
 def _load_rules(rules: str | None) -> FuzzyReward | CrispReward:
-    from hexagait.reward import DEFAULT_CRISP, DEFAULT_RULES, load_rules
+    from hexagait.reward import load_rules
 
-    if rules is None:
-        return load_rules(DEFAULT_RULES)
-    if rules == "crisp":
-        return load_rules(DEFAULT_CRISP)
-    return load_rules(rules)
+    return load_rules(rules or "fuzzy")
 
 
 def _assignments(pairs: list[str], option: str) -> dict[str, float]:

@@ -18,7 +18,9 @@ REWARD_KINDS = ("fuzzy", "crisp", "forward")
 
 
 def load_rules(path: str | Path) -> FuzzyReward | CrispReward:
-    """A rule file: crisp when it has a ``[crisp]`` table, fuzzy otherwise."""
+    """A rule file, or a kind's default file (``fuzzy``, ``crisp``): crisp when it has a
+    ``[crisp]`` table, fuzzy otherwise."""
+    path = {"fuzzy": DEFAULT_RULES, "crisp": DEFAULT_CRISP}.get(str(path), path)
     data = read_toml(path)
     if "crisp" in data:
         return CrispReward.from_dict(data, str(path))
@@ -29,10 +31,8 @@ def resolve_reward(spec: str | RewardFunction, geometry: HexapodGeometry) -> Rew
     """A reward function from a kind (``REWARD_KINDS``), a rule file's path, or a callable."""
     if callable(spec):
         return spec
-    if spec == "fuzzy":
-        return MeasuredReward(FuzzyReward.from_toml(DEFAULT_RULES))
-    if spec == "crisp":
-        return MeasuredReward(CrispReward.from_toml(DEFAULT_CRISP))
+    if spec in ("fuzzy", "crisp"):
+        return MeasuredReward(load_rules(spec))
     if spec == "forward":
         return ForwardProgress(stroke_m=geometry.stroke_m)
     if isinstance(spec, str | Path) and str(spec).endswith(".toml"):

@@ -11,7 +11,7 @@ from hexagait.analysis.evaluate import EVALUATION_FILE, evaluate_run, load_agent
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.checkpoint import load_checkpoint
 from hexagait.learning.trainer import AGENT_FILE, CONFIG_FILE, METRICS_FILE
-from hexagait.reward import DEFAULT_RULES, load_rules
+from hexagait.reward import load_rules
 from hexagait.reward.surface import reward_surface
 from hexagait.viz.figures import (
     plot_cycle_footprints,
@@ -45,15 +45,10 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
     converged = int(load_checkpoint(run / AGENT_FILE)["converged_at"])
     out = run / "figures"
     out.mkdir(exist_ok=True)
-    rules = (
-        load_rules(DEFAULT_RULES if config.reward == "fuzzy" else config.reward)
-        if config.reward != "crisp"
-        else None
-    )
+    rules = load_rules(config.reward)  # the rule base this run learned with
     pngs: dict[str, Path] = {}
     for suffix in ("png", "svg"):
-        if rules is not None:
-            plot_reward_surface(reward_surface(rules), out / f"reward_surface.{suffix}")
+        plot_reward_surface(reward_surface(rules), out / f"reward_surface.{suffix}")
         plot_q_table(agent.q, agent.visits, out / f"q_table.{suffix}")
         plot_trajectory(evaluation, out / f"trajectory.{suffix}")
         sensed = evaluation["learned"]["trajectory"]["sensed"][:32]
