@@ -160,6 +160,10 @@ def gait(
     cycles: Annotated[int, typer.Option(help="Gait cycles to walk.")] = 20,
     reverse: Annotated[bool, typer.Option(help="Walk the cycle backwards.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="JSON on stdout.")] = False,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
+    ] = None,
 ) -> None:
     """Walk a scripted reference gait in the environment and report how it went."""
     import json
@@ -172,7 +176,7 @@ def gait(
             raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
         if cycles < 1:
             raise ValueError(f"--cycles must be at least 1, got {cycles}")
-        env = HexapodGaitEnv()
+        env = HexapodGaitEnv(faults=fault or None)
         with console.status(f"walking {cycles} {name} cycles"):
             summary = run_gait(env, name, cycles, reverse)
         env.close()
@@ -305,6 +309,10 @@ def train(
     alpha: Annotated[float | None, typer.Option(help="Learning rate, (0, 1].")] = None,
     gamma: Annotated[float | None, typer.Option(help="Discount, [0, 1).")] = None,
     seed: Annotated[int | None, typer.Option(help="Random seed.")] = None,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
+    ] = None,
     resume: Annotated[
         Path | None, typer.Option(help="Continue this run from its last checkpoint.")
     ] = None,
@@ -316,7 +324,7 @@ def train(
 
     with user_errors():
         if resume is not None:
-            others = [config, robots, space, reward, epsilon, alpha, gamma, seed, out]
+            others = [config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
             if any(v is not None for v in others):
                 raise ValueError(
                     "--resume continues a run with its own config.toml; "
@@ -340,6 +348,7 @@ def train(
                 "alpha": alpha,
                 "gamma": gamma,
                 "seed": seed,
+                "faults": tuple(fault) if fault else None,
             }
             if epsilon is not None:
                 overrides["epsilon_start"] = epsilon

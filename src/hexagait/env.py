@@ -82,6 +82,8 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
       callable ``Measurements -> {part: array}``.
     - ``config``: ``SimConfig`` (transition timing, physics options, thresholds).
     - ``geometry``: ``HexapodGeometry`` (the robot's dimensions).
+    - ``faults``: broken legs, ``{"L2": "missing"}``; kinds ``stuck``, ``weak``
+      (``"weak:0.3"``: the torque fraction, default 0.2), ``missing``.
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
     ``sideways``, ``turn_deg``, ``tilt_deg``, ``height``, ``min_height``,
@@ -99,11 +101,12 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
         geometry: HexapodGeometry | None = None,
+        faults: dict[str, str] | list[str] | None = None,
     ) -> None:
         self.geometry = geometry or DEFAULT_GEOMETRY
         self.config = config or SimConfig()
         self.reward_function = resolve_reward(reward, self.geometry)
-        self.simulator = TransitionSimulator(1, self.config, self.geometry)
+        self.simulator = TransitionSimulator(1, self.config, self.geometry, faults)
         self.model = self.simulator.model
         self.substeps_per_transition = self.simulator.substeps_per_transition
         self.observation_space = spaces.Discrete(N_STATES)
@@ -163,6 +166,7 @@ class HexapodGaitVectorEnv(VectorEnv):
         geometry: HexapodGeometry | None = None,
         reset_state: int = 0,
         max_episode_steps: int | None = None,
+        faults: dict[str, str] | list[str] | None = None,
     ) -> None:
         self.num_envs = num_envs
         self.geometry = geometry or DEFAULT_GEOMETRY
@@ -170,7 +174,7 @@ class HexapodGaitVectorEnv(VectorEnv):
         self.reward_function = resolve_reward(reward, self.geometry)
         self.reset_state = _reset_state({"state": reset_state})
         self.max_episode_steps = max_episode_steps
-        self.simulator = TransitionSimulator(num_envs, self.config, self.geometry)
+        self.simulator = TransitionSimulator(num_envs, self.config, self.geometry, faults)
         self.model = self.simulator.model
         self.substeps_per_transition = self.simulator.substeps_per_transition
         self.single_observation_space = spaces.Discrete(N_STATES)

@@ -89,7 +89,7 @@ def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -
     if starts < 0:
         raise ValueError(f"--starts must be non-negative, got {starts}")
     agent, config = load_agent(run_dir)
-    simulator = TransitionSimulator(1, config.sim)
+    simulator = TransitionSimulator(1, config.sim, faults=list(config.faults))
     body_length = simulator.geometry.body_length_m
     learned = describe_walk(
         run_policy(simulator, greedy_policy(agent, config.seed), transitions), body_length

@@ -13,6 +13,7 @@ from hexagait.atomic import atomic_write_text
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import REWARD_KINDS
 from hexagait.sim.config import SimConfig
+from hexagait.sim.faults import fault_strings, parse_faults
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,8 @@ class TrainConfig:
         ...whose pairs' Q values moved by less than this between evaluations.
     stop_on_convergence:
         End the run once converged.
+    faults:
+        Broken legs as ``LEG:KIND`` strings (``hexagait.sim.faults``), e.g. ``L2:missing``.
     sim:
         The simulator's configuration.
     """
@@ -83,6 +86,7 @@ class TrainConfig:
     patience: int = 4
     convergence_tol: float = 0.05
     stop_on_convergence: bool = True
+    faults: tuple[str, ...] = ()
     sim: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
@@ -119,10 +123,12 @@ class TrainConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
+        object.__setattr__(self, "faults", tuple(fault_strings(parse_faults(list(self.faults)))))
 
     def to_toml(self) -> str:
         """The configuration as TOML, the simulator in its own table."""
         data = dataclasses.asdict(self)
+        data["faults"] = list(self.faults)
         sim = {k: v for k, v in data.pop("sim").items() if v is not None}
         return tomli_w.dumps({"train": data, "sim": sim})
 

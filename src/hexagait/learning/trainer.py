@@ -117,8 +117,9 @@ class Trainer:
             config=config.sim,
             reset_state=0,
             max_episode_steps=config.horizon or None,
+            faults=list(config.faults),
         )
-        self.evaluator = TransitionSimulator(1, config.sim)
+        self.evaluator = TransitionSimulator(1, config.sim, faults=list(config.faults))
         self.observations = self.env.reset(seed=config.seed)[0]
         self.streak_cycle: tuple[int, ...] = ()
         self.cycle_values = np.zeros(0)

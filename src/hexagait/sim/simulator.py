@@ -10,6 +10,7 @@ and senses what it really reached.
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable, Mapping
 
 import mujoco
 import numpy as np
@@ -20,6 +21,7 @@ from hexagait.robot.legs import N_LEGS
 from hexagait.robot.mjcf import load_model
 from hexagait.robot.tables import ik_table, transition_table
 from hexagait.sim.config import SimConfig
+from hexagait.sim.faults import apply_faults, parse_faults, stuck_columns
 from hexagait.sim.sensing import (
     Measurements,
     SensorLayout,
@@ -70,6 +72,9 @@ class TransitionSimulator:
         Timing, physics options and sensing thresholds.
     geometry:
         The robot's dimensions.
+    faults:
+        Leg faults of every robot: ``{"L2": "missing"}`` or ``["L2:missing"]``
+        (``hexagait.sim.faults``).
     """
 
     def __init__(
@@ -77,6 +82,7 @@ class TransitionSimulator:
         n_robots: int = 1,
         config: SimConfig | None = None,
         geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+        faults: Mapping[str, str] | Iterable[str] | None = None,
     ) -> None:
         if n_robots < 1:
             raise ValueError(f"n_robots must be at least 1, got {n_robots}")
@@ -86,6 +92,9 @@ class TransitionSimulator:
         self.geometry = geometry
         self.model = load_model(geometry, config.timestep_s)
         config.apply(self.model)
+        self.faults = parse_faults(faults)
+        apply_faults(self.model, self.faults)
+        self._stuck = stuck_columns(self.faults)
         self.substeps_per_transition = config.substeps_per_transition
         self._layout = SensorLayout.of(self.model)
         self._neutral_x = neutral_x_m(geometry)
@@ -189,7 +198,10 @@ class TransitionSimulator:
         if np.any((actions < 0) | (actions >= N_STATES)):
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
-        trajectory, sensordata = self._rollout(start, self.controls(self.commanded, actions))
+        controls = self.controls(self.commanded, actions)
+        if len(self._stuck):  # stuck joints hold where they are, whatever is commanded
+            controls[:, :, self._stuck] = start[:, None, 1 + 7 + self._stuck]
+        trajectory, sensordata = self._rollout(start, controls)
         end_time = start[:, 0] + self.substeps_per_transition * self.config.timestep_s
         # A diverged rollout repeats its last state: time stops short of the end.
         completed = trajectory[:, -1, 0] > end_time - 0.5 * self.config.timestep_s

@@ -1,0 +1,85 @@
+import numpy as np
+import pytest
+
+from hexagait import states as st
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.sim.faults import fault_strings, parse_faults
+from hexagait.sim.simulator import TransitionSimulator
+
+TRIPOD = cycle_states(GAITS["tripod"])
+
+
+def walk(sim, start, cycles=3):
+    sim.reset(np.array([0]), np.array([st.parse_state(start)]))
+    out = []
+    for _ in range(cycles):
+        for action in TRIPOD:
+            out.append(sim.step(np.array([action])))
+    return out
+
+
+def test_a_missing_leg_is_always_sensed_lifted():
+    sim = TransitionSimulator(1, faults={"L2": "missing"})
+    leg = st.LEGS.index("L2")
+    for m in walk(sim, "FBFBFB"):
+        assert st.decode(int(m.sensed_state[0]))[leg] == st.LegState.LIFTED
+        assert m.foot_force_n[0, leg] == 0.0
+        assert (
+            m.commanded_state[0] != m.sensed_state[0]
+            or st.decode(int(m.commanded_state[0]))[leg] == 0
+        )
+
+
+def test_a_stuck_leg_holds_its_joints_whatever_is_commanded():
+    sim = TransitionSimulator(1, faults={"R1": "stuck"})
+    column = 1 + 7 + 3 * st.LEGS.index("R1")
+    walk(sim, "FBFBFB", cycles=1)
+    held = sim.physics[0, column : column + 3].copy()
+    walk_on = [sim.step(np.array([action])) for action in TRIPOD * 2]
+    assert walk_on[-1].x[0] != 0.0
+    np.testing.assert_allclose(sim.physics[0, column : column + 3], held, atol=0.02)
+
+
+def test_a_stuck_leg_is_sensed_where_it_is_stuck_whatever_it_is_told():
+    sim = TransitionSimulator(1, faults={"R1": "stuck"})
+    sim.reset(np.array([0]), np.array([st.parse_state("FBFBFB")]))  # R1 stuck at BACK
+    for command in ("FBFFFB", "FBFLFB", "FBFFFB", "FBFBFB", "FBFLFB"):
+        m = sim.step(np.array([st.parse_state(command)]))
+        assert st.state_string(int(m.sensed_state[0]))[3] == "B", command
+
+
+def test_a_weak_leg_has_a_fraction_of_the_torque():
+    sim = TransitionSimulator(1, faults={"L1": "weak:0.3"})
+    forces = sim.model.actuator_forcerange[:, 1]
+    np.testing.assert_allclose(forces[:3], 1.5 * 0.3)
+    np.testing.assert_allclose(forces[3:], 1.5)
+
+
+def test_env_takes_faults():
+    env = HexapodGaitEnv(faults={"L2": "missing"})
+    env.reset(options={"state": "FBFBFB"})
+    _, _, _, _, info = env.step(st.parse_state("BLBLBL"))
+    assert st.state_string(info["sensed_state"])[1] == "L"
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        (["L4:missing"], "unknown leg 'L4'"),
+        (["L2:broken"], "unknown fault 'broken'"),
+        (["L2"], "a fault is LEG:KIND"),
+        (["L2:weak:2"], r"must be in \(0, 1\]"),
+        (["L2:missing", "L2:stuck"], "two faults"),
+        (["L2:missing:0.5"], "only a weak fault takes a fraction"),
+    ],
+)
+def test_bad_fault_specifications(spec, message):
+    with pytest.raises(ValueError, match=message):
+        parse_faults(spec)
+
+
+def test_fault_strings_round_trip():
+    faults = parse_faults(["R3:weak:0.5", "L2:missing"])
+    assert fault_strings(faults) == ["L2:missing", "R3:weak:0.5"]
+    assert parse_faults(fault_strings(faults)) == faults
