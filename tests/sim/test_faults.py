@@ -83,3 +83,16 @@ def test_fault_strings_round_trip():
     faults = parse_faults(["R3:weak:0.5", "L2:missing"])
     assert fault_strings(faults) == ["L2:missing", "R3:weak:0.5"]
     assert parse_faults(fault_strings(faults)) == faults
+
+
+def test_the_reference_tripod_is_the_healthy_robots():
+    from hexagait.analysis.compare import compare_with_tripod, tripod_from_s0
+
+    broken = compare_with_tripod(
+        TransitionSimulator(1, faults={"L2": "missing"}), tripod_from_s0(), 24
+    )
+    healthy = compare_with_tripod(TransitionSimulator(1), tripod_from_s0(), 24)
+    assert broken.tripod.speed_m_s == healthy.tripod.speed_m_s > 0.05
+    assert (
+        broken.learned.speed_m_s < 0.5 * healthy.learned.speed_m_s
+    )  # the broken robot's own tripod

@@ -78,10 +78,21 @@ class Comparison:
         }
 
 
+def healthy_twin(simulator: TransitionSimulator) -> TransitionSimulator:
+    """The simulator itself when no leg is broken, else one of the same robot with none."""
+    if not simulator.faults:
+        return simulator
+    return TransitionSimulator(1, simulator.config, simulator.geometry)
+
+
 def compare_with_tripod(
     simulator: TransitionSimulator, policy: Callable[[int], int], transitions: int = 120
 ) -> Comparison:
-    """Both walk ``transitions`` transitions from s0 in the same simulator."""
+    """Both walk ``transitions`` transitions from s0; the tripod on the healthy robot.
+
+    With broken legs the learned policy walks on them, and the reference stays
+    the healthy robot's tripod (a broken leg's tripod hardly walks at all).
+    """
     learned = summarize(run_policy(simulator, policy, transitions))
-    tripod = summarize(run_policy(simulator, tripod_from_s0(), transitions))
+    tripod = summarize(run_policy(healthy_twin(simulator), tripod_from_s0(), transitions))
     return Comparison(learned, tripod)

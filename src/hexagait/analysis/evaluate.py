@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexagait.analysis.compare import summarize, tripod_from_s0
+from hexagait.analysis.compare import healthy_twin, summarize, tripod_from_s0
 from hexagait.analysis.gait import analyse_cycle, stride
 from hexagait.analysis.rollout import PolicyRun, run_policy
 from hexagait.atomic import atomic_write_text
@@ -94,7 +94,10 @@ def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -
     learned = describe_walk(
         run_policy(simulator, greedy_policy(agent, config.seed), transitions), body_length
     )
-    tripod = describe_walk(run_policy(simulator, tripod_from_s0(), transitions), body_length)
+    # The reference is the healthy robot's tripod, whatever legs this run had broken.
+    tripod = describe_walk(
+        run_policy(healthy_twin(simulator), tripod_from_s0(), transitions), body_length
+    )
     rng = np.random.default_rng(config.seed)
     stable = np.flatnonzero(stability_margins() > 0.01)
     others = []
@@ -105,6 +108,7 @@ def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -
         others.append({"start": state_string(int(start)), **entry})
     evaluation = {
         "run": str(run_dir),
+        "faults": list(config.faults),
         "iterations": agent.iteration,
         "transition_s": config.sim.transition_s,
         "learned": learned,
