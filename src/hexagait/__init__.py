@@ -4,14 +4,21 @@ Importing the package registers the Gymnasium environment ``hexagait/HexapodGait
 (and its vector entry point).
 """
 
+import ctypes.util
 import os
 import sys
 from importlib.metadata import PackageNotFoundError, version
 
 # MuJoCo picks its GL backend when it is first imported: without a display,
-# render offscreen through EGL unless the user chose otherwise.
-if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-    os.environ.setdefault("MUJOCO_GL", "egl")
+# render offscreen through EGL, unless the user chose otherwise or there is no
+# libEGL (then MuJoCo's import itself would fail; rendering just says what to install).
+if (
+    sys.platform.startswith("linux")
+    and not os.environ.get("DISPLAY")
+    and "MUJOCO_GL" not in os.environ
+    and ctypes.util.find_library("EGL")
+):
+    os.environ["MUJOCO_GL"] = "egl"
 
 import gymnasium
 
