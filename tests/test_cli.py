@@ -83,6 +83,9 @@ def test_reward_surface_writes_the_figure_and_grid(tmp_path):
         (["reward", "eval", "--rules", "/nonexistent.toml", "forward=0"], "cannot read"),
         (["reward", "surface", "--out", "x.gif"], "must end in .png"),
         (["gait", "trot"], "unknown gait"),
+        (["sweep", "--out", "/tmp/hexagait-sweep", "--fault", "L7:missing"], "unknown leg 'L7'"),
+        (["sweep", "--out", "/tmp/hexagait-sweep", "--seeds", ","], "--seeds"),
+        (["sweep", "--out", "/tmp/hexagait-sweep", "--backend", "slurm"], "unknown backend"),
     ],
 )
 def test_bad_reward_and_gait_input_exits_2(args, message):

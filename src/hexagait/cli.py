@@ -522,6 +522,72 @@ def render(
     console.print(f"wrote {out}: {frames} frames at {fps} fps")
 
 
+def _csv_list(text: str, option: str) -> list[str]:
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        raise ValueError(f"{option} needs at least one value")
+    return items
+
+
+@app.command()
+def sweep(
+    out: Annotated[Path, typer.Option(help="Folder of the sweep (one run directory a task).")],
+    seeds: Annotated[
+        str, typer.Option(help="Comma-separated seeds, e.g. 0,1,2,3,4.")
+    ] = "0,1,2,3,4",
+    preset: Annotated[list[str] | None, typer.Option(help="A preset (repeatable).")] = None,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(help="A fault set: none, or LEG:KIND[,LEG:KIND] (repeatable)."),
+    ] = None,
+    reward: Annotated[
+        list[str] | None, typer.Option(help="fuzzy, crisp or a file (repeatable).")
+    ] = None,
+    space: Annotated[
+        list[str] | None, typer.Option(help="A space (repeatable); default: the preset's.")
+    ] = None,
+    iterations: Annotated[int | None, typer.Option(help="Iteration budget of every run.")] = None,
+    robots: Annotated[int | None, typer.Option(help="Robots of every run.")] = None,
+    backend: Annotated[str, typer.Option(help="local (process pool) or ray.")] = "local",
+    address: Annotated[str | None, typer.Option(help="Ray cluster address (ray backend).")] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Local processes; default: half the cores.")
+    ] = None,
+) -> None:
+    """Train and evaluate a grid of runs in parallel; write sweep.csv and sweep.png."""
+    from hexagait.experiments.sweep import SWEEP_FILE, SweepSpec, run_sweep
+
+    with user_errors():
+        try:
+            seed_list = [int(s) for s in _csv_list(seeds, "--seeds")]
+        except ValueError as exc:
+            raise ValueError(f"--seeds takes integers separated by commas ({exc})") from None
+        fault_sets = [
+            [] if f.strip() == "none" else _csv_list(f, "--fault") for f in (fault or ["none"])
+        ]
+        overrides = {k: v for k, v in {"iterations": iterations, "robots": robots}.items() if v}
+        spec = SweepSpec(
+            seeds=seed_list,
+            presets=preset or ["default"],
+            faults=fault_sets,
+            rewards=reward or ["fuzzy"],
+            spaces=space or [None],
+            overrides=overrides,
+        )
+        spec.tasks()  # check the whole grid before anything runs
+        with console.status("sweeping"):
+            rows, ran = run_sweep(spec, out, backend, workers, address)
+    failed = [r for r in rows if r["status"] != "done"]
+    console.print(
+        f"{len(rows)} runs ({ran} run now, {len(rows) - ran} finished before); "
+        f"results in {out / SWEEP_FILE}"
+    )
+    for row in failed:
+        console.print(f"[red]failed twice:[/] {row['name']}: {row['error']}", highlight=False)
+    if failed:
+        raise typer.Exit(1)
+
+
 def main() -> None:
     """Entry point of the ``hexagait`` console script."""
     app(prog_name="hexagait")

@@ -140,10 +140,19 @@ class TrainConfig:
     def load(cls, path: str | Path) -> TrainConfig:
         """Read a ``config.toml`` (unknown keys are an error naming them)."""
         try:
-            data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise ValueError(f"{path}: cannot read the configuration ({exc})") from None
-        return cls.from_dict(data.get("train", {}), data.get("sim", {}), source=str(path))
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ValueError(f"{path}: cannot read the configuration ({exc.strerror})") from None
+        return cls.loads(text, source=str(path))
+
+    @classmethod
+    def loads(cls, text: str, source: str = "config") -> TrainConfig:
+        """Parse the TOML text of a configuration."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{source}: cannot read the configuration ({exc})") from None
+        return cls.from_dict(data.get("train", {}), data.get("sim", {}), source=source)
 
     @classmethod
     def from_dict(

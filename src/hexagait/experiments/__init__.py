@@ -1,0 +1,1 @@
+"""Experiments across seeds and configurations: sweeps (local pool, Ray)."""

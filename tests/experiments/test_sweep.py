@@ -1,0 +1,91 @@
+import matplotlib.image
+import pytest
+
+from hexagait.experiments.sweep import SweepSpec, _attempt, run_sweep
+
+SMALL = {
+    "robots": 8,
+    "iterations": 512,
+    "eval_every": 256,
+    "checkpoint_every": 512,
+    "eval_transitions": 8,
+}
+SPEC = SweepSpec(seeds=[0, 1], faults=[[], ["L2:missing"]], overrides=SMALL)
+COMPARED = (
+    "name",
+    "status",
+    "iterations",
+    "converged_at",
+    "learned_speed_m_s",
+    "speed_ratio",
+    "falls",
+    "gait_class",
+)
+
+
+def essentials(rows):
+    return [{k: row[k] for k in COMPARED} for row in rows]
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep") / "local"
+    rows, ran = run_sweep(SPEC, out, backend="local", workers=2)
+    return out, rows, ran
+
+
+def test_local_sweep_runs_every_task(local_sweep):
+    out, rows, ran = local_sweep
+    assert ran == 4 and [r["status"] for r in rows] == ["done"] * 4
+    assert (out / "sweep.csv").read_text().count("\n") == 5
+    pixels = matplotlib.image.imread(out / "sweep.png")
+    assert pixels.std() > 0.02
+
+
+def test_ray_sweep_gives_the_same_results(local_sweep, tmp_path):
+    _, local_rows, _ = local_sweep
+    rows, ran = run_sweep(SPEC, tmp_path / "ray", backend="ray")
+    assert ran == 4
+    assert essentials(rows) == essentials(local_rows)
+
+
+def test_restarted_sweep_finishes_only_the_missing_runs(local_sweep):
+    out, rows, _ = local_sweep
+    (out / rows[2]["name"] / "evaluation.json").unlink()  # as if killed before it finished
+    again, ran = run_sweep(SPEC, out, backend="local", workers=1)
+    assert ran == 1
+    assert essentials(again) == essentials(rows)
+
+
+def test_a_failed_task_is_retried_once_then_reported(tmp_path):
+    calls = []
+
+    def flaky(name, toml, sweep_dir):
+        calls.append(name)
+        if len(calls) == 1:
+            raise RuntimeError("first try fails")
+        (tmp_path / name).mkdir(exist_ok=True)
+        return {"name": name, "status": "done"}
+
+    assert _attempt(flaky, "task", "", str(tmp_path))["status"] == "done"
+    assert calls == ["task", "task"]
+
+    def broken(name, toml, sweep_dir):
+        raise RuntimeError("always fails")
+
+    row = _attempt(broken, "bad", "", str(tmp_path))
+    assert row["status"] == "failed" and "always fails" in row["error"]
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        (SweepSpec(seeds=[0], faults=[["L7:missing"]]), "unknown leg 'L7'"),
+        (SweepSpec(seeds=[0], faults=[["L2:gone"]]), "unknown fault 'gone'"),
+        (SweepSpec(seeds=[]), "the sweep grid is empty"),
+        (SweepSpec(seeds=[0], presets=["fast"]), "unknown preset 'fast'"),
+    ],
+)
+def test_bad_sweep_specifications(spec, message):
+    with pytest.raises(ValueError, match=message):
+        spec.tasks()
