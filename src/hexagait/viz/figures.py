@@ -40,13 +40,14 @@ def plot_q_table(q: np.ndarray, visits: np.ndarray, path: str | Path) -> Path:
 def plot_trajectory(evaluation: dict, path: str | Path, every: int = 8) -> Path:
     """x-y path of the learned policy and of the scripted tripod, with heading marks."""
     figure, axes = plt.subplots(figsize=(9, 4.2))
-    for key, label, color in (
-        ("learned", "learned greedy policy", "tab:blue"),
-        ("tripod", "scripted tripod", "tab:orange"),
-    ):
+    walks = (  # the tripod dashed over a wider learned line: both show where they coincide
+        ("learned", "learned greedy policy", "tab:blue", "-", 3.0),
+        ("tripod", "scripted tripod", "tab:orange", "--", 1.4),
+    )
+    for key, label, color, style, width in walks:
         track = evaluation[key]["trajectory"]
         x, y, yaw = (np.array(track[k]) for k in ("x", "y", "yaw_deg"))
-        axes.plot(x, y, color=color, label=label, linewidth=1.6)
+        axes.plot(x, y, color=color, label=label, linewidth=width, linestyle=style)
         marks = slice(0, None, every)
         axes.quiver(
             x[marks],
