@@ -555,7 +555,7 @@ def sweep(
     ] = None,
 ) -> None:
     """Train and evaluate a grid of runs in parallel; write sweep.csv and sweep.png."""
-    from hexagait.experiments.sweep import SWEEP_FILE, SweepSpec, run_sweep
+    from hexagait.experiments.sweep import SWEEP_FILE, SweepSpec, run_sweep, summary_table
 
     with user_errors():
         try:
@@ -577,6 +577,7 @@ def sweep(
         spec.tasks()  # check the whole grid before anything runs
         with console.status("sweeping"):
             rows, ran = run_sweep(spec, out, backend, workers, address)
+    console.print(summary_table(rows), markup=False, highlight=False, soft_wrap=True)
     failed = [r for r in rows if r["status"] != "done"]
     console.print(
         f"{len(rows)} runs ({ran} run now, {len(rows) - ran} finished before); "

@@ -89,3 +89,13 @@ def test_a_failed_task_is_retried_once_then_reported(tmp_path):
 def test_bad_sweep_specifications(spec, message):
     with pytest.raises(ValueError, match=message):
         spec.tasks()
+
+
+def test_summary_table_has_a_row_a_configuration(local_sweep):
+    from hexagait.experiments.sweep import summary_table
+
+    _, rows, _ = local_sweep
+    table = summary_table(rows).splitlines()
+    assert len(table) == 2 + 2
+    assert table[2].startswith("| default-fuzzy-reduced-healthy | 2 |")
+    assert table[3].startswith("| default-fuzzy-reduced-L2-missing | 2 |")

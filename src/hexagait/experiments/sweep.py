@@ -207,6 +207,42 @@ def _run_on_ray(
             ray.shutdown()
 
 
+def configuration(row: dict[str, object]) -> str:
+    """A row's configuration: its run name without the seed."""
+    return str(row["name"]).rsplit("-seed", 1)[0]
+
+
+def summary_table(rows: list[dict[str, object]]) -> str:
+    """A markdown table: per configuration, mean and range over its finished seeds."""
+    groups: dict[str, list[dict[str, object]]] = {}
+    for row in rows:
+        if row["status"] == "done":
+            groups.setdefault(configuration(row), []).append(row)
+    lines = [
+        "| configuration | seeds | iterations to converge | learned / healthy tripod | "
+        "heading drift deg | falls | gait class |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def spread(values: list[float], fmt: str) -> str:
+        if not values:
+            return "-"
+        mean = sum(values) / len(values)
+        return f"{mean:{fmt}} ({min(values):{fmt}} to {max(values):{fmt}})"
+
+    for name, group in groups.items():
+        converged = [float(r["converged_at"]) for r in group if r["converged_at"] != ""]
+        classes = sorted({str(r["gait_class"]) for r in group})
+        lines.append(
+            f"| {name} | {len(group)} | {spread(converged, ',.0f')} "
+            f"({len(converged)} of {len(group)} converged) "
+            f"| {spread([float(r['speed_ratio']) for r in group], '.3f')} "
+            f"| {spread([float(r['heading_drift_deg']) for r in group], '+.1f')} "
+            f"| {sum(int(r['falls']) for r in group)} | {', '.join(classes)} |"
+        )
+    return "\n".join(lines)
+
+
 def write_rows(path: Path, rows: list[dict[str, object]]) -> None:
     """``sweep.csv``, atomically."""
     buffer = io.StringIO()
