@@ -63,8 +63,9 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     reported in ``info`` part by part as ``reward_<part>``; the reward is their
     sum. ``"fuzzy"`` (default): the Mamdani rules of
     ``hexagait.reward.DEFAULT_RULES`` on forward progress, sideways drift,
-    turning and tilt, in [-1, 1]; a fall, an unstable step or the belly
-    touching the floor gets -1 (parts ``reward_fuzzy`` and ``reward_floor``).
+    turning and tilt, in [-1, 1]; a fall, an unstable step or the body on the
+    floor (lying there, dropped or dragged; not standing up from it) gets -1
+    (parts ``reward_fuzzy`` and ``reward_floor``).
     ``"crisp"``: a weighted sum of the same (``DEFAULT_CRISP``). A path to a
     rule file (.toml); ``"forward"``: progress in strokes, -1 on a fall.
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.footholds import foot_targets_m, leg_state_angles_rad
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
-from hexagait.robot.kinematics import leg_ik, link_centres_m
+from hexagait.robot.kinematics import link_centres_m
 from hexagait.robot.legs import LEGS, N_LEG_STATES, N_LEGS, LegState
 
 __all__ = [
@@ -109,13 +109,8 @@ def stance_legs(index: int) -> tuple[str, ...]:
 @functools.cache
 def _leg_pose_link_centres(geometry: HexapodGeometry) -> np.ndarray:
     """Link mass centres of each leg in each leg state, shape (6, 3 states, 3 links, 3)."""
-    targets = foot_targets_m(geometry)
-    return np.stack(
-        [
-            link_centres_m(geometry, leg, leg_ik(geometry, leg, targets[leg]))
-            for leg in range(N_LEGS)
-        ]
-    )
+    angles = leg_state_angles_rad(geometry)
+    return np.stack([link_centres_m(geometry, leg, angles[leg]) for leg in range(N_LEGS)])
 
 
 def center_of_mass_m(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:

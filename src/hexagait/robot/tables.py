@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.footholds import foot_targets_m, leg_state_angles_rad
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS
@@ -22,15 +22,6 @@ from hexagait.states import N_STATES, state_legs_table
 
 DEFAULT_WAYPOINTS = 16
 """Waypoints per leg move, both ends included."""
-
-
-@functools.cache
-def leg_state_angles_rad(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
-    """Joint angles of each leg in each leg state, shape (6, 3, 3): ``[leg, leg_state, joint]``."""
-    targets = foot_targets_m(geometry)
-    angles = np.stack([leg_ik(geometry, leg, targets[leg]) for leg in range(N_LEGS)])
-    angles.setflags(write=False)
-    return angles
 
 
 @functools.cache

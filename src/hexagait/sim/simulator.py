@@ -129,11 +129,11 @@ class TransitionSimulator:
         return self._runner.rollout(models, self._datas, initial, controls)
 
     def _pose_state(self, state: int) -> np.ndarray:
-        """Full physics state of the robot at rest in the air, its lowest foot on the floor."""
+        """Full physics state in a state's pose, the body just above its nominal height
+        (on its belly when no foot is down), at rest: the start of a reset's settle."""
         data = self._datas[0]
         mujoco.mj_resetData(self.model, data)
         data.qpos[7:] = ik_table(self.geometry)[state]
-        mujoco.mj_kinematics(self.model, data)
         legs = state_legs_table()[state]
         g = self.geometry
         height = g.body_height_m if np.any(legs) else g.body_thickness_m / 2
