@@ -125,3 +125,33 @@ def test_bad_training_input_exits_2(args, message):
     result = runner.invoke(app, args)
     assert result.exit_code == 2, result.output
     assert message in result.output and "Traceback" not in result.output
+
+
+def test_optimum_finds_and_walks_the_five_legged_ceiling(tmp_path):
+    import json
+
+    out = tmp_path / "optimum.json"
+    args = ["optimum", "--fault", "L2:missing", "--fault-aware", "--repeats", "3"]
+    result = runner.invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "of the healthy tripod" in result.output
+    saved = json.loads(out.read_text())
+    assert saved["faults"] == ["L2:missing"] and saved["transitions_simulated"] > 0
+    for weight in ("forward", "reward"):
+        assert all(state[1] == "L" for state in saved[weight]["cycle"])
+        assert saved[weight]["walked"]["transitions"] == 3 * saved[weight]["length"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["optimum", "--space", "tiny"], "unknown space 'tiny'"),
+        (["optimum", "--fault", "L9:missing"], "L9"),
+        (["optimum", "--repeats", "0"], "--repeats must be at least 1"),
+        (["optimum", "--reward", "nice"], "unknown reward 'nice'"),
+    ],
+)
+def test_bad_optimum_input_exits_2(args, message):
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2
+    assert message in result.output

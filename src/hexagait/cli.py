@@ -522,6 +522,89 @@ def render(
     console.print(f"wrote {out}: {frames} frames at {fps} fps")
 
 
+@app.command()
+def optimum(
+    space: Annotated[str, typer.Option(help="full, stable or reduced.")] = "reduced",
+    reward: Annotated[str, typer.Option(help="fuzzy, crisp or a rule file.")] = "fuzzy",
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
+    ] = None,
+    fault_aware: Annotated[
+        bool, typer.Option(help="Keep missing legs LIFTED, so the rules count only real legs.")
+    ] = False,
+    max_tilt_deg: Annotated[
+        float | None, typer.Option(help="Leave out transitions that tilt the body more.")
+    ] = None,
+    repeats: Annotated[int, typer.Option(help="Cycles walked on the dynamic model.")] = 20,
+    out: Annotated[Path | None, typer.Option(help="Write the result as JSON here.")] = None,
+) -> None:
+    """Search a space for its fastest and its most rewarded gait cycle (a ceiling for learning)."""
+    import json
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from hexagait.analysis import optimum as opt
+    from hexagait.atomic import atomic_write_text
+
+    with user_errors():
+        if repeats < 1:
+            raise ValueError(f"--repeats must be at least 1, got {repeats}")
+        tilt = float("inf") if max_tilt_deg is None else max_tilt_deg
+        faults = fault or None
+        began = time.perf_counter()
+        with Progress(
+            "[bold]simulating transitions",
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+        ) as bar:
+            task = bar.add_task("graph", total=None)
+            graph = opt.transition_graph(
+                space,
+                reward,
+                faults,
+                fault_aware=fault_aware,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+            )
+        console.print(
+            f"{graph.edges:,} transitions from {len(graph.nodes)} states in "
+            f"{time.perf_counter() - began:.1f} s"
+        )
+        tripod = opt.healthy_tripod(repeats=repeats)
+        result: dict[str, object] = {
+            "space": space,
+            "reward": reward,
+            "faults": list(fault or []),
+            "fault_aware": fault_aware,
+            "max_tilt_deg": max_tilt_deg,
+            "transitions_simulated": graph.edges,
+            "healthy_tripod_speed_m_s": tripod.speed_m_s,
+        }
+        for weight in opt.WEIGHTS:
+            cycle = opt.best_cycle(graph, weight, tilt)
+            if cycle is None:
+                console.print(f"{weight}: no safe cycle")
+                result[weight] = None
+                continue
+            walked = opt.walk_cycle(cycle, faults, repeats=repeats)
+            record = opt.cycle_record(cycle, walked, tripod)
+            result[weight] = record
+            console.print(
+                f"best by {weight} ({record['length']} transitions): "
+                f"{'>'.join(record['cycle'])}\n"
+                f"  from rest {cycle.speed_m_s:.4f} m/s, mean reward {cycle.mean_reward:+.3f}; "
+                f"walked {repeats} cycles: {walked.speed_m_s:.4f} m/s = "
+                f"{record['speed_ratio']:.3f} of the healthy tripod, heading drift "
+                f"{walked.heading_drift_deg:+.2f} deg, max tilt {walked.max_tilt_deg:.1f} deg, "
+                f"falls {walked.falls}"
+            )
+        if out is not None:
+            atomic_write_text(out, json.dumps(result, indent=2) + "\n")
+            console.print(f"wrote {out}")
+
+
 def _csv_list(text: str, option: str) -> list[str]:
     items = [item.strip() for item in text.split(",") if item.strip()]
     if not items:

@@ -1,0 +1,316 @@
+"""The best gait a state-action space allows the robot, found by search instead of learning.
+
+Every transition the space allows is simulated once, from rest in its start
+state, on the robot as it is (broken legs included). That gives a graph:
+states are nodes, each transition an edge to the state it was sensed to reach,
+weighted by its forward progress or its reward. The cycle of greatest mean
+weight is the fastest (or most rewarded) gait of the space, a ceiling for what
+Q-learning can find there. The learner sees each transition from wherever the
+walk left the robot rather than from rest, so the cycle is then walked on the
+dynamic model to measure what it really does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from hexagait.analysis.compare import WalkSummary, summarize
+from hexagait.analysis.gait import analyse_cycle
+from hexagait.analysis.rollout import run_policy
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.learning.spaces import action_mask
+from hexagait.reward.choice import resolve_reward
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.robot.legs import LegState
+from hexagait.robot.names import LEGS
+from hexagait.sim.config import SimConfig
+from hexagait.sim.faults import parse_faults
+from hexagait.sim.simulator import TransitionSimulator
+from hexagait.states import N_STATES, state_legs_table, state_string
+
+WEIGHTS = ("forward", "reward")
+"""What a cycle maximises per transition: forward progress (m) or the reward."""
+
+
+@dataclass(frozen=True)
+class TransitionGraph:
+    """Outcomes of every allowed transition from rest; each field has shape (E,)."""
+
+    source: np.ndarray
+    action: np.ndarray
+    target: np.ndarray
+    forward_m: np.ndarray
+    turn_deg: np.ndarray
+    tilt_deg: np.ndarray
+    reward: np.ndarray
+    safe: np.ndarray
+    """No fall, no divergence and the belly never on the floor."""
+    nodes: np.ndarray
+    """The start states, shape (M,)."""
+
+    @property
+    def edges(self) -> int:
+        """Transitions simulated."""
+        return len(self.source)
+
+
+def start_states(faults: Mapping[str, str] | Iterable[str] | None = None) -> np.ndarray:
+    """States the robot can be sensed in: a missing leg is always sensed LIFTED."""
+    missing = [LEGS.index(leg) for leg, f in parse_faults(faults).items() if f.kind == "missing"]
+    legs = state_legs_table()
+    keep = np.all(legs[:, missing] == LegState.LIFTED, axis=1)
+    return np.flatnonzero(keep)
+
+
+def transition_graph(
+    space: str = "reduced",
+    reward: str = "fuzzy",
+    faults: Mapping[str, str] | Iterable[str] | None = None,
+    config: SimConfig | None = None,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    fault_aware: bool = False,
+    batch_size: int = 1024,
+    progress: Callable[[int, int], None] | None = None,
+) -> TransitionGraph:
+    """Simulate each (state, action) pair the space allows from rest in the state.
+
+    The space is the learner's, which does not know which legs are missing: its
+    rules count a missing leg commanded to the ground as support. With
+    ``fault_aware`` only actions that keep missing legs LIFTED are simulated,
+    so that the rules judge support by the legs there are.
+
+    ``progress(done, total)`` is called after each batch of ``batch_size``
+    transitions. The healthy robot's reduced space is about 23,000 pairs, its
+    full space 531,441 (minutes on two cores).
+    """
+    if batch_size < 1:
+        raise ValueError(f"batch_size must be at least 1, got {batch_size}")
+    nodes = start_states(faults)
+    allowed = action_mask(space)[nodes]
+    if fault_aware:
+        allowed = allowed & np.isin(np.arange(N_STATES), nodes)[None, :]
+    sources, actions = np.nonzero(allowed)
+    sources = nodes[sources]
+    total = len(sources)
+    rewarder = resolve_reward(reward, geometry)
+    simulator = TransitionSimulator(min(batch_size, total), config, geometry, faults)
+    n = simulator.n_robots
+    parts: dict[str, list[np.ndarray]] = {
+        k: [] for k in ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
+    }
+    robots = np.arange(n)
+    try:
+        for begin in range(0, total, n):
+            chunk = slice(begin, min(begin + n, total))
+            size = chunk.stop - chunk.start
+            # The last batch is padded by repeating its first pair; padding is dropped.
+            pad = np.full(n - size, chunk.start)
+            src = np.concatenate([sources[chunk], sources[pad]])
+            act = np.concatenate([actions[chunk], actions[pad]])
+            simulator.reset(robots, src)
+            m = simulator.step(act)
+            value = sum(rewarder(m).values())
+            for key, column in (
+                ("target", m.sensed_state),
+                ("forward_m", m.forward),
+                ("turn_deg", m.turn_deg),
+                ("tilt_deg", m.tilt_deg),
+                ("reward", np.asarray(value, dtype=float)),
+                ("safe", ~(m.fallen | m.unstable | m.body_contact)),
+            ):
+                parts[key].append(np.asarray(column)[:size])
+            if progress is not None:
+                progress(chunk.stop, total)
+    finally:
+        simulator.close()
+    return TransitionGraph(
+        source=sources,
+        action=actions,
+        nodes=nodes,
+        **{k: np.concatenate(v) if v else np.zeros(0) for k, v in parts.items()},
+    )
+
+
+def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
+    """The cycle of greatest mean edge weight in a dense graph, by Karp's algorithm.
+
+    ``weights[i, j]`` is the edge i -> j, ``-inf`` where there is none. Returns
+    the cycle's nodes in order and its mean weight; ``([], -inf)`` if the graph
+    has no cycle. Written here because neither networkx nor scipy offers a
+    maximum (or minimum) mean cycle.
+    """
+    n = len(weights)
+    best = np.full((n + 1, n), -np.inf)  # best[k, v]: heaviest walk of k edges ending at v
+    best[0] = 0.0
+    parent = np.zeros((n + 1, n), dtype=np.int64)
+    for k in range(1, n + 1):
+        candidates = best[k - 1][:, None] + weights
+        parent[k] = candidates.argmax(axis=0)
+        best[k] = candidates.max(axis=0)
+    reachable = np.isfinite(best[n])
+    if not reachable.any():
+        return [], -np.inf
+    with np.errstate(invalid="ignore"):
+        means = (best[n][None, :] - best[:n]) / (n - np.arange(n))[:, None]
+    means = np.where(np.isfinite(best[:n]), means, np.inf).min(axis=0)
+    means[~reachable] = -np.inf
+    end = int(np.argmax(means))
+    walk = [end]
+    for k in range(n, 0, -1):
+        walk.append(int(parent[k][walk[-1]]))
+    walk.reverse()
+    # The n-edge walk to the optimal end holds a cycle of the optimal mean.
+    first_seen: dict[int, int] = {}
+    cycle: list[int] = []
+    cycle_mean = -np.inf
+    for position, node in enumerate(walk):
+        if node in first_seen:
+            loop = walk[first_seen[node] : position]
+            mean = float(np.mean([weights[a, b] for a, b in _cycle_edges(loop)]))
+            if mean > cycle_mean:
+                cycle, cycle_mean = loop, mean
+        first_seen[node] = position
+    return cycle, cycle_mean
+
+
+def _cycle_edges(loop: list[int]) -> list[tuple[int, int]]:
+    """Consecutive node pairs of a cycle, the last back to the first."""
+    return list(zip(loop, loop[1:] + loop[:1], strict=True))
+
+
+@dataclass(frozen=True)
+class OptimalCycle:
+    """A gait found in the transition graph: each state, the action commanded in it,
+    and that transition's outcome from rest."""
+
+    weight: str
+    states: tuple[int, ...]
+    actions: tuple[int, ...]
+    forward_m: tuple[float, ...]
+    turn_deg: tuple[float, ...]
+    tilt_deg: tuple[float, ...]
+    reward: tuple[float, ...]
+    transition_s: float
+
+    @property
+    def speed_m_s(self) -> float:
+        """Mean forward speed of the one-step outcomes."""
+        return float(np.mean(self.forward_m)) / self.transition_s
+
+    @property
+    def mean_reward(self) -> float:
+        """Mean reward per transition."""
+        return float(np.mean(self.reward))
+
+
+def best_cycle(
+    graph: TransitionGraph,
+    weight: str = "forward",
+    max_tilt_deg: float = np.inf,
+    transition_s: float = SimConfig().transition_s,
+) -> OptimalCycle | None:
+    """The safe cycle of greatest mean ``weight`` whose transitions tilt at most ``max_tilt_deg``.
+
+    Where several actions lead from one state to the same sensed state, the
+    heaviest counts. None when the safe transitions hold no cycle.
+    """
+    if weight not in WEIGHTS:
+        raise ValueError(f"unknown weight {weight!r}; one of {', '.join(WEIGHTS)}")
+    values = graph.forward_m if weight == "forward" else graph.reward
+    node_of = np.full(N_STATES, -1)
+    node_of[graph.nodes] = np.arange(len(graph.nodes))
+    src, dst = node_of[graph.source], node_of[graph.target]
+    usable = np.flatnonzero(graph.safe & (graph.tilt_deg <= max_tilt_deg) & (dst >= 0))
+    # Heaviest edge per (source, target): sort by weight so the last write wins.
+    usable = usable[np.argsort(values[usable], kind="stable")]
+    n = len(graph.nodes)
+    weights = np.full((n, n), -np.inf)
+    edge = np.full((n, n), -1)
+    weights[src[usable], dst[usable]] = values[usable]
+    edge[src[usable], dst[usable]] = usable
+    loop, _ = max_mean_cycle(weights)
+    if not loop:
+        return None
+    chosen = [int(edge[a, b]) for a, b in _cycle_edges(loop)]
+    # Start the cycle at its lowest state so that the same gait always reads the same.
+    first = int(np.argmin(graph.nodes[loop]))
+    chosen = chosen[first:] + chosen[:first]
+    return OptimalCycle(
+        weight=weight,
+        states=tuple(int(graph.source[e]) for e in chosen),
+        actions=tuple(int(graph.action[e]) for e in chosen),
+        forward_m=tuple(float(graph.forward_m[e]) for e in chosen),
+        turn_deg=tuple(float(graph.turn_deg[e]) for e in chosen),
+        tilt_deg=tuple(float(graph.tilt_deg[e]) for e in chosen),
+        reward=tuple(float(graph.reward[e]) for e in chosen),
+        transition_s=transition_s,
+    )
+
+
+def walk_sequence(
+    actions: tuple[int, ...],
+    start_state: int,
+    faults: Mapping[str, str] | Iterable[str] | None = None,
+    config: SimConfig | None = None,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    repeats: int = 20,
+) -> WalkSummary:
+    """Command ``actions`` in turn, ``repeats`` times over, from rest in ``start_state``."""
+    if repeats < 1:
+        raise ValueError(f"repeats must be at least 1, got {repeats}")
+    simulator = TransitionSimulator(1, config, geometry, faults)
+    step = {"n": 0}
+
+    def policy(_: int) -> int:
+        action = actions[step["n"] % len(actions)]
+        step["n"] += 1
+        return action
+
+    try:
+        return summarize(run_policy(simulator, policy, repeats * len(actions), start_state))
+    finally:
+        simulator.close()
+
+
+def walk_cycle(
+    cycle: OptimalCycle,
+    faults: Mapping[str, str] | Iterable[str] | None = None,
+    config: SimConfig | None = None,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    repeats: int = 20,
+) -> WalkSummary:
+    """Walk a found cycle on the dynamic model from rest in its first state."""
+    return walk_sequence(cycle.actions, cycle.states[0], faults, config, geometry, repeats)
+
+
+def healthy_tripod(
+    config: SimConfig | None = None,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    repeats: int = 20,
+) -> WalkSummary:
+    """The scripted tripod on the healthy robot, walked as a found cycle is: the reference."""
+    tripod = tuple(cycle_states(GAITS["tripod"]))
+    return walk_sequence(tripod, tripod[-1], None, config, geometry, repeats)
+
+
+def cycle_record(cycle: OptimalCycle, walked: WalkSummary, tripod: WalkSummary) -> dict:
+    """A cycle, its walk on the dynamic model and its speed against the tripod, for JSON."""
+    return {
+        "weight": cycle.weight,
+        "cycle": [state_string(s) for s in cycle.states],
+        "actions": [state_string(a) for a in cycle.actions],
+        "length": len(cycle.states),
+        "from_rest": {
+            "speed_m_s": cycle.speed_m_s,
+            "mean_reward": cycle.mean_reward,
+            "forward_m": list(cycle.forward_m),
+            "turn_deg": list(cycle.turn_deg),
+            "tilt_deg": list(cycle.tilt_deg),
+        },
+        "gait": asdict(analyse_cycle(cycle.states)),
+        "walked": asdict(walked) | {"cycle": [state_string(s) for s in walked.cycle]},
+        "speed_ratio": walked.speed_m_s / tripod.speed_m_s,
+    }

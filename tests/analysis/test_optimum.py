@@ -1,0 +1,121 @@
+"""The gait search: Karp's cycle on hand-made graphs, then the robot's own spaces."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from hexagait.analysis import optimum as opt
+from hexagait.analysis.gait import analyse_cycle
+from hexagait.gaits import GAITS
+from hexagait.robot.legs import LegState
+from hexagait.states import state_legs_table
+
+NO = -np.inf
+
+
+def brute_force_best_mean(weights: np.ndarray) -> float:
+    """Greatest mean over every simple cycle of a small graph."""
+    n = len(weights)
+    best = NO
+    for length in range(1, n + 1):
+        for nodes in itertools.permutations(range(n), length):
+            if nodes[0] != min(nodes):
+                continue
+            edges = [weights[a, b] for a, b in zip(nodes, nodes[1:] + nodes[:1], strict=True)]
+            if np.all(np.isfinite(edges)):
+                best = max(best, float(np.mean(edges)))
+    return best
+
+
+def test_max_mean_cycle_prefers_the_better_mean_to_the_longer_sum() -> None:
+    w = np.full((4, 4), NO)
+    w[0, 1], w[1, 0] = 3.0, 1.0  # mean 2
+    w[1, 2], w[2, 3], w[3, 1] = 2.5, 2.5, 2.5  # mean 2.5, the best
+    w[2, 2] = 2.4  # a self-loop just below
+    cycle, mean = opt.max_mean_cycle(w)
+    assert mean == pytest.approx(2.5)
+    assert sorted(cycle) == [1, 2, 3]
+
+
+def test_max_mean_cycle_agrees_with_brute_force_on_random_graphs() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        n = int(rng.integers(2, 7))
+        w = np.where(rng.random((n, n)) < 0.45, rng.normal(size=(n, n)), NO)
+        cycle, mean = opt.max_mean_cycle(w)
+        expected = brute_force_best_mean(w)
+        assert mean == pytest.approx(expected, abs=1e-12)
+        if cycle:
+            edges = [w[a, b] for a, b in zip(cycle, cycle[1:] + cycle[:1], strict=True)]
+            assert np.mean(edges) == pytest.approx(mean, abs=1e-12)
+
+
+def test_a_graph_without_a_cycle_has_none() -> None:
+    w = np.full((3, 3), NO)
+    w[0, 1] = w[1, 2] = 1.0
+    assert opt.max_mean_cycle(w) == ([], NO)
+
+
+def test_a_missing_leg_is_lifted_in_every_start_state() -> None:
+    nodes = opt.start_states(["L2:missing"])
+    assert len(nodes) == 3**5
+    assert np.all(state_legs_table()[nodes, 1] == LegState.LIFTED)
+    assert len(opt.start_states(None)) == 3**6
+
+
+@pytest.fixture(scope="module")
+def five_legs() -> opt.TransitionGraph:
+    return opt.transition_graph("reduced", "fuzzy", ["L2:missing"], fault_aware=True)
+
+
+def test_fault_aware_graph_never_commands_the_missing_leg_down(five_legs) -> None:
+    legs = state_legs_table()
+    assert np.all(legs[five_legs.action, 1] == LegState.LIFTED)
+    assert np.all(legs[five_legs.target, 1] == LegState.LIFTED)
+
+
+def test_five_legged_ceiling_walks_but_stays_far_below_the_tripod(five_legs) -> None:
+    """The reduced space's best gait without L2, checked on the dynamic model."""
+    cycle = opt.best_cycle(five_legs, "reward")
+    assert cycle is not None
+    walked = opt.walk_cycle(cycle, ["L2:missing"], repeats=5)
+    tripod = opt.healthy_tripod(repeats=5)
+    assert walked.falls == 0
+    assert abs(walked.heading_drift_deg) < 10.0
+    assert 0.3 < walked.speed_m_s / tripod.speed_m_s < 0.6
+    # The one-step outcomes from rest predict the walk closely for this gait.
+    assert walked.speed_m_s == pytest.approx(cycle.speed_m_s, rel=0.05)
+
+
+def test_the_fastest_cycle_is_at_least_as_fast_as_the_most_rewarded(five_legs) -> None:
+    fastest = opt.best_cycle(five_legs, "forward")
+    rewarded = opt.best_cycle(five_legs, "reward")
+    assert fastest.speed_m_s >= rewarded.speed_m_s
+    assert rewarded.mean_reward >= fastest.mean_reward
+
+
+def test_a_tilt_limit_only_leaves_transitions_out(five_legs) -> None:
+    free = opt.best_cycle(five_legs, "forward")
+    limited = opt.best_cycle(five_legs, "forward", max_tilt_deg=2.0)
+    assert max(limited.tilt_deg) <= 2.0
+    assert limited.speed_m_s <= free.speed_m_s
+
+
+def test_the_healthy_reduced_space_is_best_walked_by_the_tripod() -> None:
+    """Under the reduced space's rules the tripod is the optimum (the learner's ceiling)."""
+    graph = opt.transition_graph("reduced", "fuzzy")
+    cycle = opt.best_cycle(graph, "reward")
+    assert analyse_cycle(cycle.states).gait_class == "tripod"
+    assert len(cycle.states) == len(GAITS["tripod"])
+    walked = opt.walk_cycle(cycle, repeats=5)
+    assert walked.speed_m_s / opt.healthy_tripod(repeats=5).speed_m_s == pytest.approx(
+        1.0, abs=0.03
+    )
+
+
+def test_unknown_weight_is_one_sentence(five_legs) -> None:
+    with pytest.raises(ValueError, match="unknown weight 'speed'"):
+        opt.best_cycle(five_legs, "speed")
