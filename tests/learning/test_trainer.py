@@ -9,7 +9,7 @@ import pytest
 
 from hexagait.learning.checkpoint import load_checkpoint
 from hexagait.learning.config import TrainConfig, preset_config
-from hexagait.learning.trainer import Trainer, cycle_text
+from hexagait.learning.trainer import Trainer, cycle_text, make_agent
 
 SMALL = {
     "robots": 8,
@@ -107,3 +107,13 @@ def test_default_preset_learns_the_tripod_from_s0(tmp_path):
     assert comparison.speed_ratio >= 1.0 - 1e-9
     assert abs(comparison.learned.heading_drift_deg) <= 5.0
     assert comparison.learned.falls == 0 and comparison.learned.body_contacts_after_standing == 0
+
+
+@pytest.mark.parametrize(
+    ("faults", "mirrored"),
+    [((), True), (("L2:missing",), False), (("L2:missing", "R2:missing"), True)],
+)
+def test_mirror_images_are_learned_only_while_the_robot_is_symmetric(faults, mirrored):
+    config = preset_config("default", faults=faults)
+    assert config.mirror
+    assert make_agent(config).mirror is mirrored

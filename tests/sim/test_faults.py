@@ -4,7 +4,7 @@ import pytest
 from hexagait import states as st
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_states
-from hexagait.sim.faults import fault_strings, parse_faults
+from hexagait.sim.faults import fault_strings, left_right_symmetric, parse_faults
 from hexagait.sim.simulator import TransitionSimulator
 
 TRIPOD = cycle_states(GAITS["tripod"])
@@ -96,3 +96,11 @@ def test_the_reference_tripod_is_the_healthy_robots():
     assert (
         broken.learned.speed_m_s < 0.5 * healthy.learned.speed_m_s
     )  # the broken robot's own tripod
+
+
+def test_left_right_symmetry_needs_each_fault_on_its_partner_too():
+    assert left_right_symmetric(parse_faults(None))
+    assert left_right_symmetric(parse_faults(["L1:stuck", "R1:stuck"]))
+    assert not left_right_symmetric(parse_faults(["L2:missing"]))
+    assert not left_right_symmetric(parse_faults(["L1:stuck", "R1:missing"]))
+    assert not left_right_symmetric(parse_faults(["L1:weak:0.3", "R1:weak"]))

@@ -42,7 +42,8 @@ class TrainConfig:
     initial_q:
         Initial value of every allowed pair (optimism explores).
     mirror:
-        Learn each transition's left-right mirror image too.
+        Learn each transition's left-right mirror image too (only while the
+        faults leave the robot left-right symmetric).
     planning_sweeps:
         Dyna-Q sweeps over the learned model after each step (0: plain Q-learning).
     horizon:

@@ -29,6 +29,7 @@ from hexagait.learning.agent import EpsilonSchedule, QAgent
 from hexagait.learning.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.spaces import action_mask
+from hexagait.sim.faults import left_right_symmetric, parse_faults
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import state_string
 
@@ -71,7 +72,12 @@ class TrainResult:
 
 
 def make_agent(config: TrainConfig) -> QAgent:
-    """The agent a configuration describes."""
+    """The agent a configuration describes.
+
+    ``mirror`` applies only while the faults keep the robot left-right
+    symmetric: with L2 missing, a transition's mirror image would teach one
+    the robot cannot make (R2 missing instead).
+    """
     return QAgent(
         action_mask(config.space),
         alpha=config.alpha,
@@ -81,7 +87,7 @@ def make_agent(config: TrainConfig) -> QAgent:
         ),
         seed=config.seed,
         initial_q=config.initial_q,
-        mirror=config.mirror,
+        mirror=config.mirror and left_right_symmetric(parse_faults(list(config.faults))),
         planning_sweeps=config.planning_sweeps,
     )
 

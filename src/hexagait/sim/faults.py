@@ -66,6 +66,15 @@ def _split(text: str) -> tuple[str, str]:
     return leg.strip(), kind.strip()
 
 
+def left_right_symmetric(faults: Mapping[str, LegFault]) -> bool:
+    """Whether the faults leave the robot its own mirror image (each leg's fault on its partner).
+
+    Only then does a transition's left-right mirror image happen as well.
+    """
+    partner = {leg: ("R" if leg[0] == "L" else "L") + leg[1:] for leg in LEGS}
+    return {partner[leg]: fault for leg, fault in faults.items()} == dict(faults)
+
+
 def fault_strings(faults: Mapping[str, LegFault]) -> list[str]:
     """Faults back as ``LEG:KIND`` strings (for config files and labels)."""
     out = []
