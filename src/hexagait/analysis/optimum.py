@@ -80,7 +80,9 @@ def transition_graph(
     The space is the learner's, which does not know which legs are missing: its
     rules count a missing leg commanded to the ground as support. With
     ``fault_aware`` only actions that keep missing legs LIFTED are simulated,
-    so that the rules judge support by the legs there are.
+    so that the rules judge support by the legs there are. A stuck leg holds
+    the pose of each transition's start state, so a cycle whose stuck leg
+    keeps one leg state is that leg stuck there (walking it checks that).
 
     ``progress(done, total)`` is called after each batch of ``batch_size``
     transitions. The healthy robot's reduced space is about 23,000 pairs, its
