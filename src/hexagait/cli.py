@@ -199,7 +199,7 @@ app.add_typer(reward_app, name="reward")
 
 RulesOption = Annotated[
     str | None,
-    typer.Option("--rules", help="Rule file (.toml); default: the fuzzy rules. 'crisp' for crisp."),
+    typer.Option("--rules", help="Rule file (.toml), or fuzzy (default), straight or crisp."),
 ]
 
 
@@ -304,7 +304,9 @@ def train(
     iterations: Annotated[int | None, typer.Option(help="Iteration budget.")] = None,
     robots: Annotated[int | None, typer.Option(help="Robots sharing the table.")] = None,
     space: Annotated[str | None, typer.Option(help="full, stable or reduced.")] = None,
-    reward: Annotated[str | None, typer.Option(help="fuzzy, crisp or a rule file.")] = None,
+    reward: Annotated[
+        str | None, typer.Option(help="fuzzy, straight, crisp or a rule file.")
+    ] = None,
     epsilon: Annotated[float | None, typer.Option(help="(Starting) exploration rate.")] = None,
     alpha: Annotated[float | None, typer.Option(help="Learning rate, (0, 1].")] = None,
     gamma: Annotated[float | None, typer.Option(help="Discount, [0, 1).")] = None,
@@ -525,7 +527,7 @@ def render(
 @app.command()
 def optimum(
     space: Annotated[str, typer.Option(help="full, stable or reduced.")] = "reduced",
-    reward: Annotated[str, typer.Option(help="fuzzy, crisp or a rule file.")] = "fuzzy",
+    reward: Annotated[str, typer.Option(help="fuzzy, straight, crisp or a rule file.")] = "fuzzy",
     fault: Annotated[
         list[str] | None,
         typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
@@ -624,7 +626,7 @@ def sweep(
         typer.Option(help="A fault set: none, or LEG:KIND[,LEG:KIND] (repeatable)."),
     ] = None,
     reward: Annotated[
-        list[str] | None, typer.Option(help="fuzzy, crisp or a file (repeatable).")
+        list[str] | None, typer.Option(help="fuzzy, straight, crisp or a file (repeatable).")
     ] = None,
     space: Annotated[
         list[str] | None, typer.Option(help="A space (repeatable); default: the preset's.")

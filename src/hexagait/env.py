@@ -66,8 +66,10 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     turning and tilt, in [-1, 1]; a fall, an unstable step or the body on the
     floor (lying there, dropped or dragged; not standing up from it) gets -1
     (parts ``reward_fuzzy`` and ``reward_floor``).
-    ``"crisp"``: a weighted sum of the same (``DEFAULT_CRISP``). A path to a
-    rule file (.toml); ``"forward"``: progress in strokes, -1 on a fall.
+    ``"straight"``: the same rules with a stricter turn penalty
+    (``STRAIGHT_RULES``). ``"crisp"``: a weighted sum of the same inputs
+    (``DEFAULT_CRISP``). A path to a rule file (.toml); ``"forward"``:
+    progress in strokes, -1 on a fall.
 
     ## Starting State
     At rest at the origin, heading +x, in ``options["state"]`` (default 0, all
@@ -79,8 +81,8 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     limit by default: pass ``max_episode_steps`` to ``gymnasium.make``.
 
     ## Arguments
-    - ``reward``: ``"fuzzy"``, ``"crisp"``, ``"forward"``, a rule file's path, or a
-      callable ``Measurements -> {part: array}``.
+    - ``reward``: ``"fuzzy"``, ``"straight"``, ``"crisp"``, ``"forward"``, a
+      rule file's path, or a callable ``Measurements -> {part: array}``.
     - ``config``: ``SimConfig`` (transition timing, physics options, thresholds).
     - ``geometry``: ``HexapodGeometry`` (the robot's dimensions).
     - ``faults``: broken legs, ``{"L2": "missing"}``; kinds ``stuck``, ``weak``

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hexagait.reward import DEFAULT_RULES, FuzzyReward, RuleBaseError
+from hexagait.reward import DEFAULT_RULES, STRAIGHT_RULES, FuzzyReward, RuleBaseError, load_rules
 from hexagait.reward.oracle import skfuzzy_simulation
 
 HERE = Path(__file__).parent
@@ -47,7 +47,8 @@ def _output_names(path):
 
 
 @pytest.mark.parametrize(
-    ("path", "n"), [(DEFAULT_RULES, 10_000), (GAUSSIAN, 10_000), (GAPPY, 1_000)]
+    ("path", "n"),
+    [(DEFAULT_RULES, 10_000), (STRAIGHT_RULES, 2_000), (GAUSSIAN, 10_000), (GAPPY, 1_000)],
 )
 def test_engine_agrees_with_skfuzzy(path, n):
     reward = FuzzyReward.from_toml(path)
@@ -107,6 +108,17 @@ def test_more_drift_turning_or_tilt_never_earns_more(inputs, name, fraction):
     low = DEFAULT.evaluate(inputs)[0]
     high = DEFAULT.evaluate({**inputs, name: inputs[name] + fraction * span})[0]
     assert high <= low + ROUNDING
+
+
+def test_straight_rules_only_punish_turning_sooner():
+    straight = load_rules("straight")
+    assert straight.kind == "fuzzy"
+    walk = {"forward": 0.06, "lateral": 0.0, "tilt": 0.5}
+    for turn_deg in (0.0, 0.1, 5.0):  # below both penalties, and above both in full
+        case = {**walk, "turn": turn_deg}
+        assert straight.evaluate(case)[0] == pytest.approx(DEFAULT.evaluate(case)[0], abs=1e-12)
+    half_degree = {**walk, "turn": 0.5}
+    assert straight.evaluate(half_degree)[0] < DEFAULT.evaluate(half_degree)[0] - 0.1
 
 
 def test_default_rules_rank_the_motions_as_the_paper_does():

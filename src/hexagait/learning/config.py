@@ -11,7 +11,7 @@ import tomli_w
 
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.spaces import SPACES
-from hexagait.reward.choice import REWARD_KINDS
+from hexagait.reward.choice import RULE_FILES
 from hexagait.sim.config import SimConfig
 from hexagait.sim.faults import fault_strings, parse_faults
 
@@ -96,8 +96,8 @@ class TrainConfig:
             (self.robots >= 1, f"robots must be at least 1, got {self.robots}"),
             (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
             (
-                self.reward in REWARD_KINDS[:2] or self.reward.endswith(".toml"),
-                f"reward must be fuzzy, crisp or a .toml rule file, got {self.reward!r}",
+                self.reward in RULE_FILES or self.reward.endswith(".toml"),
+                f"reward must be {', '.join(RULE_FILES)} or a .toml rule file, got {self.reward!r}",
             ),
             (
                 0.0 <= self.epsilon_start <= 1.0,

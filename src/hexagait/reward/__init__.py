@@ -5,6 +5,8 @@ from hexagait.reward.choice import (
     DEFAULT_CRISP,
     DEFAULT_RULES,
     REWARD_KINDS,
+    RULE_FILES,
+    STRAIGHT_RULES,
     load_rules,
     resolve_reward,
 )
@@ -17,6 +19,8 @@ __all__ = [
     "DEFAULT_CRISP",
     "DEFAULT_RULES",
     "REWARD_KINDS",
+    "RULE_FILES",
+    "STRAIGHT_RULES",
     "CrispReward",
     "ForwardProgress",
     "FuzzyReward",

@@ -14,13 +14,16 @@ from hexagait.robot.geometry import HexapodGeometry
 RULES_DIR = Path(__file__).parent / "rules"
 DEFAULT_RULES = RULES_DIR / "walking.toml"
 DEFAULT_CRISP = RULES_DIR / "crisp.toml"
-REWARD_KINDS = ("fuzzy", "crisp", "forward")
+STRAIGHT_RULES = RULES_DIR / "straight.toml"
+RULE_FILES = {"fuzzy": DEFAULT_RULES, "crisp": DEFAULT_CRISP, "straight": STRAIGHT_RULES}
+"""The reward kinds that are rule files, and their files."""
+REWARD_KINDS = (*RULE_FILES, "forward")
 
 
 def load_rules(path: str | Path) -> FuzzyReward | CrispReward:
-    """A rule file, or a kind's default file (``fuzzy``, ``crisp``): crisp when it has a
+    """A rule file, or a kind's file (``RULE_FILES``): crisp when it has a
     ``[crisp]`` table, fuzzy otherwise."""
-    path = {"fuzzy": DEFAULT_RULES, "crisp": DEFAULT_CRISP}.get(str(path), path)
+    path = RULE_FILES.get(str(path), path)
     data = read_toml(path)
     if "crisp" in data:
         return CrispReward.from_dict(data, str(path))
@@ -31,7 +34,7 @@ def resolve_reward(spec: str | RewardFunction, geometry: HexapodGeometry) -> Rew
     """A reward function from a kind (``REWARD_KINDS``), a rule file's path, or a callable."""
     if callable(spec):
         return spec
-    if spec in ("fuzzy", "crisp"):
+    if spec in RULE_FILES:
         return MeasuredReward(load_rules(spec))
     if spec == "forward":
         return ForwardProgress(stroke_m=geometry.stroke_m)
