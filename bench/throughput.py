@@ -100,6 +100,36 @@ def training_rates(robots: int, rounds: int) -> tuple[float, float]:
     return best_train, best_bare
 
 
+def search_rates(space: str = "reduced") -> tuple[float, float]:
+    """Transitions/s of ``hexagait optimum``'s graph and of the bare rollouts of its physics.
+
+    Every rollout call of the search (rest states and transitions) is recorded
+    and replayed afterwards with nothing else, as for training.
+    """
+    from hexagait.analysis.optimum import transition_graph
+
+    calls: list[tuple[mujoco.MjModel, np.ndarray, np.ndarray, int]] = []
+    original = TransitionSimulator._rollout
+
+    def recording(self, initial, controls):
+        calls.append((self.model, initial.copy(), controls.copy(), self._threads))
+        return original(self, initial, controls)
+
+    TransitionSimulator._rollout = recording  # bench instrumentation only
+    try:
+        start = time.perf_counter()
+        graph = transition_graph(space)
+        search_s = time.perf_counter() - start
+    finally:
+        TransitionSimulator._rollout = original
+    start = time.perf_counter()
+    for model, initial, controls, threads in calls:
+        datas = [mujoco.MjData(model) for _ in range(threads)]
+        with rollout.Rollout(nthread=threads) as runner:
+            runner.rollout([model] * len(initial), datas, initial, controls)
+    return graph.edges / search_s, graph.edges / (time.perf_counter() - start)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", type=int, default=64)
@@ -137,6 +167,10 @@ def main() -> None:
     print(f"training, default preset:   {train_rate:9,.0f} transitions/s (iterations/s)")
     print(f"bare rollout, same robots:  {train_limit:9,.0f} transitions/s")
     print(f"ratio training / limit:     {train_rate / train_limit:.3f}")
+    search_rate, search_limit = search_rates()
+    print(f"search, reduced space:      {search_rate:9,.0f} transitions/s (hexagait optimum)")
+    print(f"bare rollout, same calls:   {search_limit:9,.0f} transitions/s")
+    print(f"ratio search / limit:       {search_rate / search_limit:.3f}")
 
 
 if __name__ == "__main__":
