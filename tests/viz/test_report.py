@@ -10,6 +10,7 @@ import pytest
 from hexagait.analysis.evaluate import evaluate_run
 from hexagait.learning.config import preset_config
 from hexagait.learning.trainer import Trainer
+from hexagait.viz.figures import tripod_label
 from hexagait.viz.report import FIGURES, write_report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -95,3 +96,17 @@ def test_report_renders_in_headless_chromium_with_every_image(run):
         check=True,
     )
     assert shot.stat().st_size > 10_000
+
+
+def test_report_names_the_broken_legs_and_the_healthy_reference(run, tmp_path):
+    html_text = (run / "report.html").read_text()
+    assert re.search(r"broken legs</th><td>none<", html_text)
+    faulted = tmp_path / "faulted"
+    shutil.copytree(run, faulted)
+    evaluation = json.loads((faulted / "evaluation.json").read_text())
+    evaluation["faults"] = ["L2:missing"]
+    (faulted / "evaluation.json").write_text(json.dumps(evaluation))
+    page = write_report(faulted).read_text()
+    assert re.search(r"broken legs</th><td>L2:missing<", page)
+    assert "the tripod walked on the healthy robot" in page
+    assert tripod_label(evaluation) == "scripted tripod, healthy robot"

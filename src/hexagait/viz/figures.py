@@ -37,12 +37,24 @@ def plot_q_table(q: np.ndarray, visits: np.ndarray, path: str | Path) -> Path:
     return save_figure(figure, path)
 
 
+def tripod_label(evaluation: dict) -> str:
+    """How figures name the reference: with broken legs it is the healthy robot's tripod."""
+    return "scripted tripod, healthy robot" if evaluation.get("faults") else "scripted tripod"
+
+
 def plot_trajectory(evaluation: dict, path: str | Path, every: int = 8) -> Path:
     """x-y path of the learned policy and of the scripted tripod, with heading marks."""
     figure, axes = plt.subplots(figsize=(9, 4.2))
+    faults = evaluation.get("faults") or []
     walks = (  # the tripod dashed over a wider learned line: both show where they coincide
-        ("learned", "learned greedy policy", "tab:blue", "-", 3.0),
-        ("tripod", "scripted tripod", "tab:orange", "--", 1.4),
+        (
+            "learned",
+            "learned greedy policy" + (f" ({', '.join(faults)})" if faults else ""),
+            "tab:blue",
+            "-",
+            3.0,
+        ),
+        ("tripod", tripod_label(evaluation), "tab:orange", "--", 1.4),
     )
     for key, label, color, style, width in walks:
         track = evaluation[key]["trajectory"]
@@ -109,6 +121,7 @@ def plot_learning_curve(
     path: str | Path,
     tripod_speed_m_s: float | None = None,
     converged_at: int | None = None,
+    tripod_name: str = "scripted tripod",
 ) -> Path:
     """Mean reward, greedy gait speed and max |dQ| against iterations."""
     figure, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
@@ -117,9 +130,7 @@ def plot_learning_curve(
     axes[0].set_ylabel("mean reward")
     axes[1].plot(it, metrics["greedy_speed_m_s"], color="tab:green", label="greedy gait")
     if tripod_speed_m_s is not None:
-        axes[1].axhline(
-            tripod_speed_m_s, color="tab:orange", linestyle="--", label="scripted tripod"
-        )
+        axes[1].axhline(tripod_speed_m_s, color="tab:orange", linestyle="--", label=tripod_name)
     axes[1].set_ylabel("speed (m/s)")
     axes[1].legend(loc="lower right")
     axes[2].semilogy(it, np.maximum(metrics["max_abs_dq"], 1e-12), color="tab:red")

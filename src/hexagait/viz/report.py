@@ -20,6 +20,7 @@ from hexagait.viz.figures import (
     plot_q_table,
     plot_trajectory,
     read_metrics,
+    tripod_label,
 )
 from hexagait.viz.reward_surface import plot_reward_surface
 
@@ -58,12 +59,22 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
             out / f"learning_curve.{suffix}",
             tripod_speed_m_s=evaluation["tripod"]["speed_m_s"],
             converged_at=None if converged < 0 else converged,
+            tripod_name=tripod_label(evaluation),
         )
         plot_cycle_footprints(evaluation["learned"]["cycle"], out / f"cycle_footprints.{suffix}")
     for name, _ in FIGURES:
         if (out / f"{name}.png").is_file():
             pngs[name] = out / f"{name}.png"
     return pngs
+
+
+def _fault_sentence(faults: list[str]) -> str:
+    if not faults:
+        return ""
+    return (
+        f" The robot learned and walked with broken legs ({', '.join(faults)}); "
+        "the tripod walked on the healthy robot."
+    )
 
 
 def _table(rows: list[tuple[str, object]]) -> str:
@@ -82,7 +93,9 @@ def write_report(run_dir: str | Path) -> Path:
     converged = int(checkpoint["converged_at"])
     learned, tripod = evaluation["learned"], evaluation["tripod"]
     gait = learned.get("gait", {})
+    faults = evaluation.get("faults") or []
     key_numbers = [
+        ("broken legs", ", ".join(faults) or "none"),
         ("learned / tripod speed (from s0)", f"{evaluation['speed_ratio']:.4f}"),
         ("learned speed", f"{learned['speed_m_s']:.4f} m/s"),
         ("scripted tripod speed", f"{tripod['speed_m_s']:.4f} m/s"),
@@ -149,7 +162,7 @@ window.addEventListener("load", () => {{
 <p>A six-legged robot learned to walk by tabular Q-learning with a fuzzy reward
 (the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
 each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
-on the floor).</p>
+on the floor).{html.escape(_fault_sentence(faults))}</p>
 <h2>Key numbers</h2>{_table(key_numbers)}
 <h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
 <p>Convergence: {html.escape(paper)}.</p>
