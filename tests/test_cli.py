@@ -148,6 +148,7 @@ def test_optimum_finds_and_walks_the_five_legged_ceiling(tmp_path):
         (["optimum", "--space", "tiny"], "unknown space 'tiny'"),
         (["optimum", "--fault", "L9:missing"], "L9"),
         (["optimum", "--repeats", "0"], "--repeats must be at least 1"),
+        (["optimum", "--max-tilt-deg", "-1"], "--max-tilt-deg must be a non-negative angle"),
         (["optimum", "--reward", "nice"], "unknown reward 'nice'"),
     ],
 )

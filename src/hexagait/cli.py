@@ -552,6 +552,8 @@ def optimum(
     with user_errors():
         if repeats < 1:
             raise ValueError(f"--repeats must be at least 1, got {repeats}")
+        if max_tilt_deg is not None and not max_tilt_deg >= 0.0:
+            raise ValueError(f"--max-tilt-deg must be a non-negative angle, got {max_tilt_deg}")
         tilt = float("inf") if max_tilt_deg is None else max_tilt_deg
         faults = fault or None
         began = time.perf_counter()
