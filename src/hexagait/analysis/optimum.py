@@ -22,6 +22,7 @@ from hexagait.analysis.gait import analyse_cycle
 from hexagait.analysis.rollout import run_policy
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.learning.spaces import action_mask
+from hexagait.reward.base import total as total_reward
 from hexagait.reward.choice import resolve_reward
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LegState
@@ -96,17 +97,17 @@ def transition_graph(
         allowed = allowed & np.isin(np.arange(N_STATES), nodes)[None, :]
     sources, actions = np.nonzero(allowed)
     sources = nodes[sources]
-    total = len(sources)
+    n_pairs = len(sources)
     rewarder = resolve_reward(reward, geometry)
-    simulator = TransitionSimulator(min(batch_size, total), config, geometry, faults)
+    simulator = TransitionSimulator(min(batch_size, n_pairs), config, geometry, faults)
     n = simulator.n_robots
     parts: dict[str, list[np.ndarray]] = {
         k: [] for k in ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
     }
     robots = np.arange(n)
     try:
-        for begin in range(0, total, n):
-            chunk = slice(begin, min(begin + n, total))
+        for begin in range(0, n_pairs, n):
+            chunk = slice(begin, min(begin + n, n_pairs))
             size = chunk.stop - chunk.start
             # The last batch is padded by repeating its first pair; padding is dropped.
             pad = np.full(n - size, chunk.start)
@@ -114,18 +115,18 @@ def transition_graph(
             act = np.concatenate([actions[chunk], actions[pad]])
             simulator.reset(robots, src)
             m = simulator.step(act)
-            value = sum(rewarder(m).values())
+            value = total_reward(rewarder(m))
             for key, column in (
                 ("target", m.sensed_state),
                 ("forward_m", m.forward),
                 ("turn_deg", m.turn_deg),
                 ("tilt_deg", m.tilt_deg),
-                ("reward", np.asarray(value, dtype=float)),
+                ("reward", value),
                 ("safe", ~(m.fallen | m.unstable | m.body_contact)),
             ):
                 parts[key].append(np.asarray(column)[:size])
             if progress is not None:
-                progress(chunk.stop, total)
+                progress(chunk.stop, n_pairs)
     finally:
         simulator.close()
     return TransitionGraph(
