@@ -32,6 +32,11 @@ err_console = Console(stderr=True)
 
 USAGE_ERROR = 2
 
+FaultOption = Annotated[
+    list[str] | None,
+    typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
+]
+
 
 @contextmanager
 def user_errors() -> Iterator[None]:
@@ -160,10 +165,7 @@ def gait(
     cycles: Annotated[int, typer.Option(help="Gait cycles to walk.")] = 20,
     reverse: Annotated[bool, typer.Option(help="Walk the cycle backwards.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="JSON on stdout.")] = False,
-    fault: Annotated[
-        list[str] | None,
-        typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
-    ] = None,
+    fault: FaultOption = None,
 ) -> None:
     """Walk a scripted reference gait in the environment and report how it went."""
     import json
@@ -311,10 +313,7 @@ def train(
     alpha: Annotated[float | None, typer.Option(help="Learning rate, (0, 1].")] = None,
     gamma: Annotated[float | None, typer.Option(help="Discount, [0, 1).")] = None,
     seed: Annotated[int | None, typer.Option(help="Random seed.")] = None,
-    fault: Annotated[
-        list[str] | None,
-        typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
-    ] = None,
+    fault: FaultOption = None,
     resume: Annotated[
         Path | None, typer.Option(help="Continue this run from its last checkpoint.")
     ] = None,
@@ -528,10 +527,7 @@ def render(
 def optimum(
     space: Annotated[str, typer.Option(help="full, stable or reduced.")] = "reduced",
     reward: Annotated[str, typer.Option(help="fuzzy, straight, crisp or a rule file.")] = "fuzzy",
-    fault: Annotated[
-        list[str] | None,
-        typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable)."),
-    ] = None,
+    fault: FaultOption = None,
     fault_aware: Annotated[
         bool, typer.Option(help="Keep missing legs LIFTED, so the rules count only real legs.")
     ] = False,
