@@ -119,3 +119,11 @@ def test_the_healthy_reduced_space_is_best_walked_by_the_tripod() -> None:
 def test_unknown_weight_is_one_sentence(five_legs) -> None:
     with pytest.raises(ValueError, match="unknown weight 'speed'"):
         opt.best_cycle(five_legs, "speed")
+
+
+def test_the_graph_is_the_same_bit_for_bit_in_any_batch_size(five_legs) -> None:
+    again = opt.transition_graph(
+        "reduced", "fuzzy", ["L2:missing"], fault_aware=True, batch_size=333
+    )
+    for field in ("source", "action", "target", "forward_m", "turn_deg", "reward", "safe"):
+        assert np.array_equal(getattr(again, field), getattr(five_legs, field)), field
