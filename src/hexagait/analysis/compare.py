@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from hexagait.analysis.rollout import PolicyRun, gait_cycle, run_policy
+from hexagait.analysis.rollout import PolicyRun, gait_cycle, run_policy, scripted_policy
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.sim.simulator import TransitionSimulator
 
@@ -47,14 +47,7 @@ def summarize(run: PolicyRun) -> WalkSummary:
 def tripod_from_s0() -> Callable[[int], int]:
     """The scripted tripod as a policy from s0: stand up in FBFBFB, then cycle."""
     cycle = cycle_states(GAITS["tripod"])
-    step = {"n": 0}
-
-    def policy(_: int) -> int:
-        n = step["n"]
-        step["n"] += 1
-        return cycle[-1] if n == 0 else cycle[(n - 1) % len(cycle)]
-
-    return policy
+    return scripted_policy(cycle, prefix=(cycle[-1],))
 
 
 @dataclass(frozen=True)

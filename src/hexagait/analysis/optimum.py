@@ -19,7 +19,7 @@ import numpy as np
 
 from hexagait.analysis.compare import WalkSummary, summarize
 from hexagait.analysis.gait import analyse_cycle
-from hexagait.analysis.rollout import run_policy
+from hexagait.analysis.rollout import run_policy, scripted_policy
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.learning.spaces import action_mask
 from hexagait.reward.base import total as total_reward
@@ -265,13 +265,7 @@ def walk_sequence(
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1, got {repeats}")
     simulator = TransitionSimulator(1, config, geometry, faults)
-    step = {"n": 0}
-
-    def policy(_: int) -> int:
-        action = actions[step["n"] % len(actions)]
-        step["n"] += 1
-        return action
-
+    policy = scripted_policy(actions)
     try:
         return summarize(run_policy(simulator, policy, repeats * len(actions), start_state))
     finally:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +72,20 @@ def run_policy(
         **{k: np.array(v) for k, v in rows.items()},
         transition_s=simulator.config.transition_s,
     )
+
+
+def scripted_policy(actions: Sequence[int], prefix: Sequence[int] = ()) -> Callable[[int], int]:
+    """A policy that ignores the sensed state: ``prefix`` once, then ``actions`` over and over."""
+    script = list(prefix)
+    loop = list(actions)
+    step = {"n": 0}
+
+    def policy(_: int) -> int:
+        n = step["n"]
+        step["n"] += 1
+        return script[n] if n < len(script) else loop[(n - len(script)) % len(loop)]
+
+    return policy
 
 
 def gait_cycle(sensed: list[int] | np.ndarray, start: int = 0) -> tuple[int, ...]:
