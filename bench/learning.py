@@ -1,7 +1,7 @@
 """Train a preset over several seeds and print the results table of docs/results.md.
 
 Each seed trains from s0 into its own run directory, then the greedy policy and
-the scripted tripod each walk 120 transitions from s0 in the same simulator.
+the scripted tripod each walk 120 transitions from s0 (``evaluate_agent``).
 
     python bench/learning.py --preset default --seeds 0 1 2 3 4 --out runs/seeds
 """
@@ -9,12 +9,11 @@ the scripted tripod each walk 120 transitions from s0 in the same simulator.
 from __future__ import annotations
 
 import argparse
-import shutil
 from pathlib import Path
 
-from hexagait.analysis.compare import compare_with_tripod
+from hexagait.analysis.evaluate import evaluate_agent
 from hexagait.learning.config import preset_config
-from hexagait.learning.trainer import Trainer, cycle_text, greedy_policy
+from hexagait.learning.trainer import Trainer
 
 
 def main() -> None:
@@ -31,17 +30,17 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for seed in args.seeds:
         run = args.out / f"{args.preset}-seed{seed}"
-        shutil.rmtree(run, ignore_errors=True)
         config = preset_config(args.preset, seed=seed, iterations=args.iterations)
-        trainer = Trainer.create(config, run)
+        trainer = Trainer.create(config, run, replace=True)
         result = trainer.run()
-        c = compare_with_tripod(trainer.evaluator, greedy_policy(result.agent, seed))
+        e = evaluate_agent(result.agent, config)
+        learned = e["learned"]
         print(
             f"| {seed} | {result.iterations:,} | {result.converged_at or '-'} "
             f"| {result.wall_s:.0f} "
-            f"| {c.learned.speed_m_s:.5f} | {c.tripod.speed_m_s:.5f} | {c.speed_ratio:.4f} "
-            f"| {c.learned.heading_drift_deg:+.2f} | {c.learned.falls} "
-            f"| {c.learned.body_contacts_after_standing} | {cycle_text(c.learned.cycle)} |",
+            f"| {learned['speed_m_s']:.5f} | {e['tripod']['speed_m_s']:.5f} "
+            f"| {e['speed_ratio']:.4f} | {learned['heading_drift_deg']:+.2f} | {learned['falls']} "
+            f"| {learned['body_contacts_after_standing']} | {'>'.join(learned['cycle'])} |",
             flush=True,
         )
 

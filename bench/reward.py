@@ -11,12 +11,17 @@ the best round of each is kept (least disturbed by other load on the machine).
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from hexagait.reward import DEFAULT_RULES, FuzzyReward
-from hexagait.reward.oracle import skfuzzy_simulation
+
+# skfuzzy's own control system, built from a rule file: the tests' oracle, not package code.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "reward"))
+from skfuzzy_oracle import skfuzzy_simulation
 
 
 def random_inputs(reward: FuzzyReward, n: int, seed: int) -> dict[str, np.ndarray]:

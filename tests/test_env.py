@@ -7,6 +7,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import hexagait
+from hexagait import states as st
 from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
 from hexagait.states import parse_state
 
@@ -121,3 +122,34 @@ def test_vector_env_truncates_and_resets_in_the_same_step():
     assert truncated.all() and not terminated.any()
     assert np.all(info["final_obs"] == parse_state("FBFBFB"))
     assert np.all(obs == 0)
+
+
+@pytest.mark.parametrize("poison", [np.nan, 1e12])
+def test_the_vector_env_terminates_a_diverged_robot_and_resets_it_once(poison):
+    stand = st.parse_state("FBFBFB")
+    vec = HexapodGaitVectorEnv(num_envs=3, reset_state=stand)
+    vec.reset(seed=0, options={"state": stand})
+    sim = vec.simulator
+    sim.physics[1, 1 + sim.model.nq :] = poison  # every velocity
+    resets = []
+    reset = sim.reset
+    sim.reset = lambda robots, states: resets.append(list(robots)) or reset(robots, states)
+    obs, _, terminated, _, info = vec.step(np.full(3, stand))
+    assert terminated.tolist() == [False, True, False] and resets == [[1]]
+    # The outcome is reported as s0 at rest, where a diverged robot is put back...
+    _, s0_sensed = sim.rest_states(np.array([0]))
+    assert info["final_obs"][1] == s0_sensed[0] and info["_final_obs"][1]
+    # ...and it starts again at rest in the env's reset state.
+    rest, sensed = sim.rest_states(np.array([stand]))
+    np.testing.assert_array_equal(sim.physics[1], rest[0])
+    assert obs[1] == sensed[0]
+
+
+def test_the_single_env_puts_a_diverged_robot_back_in_s0():
+    env = HexapodGaitEnv()
+    env.reset(options={"state": "FBFBFB"})
+    env.simulator.physics[0, 1 + env.model.nq :] = np.nan
+    obs, _, terminated, _, info = env.step(st.parse_state("FBFBFB"))
+    rest, sensed = env.simulator.rest_states(np.array([0]))
+    assert terminated and info["unstable"] and obs == sensed[0]
+    np.testing.assert_array_equal(env.simulator.physics[0], rest[0])

@@ -3,7 +3,8 @@ import pytest
 
 from hexagait import states as st
 from hexagait.env import HexapodGaitEnv
-from hexagait.gaits import GAITS, cycle_states, run_gait, strokes_per_cycle
+from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cycle
+from hexagait.walk import walk_gait
 
 
 @pytest.fixture(scope="module")
@@ -28,27 +29,34 @@ def test_reversed_cycle_returns_to_the_start_backwards():
 
 
 def test_tripod_walks_forward_straight_and_level(env):
-    summary = run_gait(env, "tripod", cycles=20)
+    walked = walk_gait(env, "tripod", cycles=20)
+    summary = walked.summary
     assert summary.distance_m > 0
-    assert summary.stride_efficiency >= 0.8
+    assert walked.stride_efficiency >= 0.8
     assert abs(summary.heading_drift_deg) <= 5.0
     assert summary.max_tilt_deg <= 5.0
     assert summary.falls == 0
 
 
 def test_reversed_tripod_walks_backwards(env):
-    summary = run_gait(env, "tripod", cycles=5, reverse=True)
-    assert summary.distance_m < -0.8 * 10 * env.geometry.stroke_m
+    summary = walk_gait(env, "tripod", cycles=5, reverse=True).summary
+    assert summary.distance_m < -0.8 * 10 * env.scenario.geometry.stroke_m
     assert summary.falls == 0
 
 
 @pytest.mark.parametrize("gait", ["tetrapod", "wave"])
 def test_slower_gaits_walk_forward(env, gait):
-    summary = run_gait(env, gait, cycles=3)
-    assert summary.stride_efficiency > 0.8 and summary.falls == 0
+    walked = walk_gait(env, gait, cycles=3)
+    assert walked.stride_efficiency > 0.8 and walked.summary.falls == 0
 
 
 def test_unknown_gait_is_refused(env):
     with pytest.raises(ValueError, match="unknown gait 'trot'"):
-        run_gait(env, "trot")
-    assert np.isfinite(run_gait(env, "tripod", cycles=1).speed_m_s)
+        walk_gait(env, "trot")
+    assert np.isfinite(walk_gait(env, "tripod", cycles=1).summary.speed_m_s)
+
+
+def test_a_scripted_policy_plays_its_prefix_once_then_loops_whatever_it_senses():
+    policy = scripted_policy([5, 6, 7], prefix=[1])
+    assert [policy(sensed) for sensed in range(8)] == [1, 5, 6, 7, 5, 6, 7, 5]
+    assert [scripted_policy([3, 4])(0) for _ in range(2)] == [3, 3]  # each policy counts alone

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -10,8 +11,9 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from hexagait import ENV_ID
+from hexagait.checkpoint import check_arrays
 from hexagait.reward import RewardFunction, resolve_reward, total
-from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
 from hexagait.sim.simulator import TransitionSimulator
@@ -29,6 +31,20 @@ def _reset_state(options: dict[str, Any] | None) -> int:
     if not 0 <= state < N_STATES:
         raise ValueError(f"options['state'] {state} is out of range 0..{N_STATES - 1}")
     return int(state)
+
+
+def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> None:
+    """A diverged transition has no outcome to sense: report s0 at rest, where it is put back.
+
+    Its sensed state and pose become those of s0 at rest; the caller resets it.
+    """
+    diverged = np.flatnonzero(m.unstable)
+    if len(diverged):
+        physics, sensed = simulator.rest_states(np.zeros(len(diverged), dtype=np.int64))
+        qpos = physics[:, 1:8]
+        m.sensed_state[diverged] = sensed
+        m.x[diverged], m.y[diverged] = qpos[:, 0], qpos[:, 1]
+        m.yaw_deg[diverged] = np.degrees(yaw_rad_from_quat(qpos[:, 3:7]))
 
 
 def _reward_parts(
@@ -77,16 +93,17 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
 
     ## Episode End
     Terminated when the robot falls (tilt beyond ``SimConfig.fall_tilt_deg``)
-    or the physics diverges (``unstable``; the robot is then reset). No time
-    limit by default: pass ``max_episode_steps`` to ``gymnasium.make``.
+    or the physics diverges (``unstable``: the simulator reports it, the env
+    puts the robot back at rest in s0 and reports that as the outcome). No
+    time limit by default: pass ``max_episode_steps`` to ``gymnasium.make``.
 
     ## Arguments
     - ``reward``: ``"fuzzy"``, ``"straight"``, ``"crisp"``, ``"forward"``, a
       rule file's path, or a callable ``Measurements -> {part: array}``.
     - ``config``: ``SimConfig`` (transition timing, physics options, thresholds).
-    - ``geometry``: ``HexapodGeometry`` (the robot's dimensions).
-    - ``faults``: broken legs, ``{"L2": "missing"}``; kinds ``stuck``, ``weak``
-      (``"weak:0.3"``: the torque fraction, default 0.2), ``missing``.
+    - ``scenario``: ``hexagait.scenario.Scenario``, the robot and its world:
+      geometry and broken legs, e.g. ``Scenario.build(["L2:missing"])``
+      (kinds ``stuck``, ``weak`` with ``weak:0.3`` the torque fraction, ``missing``).
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
     ``sideways``, ``turn_deg``, ``tilt_deg``, ``height``, ``min_height``,
@@ -103,13 +120,12 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         self,
         reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
-        geometry: HexapodGeometry | None = None,
-        faults: dict[str, str] | list[str] | None = None,
+        scenario: Scenario | None = None,
     ) -> None:
-        self.geometry = geometry or DEFAULT_GEOMETRY
+        self.scenario = scenario or Scenario()
         self.config = config or SimConfig()
-        self.reward_function = resolve_reward(reward, self.geometry)
-        self.simulator = TransitionSimulator(1, self.config, self.geometry, faults)
+        self.reward_function = resolve_reward(reward, self.scenario.geometry)
+        self.simulator = TransitionSimulator(1, self.config, self.scenario)
         self.model = self.simulator.model
         self.substeps_per_transition = self.simulator.substeps_per_transition
         self.observation_space = spaces.Discrete(N_STATES)
@@ -135,6 +151,9 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         if not self.action_space.contains(action):
             raise ValueError(f"action must be a state in 0..{N_STATES - 1}, got {action!r}")
         m = self.simulator.step(np.array([action]))
+        if m.unstable[0]:
+            _report_diverged_as_s0(self.simulator, m)
+            self.simulator.reset(np.array([0]), np.array([0]))
         reward, parts = _reward_parts(self.reward_function, m)
         info: dict[str, Any] = m.robot(0)
         info.update({name: float(value[0]) for name, value in parts.items()})
@@ -166,18 +185,17 @@ class HexapodGaitVectorEnv(VectorEnv):
         num_envs: int = 1,
         reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
-        geometry: HexapodGeometry | None = None,
+        scenario: Scenario | None = None,
         reset_state: int = 0,
         max_episode_steps: int | None = None,
-        faults: dict[str, str] | list[str] | None = None,
     ) -> None:
         self.num_envs = num_envs
-        self.geometry = geometry or DEFAULT_GEOMETRY
+        self.scenario = scenario or Scenario()
         self.config = config or SimConfig()
-        self.reward_function = resolve_reward(reward, self.geometry)
+        self.reward_function = resolve_reward(reward, self.scenario.geometry)
         self.reset_state = _reset_state({"state": reset_state})
         self.max_episode_steps = max_episode_steps
-        self.simulator = TransitionSimulator(num_envs, self.config, self.geometry, faults)
+        self.simulator = TransitionSimulator(num_envs, self.config, self.scenario)
         self.model = self.simulator.model
         self.substeps_per_transition = self.simulator.substeps_per_transition
         self.single_observation_space = spaces.Discrete(N_STATES)
@@ -200,6 +218,7 @@ class HexapodGaitVectorEnv(VectorEnv):
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         m = self.simulator.step(np.asarray(actions))
+        _report_diverged_as_s0(self.simulator, m)  # diverged robots terminate: reset below
         reward, parts = _reward_parts(self.reward_function, m)
         self.episode_steps += 1
         terminated = m.fallen | m.unstable
@@ -221,6 +240,16 @@ class HexapodGaitVectorEnv(VectorEnv):
             )
             self.episode_steps[robots] = 0
         return observations, reward, terminated, truncated, info
+
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        """The robots' physics and the episode counters, for a checkpoint."""
+        return {**self.simulator.state_arrays(), "episode_steps": self.episode_steps}
+
+    def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
+        """Take the state saved by :meth:`state_arrays`, checking it first."""
+        self.simulator.load_state(arrays, source)
+        check_arrays(arrays, {"episode_steps": self.episode_steps.shape}, source)
+        self.episode_steps = arrays["episode_steps"].copy()
 
     def close_extras(self, **kwargs: Any) -> None:
         self.simulator.close()

@@ -1,4 +1,4 @@
-"""Scripted reference gaits in three-state terms, run through the environment.
+"""Scripted reference gaits in three-state terms, and policies that play a script.
 
 A gait is a cycle of robot states, each written as leg letters in LEGS order
 (L1 L2 L3 R1 R2 R3). The cycle's last state is where it starts: the robot is
@@ -15,11 +15,10 @@ reset standing there, then commanded through the cycle.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from hexagait.env import HexapodGaitEnv
 from hexagait.robot.legs import LegState
 from hexagait.states import parse_state, state_legs_table
 
@@ -48,70 +47,21 @@ def strokes_per_cycle(gait: tuple[str, ...]) -> int:
     return count
 
 
-@dataclass(frozen=True)
-class GaitSummary:
-    """How a gait walked in the environment."""
+def scripted_policy(actions: Sequence[int], prefix: Sequence[int] = ()) -> Callable[[int], int]:
+    """A policy that ignores the sensed state: ``prefix`` once, then ``actions`` over and over."""
+    script = list(prefix)
+    loop = list(actions)
+    step = {"n": 0}
 
-    gait: str
-    cycles: int
-    transitions: int
-    distance_m: float
-    speed_m_s: float
-    body_lengths_per_cycle: float
-    stride_efficiency: float
-    heading_drift_deg: float
-    sideways_drift_m: float
-    max_tilt_deg: float
-    falls: int
-    sensed_mismatches: int
+    def policy(_: int) -> int:
+        n = step["n"]
+        step["n"] += 1
+        return script[n] if n < len(script) else loop[(n - len(script)) % len(loop)]
 
-    def as_dict(self) -> dict[str, float | int | str]:
-        """Plain values, for JSON."""
-        return asdict(self)
+    return policy
 
 
-def run_gait(
-    env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = False
-) -> GaitSummary:
-    """Walk a scripted gait in a :class:`hexagait.env.HexapodGaitEnv` from rest in its start state.
-
-    Distance is measured along world +x; heading drift is the heading change
-    from start to end.
-    """
-    if name not in GAITS:
-        raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
-    if cycles < 1:
-        raise ValueError(f"cycles must be at least 1, got {cycles}")
-    cycle = cycle_states(GAITS[name], reverse)
-    _, info = env.reset(options={"state": cycle[-1]})
-    start_x, start_y, start_yaw = info["x"], info["y"], info["yaw_deg"]
-    falls = mismatches = 0
-    max_tilt = 0.0
-    yaw = start_yaw
-    for _ in range(cycles):
-        for action in cycle:
-            _, _, terminated, _, info = env.step(action)
-            max_tilt = max(max_tilt, info["tilt_deg"])
-            mismatches += info["sensed_state"] != action
-            yaw = info["yaw_deg"]
-            if terminated:
-                falls += 1
-                env.reset(options={"state": cycle[-1]})
-    geometry = env.geometry
-    transitions = cycles * len(cycle)
-    distance = info["x"] - start_x
-    duration_s = transitions * env.config.transition_s
-    return GaitSummary(
-        gait=name + (" reversed" if reverse else ""),
-        cycles=cycles,
-        transitions=transitions,
-        distance_m=distance,
-        speed_m_s=distance / duration_s,
-        body_lengths_per_cycle=distance / cycles / geometry.body_length_m,
-        stride_efficiency=distance / (cycles * strokes_per_cycle(GAITS[name]) * geometry.stroke_m),
-        heading_drift_deg=yaw - start_yaw,
-        sideways_drift_m=info["y"] - start_y,
-        max_tilt_deg=max_tilt,
-        falls=falls,
-        sensed_mismatches=int(mismatches),
-    )
+def tripod_from_s0() -> Callable[[int], int]:
+    """The scripted tripod as a policy from s0: stand up in FBFBFB, then cycle."""
+    cycle = cycle_states(GAITS["tripod"])
+    return scripted_policy(cycle, prefix=(cycle[-1],))

@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from hexagait.analysis.gait import analyse_cycle, stride
-from hexagait.analysis.rollout import gait_cycle
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.states import center_of_mass_m, parse_state, stability_margin, support_polygon
+from hexagait.walk import gait_cycle
 
 
 def test_scripted_tripod_is_a_tripod_with_half_duty_and_half_cycle_offsets():

@@ -11,7 +11,10 @@ from hexagait.analysis import optimum as opt
 from hexagait.analysis.gait import analyse_cycle
 from hexagait.gaits import GAITS
 from hexagait.robot.legs import LegState
+from hexagait.scenario import Scenario
 from hexagait.states import state_legs_table
+
+L2_MISSING = Scenario.build(["L2:missing"])
 
 NO = -np.inf
 
@@ -60,7 +63,7 @@ def test_a_graph_without_a_cycle_has_none() -> None:
 
 
 def test_a_missing_leg_is_lifted_in_every_start_state() -> None:
-    nodes = opt.start_states(["L2:missing"])
+    nodes = opt.start_states(L2_MISSING)
     assert len(nodes) == 3**5
     assert np.all(state_legs_table()[nodes, 1] == LegState.LIFTED)
     assert len(opt.start_states(None)) == 3**6
@@ -68,7 +71,7 @@ def test_a_missing_leg_is_lifted_in_every_start_state() -> None:
 
 @pytest.fixture(scope="module")
 def five_legs() -> opt.TransitionGraph:
-    return opt.transition_graph("reduced", "fuzzy", ["L2:missing"], fault_aware=True)
+    return opt.transition_graph("reduced", "fuzzy", L2_MISSING, fault_aware=True)
 
 
 def test_fault_aware_graph_never_commands_the_missing_leg_down(five_legs) -> None:
@@ -81,7 +84,7 @@ def test_five_legged_ceiling_walks_but_stays_far_below_the_tripod(five_legs) -> 
     """The reduced space's best gait without L2, checked on the dynamic model."""
     cycle = opt.best_cycle(five_legs, "reward")
     assert cycle is not None
-    walked = opt.walk_cycle(cycle, ["L2:missing"], repeats=5)
+    walked = opt.walk_cycle(cycle, L2_MISSING, repeats=5)
     tripod = opt.healthy_tripod(repeats=5)
     assert walked.falls == 0
     assert abs(walked.heading_drift_deg) < 10.0
@@ -123,7 +126,7 @@ def test_unknown_weight_is_one_sentence(five_legs) -> None:
 
 def test_the_graph_is_the_same_bit_for_bit_in_any_batch_size(five_legs) -> None:
     again = opt.transition_graph(
-        "reduced", "fuzzy", ["L2:missing"], fault_aware=True, batch_size=333
+        "reduced", "fuzzy", L2_MISSING, fault_aware=True, batch_size=333
     )
     for field in ("source", "action", "target", "forward_m", "turn_deg", "reward", "safe"):
         assert np.array_equal(getattr(again, field), getattr(five_legs, field)), field

@@ -38,7 +38,20 @@ def test_local_sweep_runs_every_task(local_sweep):
     out, rows, ran = local_sweep
     assert ran == 4 and [r["status"] for r in rows] == ["done"] * 4
     assert (out / "sweep.csv").read_text().count("\n") == 5
-    pixels = matplotlib.image.imread(out / "sweep.png")
+    assert not (out / "sweep.png").exists()  # the library returns rows; the CLI draws
+
+
+def test_the_sweep_figure_groups_rows_by_configuration(local_sweep, tmp_path):
+    from hexagait.viz.sweep import plot_sweep
+
+    _, rows, _ = local_sweep
+    assert [r["configuration"] for r in rows] == [
+        "default-fuzzy-reduced-healthy",
+        "default-fuzzy-reduced-healthy",
+        "default-fuzzy-reduced-L2-missing",
+        "default-fuzzy-reduced-L2-missing",
+    ]
+    pixels = matplotlib.image.imread(plot_sweep(rows, tmp_path / "sweep.png"))
     assert pixels.std() > 0.02
 
 

@@ -7,9 +7,11 @@ import time
 
 import pytest
 
-from hexagait.learning.checkpoint import load_checkpoint
+from hexagait.checkpoint import load_checkpoint
+from hexagait.learning.agent import make_agent
 from hexagait.learning.config import TrainConfig, preset_config
-from hexagait.learning.trainer import Trainer, cycle_text, make_agent
+from hexagait.learning.trainer import Trainer, cycle_text
+from hexagait.scenario import Scenario
 
 SMALL = {
     "robots": 8,
@@ -94,19 +96,19 @@ def test_killed_run_leaves_a_loadable_checkpoint(tmp_path):
 
 
 def test_default_preset_learns_the_tripod_from_s0(tmp_path):
-    from hexagait.analysis.compare import compare_with_tripod
+    from hexagait.analysis.evaluate import evaluate_agent
     from hexagait.gaits import GAITS, cycle_states
-    from hexagait.learning.trainer import greedy_policy
 
     trainer = Trainer.create(preset_config("default", iterations=30_000, seed=0), tmp_path / "run")
     result = trainer.run()
     tripod = tuple(sorted(cycle_states(GAITS["tripod"])))
     assert tuple(sorted(result.greedy_cycle)) == tripod, cycle_text(result.greedy_cycle)
     assert result.converged_at is not None and result.converged_at <= 30_000
-    comparison = compare_with_tripod(trainer.evaluator, greedy_policy(result.agent, 0))
-    assert comparison.speed_ratio >= 1.0 - 1e-9
-    assert abs(comparison.learned.heading_drift_deg) <= 5.0
-    assert comparison.learned.falls == 0 and comparison.learned.body_contacts_after_standing == 0
+    evaluation = evaluate_agent(result.agent, trainer.config, transitions=120)
+    learned = evaluation["learned"]
+    assert evaluation["speed_ratio"] >= 1.0 - 1e-9
+    assert abs(learned["heading_drift_deg"]) <= 5.0
+    assert learned["falls"] == 0 and learned["body_contacts_after_standing"] == 0
 
 
 @pytest.mark.parametrize(
@@ -114,6 +116,6 @@ def test_default_preset_learns_the_tripod_from_s0(tmp_path):
     [((), True), (("L2:missing",), False), (("L2:missing", "R2:missing"), True)],
 )
 def test_mirror_images_are_learned_only_while_the_robot_is_symmetric(faults, mirrored):
-    config = preset_config("default", faults=faults)
+    config = preset_config("default", scenario=Scenario.build(faults))
     assert config.mirror
     assert make_agent(config).mirror is mirrored

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from skfuzzy_oracle import skfuzzy_simulation
 
 from hexagait.reward import DEFAULT_RULES, STRAIGHT_RULES, FuzzyReward, RuleBaseError, load_rules
-from hexagait.reward.oracle import skfuzzy_simulation
 
 HERE = Path(__file__).parent
 GAUSSIAN = HERE / "gaussian.toml"

@@ -4,7 +4,7 @@ import pytest
 from hexagait import states as st
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_states
-from hexagait.sim.faults import fault_strings, left_right_symmetric, parse_faults
+from hexagait.scenario import Scenario
 from hexagait.sim.simulator import TransitionSimulator
 
 TRIPOD = cycle_states(GAITS["tripod"])
@@ -20,7 +20,7 @@ def walk(sim, start, cycles=3):
 
 
 def test_a_missing_leg_is_always_sensed_lifted():
-    sim = TransitionSimulator(1, faults={"L2": "missing"})
+    sim = TransitionSimulator(1, scenario=Scenario.build({"L2": "missing"}))
     leg = st.LEGS.index("L2")
     for m in walk(sim, "FBFBFB"):
         assert st.decode(int(m.sensed_state[0]))[leg] == st.LegState.LIFTED
@@ -32,7 +32,7 @@ def test_a_missing_leg_is_always_sensed_lifted():
 
 
 def test_a_stuck_leg_holds_its_joints_whatever_is_commanded():
-    sim = TransitionSimulator(1, faults={"R1": "stuck"})
+    sim = TransitionSimulator(1, scenario=Scenario.build({"R1": "stuck"}))
     column = 1 + 7 + 3 * st.LEGS.index("R1")
     walk(sim, "FBFBFB", cycles=1)
     held = sim.physics[0, column : column + 3].copy()
@@ -42,7 +42,7 @@ def test_a_stuck_leg_holds_its_joints_whatever_is_commanded():
 
 
 def test_a_stuck_leg_is_sensed_where_it_is_stuck_whatever_it_is_told():
-    sim = TransitionSimulator(1, faults={"R1": "stuck"})
+    sim = TransitionSimulator(1, scenario=Scenario.build({"R1": "stuck"}))
     sim.reset(np.array([0]), np.array([st.parse_state("FBFBFB")]))  # R1 stuck at BACK
     for command in ("FBFFFB", "FBFLFB", "FBFFFB", "FBFBFB", "FBFLFB"):
         m = sim.step(np.array([st.parse_state(command)]))
@@ -50,14 +50,14 @@ def test_a_stuck_leg_is_sensed_where_it_is_stuck_whatever_it_is_told():
 
 
 def test_a_weak_leg_has_a_fraction_of_the_torque():
-    sim = TransitionSimulator(1, faults={"L1": "weak:0.3"})
+    sim = TransitionSimulator(1, scenario=Scenario.build({"L1": "weak:0.3"}))
     forces = sim.model.actuator_forcerange[:, 1]
     np.testing.assert_allclose(forces[:3], 1.5 * 0.3)
     np.testing.assert_allclose(forces[3:], 1.5)
 
 
 def test_env_takes_faults():
-    env = HexapodGaitEnv(faults={"L2": "missing"})
+    env = HexapodGaitEnv(scenario=Scenario.build({"L2": "missing"}))
     env.reset(options={"state": "FBFBFB"})
     _, _, _, _, info = env.step(st.parse_state("BLBLBL"))
     assert st.state_string(info["sensed_state"])[1] == "L"
@@ -76,31 +76,35 @@ def test_env_takes_faults():
 )
 def test_bad_fault_specifications(spec, message):
     with pytest.raises(ValueError, match=message):
-        parse_faults(spec)
+        Scenario.build(spec)
 
 
 def test_fault_strings_round_trip():
-    faults = parse_faults(["R3:weak:0.5", "L2:missing"])
-    assert fault_strings(faults) == ["L2:missing", "R3:weak:0.5"]
-    assert parse_faults(fault_strings(faults)) == faults
+    scenario = Scenario.build(["R3:weak:0.5", "L2:missing"])
+    assert scenario.fault_strings == ("L2:missing", "R3:weak:0.5")
+    assert Scenario.build(scenario.fault_strings) == scenario
+    assert Scenario.from_dict(scenario.to_dict()) == scenario
 
 
 def test_the_reference_tripod_is_the_healthy_robots():
-    from hexagait.analysis.compare import compare_with_tripod, tripod_from_s0
+    from hexagait.analysis.evaluate import evaluate_agent
+    from hexagait.gaits import tripod_from_s0
+    from hexagait.learning.agent import make_agent
+    from hexagait.learning.config import preset_config
+    from hexagait.walk import walk_policy
 
-    broken = compare_with_tripod(
-        TransitionSimulator(1, faults={"L2": "missing"}), tripod_from_s0(), 24
-    )
-    healthy = compare_with_tripod(TransitionSimulator(1), tripod_from_s0(), 24)
-    assert broken.tripod.speed_m_s == healthy.tripod.speed_m_s > 0.05
-    assert (
-        broken.learned.speed_m_s < 0.5 * healthy.learned.speed_m_s
-    )  # the broken robot's own tripod
+    config = preset_config("default", scenario=Scenario.build(["L2:missing"]))
+    evaluation = evaluate_agent(make_agent(config), config, transitions=24)
+    healthy = walk_policy(HexapodGaitEnv(), tripod_from_s0(), 24).speed_m_s()
+    broken = walk_policy(HexapodGaitEnv(scenario=config.scenario), tripod_from_s0(), 24)
+    assert evaluation["tripod"]["speed_m_s"] == healthy > 0.05
+    assert evaluation["faults"] == ["L2:missing"]
+    assert broken.speed_m_s() < 0.5 * healthy  # the broken robot's own tripod
 
 
 def test_left_right_symmetry_needs_each_fault_on_its_partner_too():
-    assert left_right_symmetric(parse_faults(None))
-    assert left_right_symmetric(parse_faults(["L1:stuck", "R1:stuck"]))
-    assert not left_right_symmetric(parse_faults(["L2:missing"]))
-    assert not left_right_symmetric(parse_faults(["L1:stuck", "R1:missing"]))
-    assert not left_right_symmetric(parse_faults(["L1:weak:0.3", "R1:weak"]))
+    assert Scenario.build(None).left_right_symmetric
+    assert Scenario.build(["L1:stuck", "R1:stuck"]).left_right_symmetric
+    assert not Scenario.build(["L2:missing"]).left_right_symmetric
+    assert not Scenario.build(["L1:stuck", "R1:missing"]).left_right_symmetric
+    assert not Scenario.build(["L1:weak:0.3", "R1:weak"]).left_right_symmetric

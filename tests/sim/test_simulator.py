@@ -67,7 +67,7 @@ def test_commanded_and_sensed_states_can_differ(sim):
 
 
 @pytest.mark.parametrize("poison", [np.nan, 1e12])
-def test_diverged_robot_is_flagged_unstable_and_reset(poison):
+def test_diverged_robot_is_flagged_unstable_and_left_to_the_env(poison):
     sim = TransitionSimulator(3)
     sim.reset(np.arange(3), np.full(3, STAND))
     clean = TransitionSimulator(3)
@@ -77,9 +77,9 @@ def test_diverged_robot_is_flagged_unstable_and_reset(poison):
     expected = clean.step(np.full(3, STAND))
     assert m.unstable.tolist() == [False, True, False]
     assert m.dx[1] == 0.0 and m.dy[1] == 0.0 and m.forward[1] == 0.0
-    rest, sensed = sim.rest_states(np.array([0]))
-    np.testing.assert_array_equal(sim.physics[1], rest[0])
-    assert sim.commanded[1] == 0 and m.sensed_state[1] == sensed[0]
+    # The simulator reports; it does not reset (the environment decides that).
+    rest, _ = sim.rest_states(np.array([0]))
+    assert not np.array_equal(sim.physics[1], rest[0]) and sim.commanded[1] == STAND
     # The other robots are untouched, bit for bit.
     np.testing.assert_array_equal(sim.physics[[0, 2]], clean.physics[[0, 2]])
     np.testing.assert_array_equal(m.x[[0, 2]], expected.x[[0, 2]])

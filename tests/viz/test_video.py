@@ -4,10 +4,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from hexagait.learning.agent import QAgent
+from hexagait.env import HexapodGaitEnv
+from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.spaces import action_mask
-from hexagait.learning.trainer import greedy_policy
-from hexagait.sim.simulator import TransitionSimulator
 from hexagait.viz.video import render_policy
 
 
@@ -29,7 +28,7 @@ def rendering_available():
 def test_video_has_the_expected_frames(tmp_path):
     agent = QAgent(action_mask("reduced"))
     path = render_policy(
-        TransitionSimulator(1),
+        HexapodGaitEnv(),
         greedy_policy(agent, 0),
         tmp_path / "walk.gif",
         seconds=1.0,
@@ -45,4 +44,4 @@ def test_video_has_the_expected_frames(tmp_path):
 def test_bad_video_name_is_refused(tmp_path):
     agent = QAgent(action_mask("reduced"))
     with pytest.raises(ValueError, match=r"must end in \.mp4 or \.gif"):
-        render_policy(TransitionSimulator(1), greedy_policy(agent, 0), tmp_path / "walk.avi")
+        render_policy(HexapodGaitEnv(), greedy_policy(agent, 0), tmp_path / "walk.avi")

@@ -1,114 +1,91 @@
-"""Evaluate a trained run on the dynamic model: ``RUN/evaluation.json``."""
+"""Evaluate a trained run on the dynamic model: the learned gait against the scripted tripod.
+
+Both walk from s0; with broken legs the learned policy walks on them and the
+reference stays the healthy robot's tripod (a broken robot's tripod hardly
+walks at all). The result is the run's ``evaluation.json``.
+"""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from hexagait.analysis.compare import healthy_twin, summarize, tripod_from_s0
 from hexagait.analysis.gait import analyse_cycle, stride
-from hexagait.analysis.rollout import PolicyRun, run_policy
-from hexagait.atomic import atomic_write_text
-from hexagait.learning.agent import QAgent
-from hexagait.learning.checkpoint import load_checkpoint
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import tripod_from_s0
+from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
-from hexagait.learning.trainer import AGENT_FILE, CONFIG_FILE, greedy_policy, make_agent
-from hexagait.sim.simulator import TransitionSimulator
+from hexagait.learning.rundir import RunDir
 from hexagait.states import stability_margins, state_string
+from hexagait.walk import Walk, summarize, walk_policy
 
-EVALUATION_FILE = "evaluation.json"
-
-
-def load_agent(run_dir: str | Path) -> tuple[QAgent, TrainConfig]:
-    """The trained agent of a run and its configuration."""
-    run = Path(run_dir)
-    if not (run / CONFIG_FILE).is_file():
-        raise ValueError(f"{run} is not a training run (no {CONFIG_FILE})")
-    config = TrainConfig.load(run / CONFIG_FILE)
-    agent = make_agent(config)
-    agent.restore(load_checkpoint(run / AGENT_FILE, robots=config.robots))
-    return agent, config
+MIN_TRANSITIONS = 8
 
 
-def _trajectory(run: PolicyRun) -> dict[str, list]:
+def _trajectory(walk: Walk) -> dict[str, list]:
     return {
-        "x": run.x.tolist(),
-        "y": run.y.tolist(),
-        "yaw_deg": run.yaw_deg.tolist(),
-        "tilt_deg": run.tilt_deg.tolist(),
-        "sensed": [state_string(s) for s in run.sensed],
-        "commanded": [state_string(s) for s in run.commanded],
+        "x": walk.x.tolist(),
+        "y": walk.y.tolist(),
+        "yaw_deg": walk.yaw_deg.tolist(),
+        "tilt_deg": walk.tilt_deg.tolist(),
+        "sensed": [state_string(s) for s in walk.sensed],
+        "commanded": [state_string(s) for s in walk.commanded],
     }
 
 
-def describe_walk(run: PolicyRun, body_length_m: float) -> dict[str, object]:
-    """Distances, speeds, drifts, tilt, falls, the cycle and its gait analysis."""
-    summary = summarize(run)
-    out: dict[str, object] = {
-        "transitions": run.transitions,
-        "distance_m": summary.distance_m,
-        "speed_m_s": summary.speed_m_s,
-        "heading_drift_deg": summary.heading_drift_deg,
-        "sideways_drift_m": summary.sideways_drift_m,
-        "mean_tilt_deg": float(run.tilt_deg.mean()),
-        "max_tilt_deg": summary.max_tilt_deg,
-        "falls": summary.falls,
-        "body_contacts_after_standing": summary.body_contacts_after_standing,
-        "cycle": [state_string(s) for s in summary.cycle],
-    }
+def describe_walk(walk: Walk, body_length_m: float) -> dict[str, object]:
+    """The walk's summary, its cycle's gait analysis and stride, and its trajectory."""
+    summary = summarize(walk)
+    out = summary.as_dict()
     if summary.cycle:
         cycle = summary.cycle
-        gait = analyse_cycle(cycle)
         # Speed over the cycle itself: the last whole cycles of the walk.
-        whole = (run.transitions // 2 // len(cycle)) * len(cycle)
-        start = run.transitions - whole
-        cycle_speed = run.speed_m_s(skip=start) if whole else summary.speed_m_s
-        length_m, period_s = stride(cycle, cycle_speed, run.transition_s)
+        whole = (walk.transitions // 2 // len(cycle)) * len(cycle)
+        start = walk.transitions - whole
+        cycle_speed = walk.speed_m_s(skip=start) if whole else summary.speed_m_s
+        length_m, period_s = stride(cycle, cycle_speed, walk.transition_s)
         out.update(
             {
-                "gait": gait.as_dict(),
+                "gait": analyse_cycle(cycle).as_dict(),
                 "cycle_speed_m_s": cycle_speed,
                 "stride_length_m": length_m,
                 "stride_period_s": period_s,
                 "body_lengths_per_cycle": None if length_m is None else length_m / body_length_m,
             }
         )
-    out["trajectory"] = _trajectory(run)
+    out["trajectory"] = _trajectory(walk)
     return out
 
 
-def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -> dict[str, object]:
-    """Greedy policy from s0 (and from ``starts`` random stable states) and the scripted tripod.
-
-    Writes ``RUN/evaluation.json`` atomically and returns its content.
-    """
-    if transitions < 8:
-        raise ValueError(f"--transitions must be at least 8, got {transitions}")
+def evaluate_agent(
+    agent: QAgent, config: TrainConfig, transitions: int = 120, starts: int = 0
+) -> dict[str, Any]:
+    """Greedy policy from s0 (and from ``starts`` random stable states) and the scripted tripod."""
+    if transitions < MIN_TRANSITIONS:
+        raise ValueError(f"transitions must be at least {MIN_TRANSITIONS}, got {transitions}")
     if starts < 0:
-        raise ValueError(f"--starts must be non-negative, got {starts}")
-    agent, config = load_agent(run_dir)
-    simulator = TransitionSimulator(1, config.sim, faults=list(config.faults))
-    body_length = simulator.geometry.body_length_m
+        raise ValueError(f"starts must be non-negative, got {starts}")
+    env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
+    healthy = HexapodGaitEnv(config.reward, config.sim, config.scenario.healthy())
+    body_length = config.scenario.geometry.body_length_m
     learned = describe_walk(
-        run_policy(simulator, greedy_policy(agent, config.seed), transitions), body_length
+        walk_policy(env, greedy_policy(agent, config.seed), transitions), body_length
     )
-    # The reference is the healthy robot's tripod, whatever legs this run had broken.
-    tripod = describe_walk(
-        run_policy(healthy_twin(simulator), tripod_from_s0(), transitions), body_length
-    )
+    tripod = describe_walk(walk_policy(healthy, tripod_from_s0(), transitions), body_length)
     rng = np.random.default_rng(config.seed)
     stable = np.flatnonzero(stability_margins() > 0.01)
     others = []
     for start in rng.choice(stable, size=starts, replace=False) if starts else []:
-        walk = run_policy(simulator, greedy_policy(agent, config.seed), transitions, int(start))
+        walk = walk_policy(env, greedy_policy(agent, config.seed), transitions, int(start))
         entry = describe_walk(walk, body_length)
         entry.pop("trajectory")
         others.append({"start": state_string(int(start)), **entry})
-    evaluation = {
-        "run": str(run_dir),
-        "faults": list(config.faults),
+    env.close()
+    healthy.close()
+    return {
+        "faults": list(config.scenario.fault_strings),
         "iterations": agent.iteration,
         "transition_s": config.sim.transition_s,
         "learned": learned,
@@ -117,5 +94,32 @@ def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -
         "from_random_stable_states": others,
         "learned_cycle_text": ">".join(learned["cycle"]),
     }
-    atomic_write_text(Path(run_dir) / EVALUATION_FILE, json.dumps(evaluation, indent=2) + "\n")
+
+
+def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -> dict[str, Any]:
+    """Evaluate a run's trained agent; writes its ``evaluation.json`` and returns it."""
+    run = RunDir(run_dir)
+    agent, config = run.load_agent()
+    evaluation = {"run": str(run_dir), **evaluate_agent(agent, config, transitions, starts)}
+    run.save_evaluation(evaluation)
     return evaluation
+
+
+def describe_evaluation(evaluation: dict[str, Any]) -> list[str]:
+    """An evaluation in lines a person reads: the learned gait, the tripod, other starts."""
+    learned, tripod = evaluation["learned"], evaluation["tripod"]
+    lines = [
+        f"learned: {learned['speed_m_s']:.4f} m/s, {learned['distance_m']:+.3f} m in "
+        f"{learned['transitions']} transitions, heading drift "
+        f"{learned['heading_drift_deg']:+.2f} deg, falls {learned['falls']}; gait "
+        f"{learned.get('gait', {}).get('gait_class', '-')}: "
+        f"{evaluation['learned_cycle_text'] or '-'}",
+        f"tripod:  {tripod['speed_m_s']:.4f} m/s; "
+        f"learned / tripod speed {evaluation['speed_ratio']:.3f}",
+    ]
+    for other in evaluation["from_random_stable_states"]:
+        lines.append(
+            f"  from {other['start']}: {other['speed_m_s']:.4f} m/s, falls {other['falls']}, "
+            f"cycle {'>'.join(other['cycle']) or '-'}"
+        )
+    return lines

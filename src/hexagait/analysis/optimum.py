@@ -12,25 +12,27 @@ dynamic model to measure what it really does.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import asdict, dataclass
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from hexagait.analysis.compare import WalkSummary, summarize
 from hexagait.analysis.gait import analyse_cycle
-from hexagait.analysis.rollout import run_policy, scripted_policy
-from hexagait.gaits import GAITS, cycle_states
-from hexagait.learning.spaces import action_mask
+from hexagait.atomic import atomic_write_text
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import GAITS, cycle_states, scripted_policy
+from hexagait.learning.spaces import SPACES, action_mask
 from hexagait.reward.base import total as total_reward
-from hexagait.reward.choice import resolve_reward
-from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
-from hexagait.robot.legs import LegState
-from hexagait.robot.names import LEGS
+from hexagait.reward.choice import check_reward, resolve_reward
+from hexagait.robot.legs import LEGS, LegState
+from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
-from hexagait.sim.faults import parse_faults
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, state_legs_table, state_string
+from hexagait.walk import WalkSummary, summarize, walk_policy
 
 WEIGHTS = ("forward", "reward")
 """What a cycle maximises per transition: forward progress (m) or the reward."""
@@ -58,9 +60,9 @@ class TransitionGraph:
         return len(self.source)
 
 
-def start_states(faults: Mapping[str, str] | Iterable[str] | None = None) -> np.ndarray:
+def start_states(scenario: Scenario | None = None) -> np.ndarray:
     """States the robot can be sensed in: a missing leg is always sensed LIFTED."""
-    missing = [LEGS.index(leg) for leg, f in parse_faults(faults).items() if f.kind == "missing"]
+    missing = [LEGS.index(leg) for leg in (scenario or Scenario()).legs_with("missing")]
     legs = state_legs_table()
     keep = np.all(legs[:, missing] == LegState.LIFTED, axis=1)
     return np.flatnonzero(keep)
@@ -69,9 +71,8 @@ def start_states(faults: Mapping[str, str] | Iterable[str] | None = None) -> np.
 def transition_graph(
     space: str = "reduced",
     reward: str = "fuzzy",
-    faults: Mapping[str, str] | Iterable[str] | None = None,
+    scenario: Scenario | None = None,
     config: SimConfig | None = None,
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     fault_aware: bool = False,
     batch_size: int = 1024,
     progress: Callable[[int, int], None] | None = None,
@@ -91,15 +92,18 @@ def transition_graph(
     """
     if batch_size < 1:
         raise ValueError(f"batch_size must be at least 1, got {batch_size}")
-    nodes = start_states(faults)
+    scenario = scenario or Scenario()
+    nodes = start_states(scenario)
     allowed = action_mask(space)[nodes]
     if fault_aware:
         allowed = allowed & np.isin(np.arange(N_STATES), nodes)[None, :]
     sources, actions = np.nonzero(allowed)
     sources = nodes[sources]
     n_pairs = len(sources)
-    rewarder = resolve_reward(reward, geometry)
-    simulator = TransitionSimulator(min(batch_size, n_pairs), config, geometry, faults)
+    rewarder = resolve_reward(reward, scenario.geometry)
+    # Every batch starts from rest: the search resets each robot itself, so a
+    # diverged one (flagged unstable, so never safe) needs no environment.
+    simulator = TransitionSimulator(min(batch_size, n_pairs), config, scenario)
     n = simulator.n_robots
     parts: dict[str, list[np.ndarray]] = {
         k: [] for k in ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
@@ -256,41 +260,37 @@ def best_cycle(
 def walk_sequence(
     actions: tuple[int, ...],
     start_state: int,
-    faults: Mapping[str, str] | Iterable[str] | None = None,
+    scenario: Scenario | None = None,
     config: SimConfig | None = None,
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     repeats: int = 20,
 ) -> WalkSummary:
     """Command ``actions`` in turn, ``repeats`` times over, from rest in ``start_state``."""
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1, got {repeats}")
-    simulator = TransitionSimulator(1, config, geometry, faults)
-    policy = scripted_policy(actions)
+    env = HexapodGaitEnv("forward", config, scenario)
     try:
-        return summarize(run_policy(simulator, policy, repeats * len(actions), start_state))
+        walk = walk_policy(env, scripted_policy(actions), repeats * len(actions), start_state)
+        return summarize(walk)
     finally:
-        simulator.close()
+        env.close()
 
 
 def walk_cycle(
     cycle: OptimalCycle,
-    faults: Mapping[str, str] | Iterable[str] | None = None,
+    scenario: Scenario | None = None,
     config: SimConfig | None = None,
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     repeats: int = 20,
 ) -> WalkSummary:
     """Walk a found cycle on the dynamic model from rest in its first state."""
-    return walk_sequence(cycle.actions, cycle.states[0], faults, config, geometry, repeats)
+    return walk_sequence(cycle.actions, cycle.states[0], scenario, config, repeats)
 
 
 def healthy_tripod(
-    config: SimConfig | None = None,
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
-    repeats: int = 20,
+    scenario: Scenario | None = None, config: SimConfig | None = None, repeats: int = 20
 ) -> WalkSummary:
     """The scripted tripod on the healthy robot, walked as a found cycle is: the reference."""
     tripod = tuple(cycle_states(GAITS["tripod"]))
-    return walk_sequence(tripod, tripod[-1], None, config, geometry, repeats)
+    return walk_sequence(tripod, tripod[-1], (scenario or Scenario()).healthy(), config, repeats)
 
 
 def cycle_record(cycle: OptimalCycle, walked: WalkSummary, tripod: WalkSummary) -> dict:
@@ -308,6 +308,125 @@ def cycle_record(cycle: OptimalCycle, walked: WalkSummary, tripod: WalkSummary) 
             "tilt_deg": list(cycle.tilt_deg),
         },
         "gait": asdict(analyse_cycle(cycle.states)),
-        "walked": asdict(walked) | {"cycle": [state_string(s) for s in walked.cycle]},
+        "walked": walked.as_dict(),
         "speed_ratio": walked.speed_m_s / tripod.speed_m_s,
     }
+
+
+@dataclass(frozen=True)
+class SearchQuery:
+    """What to search: a space, a reward, the robot, and how found cycles are walked.
+
+    Attributes
+    ----------
+    space, reward:
+        The learner's state-action space and reward.
+    scenario:
+        The robot and its world (broken legs included).
+    fault_aware:
+        Keep missing legs LIFTED, so that the space's rules count only real legs.
+    max_tilt_deg:
+        Leave out transitions that tilt the body more (None: keep all).
+    repeats:
+        Cycles each found gait is walked on the dynamic model.
+    """
+
+    space: str = "reduced"
+    reward: str = "fuzzy"
+    scenario: Scenario = field(default_factory=Scenario)
+    fault_aware: bool = False
+    max_tilt_deg: float | None = None
+    repeats: int = 20
+
+    def __post_init__(self) -> None:
+        if self.space not in SPACES:
+            raise ValueError(f"unknown space {self.space!r}; one of {', '.join(SPACES)}")
+        check_reward(self.reward)
+        if self.repeats < 1:
+            raise ValueError(f"repeats must be at least 1, got {self.repeats}")
+        if self.max_tilt_deg is not None and not self.max_tilt_deg >= 0.0:
+            raise ValueError(f"max_tilt_deg must be a non-negative angle, got {self.max_tilt_deg}")
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The transition graph's size, the reference tripod, and each weight's best cycle walked."""
+
+    query: SearchQuery
+    transitions_simulated: int
+    start_states: int
+    graph_s: float
+    tripod: WalkSummary
+    best: dict[str, tuple[OptimalCycle, WalkSummary] | None]
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain values, for JSON."""
+        q = self.query
+        out: dict[str, object] = {
+            "space": q.space,
+            "reward": q.reward,
+            "faults": list(q.scenario.fault_strings),
+            "fault_aware": q.fault_aware,
+            "max_tilt_deg": q.max_tilt_deg,
+            "transitions_simulated": self.transitions_simulated,
+            "healthy_tripod_speed_m_s": self.tripod.speed_m_s,
+        }
+        for weight, found in self.best.items():
+            out[weight] = None if found is None else cycle_record(*found, self.tripod)
+        return out
+
+    def describe(self) -> list[str]:
+        """What was found, in lines a person reads."""
+        lines = [
+            f"{self.transitions_simulated:,} transitions from {self.start_states} states "
+            f"in {self.graph_s:.1f} s"
+        ]
+        for weight, found in self.best.items():
+            if found is None:
+                lines.append(f"{weight}: no safe cycle")
+                continue
+            cycle, walked = found
+            lines.append(
+                f"best by {weight} ({len(cycle.states)} transitions): "
+                f"{'>'.join(state_string(s) for s in cycle.states)}\n"
+                f"  from rest {cycle.speed_m_s:.4f} m/s, mean reward {cycle.mean_reward:+.3f}; "
+                f"walked {self.query.repeats} cycles: {walked.speed_m_s:.4f} m/s = "
+                f"{walked.speed_m_s / self.tripod.speed_m_s:.3f} of the healthy tripod, "
+                f"heading drift {walked.heading_drift_deg:+.2f} deg, "
+                f"max tilt {walked.max_tilt_deg:.1f} deg, falls {walked.falls}"
+            )
+        return lines
+
+    def save(self, path: str | Path) -> Path:
+        """Write :meth:`as_dict` as JSON, atomically."""
+        return atomic_write_text(path, json.dumps(self.as_dict(), indent=2) + "\n")
+
+
+def search(
+    query: SearchQuery,
+    config: SimConfig | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SearchResult:
+    """The space's transition graph, its best cycle by each weight, each walked on the model."""
+    began = time.perf_counter()
+    graph = transition_graph(
+        query.space,
+        query.reward,
+        query.scenario,
+        config,
+        fault_aware=query.fault_aware,
+        progress=progress,
+    )
+    graph_s = time.perf_counter() - began
+    tripod = healthy_tripod(query.scenario, config, query.repeats)
+    tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
+    transition_s = (config or SimConfig()).transition_s
+    best: dict[str, tuple[OptimalCycle, WalkSummary] | None] = {}
+    for weight in WEIGHTS:
+        cycle = best_cycle(graph, weight, tilt, transition_s)
+        best[weight] = (
+            None
+            if cycle is None
+            else (cycle, walk_cycle(cycle, query.scenario, config, query.repeats))
+        )
+    return SearchResult(query, graph.edges, len(graph.nodes), graph_s, tripod, best)

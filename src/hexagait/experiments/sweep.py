@@ -13,9 +13,7 @@ from __future__ import annotations
 import csv
 import io
 import itertools
-import json
 import os
-import shutil
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -26,11 +24,14 @@ from pathlib import Path
 
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.config import PRESETS, TrainConfig, preset_config
-from hexagait.sim.faults import fault_strings, parse_faults
+from hexagait.learning.rundir import RunDir
+from hexagait.scenario import Scenario
 
 SWEEP_FILE = "sweep.csv"
+SWEEP_FIGURE = "sweep.png"
 ROW_FIELDS = (
     "name",
+    "configuration",
     "preset",
     "reward",
     "space",
@@ -62,8 +63,31 @@ class SweepSpec:
     spaces: Sequence[str | None] = (None,)
     overrides: dict[str, object] = field(default_factory=dict)
 
+    @classmethod
+    def from_text(
+        cls,
+        seeds: str,
+        presets: Sequence[str] = ("default",),
+        faults: Sequence[str] = ("none",),
+        rewards: Sequence[str] = ("fuzzy",),
+        spaces: Sequence[str | None] = (None,),
+        overrides: dict[str, object] | None = None,
+    ) -> SweepSpec:
+        """A grid from command-line text.
+
+        ``seeds`` like ``0,1,2``; each fault set ``none`` or ``L2:missing,R2:missing``.
+        """
+        try:
+            seed_list = [int(s) for s in _items(seeds, "seeds")]
+        except ValueError as exc:
+            raise ValueError(f"seeds takes integers separated by commas ({exc})") from None
+        fault_sets = [[] if f.strip() == "none" else _items(f, "fault") for f in faults]
+        given = {k: v for k, v in (overrides or {}).items() if v is not None}
+        return cls(seed_list, presets, fault_sets, rewards, spaces, given)
+
     def tasks(self) -> list[tuple[str, TrainConfig]]:
-        """Every (run name, configuration) of the grid, checked."""
+        """Every (run name, configuration) of the grid, checked; a name is its
+        configuration's label (:func:`configuration_label`) and ``-seedN``."""
         if not (self.seeds and self.presets and self.faults and self.rewards and self.spaces):
             raise ValueError(
                 "the sweep grid is empty: give at least one seed, preset, fault set, "
@@ -76,15 +100,26 @@ class SweepSpec:
         for preset, reward, space, faults, seed in itertools.product(
             self.presets, self.rewards, self.spaces, self.faults, self.seeds
         ):
-            fault_set = tuple(fault_strings(parse_faults(list(faults))))
-            settings = {**self.overrides, "seed": int(seed), "reward": reward, "faults": fault_set}
+            scenario = Scenario.build(list(faults))
+            settings = {**self.overrides, "seed": int(seed), "reward": reward, "scenario": scenario}
             if space is not None:
                 settings["space"] = space
             config = preset_config(preset, **settings)
-            label = "+".join(f.replace(":", "-") for f in fault_set) or "healthy"
-            name = f"{preset}-{Path(reward).stem}-{config.space}-{label}-seed{seed}"
-            out.append((name, config))
+            out.append((f"{configuration_label(config)}-seed{seed}", config))
         return out
+
+
+def _items(text: str, parameter: str) -> list[str]:
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        raise ValueError(f"{parameter} needs at least one value")
+    return items
+
+
+def configuration_label(config: TrainConfig) -> str:
+    """What a run is, but for its seed: ``preset-reward-space-faults``."""
+    faults = "+".join(f.replace(":", "-") for f in config.scenario.fault_strings) or "healthy"
+    return f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
 
 
 def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
@@ -92,19 +127,20 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     from hexagait.analysis.evaluate import evaluate_run
     from hexagait.learning.trainer import Trainer
 
-    run = Path(sweep_dir) / name
-    shutil.rmtree(run, ignore_errors=True)  # an unfinished run starts over
+    run = RunDir(Path(sweep_dir) / name)
+    run.clear()  # an unfinished run starts over
     config = TrainConfig.loads(config_toml, source=name)
     started = time.perf_counter()
-    result = Trainer.create(config, run).run()
-    evaluation = evaluate_run(run)
+    result = Trainer.create(config, run.path).run()
+    evaluation = evaluate_run(run.path)
     learned = evaluation["learned"]
     return {
         "name": name,
+        "configuration": configuration_label(config),
         "preset": config.preset,
         "reward": config.reward,
         "space": config.space,
-        "faults": " ".join(config.faults) or "-",
+        "faults": " ".join(config.scenario.fault_strings) or "-",
         "seed": config.seed,
         "status": "done",
         "iterations": result.iterations,
@@ -120,13 +156,6 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     }
 
 
-def _finished_row(run: Path) -> dict[str, object] | None:
-    path = run / "sweep-row.json"
-    if path.is_file() and (run / "evaluation.json").is_file():
-        return json.loads(path.read_text(encoding="utf-8"))
-    return None
-
-
 def _attempt(
     run_one: Callable[..., dict], name: str, toml: str, sweep_dir: str
 ) -> dict[str, object]:
@@ -135,11 +164,16 @@ def _attempt(
     for _ in range(2):
         try:
             row = run_one(name, toml, sweep_dir)
-            atomic_write_text(Path(sweep_dir) / name / "sweep-row.json", json.dumps(row) + "\n")
+            RunDir(Path(sweep_dir) / name).save_sweep_row(row)
             return row
         except Exception:  # a task may fail in any way; the sweep reports it and goes on
             error = traceback.format_exc(limit=3).strip().splitlines()[-1]
     return {**dict.fromkeys(ROW_FIELDS, ""), "name": name, "status": "failed", "error": error}
+
+
+def _with_configuration(row: dict[str, object], config: TrainConfig) -> dict[str, object]:
+    """A row with its configuration label (rows saved before the column get it here)."""
+    return {**row, "configuration": configuration_label(config)}
 
 
 def run_sweep(
@@ -150,7 +184,7 @@ def run_sweep(
     address: str | None = None,
     task: Callable[..., dict] = run_task,
 ) -> tuple[list[dict[str, object]], int]:
-    """Run the tasks not finished yet; write ``sweep.csv`` and the figure.
+    """Run the tasks not finished yet; write ``sweep.csv``.
 
     Returns every row (finished earlier or now, in grid order) and how many
     tasks ran in this call.
@@ -163,7 +197,7 @@ def run_sweep(
     rows: dict[str, dict[str, object]] = {}
     pending = []
     for name, config in tasks:
-        done = _finished_row(out / name)
+        done = RunDir(out / name).load_sweep_row()
         if done is not None:
             rows[name] = done
         else:
@@ -180,12 +214,8 @@ def run_sweep(
                 pending, _run_on_ray(task, pending, str(out), address), strict=True
             ):
                 rows[name] = row
-    ordered = [rows[name] for name, _ in tasks]
+    ordered = [_with_configuration(rows[name], config) for name, config in tasks]
     write_rows(out / SWEEP_FILE, ordered)
-    if any(r["status"] == "done" for r in ordered):
-        from hexagait.viz.sweep import plot_sweep
-
-        plot_sweep(ordered, out / "sweep.png")
     return ordered, len(pending)
 
 
@@ -207,17 +237,12 @@ def _run_on_ray(
             ray.shutdown()
 
 
-def configuration(row: dict[str, object]) -> str:
-    """A row's configuration: its run name without the seed."""
-    return str(row["name"]).rsplit("-seed", 1)[0]
-
-
 def summary_table(rows: list[dict[str, object]]) -> str:
     """A markdown table: per configuration, mean and range over its finished seeds."""
     groups: dict[str, list[dict[str, object]]] = {}
     for row in rows:
         if row["status"] == "done":
-            groups.setdefault(configuration(row), []).append(row)
+            groups.setdefault(str(row["configuration"]), []).append(row)
     lines = [
         "| configuration | seeds | iterations to converge | learned / healthy tripod | "
         "heading drift deg | falls | gait class |",

@@ -30,12 +30,19 @@ from __future__ import annotations
 
 import functools
 import json
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hexagait.checkpoint import check_arrays
+from hexagait.learning.spaces import action_mask
 from hexagait.robot.legs import N_LEGS
 from hexagait.states import DIGIT_WEIGHTS, N_STATES, state_legs_table
+
+if TYPE_CHECKING:
+    from hexagait.learning.config import TrainConfig
 
 
 @functools.cache
@@ -225,7 +232,7 @@ class QAgent:
 
     # Checkpoints --------------------------------------------------------------
 
-    def arrays(self) -> dict[str, np.ndarray]:
+    def state_arrays(self) -> dict[str, np.ndarray]:
         """Everything that defines the agent's state, for a checkpoint."""
         return {
             "q": self.q,
@@ -239,14 +246,60 @@ class QAgent:
             "model_terminal": self.model_terminal,
         }
 
-    def restore(self, arrays: dict[str, np.ndarray]) -> None:
-        """Take the state saved by :meth:`arrays` (shapes already checked)."""
+    def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
+        """Take the state saved by :meth:`state_arrays`, checking it first.
+
+        A ValueError names what is missing or differs: a shape, an unreadable
+        generator state, or a mask that is not this agent's space.
+        """
+        shapes = {name: value.shape for name, value in self.state_arrays().items()}
+        check_arrays(arrays, shapes, source)
+        if not np.array_equal(arrays["mask"], self.mask):
+            raise ValueError(f"{source}: mask differs from this agent's state-action space")
+        try:
+            generator_state = json.loads(str(arrays["generator_state"]))
+        except json.JSONDecodeError:
+            raise ValueError(f"{source}: generator_state is not readable") from None
         self.q = arrays["q"].copy()
         self.visits = arrays["visits"].copy()
         self.iteration = int(arrays["iteration"])
-        self.rng.bit_generator.state = json.loads(str(arrays["generator_state"]))
+        self.rng.bit_generator.state = generator_state
         for name in ("model_reward_sum", "model_count", "model_next", "model_terminal"):
             setattr(self, name, arrays[name].copy())
         pairs = np.argwhere(self.model_count > 0)
         self._modelled[: len(pairs)] = pairs
         self._n_modelled = len(pairs)
+
+
+def make_agent(config: TrainConfig) -> QAgent:
+    """The agent a training configuration describes.
+
+    ``mirror`` applies only while the scenario's faults keep the robot
+    left-right symmetric: with L2 missing, a transition's mirror image would
+    teach one the robot cannot make (R2 missing instead).
+    """
+    return QAgent(
+        action_mask(config.space),
+        alpha=config.alpha,
+        gamma=config.gamma,
+        epsilon=EpsilonSchedule(
+            config.epsilon_start, config.epsilon_end, config.epsilon_decay_iterations
+        ),
+        seed=config.seed,
+        initial_q=config.initial_q,
+        mirror=config.mirror and config.scenario.left_right_symmetric,
+        planning_sweeps=config.planning_sweeps,
+    )
+
+
+def greedy_policy(agent: QAgent, seed: int) -> Callable[[int], int]:
+    """A deterministic greedy policy: ties broken once per state by a generator of ``seed``."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    chosen: dict[int, int] = {}
+
+    def policy(state: int) -> int:
+        if state not in chosen:
+            chosen[state] = int(agent.greedy(np.array([state]), rng)[0])
+        return chosen[state]
+
+    return policy

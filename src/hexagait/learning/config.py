@@ -11,9 +11,9 @@ import tomli_w
 
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.spaces import SPACES
-from hexagait.reward.choice import RULE_FILES
+from hexagait.reward.choice import check_reward
+from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
-from hexagait.sim.faults import fault_strings, parse_faults
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,7 @@ class TrainConfig:
     space:
         State-action space (``hexagait.learning.spaces.SPACES``).
     reward:
-        ``fuzzy``, ``crisp`` or a rule file's path.
+        A reward kind (``hexagait.reward.REWARD_KINDS``) or a rule file's path.
     epsilon_start, epsilon_end, epsilon_decay_iterations:
         Exploration: linear decay from start to end; decay 0 keeps it at start.
     alpha, gamma:
@@ -60,8 +60,8 @@ class TrainConfig:
         ...whose pairs' Q values moved by less than this between evaluations.
     stop_on_convergence:
         End the run once converged.
-    faults:
-        Broken legs as ``LEG:KIND`` strings (``hexagait.sim.faults``), e.g. ``L2:missing``.
+    scenario:
+        The robot and its world: geometry and broken legs (``hexagait.scenario``).
     sim:
         The simulator's configuration.
     """
@@ -87,7 +87,7 @@ class TrainConfig:
     patience: int = 4
     convergence_tol: float = 0.05
     stop_on_convergence: bool = True
-    faults: tuple[str, ...] = ()
+    scenario: Scenario = field(default_factory=Scenario)
     sim: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
@@ -95,10 +95,6 @@ class TrainConfig:
             (self.iterations >= 1, f"iterations must be at least 1, got {self.iterations}"),
             (self.robots >= 1, f"robots must be at least 1, got {self.robots}"),
             (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
-            (
-                self.reward in RULE_FILES or self.reward.endswith(".toml"),
-                f"reward must be {', '.join(RULE_FILES)} or a .toml rule file, got {self.reward!r}",
-            ),
             (
                 0.0 <= self.epsilon_start <= 1.0,
                 f"epsilon must be in [0, 1], got {self.epsilon_start}",
@@ -124,14 +120,16 @@ class TrainConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
-        object.__setattr__(self, "faults", tuple(fault_strings(parse_faults(list(self.faults)))))
+        check_reward(self.reward)
+        if not isinstance(self.scenario, Scenario):
+            raise ValueError("scenario must be a hexagait.scenario.Scenario")
 
     def to_toml(self) -> str:
-        """The configuration as TOML, the simulator in its own table."""
-        data = dataclasses.asdict(self)
-        data["faults"] = list(self.faults)
-        sim = {k: v for k, v in data.pop("sim").items() if v is not None}
-        return tomli_w.dumps({"train": data, "sim": sim})
+        """The configuration as TOML: training, the simulator and the scenario in their tables."""
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        sim = {k: v for k, v in dataclasses.asdict(data.pop("sim")).items() if v is not None}
+        scenario = data.pop("scenario").to_dict()
+        return tomli_w.dumps({"train": data, "sim": sim, "scenario": scenario})
 
     def save(self, path: str | Path) -> None:
         """Write ``config.toml`` atomically."""
@@ -140,11 +138,7 @@ class TrainConfig:
     @classmethod
     def load(cls, path: str | Path) -> TrainConfig:
         """Read a ``config.toml`` (unknown keys are an error naming them)."""
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ValueError(f"{path}: cannot read the configuration ({exc.strerror})") from None
-        return cls.loads(text, source=str(path))
+        return cls.from_dict(_read_toml(path), source=str(path))
 
     @classmethod
     def loads(cls, text: str, source: str = "config") -> TrainConfig:
@@ -153,20 +147,79 @@ class TrainConfig:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"{source}: cannot read the configuration ({exc})") from None
-        return cls.from_dict(data.get("train", {}), data.get("sim", {}), source=source)
+        return cls.from_dict(data, source=source)
 
     @classmethod
-    def from_dict(
-        cls, train: dict[str, object], sim: dict[str, object] | None = None, source: str = "config"
+    def from_dict(cls, data: dict[str, object], source: str = "config") -> TrainConfig:
+        """Build from the ``train``, ``sim`` and ``scenario`` tables, checking the keys."""
+        train, sim = settings_from_dict(data, source)
+        return cls(**train, sim=SimConfig(**sim))  # type: ignore[arg-type]
+
+    @classmethod
+    def resolve(
+        cls, preset: str | None = None, file: str | Path | None = None, **overrides: object
     ) -> TrainConfig:
-        """Build from plain tables, checking the keys."""
-        names = {f.name for f in dataclasses.fields(cls)} - {"sim"}
-        unknown = set(train) - names
-        sim_names = {f.name for f in dataclasses.fields(SimConfig)}
-        unknown |= {f"sim.{k}" for k in set(sim or {}) - sim_names}
-        if unknown:
-            raise ValueError(f"{source}: unknown setting {', '.join(sorted(unknown))}")
-        return cls(**train, sim=SimConfig(**(sim or {})))  # type: ignore[arg-type]
+        """A run's configuration: a preset, then the keys a file gives, then ``overrides``.
+
+        The preset is ``preset``, else the one the file names, else ``default``.
+        ``overrides`` of None are not given; ``epsilon`` sets the starting
+        exploration rate, and the end rate too where the preset does not decay it.
+        """
+        given: dict[str, object] = {}
+        sim: dict[str, object] = {}
+        if file is not None:
+            given, sim = settings_from_dict(_read_toml(file), str(file))
+        named = given.pop("preset", None)
+        if preset is not None and named is not None and named != preset:
+            raise ValueError(f"{file} is a {named!r} configuration, not {preset!r}")
+        base = preset_config(str(preset or named or "default"), **given)
+        chosen = {k: v for k, v in overrides.items() if v is not None}
+        epsilon = chosen.pop("epsilon", None)
+        if epsilon is not None:
+            chosen["epsilon_start"] = epsilon
+            if base.epsilon_decay_iterations == 0:
+                chosen["epsilon_end"] = epsilon
+        if sim:
+            chosen["sim"] = SimConfig(**{**dataclasses.asdict(base.sim), **sim})
+        return dataclasses.replace(base, **chosen)
+
+
+def _read_toml(path: str | Path) -> dict[str, object]:
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the configuration ({exc.strerror})") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: cannot read the configuration ({exc})") from None
+
+
+def settings_from_dict(
+    data: dict[str, object], source: str = "config"
+) -> tuple[dict[str, object], dict[str, object]]:
+    """The training settings (the scenario among them) and the simulator settings of a file.
+
+    Unknown tables and keys are an error naming them. A ``faults`` key in
+    ``[train]`` (files written before the scenario table) is read as the
+    scenario's faults.
+    """
+    unknown_tables = set(data) - {"train", "sim", "scenario"}
+    if unknown_tables:
+        raise ValueError(f"{source}: unknown table {', '.join(sorted(unknown_tables))}")
+    train = dict(data.get("train", {}))  # type: ignore[call-overload]
+    sim = dict(data.get("sim", {}))  # type: ignore[call-overload]
+    scenario = dict(data.get("scenario", {}))  # type: ignore[call-overload]
+    if "faults" in train:
+        scenario.setdefault("faults", train.pop("faults"))
+    names = {f.name for f in dataclasses.fields(TrainConfig)} - {"sim", "scenario"}
+    unknown = set(train) - names
+    unknown |= {f"sim.{k}" for k in set(sim) - {f.name for f in dataclasses.fields(SimConfig)}}
+    if unknown:
+        raise ValueError(f"{source}: unknown setting {', '.join(sorted(unknown))}")
+    if "scenario" in data or scenario:
+        train["scenario"] = Scenario.from_dict(scenario, source)
+    return train, sim
 
 
 PRESETS: dict[str, dict[str, object]] = {
@@ -204,7 +257,7 @@ PRESETS: dict[str, dict[str, object]] = {
 
 
 def preset_config(name: str, **overrides: object) -> TrainConfig:
-    """A preset with some settings changed."""
+    """A preset with some settings changed (those given as None keep the preset's)."""
     if name not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; one of {', '.join(PRESETS)}")
     settings = {**PRESETS[name], **{k: v for k, v in overrides.items() if v is not None}}

@@ -6,9 +6,10 @@ from pathlib import Path
 
 from hexagait.reward.base import RewardFunction
 from hexagait.reward.crisp import CrispReward
-from hexagait.reward.fuzzy import FuzzyReward, read_toml
+from hexagait.reward.fuzzy import FuzzyReward
 from hexagait.reward.progress import ForwardProgress
 from hexagait.reward.rule_reward import MeasuredReward
+from hexagait.reward.rulefile import read_toml
 from hexagait.robot.geometry import HexapodGeometry
 
 RULES_DIR = Path(__file__).parent / "rules"
@@ -18,6 +19,21 @@ STRAIGHT_RULES = RULES_DIR / "straight.toml"
 RULE_FILES = {"fuzzy": DEFAULT_RULES, "crisp": DEFAULT_CRISP, "straight": STRAIGHT_RULES}
 """The reward kinds that are rule files, and their files."""
 REWARD_KINDS = (*RULE_FILES, "forward")
+"""Every reward kind by name: the rule files', and plain forward progress."""
+
+
+def is_rule_base(spec: str | Path) -> bool:
+    """Whether a reward is a rule base: a kind with a rule file, or a .toml file."""
+    return str(spec) in RULE_FILES or str(spec).endswith(".toml")
+
+
+def check_reward(spec: str | Path) -> None:
+    """Refuse a reward that is neither a kind (``REWARD_KINDS``) nor a .toml rule file."""
+    if str(spec) not in REWARD_KINDS and not is_rule_base(spec):
+        raise ValueError(
+            f"unknown reward {str(spec)!r}; use one of {', '.join(REWARD_KINDS)} "
+            "or a .toml rule file"
+        )
 
 
 def load_rules(path: str | Path) -> FuzzyReward | CrispReward:
@@ -34,13 +50,7 @@ def resolve_reward(spec: str | RewardFunction, geometry: HexapodGeometry) -> Rew
     """A reward function from a kind (``REWARD_KINDS``), a rule file's path, or a callable."""
     if callable(spec):
         return spec
-    if spec in RULE_FILES:
-        return MeasuredReward(load_rules(spec))
+    check_reward(spec)
     if spec == "forward":
         return ForwardProgress(stroke_m=geometry.stroke_m)
-    if isinstance(spec, str | Path) and str(spec).endswith(".toml"):
-        return MeasuredReward(load_rules(spec))
-    raise ValueError(
-        f"unknown reward {spec!r}; use one of {', '.join(REWARD_KINDS)}, "
-        "a .toml rule file or a callable"
-    )
+    return MeasuredReward(load_rules(spec))

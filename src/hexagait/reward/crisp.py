@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexagait.reward.fuzzy import RuleBaseError, read_toml
+from hexagait.reward.rulefile import RuleBaseError, read_toml
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,11 @@ class RewardSurface:
     values: np.ndarray
     fixed: dict[str, float]
 
+    def describe(self) -> str:
+        """The reward's range on the grid and the inputs held."""
+        held = ", ".join(f"{k}={v:g}" for k, v in self.fixed.items()) or "nothing"
+        return f"reward from {self.values.min():+.3f} to {self.values.max():+.3f}; held: {held}"
+
 
 def input_span(rules: RuleEvaluator, name: str) -> tuple[float, float]:
     """The range to sweep an input over: its universe for fuzzy rules, a default otherwise."""
@@ -61,3 +66,12 @@ def reward_surface(
     values = rules.evaluate(inputs).reshape(grid_x.shape)
     held = {name: fixed.get(name, 0.0) for name in names if name not in (x_name, y_name)}
     return RewardSurface(x_name, y_name, x, y, values, held)
+
+
+def surface_csv(surface: RewardSurface) -> str:
+    """The grid as CSV: one row a point, ``x,y,reward`` (values written exactly)."""
+    lines = [f"{surface.x_name},{surface.y_name},reward"]
+    for i, y_value in enumerate(surface.y):
+        for j, x_value in enumerate(surface.x):
+            lines.append(f"{float(x_value)!r},{float(y_value)!r},{float(surface.values[i, j])!r}")
+    return "\n".join(lines) + "\n"

@@ -241,3 +241,12 @@ def write_model(
     ):
         atomic_write_text(out / name, text)
     return out / SCENE_FILE
+
+
+def describe_model(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
+    """One line on the compiled model: actuators, sensors, mass, timestep."""
+    model = load_model(geometry)
+    return (
+        f"{model.nu} position actuators, {model.nsensor} sensors, "
+        f"{geometry.total_mass_kg:.2f} kg, timestep {model.opt.timestep * 1e3:g} ms"
+    )

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.footholds import foot_targets_m, leg_state_angles_rad
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS
-from hexagait.states import N_STATES, state_legs_table
 
 DEFAULT_WAYPOINTS = 16
 """Waypoints per leg move, both ends included."""

@@ -7,6 +7,7 @@ and report posture and foot contacts after a while.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import mujoco
@@ -15,7 +16,14 @@ import numpy as np
 from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS
+from hexagait.robot.mjcf import load_model
+from hexagait.robot.statics import stability_margins
 from hexagait.robot.tables import ik_table
+
+STAND_MAX_TILT_DEG = 2.0
+"""A held pose stands when the body tilts less than this..."""
+STAND_MAX_SAG_M = 0.005
+"""...and its centre is within this of the nominal body height."""
 
 
 @dataclass(frozen=True)
@@ -38,6 +46,14 @@ class HoldResult:
     height_m: float
     touch_n: np.ndarray
     foot_height_m: np.ndarray
+
+    def sag_m(self, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> float:
+        """How far the body's centre is from its nominal height."""
+        return abs(self.height_m - geometry.body_height_m)
+
+    def stands(self, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> bool:
+        """Level (``STAND_MAX_TILT_DEG``) at its height (``STAND_MAX_SAG_M``)."""
+        return self.tilt_deg < STAND_MAX_TILT_DEG and self.sag_m(geometry) < STAND_MAX_SAG_M
 
 
 def tilt_deg_from_quat(quat: np.ndarray) -> np.ndarray:
@@ -69,4 +85,50 @@ def hold_state(
         height_m=float(data.qpos[2]),
         touch_n=touch,
         foot_height_m=data.site_xpos[sites, 2] - geometry.foot_radius_m,
+    )
+
+
+@dataclass(frozen=True)
+class StandCheck:
+    """How many of the stable states stand when held, and the worst posture among them."""
+
+    checked: int
+    standing: int
+    worst_tilt_deg: float
+    worst_sag_m: float
+    steps_per_s: float
+    min_margin_m: float
+
+    def describe(self) -> str:
+        """The check in one sentence."""
+        return (
+            f"{self.standing} of {self.checked} states with margin > "
+            f"{self.min_margin_m * 1e3:g} mm stand (tilt < {STAND_MAX_TILT_DEG:g} deg, height "
+            f"within {STAND_MAX_SAG_M * 1e3:g} mm); worst tilt {self.worst_tilt_deg:.2f} deg, "
+            f"worst sag {self.worst_sag_m * 1e3:.2f} mm; {self.steps_per_s:,.0f} mj_step/s"
+        )
+
+
+def stand_check(
+    min_margin_m: float = 0.01,
+    duration_s: float = 2.0,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+) -> StandCheck:
+    """Hold every state whose stability margin exceeds ``min_margin_m`` for ``duration_s``."""
+    if not duration_s > 0:
+        raise ValueError(f"duration_s must be positive, got {duration_s}")
+    model = load_model(geometry)
+    data = mujoco.MjData(model)
+    chosen = np.flatnonzero(stability_margins(geometry) > min_margin_m)
+    started = time.perf_counter()
+    held = [hold_state(model, data, int(s), duration_s, geometry) for s in chosen]
+    elapsed_s = time.perf_counter() - started
+    steps = len(chosen) * round(duration_s / model.opt.timestep)
+    return StandCheck(
+        checked=len(chosen),
+        standing=sum(h.stands(geometry) for h in held),
+        worst_tilt_deg=max((h.tilt_deg for h in held), default=0.0),
+        worst_sag_m=max((h.sag_m(geometry) for h in held), default=0.0),
+        steps_per_s=steps / max(elapsed_s, 1e-9),
+        min_margin_m=min_margin_m,
     )

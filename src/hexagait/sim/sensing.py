@@ -12,11 +12,11 @@ import mujoco
 import numpy as np
 
 from hexagait.robot import names
+from hexagait.robot.codec import DIGIT_WEIGHTS
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import LEGS, LegState
 from hexagait.sim.hold import tilt_deg_from_quat
-from hexagait.states import DIGIT_WEIGHTS
 
 
 @dataclass(frozen=True)

@@ -5,32 +5,37 @@ continuous, as in the paper). A transition drives every leg along the
 transition table's waypoints from the leg state its servos were last commanded
 to, to the newly commanded one, then holds the pose so the robot is at rest,
 and senses what it really reached.
+
+The simulator reports; it decides nothing. A robot whose physics diverged is
+flagged ``unstable`` and left as it is: whoever runs the task (the
+environment) decides to reset it.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
-from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.checkpoint import check_arrays
+from hexagait.robot.codec import N_STATES, state_legs_table
+from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import N_LEGS
 from hexagait.robot.mjcf import load_model
 from hexagait.robot.tables import ik_table, transition_table
+from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
-from hexagait.sim.faults import apply_faults, parse_faults, stuck_columns
+from hexagait.sim.faults import apply_faults, stuck_columns
 from hexagait.sim.sensing import (
     Measurements,
     SensorLayout,
     measure,
     neutral_x_m,
     sense_states,
-    yaw_rad_from_quat,
 )
-from hexagait.states import N_STATES, state_legs_table
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
@@ -70,31 +75,28 @@ class TransitionSimulator:
         Robots simulated together.
     config:
         Timing, physics options and sensing thresholds.
-    geometry:
-        The robot's dimensions.
-    faults:
-        Leg faults of every robot: ``{"L2": "missing"}`` or ``["L2:missing"]``
-        (``hexagait.sim.faults``).
+    scenario:
+        The robot and its world (geometry, leg faults), the same for every robot.
     """
 
     def __init__(
         self,
         n_robots: int = 1,
         config: SimConfig | None = None,
-        geometry: HexapodGeometry = DEFAULT_GEOMETRY,
-        faults: Mapping[str, str] | Iterable[str] | None = None,
+        scenario: Scenario | None = None,
     ) -> None:
         if n_robots < 1:
             raise ValueError(f"n_robots must be at least 1, got {n_robots}")
         config = config or SimConfig()
+        scenario = scenario or Scenario()
+        geometry = scenario.geometry
         self.n_robots = n_robots
         self.config = config
-        self.geometry = geometry
+        self.scenario = scenario
         self.model = load_model(geometry, config.timestep_s)
         config.apply(self.model)
-        self.faults = parse_faults(faults)
-        apply_faults(self.model, self.faults)
-        self._stuck = stuck_columns(self.faults)
+        apply_faults(self.model, scenario)
+        self._stuck = stuck_columns(scenario)
         self.substeps_per_transition = config.substeps_per_transition
         self._layout = SensorLayout.of(self.model)
         self._neutral_x = neutral_x_m(geometry)
@@ -109,6 +111,34 @@ class TransitionSimulator:
         self.commanded = np.zeros(n_robots, dtype=np.int64)
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
+
+    @property
+    def geometry(self) -> HexapodGeometry:
+        """The robot's dimensions (the scenario's)."""
+        return self.scenario.geometry
+
+    # Checkpoints: each robot's physics and its last commanded and sensed state.
+
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        """The robots' state, for a checkpoint."""
+        return {
+            "robot_physics": self.physics,
+            "robot_commanded": self.commanded,
+            "robot_sensed": self.sensed,
+        }
+
+    def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
+        """Take the robots' state saved by :meth:`state_arrays`, checking it first."""
+        saved = arrays.get("robot_physics")
+        if saved is not None and len(saved) != self.n_robots:
+            raise ValueError(
+                f"{source}: checkpoint has {len(saved)} robots, the run has {self.n_robots}"
+            )
+        shapes = {name: value.shape for name, value in self.state_arrays().items()}
+        check_arrays(arrays, shapes, source)
+        self.physics = arrays["robot_physics"].copy()
+        self.commanded = arrays["robot_commanded"].copy()
+        self.sensed = arrays["robot_sensed"].copy()
 
     # Pickling: the rollout thread pool is rebuilt on first use.
     def __getstate__(self) -> dict[str, object]:
@@ -191,7 +221,11 @@ class TransitionSimulator:
         return per_leg.transpose(0, 2, 1, 3).reshape(len(from_states), -1, 3 * N_LEGS)
 
     def step(self, actions: np.ndarray) -> Measurements:
-        """Carry out one transition per robot to the commanded ``actions`` (state indices)."""
+        """Carry out one transition per robot to the commanded ``actions`` (state indices).
+
+        A robot whose physics diverged comes back ``unstable``, its state as
+        MuJoCo left it: reset it before stepping it again.
+        """
         actions = np.asarray(actions, dtype=np.int64)
         if actions.shape != (self.n_robots,):
             raise ValueError(f"expected {self.n_robots} actions, got shape {actions.shape}")
@@ -222,11 +256,4 @@ class TransitionSimulator:
         self.physics = trajectory[:, -1].copy()
         self.commanded = actions.copy()
         self.sensed = result.sensed_state.copy()
-        diverged = np.flatnonzero(~completed)
-        if len(diverged):
-            self.reset(diverged, np.zeros(len(diverged), dtype=np.int64))
-            reset_qpos = self.physics[diverged, 1 : 1 + nq]
-            result.sensed_state[diverged] = self.sensed[diverged]
-            result.x[diverged], result.y[diverged] = reset_qpos[:, 0], reset_qpos[:, 1]
-            result.yaw_deg[diverged] = np.degrees(yaw_rad_from_quat(reset_qpos[:, 3:7]))
         return result

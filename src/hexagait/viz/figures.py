@@ -3,7 +3,6 @@ trajectory (Fig. 8), the gait diagram, the learning curve and the gait cycle's f
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -108,12 +107,8 @@ def plot_gait_diagram(
     return save_figure(figure, path)
 
 
-def read_metrics(path: str | Path) -> dict[str, np.ndarray]:
-    """Numeric columns of a metrics.csv."""
-    with open(path, newline="", encoding="utf-8") as handle:
-        rows = list(csv.DictReader(handle))
-    columns = ("iteration", "mean_reward", "greedy_speed_m_s", "max_abs_dq", "explored_pairs")
-    return {c: np.array([float(r[c]) for r in rows]) for c in columns}
+METRICS_COLUMNS = ("iteration", "mean_reward", "greedy_speed_m_s", "max_abs_dq", "explored_pairs")
+"""The metrics.csv columns the learning curve draws."""
 
 
 def plot_learning_curve(

@@ -4,28 +4,26 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 from pathlib import Path
 
-from hexagait.analysis.evaluate import EVALUATION_FILE, evaluate_run, load_agent
+from hexagait.analysis.evaluate import evaluate_run
 from hexagait.atomic import atomic_write_text
-from hexagait.learning.checkpoint import load_checkpoint
-from hexagait.learning.trainer import AGENT_FILE, CONFIG_FILE, METRICS_FILE
+from hexagait.learning.rundir import RunDir
 from hexagait.reward import load_rules
+from hexagait.reward.choice import is_rule_base
 from hexagait.reward.surface import reward_surface
 from hexagait.viz.figures import (
+    METRICS_COLUMNS,
     plot_cycle_footprints,
     plot_gait_diagram,
     plot_learning_curve,
     plot_q_table,
     plot_trajectory,
-    read_metrics,
     tripod_label,
 )
 from hexagait.viz.reward_surface import plot_reward_surface
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
-REPORT_FILE = "report.html"
 FIGURES = (
     ("reward_surface", "Reward over forward progress and tilt (the paper's Fig. 4)"),
     ("q_table", "Q values and explored state-action pairs (the paper's Fig. 7)"),
@@ -38,27 +36,29 @@ FIGURES = (
 
 def make_figures(run_dir: str | Path) -> dict[str, Path]:
     """Write every figure of a run as PNG and SVG under ``RUN/figures``; return the PNGs."""
-    run = Path(run_dir)
-    if not (run / EVALUATION_FILE).is_file():
-        evaluate_run(run)
-    evaluation = json.loads((run / EVALUATION_FILE).read_text(encoding="utf-8"))
-    agent, config = load_agent(run)
-    converged = int(load_checkpoint(run / AGENT_FILE)["converged_at"])
-    out = run / "figures"
+    run = RunDir(run_dir).require()
+    if not run.has_evaluation():
+        evaluate_run(run.path)
+    evaluation = run.load_evaluation()
+    agent, config = run.load_agent()
+    converged = run.converged_at()
+    out = run.figures_dir
     out.mkdir(exist_ok=True)
-    rules = load_rules(config.reward)  # the rule base this run learned with
+    # The rule base this run learned with; a reward that is no rule base has no surface.
+    rules = load_rules(config.reward) if is_rule_base(config.reward) else None
     pngs: dict[str, Path] = {}
     for suffix in ("png", "svg"):
-        plot_reward_surface(reward_surface(rules), out / f"reward_surface.{suffix}")
+        if rules is not None:
+            plot_reward_surface(reward_surface(rules), out / f"reward_surface.{suffix}")
         plot_q_table(agent.q, agent.visits, out / f"q_table.{suffix}")
         plot_trajectory(evaluation, out / f"trajectory.{suffix}")
         sensed = evaluation["learned"]["trajectory"]["sensed"][:32]
         plot_gait_diagram(sensed, evaluation["transition_s"], out / f"gait_diagram.{suffix}")
         plot_learning_curve(
-            read_metrics(run / METRICS_FILE),
+            run.read_metrics(METRICS_COLUMNS),
             out / f"learning_curve.{suffix}",
             tripod_speed_m_s=evaluation["tripod"]["speed_m_s"],
-            converged_at=None if converged < 0 else converged,
+            converged_at=converged,
             tripod_name=tripod_label(evaluation),
         )
         plot_cycle_footprints(evaluation["learned"]["cycle"], out / f"cycle_footprints.{suffix}")
@@ -86,11 +86,10 @@ def _table(rows: list[tuple[str, object]]) -> str:
 
 def write_report(run_dir: str | Path) -> Path:
     """Figures, then the report page; returns its path."""
-    run = Path(run_dir)
-    pngs = make_figures(run)
-    evaluation = json.loads((run / EVALUATION_FILE).read_text(encoding="utf-8"))
-    checkpoint = load_checkpoint(run / AGENT_FILE)
-    converged = int(checkpoint["converged_at"])
+    run = RunDir(run_dir).require()
+    pngs = make_figures(run.path)
+    evaluation = run.load_evaluation()
+    converged = run.converged_at()
     learned, tripod = evaluation["learned"], evaluation["tripod"]
     gait = learned.get("gait", {})
     faults = evaluation.get("faults") or []
@@ -100,7 +99,7 @@ def write_report(run_dir: str | Path) -> Path:
         ("learned speed", f"{learned['speed_m_s']:.4f} m/s"),
         ("scripted tripod speed", f"{tripod['speed_m_s']:.4f} m/s"),
         ("iterations run", f"{evaluation['iterations']:,}"),
-        ("converged at", f"{converged:,}" if converged >= 0 else "not converged"),
+        ("converged at", "not converged" if converged is None else f"{converged:,}"),
         ("gait class", gait.get("gait_class", "-")),
         ("heading drift", f"{learned['heading_drift_deg']:+.2f} deg"),
         ("sideways drift", f"{learned['sideways_drift_m']:+.3f} m"),
@@ -122,7 +121,7 @@ def write_report(run_dir: str | Path) -> Path:
         ),
     ]
     paper_iterations = f"{PAPER_CONVERGENCE_ITERATIONS:,}"
-    if converged >= 0:
+    if converged is not None:
         share = converged / PAPER_CONVERGENCE_ITERATIONS
         paper = (
             f"{converged:,} iterations against the paper's about {paper_iterations} ({share:.0%})"
@@ -132,7 +131,7 @@ def write_report(run_dir: str | Path) -> Path:
             f"not converged in {evaluation['iterations']:,} iterations "
             f"(the paper: about {paper_iterations})"
         )
-    config_text = (run / CONFIG_FILE).read_text(encoding="utf-8")
+    config_text = run.config_path.read_text(encoding="utf-8")
     figures_html = "".join(
         f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,"
         f"{base64.b64encode(pngs[name].read_bytes()).decode()}'><figcaption>{html.escape(caption)}</figcaption></figure>"
@@ -141,7 +140,7 @@ def write_report(run_dir: str | Path) -> Path:
     )
     cycle = " &rarr; ".join(html.escape(s) for s in learned["cycle"]) or "no cycle"
     page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>hexagait run {html.escape(run.name)}</title>
+<html lang="en"><head><meta charset="utf-8"><title>hexagait run {html.escape(run.path.name)}</title>
 <style>
 body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
@@ -158,7 +157,7 @@ window.addEventListener("load", () => {{
   document.body.dataset.images = ok ? "loaded" : "broken";
 }});
 </script></head><body>
-<h1>hexagait run <code>{html.escape(run.name)}</code></h1>
+<h1>hexagait run <code>{html.escape(run.path.name)}</code></h1>
 <p>A six-legged robot learned to walk by tabular Q-learning with a fuzzy reward
 (the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
 each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
@@ -170,4 +169,4 @@ on the floor).{html.escape(_fault_sentence(faults))}</p>
 <h2>What was run</h2><pre>{html.escape(config_text)}</pre>
 </body></html>
 """
-    return atomic_write_text(run / REPORT_FILE, page)
+    return atomic_write_text(run.report_path, page)

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from hexagait.reward.surface import INPUT_UNITS, RewardSurface
+from hexagait.atomic import atomic_write_text
+from hexagait.reward.rule_reward import RuleEvaluator
+from hexagait.reward.surface import INPUT_UNITS, RewardSurface, reward_surface, surface_csv
 from hexagait.viz.style import plt, save_figure
 
 
@@ -33,3 +36,29 @@ def plot_reward_surface(surface: RewardSurface, path: str | Path, title: str = "
     held = ", ".join(f"{k} = {v:g}" for k, v in surface.fixed.items())
     figure.suptitle(title or f"Reward over {surface.x_name} and {surface.y_name} ({held})")
     return save_figure(figure, path)
+
+
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def write_reward_surface(
+    rules: RuleEvaluator,
+    out: str | Path,
+    x_name: str = "forward",
+    y_name: str = "tilt",
+    fixed: Mapping[str, float] | None = None,
+    points: int = 61,
+    csv_path: str | Path | None = None,
+) -> RewardSurface:
+    """The reward surface of ``rules`` drawn to ``out`` (and its grid as CSV to ``csv_path``)."""
+    out = Path(out)
+    if points < 2:
+        raise ValueError(f"points must be at least 2, got {points}")
+    if out.suffix.lower() not in FIGURE_SUFFIXES:
+        raise ValueError(f"out must end in {', '.join(FIGURE_SUFFIXES)}, got {out.name}")
+    surface = reward_surface(rules, x_name, y_name, fixed, points)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    plot_reward_surface(surface, out)
+    if csv_path is not None:
+        atomic_write_text(csv_path, surface_csv(surface))
+    return surface

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hexagait.experiments.sweep import configuration
 from hexagait.viz.style import plt, save_figure
 
 
@@ -16,7 +15,7 @@ def plot_sweep(rows: list[dict[str, object]], path: str | Path) -> Path:
     groups: dict[str, list[dict[str, object]]] = defaultdict(list)
     for row in rows:
         if row["status"] == "done":
-            groups[configuration(row)].append(row)
+            groups[str(row["configuration"])].append(row)
     labels = list(groups)
     figure, axes = plt.subplots(1, 2, figsize=(max(8, 2.2 * len(labels)), 4.2))
     for panel, key, ylabel in (

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -10,9 +9,12 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from hexagait.atomic import atomic_write
+from hexagait.env import HexapodGaitEnv
+from hexagait.learning.agent import greedy_policy
+from hexagait.learning.rundir import RunDir
 from hexagait.robot import names
-from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import state_string
+from hexagait.walk import Policy, walk_policy
 
 NO_GL = (
     "MuJoCo cannot render offscreen here: install Debian's libegl1 and libegl-mesa0 "
@@ -28,8 +30,8 @@ def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer
 
 
 def render_policy(
-    simulator: TransitionSimulator,
-    policy: Callable[[int], int],
+    env: HexapodGaitEnv,
+    policy: Policy,
     path: str | Path,
     seconds: float = 12.0,
     fps: int = 25,
@@ -41,36 +43,37 @@ def render_policy(
     if suffix not in (".mp4", ".gif"):
         raise ValueError(f"the video must end in .mp4 or .gif, got {target.name}")
     if seconds <= 0 or fps < 1:
-        raise ValueError("--seconds must be positive and --fps at least 1")
+        raise ValueError("seconds must be positive and fps at least 1")
+    simulator = env.simulator
     model = simulator.model
     renderer = _renderer(model, *size)
     data = mujoco.MjData(model)
     camera = model.camera(names.TRACK_CAMERA).id
     frames_wanted = round(seconds * fps)
     substeps = simulator.substeps_per_transition
-    every = max(1, round(substeps / (simulator.config.transition_s * fps)))
+    every = min(substeps, max(1, round(substeps / (simulator.config.transition_s * fps))))
     frames: list[np.ndarray] = []
-    sensed = int(simulator.reset(np.array([0]), np.array([0]))[0])
-    while len(frames) < frames_wanted:
-        action = int(policy(sensed))
-        m = simulator.step(np.array([action]))
+
+    def draw(sensed: int, action: int) -> None:
         for k in range(every - 1, substeps, every):
+            if len(frames) == frames_wanted:
+                return
             mujoco.mj_setState(
                 model, data, simulator.last_trajectory[0, k], mujoco.mjtState.mjSTATE_FULLPHYSICS
             )
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera=camera)
             image = Image.fromarray(renderer.render())
-            draw = ImageDraw.Draw(image)
             label = (
                 f"t = {data.time:5.1f} s   from {state_string(sensed)} to {state_string(action)}"
             )
-            draw.rectangle((0, 0, size[1], 22), fill=(0, 0, 0))
-            draw.text((8, 5), label, fill=(255, 255, 255))
+            canvas = ImageDraw.Draw(image)
+            canvas.rectangle((0, 0, size[1], 22), fill=(0, 0, 0))
+            canvas.text((8, 5), label, fill=(255, 255, 255))
             frames.append(np.asarray(image))
-            if len(frames) == frames_wanted:
-                break
-        sensed = int(m.sensed_state[0])
+
+    per_transition = len(range(every - 1, substeps, every))
+    walk_policy(env, policy, -(-frames_wanted // per_transition), on_step=draw)
     renderer.close()
     _write_video(target, frames, fps)
     return len(frames)
@@ -86,3 +89,13 @@ def _write_video(path: Path, frames: list[np.ndarray], fps: int) -> None:
     else:
         data = iio.imwrite("<bytes>", np.stack(frames), extension=".mp4", fps=fps, codec="libx264")
     atomic_write(path, lambda handle: handle.write(data))
+
+
+def render_run(run_dir: str | Path, path: str | Path, seconds: float = 12.0, fps: int = 25) -> int:
+    """Render a training run's greedy gait from s0 on its own robot; return the frames."""
+    agent, config = RunDir(run_dir).load_agent()
+    env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
+    try:
+        return render_policy(env, greedy_policy(agent, config.seed), path, seconds, fps)
+    finally:
+        env.close()

@@ -1,37 +1,66 @@
 """``agent.npz``: one self-describing, atomically written, byte-reproducible checkpoint.
 
-It holds the agent (q, visits, mask, iteration, generator state, Dyna model),
-the robots' physics so that a resumed run continues exactly where it stopped,
-the trainer's convergence state, and a format version with the library version.
+The file format only: a flat set of named arrays, a format version and the
+library version. Each component of a run saves and checks its own arrays
+(``state_arrays`` / ``load_state``): the agent (``q``, ``visits``, ``mask``,
+``iteration``, generator state, Dyna model), the simulator (``robot_*``), the
+environment's counters, the convergence monitor. Their names are unique
+across components, so the file stays flat and readable with ``np.load``.
 """
 
 from __future__ import annotations
 
 import io
-import json
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
 import hexagait
 from hexagait.atomic import atomic_write
-from hexagait.states import N_STATES
 
 FORMAT_VERSION = 1
 _FIXED_TIME = (1980, 1, 1, 0, 0, 0)  # zip entries carry no wall-clock time: same run, same bytes
 
-AGENT_SHAPES: dict[str, tuple[int, ...]] = {
-    "q": (N_STATES, N_STATES),
-    "visits": (N_STATES, N_STATES),
-    "mask": (N_STATES, N_STATES),
-    "iteration": (),
-    "generator_state": (),
-    "model_reward_sum": (N_STATES, N_STATES),
-    "model_count": (N_STATES, N_STATES),
-    "model_next": (N_STATES, N_STATES),
-    "model_terminal": (N_STATES, N_STATES),
-}
+
+class Checkpointed(Protocol):
+    """A component that saves and restores its own part of a checkpoint."""
+
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        """Its state as named arrays."""
+        ...
+
+    def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
+        """Check its arrays in ``arrays`` (a ValueError names what differs), then take them."""
+        ...
+
+
+def gather(parts: list[Checkpointed]) -> dict[str, np.ndarray]:
+    """The arrays of every part, refusing two parts that use the same name."""
+    arrays: dict[str, np.ndarray] = {}
+    for part in parts:
+        own = part.state_arrays()
+        clash = arrays.keys() & own.keys()
+        if clash:
+            raise ValueError(f"two checkpoint parts both save {', '.join(sorted(clash))}")
+        arrays.update(own)
+    return arrays
+
+
+def check_arrays(
+    arrays: Mapping[str, np.ndarray],
+    shapes: Mapping[str, tuple[int, ...] | None],
+    source: str = "checkpoint",
+) -> None:
+    """Refuse missing arrays or shapes that differ (None: any shape), naming both sides."""
+    missing = sorted(set(shapes) - arrays.keys())
+    if missing:
+        raise ValueError(f"{source}: checkpoint lacks {', '.join(missing)}")
+    for name, shape in shapes.items():
+        if shape is not None and arrays[name].shape != shape:
+            raise ValueError(f"{source}: {name} has shape {arrays[name].shape}, expected {shape}")
 
 
 def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray]) -> Path:
@@ -55,8 +84,8 @@ def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray]) -> Path:
     return atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
 
 
-def load_checkpoint(path: str | Path, robots: int | None = None) -> dict[str, np.ndarray]:
-    """Read and check a checkpoint; a ValueError names what is wrong or differs."""
+def load_checkpoint(path: str | Path) -> dict[str, np.ndarray]:
+    """Read a checkpoint and check its format; each part checks its own arrays on restore."""
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as archive:
@@ -71,18 +100,4 @@ def load_checkpoint(path: str | Path, robots: int | None = None) -> dict[str, np
             f"{path}: checkpoint format {None if version is None else int(version)}, "
             f"this hexagait reads format {FORMAT_VERSION}"
         )
-    missing = sorted(set(AGENT_SHAPES) - arrays.keys())
-    if missing:
-        raise ValueError(f"{path}: checkpoint lacks {', '.join(missing)}")
-    for name, shape in AGENT_SHAPES.items():
-        if arrays[name].shape != shape:
-            raise ValueError(f"{path}: {name} has shape {arrays[name].shape}, expected {shape}")
-    if robots is not None and "robot_physics" in arrays and len(arrays["robot_physics"]) != robots:
-        raise ValueError(
-            f"{path}: checkpoint has {len(arrays['robot_physics'])} robots, the run has {robots}"
-        )
-    try:
-        json.loads(str(arrays["generator_state"]))
-    except json.JSONDecodeError:
-        raise ValueError(f"{path}: generator_state is not readable") from None
     return arrays

@@ -1,9 +1,10 @@
 import numpy as np
 import pytest
 
+from hexagait.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.agent import QAgent
-from hexagait.learning.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.spaces import action_mask
+from hexagait.sim.simulator import TransitionSimulator
 
 
 @pytest.fixture
@@ -12,7 +13,7 @@ def arrays():
     agent.update(
         np.array([0]), np.array([455]), np.array([0.5]), np.array([455]), np.array([False])
     )
-    return agent.arrays()
+    return agent.state_arrays()
 
 
 def test_round_trip_and_identical_bytes(tmp_path, arrays):
@@ -23,9 +24,9 @@ def test_round_trip_and_identical_bytes(tmp_path, arrays):
     loaded = load_checkpoint(first)
     np.testing.assert_array_equal(loaded["q"], arrays["q"])
     restored = QAgent(action_mask("reduced"), seed=99)
-    restored.restore(loaded)
+    restored.load_state(loaded)
     original = QAgent(action_mask("reduced"), seed=1)
-    original.restore(arrays)
+    original.load_state(arrays)
     states = np.arange(729)
     assert np.array_equal(restored.select(states), original.select(states))  # acts identically
 
@@ -48,8 +49,9 @@ def test_garbage_is_refused(tmp_path):
 def test_mismatched_shape_names_both_shapes(tmp_path, arrays):
     path = tmp_path / "agent.npz"
     save_checkpoint(path, {**arrays, "q": np.zeros((10, 10))})
+    agent = QAgent(action_mask("reduced"))
     with pytest.raises(ValueError, match=r"q has shape \(10, 10\), expected \(729, 729\)"):
-        load_checkpoint(path)
+        agent.load_state(load_checkpoint(path))
 
 
 def test_missing_file_and_wrong_robot_count(tmp_path, arrays):
@@ -58,4 +60,13 @@ def test_missing_file_and_wrong_robot_count(tmp_path, arrays):
     path = tmp_path / "agent.npz"
     save_checkpoint(path, {**arrays, "robot_physics": np.zeros((4, 50))})
     with pytest.raises(ValueError, match="checkpoint has 4 robots, the run has 8"):
-        load_checkpoint(path, robots=8)
+        TransitionSimulator(8).load_state(load_checkpoint(path))
+
+
+def test_each_part_names_what_it_lacks_and_a_mask_from_another_space(tmp_path, arrays):
+    path = tmp_path / "agent.npz"
+    save_checkpoint(path, arrays)
+    with pytest.raises(ValueError, match="lacks robot_commanded, robot_physics, robot_sensed"):
+        TransitionSimulator(2).load_state(load_checkpoint(path))
+    with pytest.raises(ValueError, match="mask differs"):
+        QAgent(action_mask("full")).load_state(load_checkpoint(path))

@@ -1,0 +1,211 @@
+"""A training run's directory: the one module that knows its files.
+
+    RUN/config.toml       every parameter (TrainConfig, the scenario among them)
+    RUN/agent.npz         the checkpoint (hexagait.checkpoint)
+    RUN/metrics.csv       one row an evaluation, streamed while training
+    RUN/evaluation.json   the evaluation on the dynamic model
+    RUN/figures/          PNG and SVG figures
+    RUN/report.html       the self-contained report
+    RUN/sweep-row.json    the row of a sweep task that finished
+
+Everything else asks a :class:`RunDir` for a path or a load or save.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexagait.atomic import atomic_write_text
+from hexagait.checkpoint import load_checkpoint, save_checkpoint
+from hexagait.learning.agent import QAgent, make_agent
+from hexagait.learning.config import TrainConfig
+
+CONFIG_FILE = "config.toml"
+AGENT_FILE = "agent.npz"
+METRICS_FILE = "metrics.csv"
+EVALUATION_FILE = "evaluation.json"
+REPORT_FILE = "report.html"
+FIGURES_DIR = "figures"
+SWEEP_ROW_FILE = "sweep-row.json"
+_FIGURE_SUFFIXES = (".png", ".svg")
+
+
+@dataclass(frozen=True)
+class RunDir:
+    """The files of one training run under ``path``."""
+
+    path: Path
+
+    def __init__(self, path: str | Path) -> None:
+        object.__setattr__(self, "path", Path(path))
+
+    def __str__(self) -> str:
+        return str(self.path)
+
+    # Paths ---------------------------------------------------------------------
+
+    @property
+    def config_path(self) -> Path:
+        """``config.toml``."""
+        return self.path / CONFIG_FILE
+
+    @property
+    def agent_path(self) -> Path:
+        """``agent.npz``, the checkpoint."""
+        return self.path / AGENT_FILE
+
+    @property
+    def metrics_path(self) -> Path:
+        """``metrics.csv``."""
+        return self.path / METRICS_FILE
+
+    @property
+    def evaluation_path(self) -> Path:
+        """``evaluation.json``."""
+        return self.path / EVALUATION_FILE
+
+    @property
+    def report_path(self) -> Path:
+        """``report.html``."""
+        return self.path / REPORT_FILE
+
+    @property
+    def figures_dir(self) -> Path:
+        """``figures/``."""
+        return self.path / FIGURES_DIR
+
+    @property
+    def sweep_row_path(self) -> Path:
+        """``sweep-row.json``."""
+        return self.path / SWEEP_ROW_FILE
+
+    # Life cycle ----------------------------------------------------------------
+
+    def holds_run(self) -> bool:
+        """Whether a run has trained here (a checkpoint or metrics exist)."""
+        return self.agent_path.exists() or self.metrics_path.exists()
+
+    def require(self) -> RunDir:
+        """This run directory, or a ValueError saying it is not one."""
+        if not self.config_path.is_file():
+            raise ValueError(f"{self.path} is not a training run (no {CONFIG_FILE})")
+        return self
+
+    def create(self, config: TrainConfig, metrics_fields: Sequence[str]) -> None:
+        """Start a new run here: the folder, ``config.toml`` and the metrics header."""
+        if self.holds_run():
+            raise ValueError(f"{self.path} already holds a run; resume it or choose another --out")
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.save_config(config)
+        header = io.StringIO()
+        csv.writer(header).writerow(metrics_fields)
+        atomic_write_text(self.metrics_path, header.getvalue())
+
+    def clear(self) -> None:
+        """Delete the files a run wrote here (for ``--force``); other files stay."""
+        for path in (
+            self.config_path,
+            self.agent_path,
+            self.metrics_path,
+            self.evaluation_path,
+            self.report_path,
+            self.sweep_row_path,
+        ):
+            path.unlink(missing_ok=True)
+        if self.figures_dir.is_dir():
+            for figure in self.figures_dir.iterdir():
+                if figure.suffix in _FIGURE_SUFFIXES:
+                    figure.unlink()
+
+    # Configuration and checkpoint ------------------------------------------------
+
+    def load_config(self) -> TrainConfig:
+        """The run's configuration."""
+        return TrainConfig.load(self.require().config_path)
+
+    def save_config(self, config: TrainConfig) -> None:
+        """Write ``config.toml`` atomically."""
+        config.save(self.config_path)
+
+    def load_checkpoint(self) -> dict[str, np.ndarray]:
+        """The checkpoint's arrays (format checked; each part checks its own)."""
+        return load_checkpoint(self.agent_path)
+
+    def save_checkpoint(self, arrays: dict[str, np.ndarray]) -> Path:
+        """Write ``agent.npz`` atomically."""
+        return save_checkpoint(self.agent_path, arrays)
+
+    def load_agent(self) -> tuple[QAgent, TrainConfig]:
+        """The trained agent and the configuration it was trained with."""
+        config = self.load_config()
+        agent = make_agent(config)
+        agent.load_state(self.load_checkpoint(), str(self.agent_path))
+        return agent, config
+
+    def converged_at(self) -> int | None:
+        """The iteration the run converged at, from its checkpoint (None: not converged)."""
+        converged = int(self.load_checkpoint()["converged_at"])
+        return None if converged < 0 else converged
+
+    # Metrics -------------------------------------------------------------------
+
+    @contextmanager
+    def metrics_log(self) -> Iterator[Callable[[Sequence[object]], None]]:
+        """A function that appends one row to ``metrics.csv`` and flushes it to the file."""
+        with open(self.metrics_path, "a", newline="", encoding="utf-8") as handle:
+            writer = csv.writer(handle)
+
+            def write(row: Sequence[object]) -> None:
+                writer.writerow(row)
+                handle.flush()
+
+            yield write
+
+    def truncate_metrics(self, iteration: int) -> None:
+        """Drop metrics rows written after ``iteration`` (a resumed run writes them again)."""
+        with open(self.metrics_path, newline="", encoding="utf-8") as handle:
+            rows = list(csv.reader(handle))
+        kept = [rows[0], *[r for r in rows[1:] if r and int(r[0]) <= iteration]]
+        with open(self.metrics_path, "w", newline="", encoding="utf-8") as handle:
+            csv.writer(handle).writerows(kept)
+
+    def read_metrics(self, columns: Sequence[str]) -> dict[str, np.ndarray]:
+        """Numeric columns of ``metrics.csv``."""
+        with open(self.metrics_path, newline="", encoding="utf-8") as handle:
+            rows = list(csv.DictReader(handle))
+        return {c: np.array([float(r[c]) for r in rows]) for c in columns}
+
+    # Evaluation and sweep row ------------------------------------------------------
+
+    def has_evaluation(self) -> bool:
+        """Whether ``evaluation.json`` exists."""
+        return self.evaluation_path.is_file()
+
+    def load_evaluation(self) -> dict[str, Any]:
+        """``evaluation.json``, or a ValueError saying to evaluate first."""
+        if not self.has_evaluation():
+            raise ValueError(f"{self.path} has no {EVALUATION_FILE}: run hexagait evaluate first")
+        return json.loads(self.evaluation_path.read_text(encoding="utf-8"))
+
+    def save_evaluation(self, evaluation: dict[str, Any]) -> Path:
+        """Write ``evaluation.json`` atomically."""
+        return atomic_write_text(self.evaluation_path, json.dumps(evaluation, indent=2) + "\n")
+
+    def load_sweep_row(self) -> dict[str, Any] | None:
+        """The sweep row of a finished task (its evaluation written), else None."""
+        if self.sweep_row_path.is_file() and self.has_evaluation():
+            return json.loads(self.sweep_row_path.read_text(encoding="utf-8"))
+        return None
+
+    def save_sweep_row(self, row: dict[str, Any]) -> Path:
+        """Write ``sweep-row.json`` atomically."""
+        return atomic_write_text(self.sweep_row_path, json.dumps(row) + "\n")

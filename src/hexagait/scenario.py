@@ -1,0 +1,195 @@
+"""The robot and its world for a run, described once: the :class:`Scenario`.
+
+A scenario is built once (from the CLI, a configuration file or Python),
+validated there, written into ``config.toml``, and passed unchanged to the
+simulator, the environments, the agent, the search and the sweeps. It is the
+one place that parses a fault: nothing else reads a ``LEG:KIND`` string.
+
+Today it holds the robot's geometry and its leg faults. New descriptions of
+the robot and its world (physics variations, terrain, a walking command) are
+new fields here, read by whichever layer they concern.
+
+Faults:
+
+- ``stuck``: the leg's joints hold where they are, whatever is commanded.
+- ``weak``: its servos give only a fraction of their torque (default 0.2).
+- ``missing``: its foot never touches the ground (the leg stays attached, its
+  mass too, but it carries nothing).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
+from hexagait.robot.legs import LEGS
+
+FAULT_KINDS = ("stuck", "weak", "missing")
+DEFAULT_WEAK_FRACTION = 0.2
+
+
+@dataclass(frozen=True)
+class LegFault:
+    """One broken leg; ``fraction`` is a weak leg's share of its servos' torque."""
+
+    leg: str
+    kind: str
+    fraction: float = DEFAULT_WEAK_FRACTION
+
+    def __post_init__(self) -> None:
+        if self.leg not in LEGS:
+            raise ValueError(f"unknown leg {self.leg!r} in a fault; legs are {', '.join(LEGS)}")
+        if self.kind not in FAULT_KINDS:
+            raise ValueError(f"unknown fault {self.kind!r}; faults are {', '.join(FAULT_KINDS)}")
+        if not 0.0 < self.fraction <= 1.0:
+            raise ValueError(f"a weak leg's torque fraction must be in (0, 1], got {self.fraction}")
+        if self.kind != "weak" and self.fraction != DEFAULT_WEAK_FRACTION:
+            raise ValueError(f"only a weak fault takes a fraction, got {self.leg}:{self.kind}")
+
+    @classmethod
+    def parse(cls, leg: str, kind: str) -> LegFault:
+        """A fault from its leg and ``KIND`` or ``weak:FRACTION`` text."""
+        kind_name, _, fraction = kind.strip().partition(":")
+        if fraction and kind_name != "weak":
+            raise ValueError(f"only a weak fault takes a fraction, got {leg}:{kind}")
+        try:
+            value = float(fraction) if fraction else DEFAULT_WEAK_FRACTION
+        except ValueError:
+            raise ValueError(
+                f"a weak leg's torque fraction must be a number, got {fraction!r}"
+            ) from None
+        return cls(leg.strip(), kind_name, value)
+
+    def __str__(self) -> str:
+        suffix = (
+            f":{self.fraction:g}"
+            if self.kind == "weak" and self.fraction != DEFAULT_WEAK_FRACTION
+            else ""
+        )
+        return f"{self.leg}:{self.kind}{suffix}"
+
+
+FaultSpec = Mapping[str, str] | Iterable[str | LegFault] | None
+"""Faults as ``{"L2": "missing"}``, ``["L2:missing", "R1:weak:0.3"]`` or LegFaults."""
+
+
+def _parse_faults(spec: FaultSpec) -> tuple[LegFault, ...]:
+    if not spec:
+        return ()
+    if isinstance(spec, Mapping):
+        items = [LegFault.parse(str(leg), str(kind)) for leg, kind in spec.items()]
+    else:
+        items = [item if isinstance(item, LegFault) else _parse_text(item) for item in spec]
+    return tuple(items)
+
+
+def _parse_text(text: str) -> LegFault:
+    leg, sep, kind = str(text).partition(":")
+    if not sep:
+        raise ValueError(f"a fault is LEG:KIND (e.g. L2:missing), got {text!r}")
+    return LegFault.parse(leg, kind)
+
+
+def _mirror_leg(leg: str) -> str:
+    return ("R" if leg[0] == "L" else "L") + leg[1:]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that describes the robot and its world for a run.
+
+    Attributes
+    ----------
+    geometry:
+        The robot's dimensions, masses and servo figures.
+    faults:
+        Broken legs, at most one fault a leg, kept in LEGS order. Build with
+        :meth:`build` from strings or a mapping.
+    """
+
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY
+    faults: tuple[LegFault, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        faults = tuple(self.faults)
+        if not all(isinstance(f, LegFault) for f in faults):
+            raise ValueError("Scenario.faults holds LegFault objects; use Scenario.build(...)")
+        legs = [f.leg for f in faults]
+        for leg in legs:
+            if legs.count(leg) > 1:
+                raise ValueError(f"leg {leg} has two faults; give one")
+        object.__setattr__(self, "faults", tuple(sorted(faults, key=lambda f: LEGS.index(f.leg))))
+
+    @classmethod
+    def build(
+        cls, faults: FaultSpec = None, geometry: HexapodGeometry = DEFAULT_GEOMETRY
+    ) -> Scenario:
+        """A scenario from fault strings (``["L2:missing"]``) or ``{"L2": "missing"}``."""
+        return cls(geometry=geometry, faults=_parse_faults(faults))
+
+    # What the faults mean ------------------------------------------------------
+
+    def fault(self, leg: str) -> LegFault | None:
+        """The fault of one leg, or None when it is healthy."""
+        return next((f for f in self.faults if f.leg == leg), None)
+
+    def legs_with(self, kind: str) -> tuple[str, ...]:
+        """Legs with a fault of ``kind``, in LEGS order."""
+        return tuple(f.leg for f in self.faults if f.kind == kind)
+
+    @property
+    def fault_strings(self) -> tuple[str, ...]:
+        """The faults as ``LEG:KIND`` strings (for files and labels)."""
+        return tuple(str(f) for f in self.faults)
+
+    @property
+    def left_right_symmetric(self) -> bool:
+        """Whether the robot is its own mirror image (each leg's fault on its partner too).
+
+        Only then does a transition's left-right mirror image happen as well.
+        """
+        mirrored = {(_mirror_leg(f.leg), f.kind, f.fraction) for f in self.faults}
+        return mirrored == {(f.leg, f.kind, f.fraction) for f in self.faults}
+
+    def healthy(self) -> Scenario:
+        """The same robot and world with no broken leg."""
+        return dataclasses.replace(self, faults=())
+
+    # config.toml ---------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain tables for ``config.toml``."""
+        return {"faults": list(self.fault_strings), "geometry": dataclasses.asdict(self.geometry)}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, object], source: str = "config") -> Scenario:
+        """Read the tables :meth:`to_dict` writes, naming any unknown key."""
+        unknown = set(data) - {"faults", "geometry"}
+        if unknown:
+            raise ValueError(f"{source}: unknown setting scenario.{', '.join(sorted(unknown))}")
+        faults = data.get("faults", [])
+        if not isinstance(faults, list):
+            raise ValueError(f"{source}: scenario.faults must be a list of LEG:KIND strings")
+        geometry = _geometry_from_dict(data.get("geometry", {}), source)
+        return cls.build(faults, geometry)
+
+
+def _geometry_from_dict(data: object, source: str) -> HexapodGeometry:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{source}: scenario.geometry must be a table")
+    names = {f.name for f in dataclasses.fields(HexapodGeometry)}
+    unknown = set(data) - names
+    if unknown:
+        raise ValueError(f"{source}: unknown setting scenario.geometry.{sorted(unknown)[0]}")
+    values = dict(data)
+    try:
+        if "mounts" in values:
+            values["mounts"] = tuple(LegMount(**m) for m in values["mounts"])  # type: ignore[union-attr]
+        for name in ("coxa_range_deg", "femur_range_deg", "tibia_range_deg"):
+            if name in values:
+                values[name] = tuple(values[name])  # type: ignore[arg-type]
+        return HexapodGeometry(**values)  # type: ignore[arg-type]
+    except TypeError as exc:
+        raise ValueError(f"{source}: scenario.geometry: {exc}") from None

@@ -1,0 +1,60 @@
+"""Progress bars in the terminal for the long commands (training, the gait search)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from hexagait.analysis.optimum import SearchQuery, SearchResult, search
+from hexagait.learning.trainer import Progress as TrainProgress
+from hexagait.learning.trainer import Trainer
+
+
+@contextmanager
+def training_bar(console: Console, trainer: Trainer) -> Iterator[Callable[[TrainProgress], None]]:
+    """A bar of iterations with rate, epsilon, mean reward and the greedy gait's speed."""
+    started_at = trainer.agent.iteration
+    began = time.perf_counter()
+    columns = (
+        TextColumn("[bold]training"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn(
+            "{task.fields[rate]:>6} it/s  eps {task.fields[eps]}  reward {task.fields[reward]}"
+        ),
+        TextColumn("greedy {task.fields[speed]} m/s"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console) as bar:
+        fields = dict.fromkeys(("rate", "eps", "reward", "speed"), "-")
+        task = bar.add_task(
+            "train", total=trainer.config.iterations, completed=started_at, **fields
+        )
+
+        def report(p: TrainProgress) -> None:
+            rate = (p.iteration - started_at) / max(time.perf_counter() - began, 1e-9)
+            bar.update(
+                task,
+                completed=p.iteration,
+                rate=f"{rate:,.0f}",
+                eps=f"{p.epsilon:.3f}",
+                reward=f"{p.mean_reward:+.3f}",
+                speed=f"{p.greedy_speed_m_s:.4f}",
+            )
+
+        yield report
+        bar.update(task, completed=trainer.agent.iteration)
+
+
+def run_search(console: Console, query: SearchQuery) -> SearchResult:
+    """:func:`hexagait.analysis.optimum.search` with a bar over the transitions simulated."""
+    columns = ("[bold]simulating transitions", BarColumn(), MofNCompleteColumn())
+    with Progress(*columns, TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task("graph", total=None)
+        return search(
+            query, progress=lambda done, total: bar.update(task, completed=done, total=total)
+        )

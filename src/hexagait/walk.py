@@ -1,0 +1,212 @@
+"""Walk a policy on the dynamic model: the one walk runner, and the one summary of a walk.
+
+Every walk (a training run's greedy evaluation, ``hexagait evaluate``, the
+scripted gaits, the search's cycles, the video) goes through
+:func:`walk_policy` on a :class:`hexagait.env.HexapodGaitEnv`, so that the
+environment alone decides what a fall or diverged physics does, and every
+walk is summarised, and written to JSON, by :class:`WalkSummary`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cycle
+from hexagait.states import state_string
+
+Policy = Callable[[int], int]
+"""A policy maps the sensed state to the commanded one."""
+
+_MEASURED = ("x", "y", "yaw_deg", "tilt_deg", "min_height", "body_contact", "fallen", "unstable")
+"""``info`` keys a walk keeps from each transition."""
+
+
+@dataclass(frozen=True)
+class Walk:
+    """One robot's transitions; each array has shape (T,), poses at the end of each transition.
+
+    ``start`` is the state it started in at rest, at ``start_x``, ``start_y``,
+    heading ``start_yaw_deg``; ``sensed`` holds the state reached after each
+    transition and ``commanded`` the action.
+    """
+
+    start: int
+    start_x: float
+    start_y: float
+    start_yaw_deg: float
+    commanded: np.ndarray
+    sensed: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yaw_deg: np.ndarray
+    tilt_deg: np.ndarray
+    min_height: np.ndarray
+    body_contact: np.ndarray
+    fallen: np.ndarray
+    unstable: np.ndarray
+    transition_s: float
+
+    @property
+    def transitions(self) -> int:
+        """Number of transitions walked."""
+        return len(self.commanded)
+
+    def speed_m_s(self, skip: int = 0) -> float:
+        """Mean +x speed after the first ``skip`` transitions (from the start pose when 0)."""
+        x0 = self.start_x if skip == 0 else self.x[skip - 1]
+        return float((self.x[-1] - x0) / ((self.transitions - skip) * self.transition_s))
+
+
+def walk_policy(
+    env: HexapodGaitEnv,
+    policy: Policy,
+    transitions: int,
+    start_state: int = 0,
+    on_step: Callable[[int, int], None] | None = None,
+) -> Walk:
+    """Reset ``env`` at rest in ``start_state`` and follow ``policy`` for ``transitions``.
+
+    A fall does not stop the walk (it is recorded); what diverged physics
+    does is the environment's decision (it puts the robot back in s0).
+    ``on_step(sensed, commanded)`` is called after each transition, with the
+    state the transition started from and the action.
+    """
+    observation, info = env.reset(options={"state": start_state})
+    sensed = int(observation)
+    start = (float(info["x"]), float(info["y"]), float(info["yaw_deg"]))
+    rows: dict[str, list[Any]] = {k: [] for k in ("commanded", "sensed", *_MEASURED)}
+    for _ in range(transitions):
+        action = int(policy(sensed))
+        observation, _, _, _, info = env.step(action)
+        if on_step is not None:
+            on_step(sensed, action)
+        sensed = int(observation)
+        rows["commanded"].append(action)
+        rows["sensed"].append(sensed)
+        for key in _MEASURED:
+            rows[key].append(info[key])
+    return Walk(
+        start_state,
+        *start,
+        **{k: np.array(v) for k, v in rows.items()},
+        transition_s=env.config.transition_s,
+    )
+
+
+def gait_cycle(sensed: list[int] | np.ndarray, start: int = 0) -> tuple[int, ...]:
+    """The loop a deterministic walk settles into: states from a state's first repeat.
+
+    Walks ``start, sensed[0], sensed[1], ...`` until a state repeats; the states
+    from its first visit up to the repeat are the cycle, rotated to begin at its
+    lowest state index so that the same loop always reads the same. Empty when
+    no state repeats.
+    """
+    seen: dict[int, int] = {}
+    sequence = [start, *[int(s) for s in sensed]]
+    for position, state in enumerate(sequence):
+        if state in seen:
+            loop = sequence[seen[state] : position]
+            first = loop.index(min(loop))
+            return tuple(loop[first:] + loop[:first])
+        seen[state] = position
+    return ()
+
+
+@dataclass(frozen=True)
+class WalkSummary:
+    """How a walk went: along world +x from its start, drifts, tilt, falls, its cycle."""
+
+    transitions: int
+    distance_m: float
+    speed_m_s: float
+    heading_drift_deg: float
+    sideways_drift_m: float
+    mean_tilt_deg: float
+    max_tilt_deg: float
+    falls: int
+    body_contacts_after_standing: int
+    sensed_mismatches: int
+    cycle: tuple[int, ...]
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain values for JSON, the cycle as leg letters."""
+        return asdict(self) | {"cycle": [state_string(s) for s in self.cycle]}
+
+
+def summarize(walk: Walk) -> WalkSummary:
+    """Distance along +x, speed, drifts, tilt, falls and body contact once the robot stood up."""
+    standing = np.flatnonzero(~walk.body_contact)
+    after = walk.body_contact[standing[0] :] if len(standing) else walk.body_contact
+    return WalkSummary(
+        transitions=walk.transitions,
+        distance_m=float(walk.x[-1] - walk.start_x),
+        speed_m_s=walk.speed_m_s(),
+        heading_drift_deg=float(walk.yaw_deg[-1] - walk.start_yaw_deg),
+        sideways_drift_m=float(walk.y[-1] - walk.start_y),
+        mean_tilt_deg=float(walk.tilt_deg.mean()),
+        max_tilt_deg=float(walk.tilt_deg.max()),
+        falls=int(walk.fallen.sum()),
+        body_contacts_after_standing=int(after.sum()),
+        sensed_mismatches=int((walk.sensed != walk.commanded).sum()),
+        cycle=gait_cycle(walk.sensed, walk.start),
+    )
+
+
+@dataclass(frozen=True)
+class GaitWalk:
+    """A scripted gait's walk: its summary, and the figures of a gait cycle."""
+
+    gait: str
+    cycles: int
+    summary: WalkSummary
+    body_lengths_per_cycle: float
+    stride_efficiency: float
+    """Distance over the strokes the cycles command (1.0: every stroke carries the body)."""
+
+    def describe(self) -> str:
+        """The walk in a few lines a person reads."""
+        s = self.summary
+        return (
+            f"{self.gait}: {self.cycles} cycles, {s.transitions} transitions\n"
+            f"  distance {s.distance_m:+.3f} m along x, speed {s.speed_m_s:+.4f} m/s, "
+            f"{self.body_lengths_per_cycle:+.3f} body lengths a cycle\n"
+            f"  stride efficiency {self.stride_efficiency:.3f}, heading drift "
+            f"{s.heading_drift_deg:+.2f} deg, sideways drift {s.sideways_drift_m:+.3f} m\n"
+            f"  max tilt {s.max_tilt_deg:.2f} deg, falls {s.falls}, "
+            f"sensed != commanded {s.sensed_mismatches} times"
+        )
+
+    def as_dict(self) -> dict[str, object]:
+        """Plain values, for JSON."""
+        return {
+            "gait": self.gait,
+            "cycles": self.cycles,
+            **self.summary.as_dict(),
+            "body_lengths_per_cycle": self.body_lengths_per_cycle,
+            "stride_efficiency": self.stride_efficiency,
+        }
+
+
+def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = False) -> GaitWalk:
+    """Walk a scripted gait (``hexagait.gaits.GAITS``) from rest in its start state."""
+    if name not in GAITS:
+        raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
+    if cycles < 1:
+        raise ValueError(f"cycles must be at least 1, got {cycles}")
+    cycle = cycle_states(GAITS[name], reverse)
+    walk = walk_policy(env, scripted_policy(cycle), cycles * len(cycle), start_state=cycle[-1])
+    summary = summarize(walk)
+    geometry = env.scenario.geometry
+    strokes = cycles * strokes_per_cycle(GAITS[name])
+    return GaitWalk(
+        gait=name + (" reversed" if reverse else ""),
+        cycles=cycles,
+        summary=summary,
+        body_lengths_per_cycle=summary.distance_m / cycles / geometry.body_length_m,
+        stride_efficiency=summary.distance_m / (strokes * geometry.stroke_m),
+    )
