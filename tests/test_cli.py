@@ -73,6 +73,8 @@ def test_reward_surface_writes_the_figure_and_grid(tmp_path):
     assert out.stat().st_size > 1000
     assert grid.read_text().splitlines()[0] == "forward,tilt,reward"
     assert len(grid.read_text().splitlines()) == 26
+    rows = list(csv.DictReader(io.StringIO(grid.read_text())))
+    assert len({float(r["forward"]) for r in rows}) == 5  # plain numbers, not np.float64(...)
 
 
 @pytest.mark.parametrize(
@@ -156,3 +158,27 @@ def test_bad_optimum_input_exits_2(args, message):
     result = runner.invoke(app, args)
     assert result.exit_code == 2
     assert message in result.output
+
+
+def test_force_checks_the_new_run_before_deleting_the_old(tmp_path):
+    run = tmp_path / "run"
+    small = ["--robots", "8", "--iterations", "256"]
+    assert runner.invoke(app, ["train", "--out", str(run), *small]).exit_code == 0
+    before = (run / "agent.npz").read_bytes()
+    empty = tmp_path / "empty.toml"
+    empty.write_text("")
+    result = runner.invoke(app, ["train", "--out", str(run), "--force", "--reward", str(empty)])
+    assert result.exit_code == 2 and "at least one [inputs.NAME] table" in result.output
+    assert (run / "agent.npz").read_bytes() == before
+
+
+def test_train_takes_every_reward_kind(tmp_path):
+    args = ["train", "--out", str(tmp_path / "r"), "--reward", "forward", "--robots", "8"]
+    result = runner.invoke(app, [*args, "--iterations", "256"])
+    assert result.exit_code == 0, result.output
+    assert 'reward = "forward"' in (tmp_path / "r" / "config.toml").read_text()
+
+
+def test_help_shows_bracketed_words():
+    result = runner.invoke(app, ["train", "--help"])
+    assert "[train], [sim], [scenario]" in result.output

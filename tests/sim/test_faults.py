@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from hexagait import states as st
 from hexagait.env import HexapodGaitEnv
@@ -63,29 +62,6 @@ def test_env_takes_faults():
     assert st.state_string(info["sensed_state"])[1] == "L"
 
 
-@pytest.mark.parametrize(
-    ("spec", "message"),
-    [
-        (["L4:missing"], "unknown leg 'L4'"),
-        (["L2:broken"], "unknown fault 'broken'"),
-        (["L2"], "a fault is LEG:KIND"),
-        (["L2:weak:2"], r"must be in \(0, 1\]"),
-        (["L2:missing", "L2:stuck"], "two faults"),
-        (["L2:missing:0.5"], "only a weak fault takes a fraction"),
-    ],
-)
-def test_bad_fault_specifications(spec, message):
-    with pytest.raises(ValueError, match=message):
-        Scenario.build(spec)
-
-
-def test_fault_strings_round_trip():
-    scenario = Scenario.build(["R3:weak:0.5", "L2:missing"])
-    assert scenario.fault_strings == ("L2:missing", "R3:weak:0.5")
-    assert Scenario.build(scenario.fault_strings) == scenario
-    assert Scenario.from_dict(scenario.to_dict()) == scenario
-
-
 def test_the_reference_tripod_is_the_healthy_robots():
     from hexagait.analysis.evaluate import evaluate_agent
     from hexagait.gaits import tripod_from_s0
@@ -100,11 +76,3 @@ def test_the_reference_tripod_is_the_healthy_robots():
     assert evaluation["tripod"]["speed_m_s"] == healthy > 0.05
     assert evaluation["faults"] == ["L2:missing"]
     assert broken.speed_m_s() < 0.5 * healthy  # the broken robot's own tripod
-
-
-def test_left_right_symmetry_needs_each_fault_on_its_partner_too():
-    assert Scenario.build(None).left_right_symmetric
-    assert Scenario.build(["L1:stuck", "R1:stuck"]).left_right_symmetric
-    assert not Scenario.build(["L2:missing"]).left_right_symmetric
-    assert not Scenario.build(["L1:stuck", "R1:missing"]).left_right_symmetric
-    assert not Scenario.build(["L1:weak:0.3", "R1:weak"]).left_right_symmetric

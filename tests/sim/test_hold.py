@@ -8,7 +8,13 @@ from hexagait import states as st
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.mjcf import load_model
-from hexagait.sim.hold import hold_state, tilt_deg_from_quat
+from hexagait.sim.hold import (
+    STAND_MAX_SAG_M,
+    STAND_MAX_TILT_DEG,
+    hold_state,
+    stand_check,
+    tilt_deg_from_quat,
+)
 
 MIN_MARGIN_M = 0.01
 UNLOADED_SHARE = 0.05
@@ -46,9 +52,20 @@ def test_many_states_are_stable(held):
 
 
 def test_every_stable_state_stands(held):
+    # The foundation's criterion: level within 2 deg, the body within 5 mm of its height.
+    assert (STAND_MAX_TILT_DEG, STAND_MAX_SAG_M) == (2.0, 0.005)
     for state, result in held.items():
-        assert result.tilt_deg < 2.0, st.state_string(state)
-        assert abs(result.height_m - G.body_height_m) < 0.005, st.state_string(state)
+        assert result.stands(G), st.state_string(state)
+        assert result.tilt_deg < 2.0 and result.sag_m(G) < 0.005, st.state_string(state)
+
+
+def test_the_stand_check_counts_the_states_that_stand():
+    check = stand_check(min_margin_m=0.1, duration_s=0.5)
+    assert check.checked == int((st.stability_margins() > 0.1).sum()) > 0
+    assert check.standing == check.checked and check.worst_tilt_deg < 2.0
+    assert "stand (tilt < 2 deg" in check.describe()
+    with pytest.raises(ValueError, match="duration_s must be positive"):
+        stand_check(duration_s=0.0)
 
 
 def test_touch_sensors_agree_with_the_stance_legs(held):

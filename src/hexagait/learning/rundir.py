@@ -103,7 +103,7 @@ class RunDir:
     def create(self, config: TrainConfig, metrics_fields: Sequence[str]) -> None:
         """Start a new run here: the folder, ``config.toml`` and the metrics header."""
         if self.holds_run():
-            raise ValueError(f"{self.path} already holds a run; resume it or choose another --out")
+            raise ValueError(f"{self.path} already holds a run; resume it or use another folder")
         self.path.mkdir(parents=True, exist_ok=True)
         self.save_config(config)
         header = io.StringIO()

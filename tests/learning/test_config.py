@@ -1,0 +1,54 @@
+import dataclasses
+
+import pytest
+
+from hexagait.learning.config import PRESETS, TrainConfig, preset_config
+from hexagait.scenario import Scenario
+
+
+def test_a_partial_file_keeps_the_presets_other_settings(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text("[train]\nstop_on_convergence = false\niterations = 100000\n")
+    config = TrainConfig.resolve(None, path)
+    expected = preset_config("default", stop_on_convergence=False, iterations=100_000)
+    assert config == expected and config.preset == "default"
+    assert config.alpha == PRESETS["default"]["alpha"] and config.mirror
+
+
+def test_a_file_names_its_preset_and_flags_come_last(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text('[train]\npreset = "paper"\nseed = 3\n[sim]\nmove_s = 0.25\n')
+    config = TrainConfig.resolve(None, path, seed=7, robots=None)
+    assert config.preset == "paper" and config.space == "full"
+    assert config.seed == 7 and config.sim.move_s == 0.25
+    with pytest.raises(ValueError, match="is a 'paper' configuration, not 'default'"):
+        TrainConfig.resolve("default", path)
+
+
+def test_epsilon_sets_the_end_rate_only_where_the_preset_does_not_decay():
+    assert TrainConfig.resolve("paper", epsilon=0.4).epsilon_end == 0.4
+    default = TrainConfig.resolve("default", epsilon=0.4)
+    assert default.epsilon_start == 0.4 and default.epsilon_end == 0.0
+
+
+def test_the_scenario_is_written_and_read_with_the_config(tmp_path):
+    config = preset_config("default", scenario=Scenario.build(["L2:missing"]))
+    config.save(tmp_path / "config.toml")
+    assert TrainConfig.load(tmp_path / "config.toml") == config
+    assert "[scenario]" in (tmp_path / "config.toml").read_text()
+
+
+def test_a_config_written_before_the_scenario_table_still_loads(tmp_path):
+    text = preset_config("default").to_toml().split("[scenario]")[0]
+    text = text.replace("[train]\n", '[train]\nfaults = ["R1:stuck"]\n')
+    old = TrainConfig.loads(text)
+    assert old.scenario == Scenario.build(["R1:stuck"])
+
+
+def test_every_reward_kind_trains_and_a_bad_one_is_refused():
+    assert preset_config("default", reward="forward").reward == "forward"
+    with pytest.raises(ValueError, match="unknown reward 'nice'"):
+        preset_config("default", reward="nice")
+    with pytest.raises(ValueError, match="unknown table extra"):
+        TrainConfig.from_dict({"extra": {}})
+    assert dataclasses.replace(preset_config("paper")).preset == "paper"

@@ -1,0 +1,34 @@
+import pytest
+
+from hexagait.learning.config import preset_config
+from hexagait.learning.rundir import RunDir
+
+FILES = ("config.toml", "agent.npz", "metrics.csv", "evaluation.json", "report.html")
+
+
+def test_clear_deletes_the_runs_files_and_nothing_else(tmp_path):
+    run = RunDir(tmp_path / "run")
+    run.figures_dir.mkdir(parents=True)
+    for name in FILES:
+        (run.path / name).write_text("x")
+    (run.figures_dir / "q_table.png").write_text("x")
+    (run.figures_dir / "notes.txt").write_text("mine")
+    (run.path / "walk.mp4").write_text("mine")
+    run.clear()
+    assert sorted(p.name for p in run.path.rglob("*")) == ["figures", "notes.txt", "walk.mp4"]
+
+
+def test_a_folder_that_is_no_run_says_so(tmp_path):
+    with pytest.raises(ValueError, match="is not a training run"):
+        RunDir(tmp_path).load_config()
+    with pytest.raises(ValueError, match=r"has no evaluation\.json"):
+        RunDir(tmp_path).load_evaluation()
+
+
+def test_create_refuses_a_run_already_there(tmp_path):
+    run = RunDir(tmp_path / "run")
+    run.create(preset_config("default"), ("iteration", "epsilon"))
+    assert run.metrics_path.read_bytes() == b"iteration,epsilon\r\n"  # as csv writes rows
+    assert run.load_config() == preset_config("default")
+    with pytest.raises(ValueError, match="already holds a run"):
+        run.create(preset_config("default"), ("iteration",))

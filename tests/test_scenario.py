@@ -1,0 +1,56 @@
+import dataclasses
+
+import pytest
+
+from hexagait.robot.geometry import DEFAULT_GEOMETRY
+from hexagait.scenario import LegFault, Scenario
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        (["L4:missing"], "unknown leg 'L4'"),
+        (["L2:broken"], "unknown fault 'broken'"),
+        (["L2"], "a fault is LEG:KIND"),
+        (["L2:weak:2"], r"must be in \(0, 1\]"),
+        (["L2:missing", "L2:stuck"], "two faults"),
+        (["L2:missing:0.5"], "only a weak fault takes a fraction"),
+    ],
+)
+def test_bad_fault_specifications(spec, message):
+    with pytest.raises(ValueError, match=message):
+        Scenario.build(spec)
+
+
+def test_fault_strings_round_trip():
+    scenario = Scenario.build(["R3:weak:0.5", "L2:missing"])
+    assert scenario.fault_strings == ("L2:missing", "R3:weak:0.5")
+    assert Scenario.build(scenario.fault_strings) == scenario
+    assert Scenario.from_dict(scenario.to_dict()) == scenario
+
+
+def test_left_right_symmetry_needs_each_fault_on_its_partner_too():
+    assert Scenario.build(None).left_right_symmetric
+    assert Scenario.build(["L1:stuck", "R1:stuck"]).left_right_symmetric
+    assert not Scenario.build(["L2:missing"]).left_right_symmetric
+    assert not Scenario.build(["L1:stuck", "R1:missing"]).left_right_symmetric
+    assert not Scenario.build(["L1:weak:0.3", "R1:weak"]).left_right_symmetric
+
+
+def test_a_scenario_holds_legfaults_in_leg_order_and_refuses_anything_else():
+    scenario = Scenario.build({"R1": "stuck", "L3": "weak:0.5"})
+    assert scenario.faults == (LegFault("L3", "weak", 0.5), LegFault("R1", "stuck"))
+    assert scenario.legs_with("stuck") == ("R1",) and scenario.fault("L1") is None
+    assert scenario.healthy() == Scenario()
+    with pytest.raises(ValueError, match="holds LegFault objects"):
+        Scenario(faults=("L2:missing",))
+
+
+def test_a_changed_geometry_survives_config_toml():
+    longer = dataclasses.replace(DEFAULT_GEOMETRY, tibia_length_m=0.14)
+    scenario = Scenario.build(["L2:missing"], longer)
+    assert Scenario.from_dict(scenario.to_dict()) == scenario
+    with pytest.raises(ValueError, match=r"unknown setting scenario\.geometry\.wheels"):
+        Scenario.from_dict({"geometry": {"wheels": 4}})
+    with pytest.raises(ValueError, match=r"unknown setting scenario\.terrain"):
+        Scenario.from_dict({"terrain": "rough"})
