@@ -208,10 +208,9 @@ def train(
         elif out is None:
             raise ValueError("give --out DIR for the new run (or --resume RUN)")
         else:
-            scenario = None if fault is None else Scenario.build(fault)
             settings = {"iterations": iterations, "robots": robots, "space": space}
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
-            chosen = TrainConfig.resolve(preset, config, seed=seed, scenario=scenario, **settings)
+            chosen = TrainConfig.resolve(preset, config, fault, seed=seed, **settings)
             trainer = Trainer.create(chosen, out, replace=force)
     _run_training(trainer)
 

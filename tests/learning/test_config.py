@@ -52,3 +52,11 @@ def test_every_reward_kind_trains_and_a_bad_one_is_refused():
     with pytest.raises(ValueError, match="unknown table extra"):
         TrainConfig.from_dict({"extra": {}})
     assert dataclasses.replace(preset_config("paper")).preset == "paper"
+
+
+def test_faults_from_the_flags_keep_the_files_geometry(tmp_path):
+    longer = dataclasses.replace(Scenario().geometry, tibia_length_m=0.14)
+    path = tmp_path / "c.toml"
+    preset_config("default", scenario=Scenario(geometry=longer)).save(path)
+    config = TrainConfig.resolve(None, path, faults=["L2:missing"])
+    assert config.scenario == Scenario.build(["L2:missing"], longer)

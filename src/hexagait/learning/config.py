@@ -157,11 +157,16 @@ class TrainConfig:
 
     @classmethod
     def resolve(
-        cls, preset: str | None = None, file: str | Path | None = None, **overrides: object
+        cls,
+        preset: str | None = None,
+        file: str | Path | None = None,
+        faults: list[str] | None = None,
+        **overrides: object,
     ) -> TrainConfig:
-        """A run's configuration: a preset, then the keys a file gives, then ``overrides``.
+        """A run's configuration: a preset, then the keys a file gives, then the flags.
 
         The preset is ``preset``, else the one the file names, else ``default``.
+        ``faults`` replace the scenario's broken legs (its geometry stays).
         ``overrides`` of None are not given; ``epsilon`` sets the starting
         exploration rate, and the end rate too where the preset does not decay it.
         """
@@ -181,6 +186,8 @@ class TrainConfig:
                 chosen["epsilon_end"] = epsilon
         if sim:
             chosen["sim"] = SimConfig(**{**dataclasses.asdict(base.sim), **sim})
+        if faults is not None:
+            chosen["scenario"] = Scenario.build(faults, base.scenario.geometry)
         return dataclasses.replace(base, **chosen)
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexagait.checkpoint import check_arrays, gather
+from hexagait.checkpoint import Checkpointed, check_arrays, gather
 from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import TrainConfig
@@ -128,7 +128,7 @@ class Trainer:
 
     # Checkpoints ----------------------------------------------------------------
 
-    def _parts(self) -> list:
+    def _parts(self) -> list[Checkpointed]:
         return [self.agent, self.env, self.monitor]
 
     def state_arrays(self) -> dict[str, np.ndarray]:
