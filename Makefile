@@ -3,6 +3,9 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+# Extras the tests install; CI adds sb3 (Stable-Baselines3 and torch, about 5 GB):
+# make test TEST_EXTRAS=test,sb3. Without it the SB3 tests are skipped.
+TEST_EXTRAS ?= test
 
 .PHONY: run test lint bench clean
 
@@ -15,8 +18,8 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
 	touch $@
 
-$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+$(VENV)/.installed-$(TEST_EXTRAS): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e ".[$(TEST_EXTRAS)]"
 	touch $@ $(VENV)/.installed
 
 # The main job: train the default preset into runs/default, evaluate it on the
@@ -29,11 +32,11 @@ run: $(VENV)/.installed
 	$(BIN)/hexagait report runs/default
 	-$(BIN)/hexagait render runs/default --out runs/default/walk.mp4
 
-test: $(VENV)/.installed-test
+test: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python -m ruff check src tests bench
 	$(BIN)/python -m pytest
 
-bench: $(VENV)/.installed-test
+bench: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python bench/physics.py
 
 clean:

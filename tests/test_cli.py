@@ -182,3 +182,49 @@ def test_train_takes_every_reward_kind(tmp_path):
 def test_help_shows_bracketed_words():
     result = runner.invoke(app, ["train", "--help"])
     assert "[train], [sim], [scenario]" in result.output
+
+
+def test_printed_paths_and_messages_are_not_read_as_markup(tmp_path):
+    run = tmp_path / "[red]dir"
+    result = runner.invoke(app, ["evaluate", str(run)])
+    assert result.exit_code == 2 and "[red]dir is not a training run" in result.output
+    empty = tmp_path / "empty.toml"
+    empty.write_text("")
+    result = runner.invoke(app, ["reward", "eval", "--rules", str(empty), "forward=0"])
+    assert "at least one [inputs.NAME] table is required" in result.output
+
+
+def test_reward_eval_shows_a_tiny_firing_strength_as_it_is(tmp_path):
+    rules = tmp_path / "r.toml"
+    rules.write_text(
+        "[inputs.forward]\nuniverse = [0.0, 1.0, 101]\n"
+        'terms.ahead = { mf = "trimf", params = [0.0, 0.5, 1.0] }\n'
+        "[output.reward]\nuniverse = [-1.0, 1.0, 21]\n"
+        'terms.good = { mf = "trimf", params = [0.0, 0.5, 1.0] }\n'
+        '[[rules]]\nif = { forward = "ahead" }\nthen = "good"\n'
+    )
+    result = runner.invoke(app, ["reward", "eval", "--rules", str(rules), "forward=0.00001"])
+    assert result.exit_code == 0, result.output
+    assert "  2.0e-05  forward is ahead -> good" in result.output
+
+
+def test_report_draws_the_surface_of_rules_without_tilt(tmp_path):
+    from hexagait.learning.config import preset_config
+    from hexagait.learning.trainer import Trainer
+    from hexagait.viz.report import make_figures
+
+    rules = tmp_path / "flat.toml"
+    rules.write_text(
+        "[inputs.forward]\nuniverse = [-0.1, 0.1, 41]\n"
+        'terms.ahead = { mf = "trimf", params = [0.0, 0.1, 0.1] }\n'
+        "[inputs.lateral]\nuniverse = [0.0, 0.05, 11]\n"
+        'terms.small = { mf = "trimf", params = [0.0, 0.0, 0.05] }\n'
+        "[output.reward]\nuniverse = [-1.0, 1.0, 21]\n"
+        'terms.good = { mf = "trimf", params = [0.0, 1.0, 1.0] }\n'
+        '[[rules]]\nif = { forward = "ahead", lateral = "small" }\nthen = "good"\n'
+    )
+    run = tmp_path / "run"
+    config = preset_config("default", robots=8, iterations=256, eval_every=256, reward=str(rules))
+    Trainer.create(config, run).run()
+    runner.invoke(app, ["evaluate", str(run), "--transitions", "8"])
+    assert "reward_surface" in make_figures(run)

@@ -153,3 +153,51 @@ def test_the_single_env_puts_a_diverged_robot_back_in_s0():
     rest, sensed = env.simulator.rest_states(np.array([0]))
     assert terminated and info["unstable"] and obs == sensed[0]
     np.testing.assert_array_equal(env.simulator.physics[0], rest[0])
+
+
+def test_made_envs_end_episodes_by_default_and_say_so_in_the_spec():
+    env = gym.make(hexagait.ENV_ID)
+    assert env.spec.max_episode_steps == hexagait.DEFAULT_MAX_EPISODE_STEPS == 120
+    vec = gym.make_vec(hexagait.ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    assert vec.unwrapped.max_episode_steps == 120
+    longer = gym.make(hexagait.ENV_ID, max_episode_steps=200)
+    assert longer.spec.max_episode_steps == 200
+
+
+def test_the_vector_env_info_has_gymnasiums_masks_and_final_info():
+    vec = HexapodGaitVectorEnv(num_envs=2, max_episode_steps=1)
+    vec.reset(seed=0)
+    _, _, _, truncated, info = vec.step(np.array([455, 455]))
+    assert truncated.all() and info["_x"].all() and info["_reward_fuzzy"].all()
+    assert info["_final_info"].all() and info["final_info"]["_x"].all()
+    np.testing.assert_array_equal(info["final_info"]["x"], info["x"])
+
+
+@pytest.mark.parametrize(
+    ("batch", "one"),
+    [(np.array([1.5, 2.0]), 1.5), (np.array([3, 900]), 900), (np.array([1]), -1)],
+)
+def test_both_envs_refuse_actions_that_are_no_states(batch, one):
+    vec = HexapodGaitVectorEnv(num_envs=2)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions must be 2 integer states in 0\.\.728"):
+        vec.step(batch)
+    env = HexapodGaitEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must be a state in 0\.\.728"):
+        env.step(one)
+
+
+def test_render_mode_rgb_array_gives_the_tracking_cameras_frame():
+    from hexagait.sim.render import NO_GL
+
+    env = gym.make(hexagait.ENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    try:
+        frame = env.render()
+    except RuntimeError as exc:
+        assert str(exc) == NO_GL
+        pytest.skip("no offscreen GL here")
+    assert frame.shape == (480, 640, 3) and frame.std() > 5
+    with pytest.raises(ValueError, match="render_mode must be one of rgb_array"):
+        HexapodGaitEnv(render_mode="ascii")

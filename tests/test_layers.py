@@ -8,13 +8,13 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "hexagait"
 
 LAYERS = (
-    ("hexagait", "hexagait.atomic", "hexagait.checkpoint"),
+    ("hexagait", "hexagait.atomic", "hexagait.checkpoint", "hexagait.tomlfile"),
     ("hexagait.robot",),
     ("hexagait.states", "hexagait.scenario", "hexagait.gaits"),
     ("hexagait.sim",),
     ("hexagait.reward",),
     ("hexagait.env",),
-    ("hexagait.walk",),
+    ("hexagait.walk", "hexagait.sb3"),
     ("hexagait.learning",),
     ("hexagait.analysis",),
     ("hexagait.experiments",),
@@ -61,9 +61,7 @@ SOURCES = sorted(PACKAGE.rglob("*.py"))
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_no_import_runs_upward(path):
     module = module_name(path)
-    upward = [
-        name for name in imported(ast.parse(path.read_text())) if layer(name) > layer(module)
-    ]
+    upward = [name for name in imported(ast.parse(path.read_text())) if layer(name) > layer(module)]
     assert not upward, f"{module} (layer {layer(module)}) imports {upward} from above"
 
 

@@ -23,6 +23,8 @@ if (
 import gymnasium
 
 ENV_ID = "hexagait/HexapodGait-v0"
+DEFAULT_MAX_EPISODE_STEPS = 120
+"""Transitions an episode lasts when made by ``gymnasium.make`` (the evaluation's walk)."""
 
 try:
     __version__ = version("hexagait")
@@ -34,4 +36,5 @@ if ENV_ID not in gymnasium.registry:
         id=ENV_ID,
         entry_point="hexagait.env:HexapodGaitEnv",
         vector_entry_point="hexagait.env:HexapodGaitVectorEnv",
+        max_episode_steps=DEFAULT_MAX_EPISODE_STEPS,
     )

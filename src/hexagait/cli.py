@@ -199,7 +199,7 @@ def train(
     from hexagait.learning.config import TrainConfig
     from hexagait.learning.trainer import Trainer
 
-    with user_errors():
+    with user_errors("seed", "robots", "iterations", "alpha", "gamma", "epsilon"):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
             if any(v is not None for v in given):
@@ -216,15 +216,18 @@ def train(
 
 
 def _run_training(trainer: Trainer) -> None:
+    from hexagait.learning.trainer import TrainingStoppedError
     from hexagait.viz.progress import training_bar
 
     run_dir = trainer.run_dir.path
-    with training_bar(console, trainer) as on_progress:
+    if trainer.lock is not None and trainer.lock.stale_pid:
+        say(f"note: the last process writing {run_dir} (pid {trainer.lock.stale_pid}) died")
+    with user_errors(), training_bar(console, trainer) as on_progress:
         try:
             result = trainer.run(on_progress)
-        except KeyboardInterrupt:
-            say(f"interrupted; resume from the last checkpoint: hexagait train --resume {run_dir}")
-            raise typer.Exit(130) from None
+        except TrainingStoppedError as stopped:
+            say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {run_dir}")
+            raise typer.Exit(128 + stopped.signum) from None
     say(result.describe())
     say(f"run: {run_dir}; against the scripted tripod: hexagait evaluate {run_dir}")
 
@@ -249,19 +252,14 @@ def evaluate(
 @app.command()
 def report(run: RunArgument) -> None:
     """Write the run's figures (PNG, SVG) and a self-contained report.html."""
+    from hexagait.analysis.evaluate import describe_evaluation
     from hexagait.learning.rundir import RunDir
     from hexagait.viz.report import write_report
 
     with user_errors(), console.status("figures and report"):
         page = write_report(run)
-    evaluation = RunDir(run).load_evaluation()
-    learned = evaluation["learned"]
     say(f"report: {page} (figures in {RunDir(run).figures_dir})")
-    say(
-        f"learned / tripod speed {evaluation['speed_ratio']:.3f}; learned "
-        f"{learned['speed_m_s']:.4f} m/s, gait {learned.get('gait', {}).get('gait_class', '-')}; "
-        f"{evaluation['iterations']:,} training iterations"
-    )
+    say("\n".join(describe_evaluation(RunDir(run).load_evaluation())[:2]))
 
 
 @app.command()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from typing import Any
 
@@ -10,16 +11,17 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from hexagait import ENV_ID
+from hexagait import DEFAULT_MAX_EPISODE_STEPS, ENV_ID
 from hexagait.checkpoint import check_arrays
 from hexagait.reward import RewardFunction, resolve_reward, total
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.sim.render import FrameRenderer, set_physics
 from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, parse_state
 
-__all__ = ["ENV_ID", "HexapodGaitEnv", "HexapodGaitVectorEnv"]
+__all__ = ["DEFAULT_MAX_EPISODE_STEPS", "ENV_ID", "HexapodGaitEnv", "HexapodGaitVectorEnv"]
 
 
 def _reset_state(options: dict[str, Any] | None) -> int:
@@ -45,6 +47,11 @@ def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> N
         m.sensed_state[diverged] = sensed
         m.x[diverged], m.y[diverged] = qpos[:, 0], qpos[:, 1]
         m.yaw_deg[diverged] = np.degrees(yaw_rad_from_quat(qpos[:, 3:7]))
+
+
+def _with_masks(values: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
+    """A vector env's ``info``: each key with its mask ``_key`` of the robots that have it."""
+    return values | {f"_{key}": mask for key in values}
 
 
 def _reward_parts(
@@ -94,13 +101,22 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     ## Episode End
     Terminated when the robot falls (tilt beyond ``SimConfig.fall_tilt_deg``)
     or the physics diverges (``unstable``: the simulator reports it, the env
-    puts the robot back at rest in s0 and reports that as the outcome). No
-    time limit by default: pass ``max_episode_steps`` to ``gymnasium.make``.
+    puts the robot back at rest in s0 and reports that as the outcome).
+    Truncated after ``DEFAULT_MAX_EPISODE_STEPS`` (120 transitions, 48 s of
+    robot time: the evaluation's walk) when made by ``gymnasium.make``; pass
+    ``max_episode_steps`` to change it. Falls are rare (none in 6,400 random
+    steps), so without a limit an episode would practically never end.
+
+    The dynamics are deterministic: the seed of ``reset`` seeds
+    ``np_random`` as Gymnasium asks, but no outcome depends on it.
 
     ## Arguments
     - ``reward``: ``"fuzzy"``, ``"straight"``, ``"crisp"``, ``"forward"``, a
       rule file's path, or a callable ``Measurements -> {part: array}``.
     - ``config``: ``SimConfig`` (transition timing, physics options, thresholds).
+    - ``render_mode``: ``"rgb_array"`` (``render()`` returns the tracking
+      camera's frame, MuJoCo offscreen) or ``"human"`` (MuJoCo's viewer; needs
+      a display).
     - ``scenario``: ``hexagait.scenario.Scenario``, the robot and its world:
       geometry and broken legs, e.g. ``Scenario.build(["L2:missing"])``
       (kinds ``stuck``, ``weak`` with ``weak:0.3`` the torque fraction, ``missing``).
@@ -114,14 +130,29 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     - v0: first version.
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (Gymnasium's convention)
+    metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
+        # MuJoCo's viewer needs a display; offscreen frames need only EGL.
+        "render_modes": ["rgb_array", *(["human"] if os.environ.get("DISPLAY") else [])],
+        "render_fps": 25,
+    }
 
     def __init__(
         self,
         reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
         scenario: Scenario | None = None,
+        render_mode: str | None = None,
     ) -> None:
+        if render_mode == "human" and not os.environ.get("DISPLAY"):
+            raise ValueError("render_mode='human' needs a display (DISPLAY is not set)")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(
+                f"render_mode must be one of {', '.join(self.metadata['render_modes'])} or None, "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self._frames: FrameRenderer | None = None
+        self._viewer: Any = None
         self.scenario = scenario or Scenario()
         self.config = config or SimConfig()
         self.reward_function = resolve_reward(reward, self.scenario.geometry)
@@ -158,10 +189,33 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         info: dict[str, Any] = m.robot(0)
         info.update({name: float(value[0]) for name, value in parts.items()})
         terminated = bool(m.fallen[0] or m.unstable[0])
+        if self.render_mode == "human":
+            self.render()
         return np.int64(m.sensed_state[0]), float(reward[0]), terminated, False, info
+
+    def render(self) -> np.ndarray | None:
+        """The robot as it is now: a frame (``rgb_array``), or the viewer updated (``human``)."""
+        if self.render_mode == "rgb_array":
+            if self._frames is None:
+                self._frames = FrameRenderer(self.model)
+            return self._frames.render(self.simulator.physics[0])
+        if self.render_mode == "human":
+            import mujoco.viewer
+
+            if self._viewer is None:
+                self._viewer_data = mujoco.MjData(self.model)
+                self._viewer = mujoco.viewer.launch_passive(self.model, self._viewer_data)
+            with self._viewer.lock():
+                set_physics(self.model, self._viewer_data, self.simulator.physics[0])
+            self._viewer.sync()
+        return None
 
     def close(self) -> None:
         self.simulator.close()
+        if self._viewer is not None:
+            self._viewer.close()
+        if self._frames is not None:
+            self._frames.close()
 
 
 class HexapodGaitVectorEnv(VectorEnv):
@@ -171,8 +225,11 @@ class HexapodGaitVectorEnv(VectorEnv):
     :class:`HexapodGaitEnv`, batched: ``info`` maps each key to an array (N,).
     Robots that terminate (fall, diverge) or reach ``max_episode_steps`` are
     reset in the same step (``AutoresetMode.SAME_STEP``) to ``reset_state``;
-    their last sensed state is in ``info["final_obs"]`` where
-    ``info["_final_obs"]`` is true.
+    their last sensed state is in ``info["final_obs"]`` and their last
+    ``info`` in ``info["final_info"]``, where ``info["_final_obs"]`` and
+    ``info["_final_info"]`` are true. Every key ``k`` has its mask ``_k``, as
+    Gymnasium's vector envs write them. Actions are integer states, checked
+    as the single env checks them.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
@@ -217,7 +274,13 @@ class HexapodGaitVectorEnv(VectorEnv):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        m = self.simulator.step(np.asarray(actions))
+        actions = np.asarray(actions)
+        if actions.dtype.kind not in "iu" or not self.action_space.contains(actions):
+            raise ValueError(
+                f"actions must be {self.num_envs} integer states in 0..{N_STATES - 1}, "
+                f"got {actions!r}"
+            )
+        m = self.simulator.step(actions)
         _report_diverged_as_s0(self.simulator, m)  # diverged robots terminate: reset below
         reward, parts = _reward_parts(self.reward_function, m)
         self.episode_steps += 1
@@ -227,14 +290,16 @@ class HexapodGaitVectorEnv(VectorEnv):
             if self.max_episode_steps is None
             else (self.episode_steps >= self.max_episode_steps) & ~terminated
         )
-        info: dict[str, Any] = {f: getattr(m, f) for f in m.__dataclass_fields__}
-        info.update(parts)
+        values = {f: getattr(m, f) for f in m.__dataclass_fields__} | parts
+        info = _with_masks(values, np.ones(self.num_envs, dtype=bool))
         observations = m.sensed_state.copy()
         done = terminated | truncated
         if np.any(done):
             robots = np.flatnonzero(done)
             info["final_obs"] = observations.copy()
             info["_final_obs"] = done
+            info["final_info"] = _with_masks({k: v.copy() for k, v in values.items()}, done)
+            info["_final_info"] = done
             observations[robots] = self.simulator.reset(
                 robots, np.full(len(robots), self.reset_state)
             )

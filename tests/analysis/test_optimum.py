@@ -125,8 +125,6 @@ def test_unknown_weight_is_one_sentence(five_legs) -> None:
 
 
 def test_the_graph_is_the_same_bit_for_bit_in_any_batch_size(five_legs) -> None:
-    again = opt.transition_graph(
-        "reduced", "fuzzy", L2_MISSING, fault_aware=True, batch_size=333
-    )
+    again = opt.transition_graph("reduced", "fuzzy", L2_MISSING, fault_aware=True, batch_size=333)
     for field in ("source", "action", "target", "forward_m", "turn_deg", "reward", "safe"):
         assert np.array_equal(getattr(again, field), getattr(five_legs, field)), field

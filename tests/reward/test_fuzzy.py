@@ -188,6 +188,26 @@ then = "good"
             r"inputs\.forward\.terms\.ahead\.params: parameters must be in non-decreasing order",
         ),
         ("[[rules]]", "[[rules]\n", "malformed TOML"),
+        (
+            "params = [0.0, 0.5, 1.0] }\n\n[output",
+            "params = [0.0, nan, 1.0] }\n\n[output",
+            r"inputs\.forward\.terms\.ahead\.params: must be finite numbers, got nan",
+        ),
+        (
+            'terms.good = { mf = "trimf", params = [0.0, 0.5, 1.0] }',
+            'terms.good = { mf = "gaussmf", params = [0.5, nan] }',
+            r"output\.reward\.terms\.good\.params: must be finite numbers, got nan",
+        ),
+        (
+            "universe = [-1.0, 1.0, 21]\nterms.ahead",
+            "universe = [-inf, 1.0, 21]\nterms.ahead",
+            r"inputs\.forward\.universe: bounds must be finite numbers, got -inf",
+        ),
+        (
+            "universe = [-1.0, 1.0, 21]\nterms.good",
+            "universe = [-1.0, 1.0, 21]\nno_fire = nan\nterms.good",
+            r"output\.reward\.no_fire: must be a number within \[-1, 1\]",
+        ),
     ],
 )
 def test_bad_rule_files_name_the_file_and_the_key(tmp_path, old, new, message):
@@ -221,3 +241,33 @@ def test_missing_or_unknown_inputs_are_refused():
         DEFAULT.evaluate({"forward": 0.0, "lateral": 0.0, "turn": 0.0})
     with pytest.raises(ValueError, match="NaN"):
         DEFAULT.evaluate({"forward": np.nan, "lateral": 0.0, "turn": 0.0, "tilt": 0.0})
+
+
+def test_rule_files_that_are_no_utf8_text_or_too_large_are_refused(tmp_path):
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(BASE.replace("ahead", "voil\xe0").encode("latin-1"))
+    with pytest.raises(RuleBaseError, match=r"latin\.toml: the rule file is not UTF-8 text"):
+        FuzzyReward.from_toml(latin)
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + BASE.encode())
+    assert FuzzyReward.from_toml(bom).input_names == ("forward",)
+    huge = tmp_path / "huge.toml"
+    huge.write_text(
+        BASE
+        + "\n".join('[[rules]]\nif = { forward = "ahead" }\nthen = "good"' for _ in range(40_000))
+    )
+    with pytest.raises(RuleBaseError, match="is over 1,000,000 bytes"):
+        FuzzyReward.from_toml(huge)
+
+
+def test_a_file_with_crisp_and_fuzzy_tables_is_refused(tmp_path):
+    both = tmp_path / "both.toml"
+    both.write_text("[crisp]\nforward_gain = 5.0\n" + BASE)
+    with pytest.raises(RuleBaseError, match="has a \\[crisp\\] table and fuzzy tables"):
+        load_rules(both)
+    nan = tmp_path / "nan.toml"
+    nan.write_text("[crisp]\nforward_gain = nan\n")
+    with pytest.raises(
+        RuleBaseError, match=r"crisp\.forward_gain: must be a finite number, got nan"
+    ):
+        load_rules(nan)

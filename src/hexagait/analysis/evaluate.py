@@ -101,7 +101,8 @@ def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -
     run = RunDir(run_dir)
     agent, config = run.load_agent()
     evaluation = {"run": str(run_dir), **evaluate_agent(agent, config, transitions, starts)}
-    run.save_evaluation(evaluation)
+    with run.lock():
+        run.save_evaluation(evaluation)
     return evaluation
 
 

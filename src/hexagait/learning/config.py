@@ -14,6 +14,10 @@ from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.tomlfile import read_toml_file
+
+MAX_ROBOTS = 4096
+"""Robots one run simulates together, at most (about 300 MB of trajectories a step)."""
 
 
 @dataclass(frozen=True)
@@ -91,9 +95,19 @@ class TrainConfig:
     sim: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**63:
+                raise ValueError(f"{f.name} must be below 2**63, got {value}")
         checks = [
             (self.iterations >= 1, f"iterations must be at least 1, got {self.iterations}"),
             (self.robots >= 1, f"robots must be at least 1, got {self.robots}"),
+            (
+                self.robots <= MAX_ROBOTS,
+                f"robots must be at most {MAX_ROBOTS:,}, got {self.robots:,} (a robot's "
+                "transition trajectory takes about 70 KB: 100,000 robots took 7.2 GB)",
+            ),
+            (self.seed >= 0, f"seed must be a whole number of at least 0, got {self.seed}"),
             (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
             (
                 0.0 <= self.epsilon_start <= 1.0,
@@ -192,14 +206,7 @@ class TrainConfig:
 
 
 def _read_toml(path: str | Path) -> dict[str, object]:
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read the configuration ({exc.strerror})") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: cannot read the configuration ({exc})") from None
+    return read_toml_file(path, "configuration")
 
 
 def settings_from_dict(

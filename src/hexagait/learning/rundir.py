@@ -7,6 +7,9 @@
     RUN/figures/          PNG and SVG figures
     RUN/report.html       the self-contained report
     RUN/sweep-row.json    the row of a sweep task that finished
+    RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
+                          name holds the first 16 hex digits of its sha256)
+    RUN/.lock             held (an OS file lock) by the one process writing the run
 
 Everything else asks a :class:`RunDir` for a path or a load or save.
 """
@@ -14,8 +17,12 @@ Everything else asks a :class:`RunDir` for a path or a load or save.
 from __future__ import annotations
 
 import csv
+import dataclasses
+import fcntl
+import hashlib
 import io
 import json
+import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -24,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from hexagait.atomic import atomic_write_text
+from hexagait.atomic import atomic_write, atomic_write_text
 from hexagait.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.agent import QAgent, make_agent
 from hexagait.learning.config import TrainConfig
@@ -36,7 +43,59 @@ EVALUATION_FILE = "evaluation.json"
 REPORT_FILE = "report.html"
 FIGURES_DIR = "figures"
 SWEEP_ROW_FILE = "sweep-row.json"
+LOCK_FILE = ".lock"
+RULES_PREFIX = "rules-"
 _FIGURE_SUFFIXES = (".png", ".svg")
+
+
+class RunLockedError(ValueError):
+    """Another process is writing the run directory."""
+
+
+class RunLock:
+    """The OS lock on a run directory, held while one process writes it.
+
+    ``flock`` is released by the kernel when its holder dies, so a crashed or
+    killed writer never blocks the next one. The lock file keeps the writer's
+    pid while it holds the lock: a pid found there on taking the lock is a
+    writer that ended without finishing (``stale_pid``).
+    """
+
+    def __init__(self, run: RunDir) -> None:
+        run.path.mkdir(parents=True, exist_ok=True)
+        self._file = open(run.path / LOCK_FILE, "a+", encoding="utf-8")  # noqa: SIM115
+        try:
+            fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._file.seek(0)
+            holder = self._file.read().strip() or "unknown"
+            self._file.close()
+            raise RunLockedError(
+                f"{run.path} is being written by another hexagait process (pid {holder}); "
+                "wait for it to finish or use another folder"
+            ) from None
+        self._file.seek(0)
+        self.stale_pid: int | None = int(self._file.read().strip() or 0) or None
+        self._file.truncate(0)
+        self._file.write(str(os.getpid()))
+        self._file.flush()
+        # Whoever wrote these temporary files died before renaming them.
+        for leftover in run.path.glob(".*.tmp"):
+            leftover.unlink(missing_ok=True)
+
+    def release(self) -> None:
+        """Clear the pid and release the lock (a finished writer leaves none behind)."""
+        if not self._file.closed:
+            self._file.truncate(0)
+            self._file.flush()
+            fcntl.flock(self._file, fcntl.LOCK_UN)
+            self._file.close()
+
+    def __enter__(self) -> RunLock:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
 
 
 @dataclass(frozen=True)
@@ -90,6 +149,10 @@ class RunDir:
 
     # Life cycle ----------------------------------------------------------------
 
+    def lock(self) -> RunLock:
+        """Take the run's lock (a RunLockedError error when another process holds it)."""
+        return RunLock(self)
+
     def holds_run(self) -> bool:
         """Whether a run has trained here (a checkpoint or metrics exist)."""
         return self.agent_path.exists() or self.metrics_path.exists()
@@ -105,6 +168,11 @@ class RunDir:
         if self.holds_run():
             raise ValueError(f"{self.path} already holds a run; resume it or use another folder")
         self.path.mkdir(parents=True, exist_ok=True)
+        if config.reward.endswith(".toml"):  # a user's rule file: the run keeps its own copy
+            rules = Path(config.reward).read_bytes()
+            name = f"{RULES_PREFIX}{hashlib.sha256(rules).hexdigest()[:16]}.toml"
+            atomic_write(self.path / name, lambda handle: handle.write(rules))
+            config = dataclasses.replace(config, reward=name)
         self.save_config(config)
         header = io.StringIO()
         csv.writer(header).writerow(metrics_fields)
@@ -119,6 +187,7 @@ class RunDir:
             self.evaluation_path,
             self.report_path,
             self.sweep_row_path,
+            *self.path.glob(f"{RULES_PREFIX}*.toml"),
         ):
             path.unlink(missing_ok=True)
         if self.figures_dir.is_dir():
@@ -129,11 +198,29 @@ class RunDir:
     # Configuration and checkpoint ------------------------------------------------
 
     def load_config(self) -> TrainConfig:
-        """The run's configuration."""
-        return TrainConfig.load(self.require().config_path)
+        """The run's configuration; a rule file it was given is its own copy, checked."""
+        config = TrainConfig.load(self.require().config_path)
+        name = Path(config.reward).name
+        if not (name.startswith(RULES_PREFIX) and Path(config.reward).parent == Path(".")):
+            return config
+        copy = self.path / name
+        try:
+            digest = hashlib.sha256(copy.read_bytes()).hexdigest()[:16]
+        except OSError:
+            raise ValueError(f"{copy}: the run's copy of its rule file is missing") from None
+        if name != f"{RULES_PREFIX}{digest}.toml":
+            raise ValueError(
+                f"{copy} has changed since the run began (its sha256 starts {digest}); "
+                "put it back or start a new run"
+            )
+        return dataclasses.replace(config, reward=str(copy))
 
     def save_config(self, config: TrainConfig) -> None:
-        """Write ``config.toml`` atomically."""
+        """Write ``config.toml`` atomically (the run's rule-file copy named by its file name)."""
+        if Path(config.reward).parent == self.path and Path(config.reward).name.startswith(
+            RULES_PREFIX
+        ):
+            config = dataclasses.replace(config, reward=Path(config.reward).name)
         config.save(self.config_path)
 
     def load_checkpoint(self) -> dict[str, np.ndarray]:
@@ -170,13 +257,21 @@ class RunDir:
 
             yield write
 
-    def truncate_metrics(self, iteration: int) -> None:
-        """Drop metrics rows written after ``iteration`` (a resumed run writes them again)."""
-        with open(self.metrics_path, newline="", encoding="utf-8") as handle:
-            rows = list(csv.reader(handle))
-        kept = [rows[0], *[r for r in rows[1:] if r and int(r[0]) <= iteration]]
-        with open(self.metrics_path, "w", newline="", encoding="utf-8") as handle:
-            csv.writer(handle).writerows(kept)
+    def truncate_metrics(self, iteration: int, fields: Sequence[str]) -> dict[str, str] | None:
+        """Keep the metrics rows up to ``iteration`` (a resumed run writes the rest again).
+
+        The file is rewritten atomically, its header ``fields`` (a missing or
+        empty file gets one). Returns the last row kept, or None.
+        """
+        rows: list[list[str]] = []
+        if self.metrics_path.is_file():
+            with open(self.metrics_path, newline="", encoding="utf-8") as handle:
+                rows = list(csv.reader(handle))[1:]
+        kept = [r for r in rows if r and r[0].isdigit() and int(r[0]) <= iteration]
+        buffer = io.StringIO()
+        csv.writer(buffer).writerows([list(fields), *kept])
+        atomic_write_text(self.metrics_path, buffer.getvalue())
+        return dict(zip(fields, kept[-1], strict=False)) if kept else None
 
     def read_metrics(self, columns: Sequence[str]) -> dict[str, np.ndarray]:
         """Numeric columns of ``metrics.csv``."""

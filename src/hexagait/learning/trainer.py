@@ -4,14 +4,24 @@ Every ``eval_every`` iterations the greedy policy walks ``eval_transitions``
 transitions from s0 in an environment of its own; the convergence monitor
 (``hexagait.learning.convergence``) judges whether its gait cycle has settled.
 The checkpoint gathers the state of each part (agent, environment, monitor,
-the trainer's observations), and each part restores and checks its own.
+the trainer's observations and its metrics window), and each part restores
+and checks its own.
+
+A run holds its folder's lock from ``create`` or ``resume`` to the end of
+``run``. SIGINT and SIGTERM stop it between two steps with a checkpoint, so
+``resume`` continues exactly; a reward or Q value that is not finite stops it
+with no checkpoint, so the last good one stays.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
+import signal
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,7 +32,7 @@ from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
-from hexagait.learning.rundir import RunDir
+from hexagait.learning.rundir import RunDir, RunLock
 from hexagait.states import state_string
 from hexagait.walk import gait_cycle, walk_policy
 
@@ -74,6 +84,71 @@ class TrainResult:
         )
 
 
+class TrainingStoppedError(Exception):
+    """SIGINT or SIGTERM stopped the run; a checkpoint was written first."""
+
+    def __init__(self, signum: int, iteration: int) -> None:
+        super().__init__(f"stopped by {signal.Signals(signum).name} at iteration {iteration:,}")
+        self.signum, self.iteration = signum, iteration
+
+
+class NotFiniteError(ValueError):
+    """A reward or Q value that is NaN or infinite: the run stops before it spreads."""
+
+
+@dataclass
+class MetricsWindow:
+    """What the next metrics row sums up: the steps since the last evaluation.
+
+    It is saved only when a run stops between two evaluations (it is empty
+    right after one), so that the resumed run writes the same row.
+    """
+
+    rewards: list[float] = field(default_factory=list)
+    falls: int = 0
+    largest_dq: float = 0.0
+
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        """The window, for a checkpoint (nothing while it is empty)."""
+        if not self.rewards:
+            return {}
+        return {
+            "window_rewards": np.array(self.rewards),
+            "window_falls": np.array(self.falls),
+            "window_largest_dq": np.array(self.largest_dq),
+        }
+
+    def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
+        """Take a saved window; a checkpoint written at an evaluation has none."""
+        if "window_rewards" not in arrays:
+            self.rewards, self.falls, self.largest_dq = [], 0, 0.0
+            return
+        check_arrays(
+            arrays, {"window_rewards": None, "window_falls": (), "window_largest_dq": ()}, source
+        )
+        self.rewards = [float(r) for r in arrays["window_rewards"]]
+        self.falls = int(arrays["window_falls"])
+        self.largest_dq = float(arrays["window_largest_dq"])
+
+
+@contextmanager
+def _stop_signals() -> Iterator[list[int]]:
+    """Catch SIGINT and SIGTERM into a list while the block runs (main thread only)."""
+    caught: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield caught
+        return
+    previous = {
+        signum: signal.signal(signum, lambda number, _: caught.append(number))
+        for signum in (signal.SIGINT, signal.SIGTERM)
+    }
+    try:
+        yield caught
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
 def cycle_text(cycle: tuple[int, ...]) -> str:
     """A cycle as leg-letter states: ``FBFBFB>BLBLBL>...``."""
     return ">".join(state_string(s) for s in cycle)
@@ -96,40 +171,65 @@ class Trainer:
         )
         self.evaluator = HexapodGaitEnv(config.reward, config.sim, config.scenario)
         self.monitor = ConvergenceMonitor(config.patience, config.convergence_tol)
+        self.window = MetricsWindow()
         self.observations = self.env.reset(seed=config.seed)[0]
         self.wall_s = 0.0
+        self.lock: RunLock | None = None
 
     @classmethod
     def create(cls, config: TrainConfig, run_dir: str | Path, replace: bool = False) -> Trainer:
-        """Start a new run in ``run_dir``.
+        """Start a new run in ``run_dir``, holding its lock.
 
         A run already there is refused, or with ``replace`` deleted, but only
         once everything the new run needs (its reward file included) has loaded.
         """
         trainer = cls(config, run_dir)
-        if replace:
-            trainer.run_dir.clear()
-        trainer.run_dir.create(config, METRICS_FIELDS)
+        trainer.lock = trainer.run_dir.lock()
+        try:
+            if replace:
+                trainer.run_dir.clear()
+            trainer.run_dir.create(config, METRICS_FIELDS)
+        except BaseException:
+            trainer.lock.release()
+            raise
         return trainer
 
     @classmethod
     def resume(cls, run_dir: str | Path, iterations: int | None = None) -> Trainer:
-        """Continue a run from its last checkpoint, exactly as if it had not stopped."""
+        """Continue a run from its last checkpoint, exactly as if it had not stopped.
+
+        A run stopped before its first checkpoint had saved nothing it
+        learned: it starts again from its beginning, with its configuration.
+        """
         run = RunDir(run_dir)
         config = run.load_config()
-        if iterations is not None:
-            config = dataclasses.replace(config, iterations=iterations)
-        trainer = cls(config, run.path)
-        trainer.load_state(run.load_checkpoint(), str(run.agent_path))
-        if iterations is not None:
-            run.save_config(config)
-        run.truncate_metrics(trainer.agent.iteration)
+        lock = run.lock()
+        try:
+            if iterations is not None:
+                config = dataclasses.replace(config, iterations=iterations)
+            trainer = cls(config, run.path)
+            if run.agent_path.exists():
+                trainer.load_state(run.load_checkpoint(), str(run.agent_path))
+            if iterations is not None:
+                run.save_config(config)
+            last = run.truncate_metrics(trainer.agent.iteration, METRICS_FIELDS)
+            trainer.wall_s = float(last["wall_s"]) if last else 0.0
+        except BaseException:
+            lock.release()
+            raise
+        trainer.lock = lock
         return trainer
+
+    def release(self) -> None:
+        """Let go of the run folder's lock."""
+        if self.lock is not None:
+            self.lock.release()
+            self.lock = None
 
     # Checkpoints ----------------------------------------------------------------
 
     def _parts(self) -> list[Checkpointed]:
-        return [self.agent, self.env, self.monitor]
+        return [self.agent, self.env, self.monitor, self.window]
 
     def state_arrays(self) -> dict[str, np.ndarray]:
         """The whole run's state: every part's arrays and the robots' last observations."""
@@ -158,68 +258,91 @@ class Trainer:
         return cycle, walk.speed_m_s(skip=self.config.eval_transitions // 2), values
 
     def run(self, on_progress: Callable[[Progress], None] | None = None) -> TrainResult:
-        """Train until the budget is spent (or convergence, if configured)."""
-        config, agent, monitor = self.config, self.agent, self.monitor
-        rewards: list[float] = []
-        falls, largest_dq = 0, 0.0
-        started = time.perf_counter() - self.wall_s
-        with self.run_dir.metrics_log() as log:
-            while agent.iteration < config.iterations:
-                states = self.observations
-                actions = agent.select(states)
-                observations, reward, terminated, _, info = self.env.step(actions)
-                reached = info.get("final_obs", observations)  # s' before any autoreset
-                largest_dq = max(
-                    largest_dq, agent.update(states, actions, reward, reached, terminated)
-                )
-                self.observations = observations
-                rewards.append(float(reward.mean()))
-                falls += int(terminated.sum())
-                before = agent.iteration - len(states)
-                if agent.iteration // config.eval_every > before // config.eval_every:
-                    cycle, speed, values = self.evaluate_greedy()
-                    monitor.observe(agent.iteration, cycle, values, speed)
-                    log(self._metrics_row(rewards, falls, largest_dq, started))
-                    if on_progress is not None:
-                        on_progress(
-                            Progress(
-                                agent.iteration,
-                                agent.epsilon.at(agent.iteration),
-                                float(np.mean(rewards)),
-                                monitor.last_speed,
-                                monitor.streak_cycle,
-                                monitor.converged_at,
-                            )
-                        )
-                    rewards, falls, largest_dq = [], 0, 0.0
-                    if (
-                        agent.iteration // config.checkpoint_every
-                        > before // config.checkpoint_every
-                    ):
-                        self.checkpoint()
-                    if monitor.converged_at is not None and config.stop_on_convergence:
-                        break
-        self.wall_s = time.perf_counter() - started
-        self.checkpoint()
+        """Train until the budget is spent (or convergence, if configured).
+
+        Raises TrainingStoppedError after a checkpoint on SIGINT or SIGTERM, and
+        NotFiniteError (no checkpoint) when a reward or Q value is NaN or infinite.
+        """
+        try:
+            with _stop_signals() as stop, self.run_dir.metrics_log() as log:
+                self._train(on_progress, log, stop)
+        finally:
+            self.release()
         return TrainResult(
-            iterations=agent.iteration,
-            converged_at=monitor.converged_at,
-            greedy_cycle=monitor.streak_cycle,
-            greedy_speed_m_s=monitor.last_speed,
+            iterations=self.agent.iteration,
+            converged_at=self.monitor.converged_at,
+            greedy_cycle=self.monitor.streak_cycle,
+            greedy_speed_m_s=self.monitor.last_speed,
             wall_s=self.wall_s,
-            agent=agent,
+            agent=self.agent,
         )
 
-    def _metrics_row(
-        self, rewards: list[float], falls: int, largest_dq: float, started: float
-    ) -> Sequence[object]:
-        agent, monitor = self.agent, self.monitor
+    def _train(
+        self,
+        on_progress: Callable[[Progress], None] | None,
+        log: Callable[[Sequence[object]], None],
+        stop: list[int],
+    ) -> None:
+        config, agent, monitor, window = self.config, self.agent, self.monitor, self.window
+        started = time.perf_counter() - self.wall_s
+        while agent.iteration < config.iterations:
+            if stop:
+                self.wall_s = time.perf_counter() - started
+                self.checkpoint()
+                raise TrainingStoppedError(stop[0], agent.iteration)
+            states = self.observations
+            actions = agent.select(states)
+            observations, reward, terminated, _, info = self.env.step(actions)
+            self._check_finite("reward", reward)
+            reached = info.get("final_obs", observations)  # s' before any autoreset
+            dq = agent.update(states, actions, reward, reached, terminated)
+            if not math.isfinite(dq):
+                self._check_finite("Q value", agent.q[states, actions])
+            window.largest_dq = max(window.largest_dq, dq)
+            self.observations = observations
+            window.rewards.append(float(reward.mean()))
+            window.falls += int(terminated.sum())
+            before = agent.iteration - len(states)
+            if agent.iteration // config.eval_every > before // config.eval_every:
+                cycle, speed, values = self.evaluate_greedy()
+                monitor.observe(agent.iteration, cycle, values, speed)
+                log(self._metrics_row(started))
+                if on_progress is not None:
+                    on_progress(
+                        Progress(
+                            agent.iteration,
+                            agent.epsilon.at(agent.iteration),
+                            float(np.mean(window.rewards)),
+                            monitor.last_speed,
+                            monitor.streak_cycle,
+                            monitor.converged_at,
+                        )
+                    )
+                self.window = window = MetricsWindow()
+                if agent.iteration // config.checkpoint_every > before // config.checkpoint_every:
+                    self.checkpoint()
+                if monitor.converged_at is not None and config.stop_on_convergence:
+                    break
+        self.wall_s = time.perf_counter() - started
+        self.checkpoint()
+
+    def _check_finite(self, what: str, values: np.ndarray) -> None:
+        bad = np.flatnonzero(~np.isfinite(values))
+        if len(bad):
+            raise NotFiniteError(
+                f"the {what} of robot {bad[0]} is {values[bad[0]]} at iteration "
+                f"{self.agent.iteration:,} (reward {self.config.reward}); the run stops and "
+                "its last checkpoint stays"
+            )
+
+    def _metrics_row(self, started: float) -> Sequence[object]:
+        agent, monitor, window = self.agent, self.monitor, self.window
         return [
             agent.iteration,
             f"{agent.epsilon.at(agent.iteration):.4f}",
-            f"{np.mean(rewards):.6f}",
-            falls,
-            f"{largest_dq:.6g}",
+            f"{np.mean(window.rewards):.6f}",
+            window.falls,
+            f"{window.largest_dq:.6g}",
             f"{monitor.last_speed:.6f}",
             cycle_text(monitor.streak_cycle),
             int((agent.visits > 0).sum()),

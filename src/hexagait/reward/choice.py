@@ -9,7 +9,7 @@ from hexagait.reward.crisp import CrispReward
 from hexagait.reward.fuzzy import FuzzyReward
 from hexagait.reward.progress import ForwardProgress
 from hexagait.reward.rule_reward import MeasuredReward
-from hexagait.reward.rulefile import read_toml
+from hexagait.reward.rulefile import RuleBaseError, read_toml
 from hexagait.robot.geometry import HexapodGeometry
 
 RULES_DIR = Path(__file__).parent / "rules"
@@ -42,6 +42,12 @@ def load_rules(path: str | Path) -> FuzzyReward | CrispReward:
     path = RULE_FILES.get(str(path), path)
     data = read_toml(path)
     if "crisp" in data:
+        fuzzy_tables = sorted(set(data) & {"inputs", "output", "rules"})
+        if fuzzy_tables:
+            raise RuleBaseError(
+                f"{path}: has a [crisp] table and fuzzy tables ({', '.join(fuzzy_tables)}); "
+                "a rule file is one or the other"
+            )
         return CrispReward.from_dict(data, str(path))
     return FuzzyReward.from_dict(data, str(path))
 

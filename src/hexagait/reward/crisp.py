@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from hexagait.reward.rulefile import RuleBaseError, read_toml
+from hexagait.tomlfile import is_finite_number
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,8 @@ class CrispReward:
                 raise RuleBaseError(f"{source}: crisp.{key}: unknown key; expected {sorted(names)}")
             if not isinstance(value, int | float) or isinstance(value, bool):
                 raise RuleBaseError(f"{source}: crisp.{key}: must be a number")
+            if not is_finite_number(value):
+                raise RuleBaseError(f"{source}: crisp.{key}: must be a finite number, got {value}")
         return cls(**{k: float(v) for k, v in table.items()}, source=source)
 
     def evaluate(self, inputs: Mapping[str, np.ndarray | float]) -> np.ndarray:

@@ -28,7 +28,11 @@ class Explanation:
         lines = [f"reward {self.value:+.6f}  ({shown}{', crisp' if self.kind == 'crisp' else ''})"]
         if self.no_fire:
             lines.append("no rule fired: the rule base's no-fire value")
-        lines += [f"  {strength:.3f}  {text}" for strength, text in self.fired]
+        # A strength below display precision is shown as it is, not as 0.000.
+        lines += [
+            f"  {strength:.3f}  {text}" if strength >= 5e-4 else f"  {strength:.1e}  {text}"
+            for strength, text in self.fired
+        ]
         return "\n".join(lines)
 
 

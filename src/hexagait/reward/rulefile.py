@@ -10,7 +10,6 @@ returns a :class:`RuleBase`, which ``hexagait.reward.fuzzy`` compiles.
 from __future__ import annotations
 
 import itertools
-import tomllib
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -18,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 import skfuzzy
+
+from hexagait.tomlfile import is_finite_number, read_toml_file
 
 __all__ = [
     "FuzzyRule",
@@ -36,12 +37,9 @@ class RuleBaseError(ValueError):
 def read_toml(path: str | Path) -> dict[str, object]:
     """Parse a rule file, with errors that name it."""
     try:
-        with open(path, "rb") as handle:
-            return tomllib.load(handle)
-    except tomllib.TOMLDecodeError as exc:
-        raise RuleBaseError(f"{path}: malformed TOML: {exc}") from None
-    except OSError as exc:
-        raise RuleBaseError(f"{path}: cannot read: {exc.strerror}") from None
+        return read_toml_file(path, "rule file")
+    except ValueError as exc:
+        raise RuleBaseError(str(exc)) from None
 
 
 @dataclass(frozen=True)
@@ -164,7 +162,7 @@ def parse_rule_base(data: Mapping[str, object], source: str = "<rules>") -> Rule
         )
     lo, hi = float(output.universe[0]), float(output.universe[-1])
     no_fire = out_spec.get("no_fire", (lo + hi) / 2)
-    if not isinstance(no_fire, int | float) or not lo <= no_fire <= hi:
+    if not is_finite_number(no_fire) or not lo <= no_fire <= hi:
         raise fail(f"output.{out_name}.no_fire", f"must be a number within [{lo:g}, {hi:g}]")
 
     raw_rules = data.get("rules")
@@ -230,6 +228,9 @@ def _parse_variable(
         or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in universe_spec)
     ):
         raise fail(f"{key}.universe", "must be [min, max, number of points]")
+    for bound in universe_spec[:2]:
+        if not is_finite_number(bound):
+            raise fail(f"{key}.universe", f"bounds must be finite numbers, got {bound}")
     lo, hi, count = universe_spec
     if not lo < hi:
         raise fail(f"{key}.universe", f"min {lo:g} must be less than max {hi:g}")
@@ -258,6 +259,9 @@ def _parse_variable(
             or len(params) != kind.n_params
         ):
             raise fail(f"{term_key}.params", f"{kind_name} takes {kind.n_params} numbers")
+        for p in params:
+            if not is_finite_number(p):
+                raise fail(f"{term_key}.params", f"must be finite numbers, got {p}")
         params = [float(p) for p in params]
         problem = kind.check(params, float(lo), float(hi))
         if problem:

@@ -43,6 +43,17 @@ def input_span(rules: RuleEvaluator, name: str) -> tuple[float, float]:
     return _SPANS[name]
 
 
+def default_axes(rules: RuleEvaluator) -> tuple[str, str] | None:
+    """The paper's Fig. 4 axes, forward and tilt, where the rules have them; else their
+    first two inputs (forward first if it is one); None with fewer than two inputs."""
+    names = list(rules.input_names)
+    if len(names) < 2:
+        return None
+    first = "forward" if "forward" in names else names[0]
+    rest = [n for n in names if n != first]
+    return first, "tilt" if "tilt" in rest else rest[0]
+
+
 def reward_surface(
     rules: RuleEvaluator,
     x_name: str = "forward",

@@ -11,7 +11,7 @@ from hexagait.atomic import atomic_write_text
 from hexagait.learning.rundir import RunDir
 from hexagait.reward import load_rules
 from hexagait.reward.choice import is_rule_base
-from hexagait.reward.surface import reward_surface
+from hexagait.reward.surface import default_axes, reward_surface
 from hexagait.viz.figures import (
     METRICS_COLUMNS,
     plot_cycle_footprints,
@@ -25,7 +25,7 @@ from hexagait.viz.reward_surface import plot_reward_surface
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
 FIGURES = (
-    ("reward_surface", "Reward over forward progress and tilt (the paper's Fig. 4)"),
+    ("reward_surface", "The reward over two inputs: forward progress and tilt, the paper's Fig. 4"),
     ("q_table", "Q values and explored state-action pairs (the paper's Fig. 7)"),
     ("trajectory", "Evaluated trajectories (the paper's Fig. 8)"),
     ("gait_diagram", "Gait diagram of the learned policy"),
@@ -37,8 +37,6 @@ FIGURES = (
 def make_figures(run_dir: str | Path) -> dict[str, Path]:
     """Write every figure of a run as PNG and SVG under ``RUN/figures``; return the PNGs."""
     run = RunDir(run_dir).require()
-    if not run.has_evaluation():
-        evaluate_run(run.path)
     evaluation = run.load_evaluation()
     agent, config = run.load_agent()
     converged = run.converged_at()
@@ -46,10 +44,11 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
     out.mkdir(exist_ok=True)
     # The rule base this run learned with; a reward that is no rule base has no surface.
     rules = load_rules(config.reward) if is_rule_base(config.reward) else None
+    axes = None if rules is None else default_axes(rules)
     pngs: dict[str, Path] = {}
     for suffix in ("png", "svg"):
-        if rules is not None:
-            plot_reward_surface(reward_surface(rules), out / f"reward_surface.{suffix}")
+        if rules is not None and axes is not None:
+            plot_reward_surface(reward_surface(rules, *axes), out / f"reward_surface.{suffix}")
         plot_q_table(agent.q, agent.visits, out / f"q_table.{suffix}")
         plot_trajectory(evaluation, out / f"trajectory.{suffix}")
         sensed = evaluation["learned"]["trajectory"]["sensed"][:32]
@@ -85,9 +84,15 @@ def _table(rows: list[tuple[str, object]]) -> str:
 
 
 def write_report(run_dir: str | Path) -> Path:
-    """Figures, then the report page; returns its path."""
+    """Figures, then the report page (the run evaluated first if it is not); returns its path."""
     run = RunDir(run_dir).require()
-    pngs = make_figures(run.path)
+    if not run.has_evaluation():
+        evaluate_run(run.path)
+    with run.lock():
+        return _write_page(run, make_figures(run.path))
+
+
+def _write_page(run: RunDir, pngs: dict[str, Path]) -> Path:
     evaluation = run.load_evaluation()
     converged = run.converged_at()
     learned, tripod = evaluation["learned"], evaluation["tripod"]

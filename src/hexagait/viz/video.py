@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import mujoco
 import numpy as np
 from PIL import Image, ImageDraw
 
@@ -12,21 +11,9 @@ from hexagait.atomic import atomic_write
 from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.rundir import RunDir
-from hexagait.robot import names
+from hexagait.sim.render import FrameRenderer
 from hexagait.states import state_string
 from hexagait.walk import Policy, walk_policy
-
-NO_GL = (
-    "MuJoCo cannot render offscreen here: install Debian's libegl1 and libegl-mesa0 "
-    "(MUJOCO_GL=egl, the default) or libosmesa6 and set MUJOCO_GL=osmesa"
-)
-
-
-def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
-    try:
-        return mujoco.Renderer(model, height, width)
-    except Exception as exc:  # MuJoCo raises several kinds when no GL context can be made
-        raise RuntimeError(NO_GL) from exc
 
 
 def render_policy(
@@ -45,10 +32,7 @@ def render_policy(
     if seconds <= 0 or fps < 1:
         raise ValueError("seconds must be positive and fps at least 1")
     simulator = env.simulator
-    model = simulator.model
-    renderer = _renderer(model, *size)
-    data = mujoco.MjData(model)
-    camera = model.camera(names.TRACK_CAMERA).id
+    renderer = FrameRenderer(simulator.model, *size)
     frames_wanted = round(seconds * fps)
     substeps = simulator.substeps_per_transition
     every = min(substeps, max(1, round(substeps / (simulator.config.transition_s * fps))))
@@ -58,14 +42,10 @@ def render_policy(
         for k in range(every - 1, substeps, every):
             if len(frames) == frames_wanted:
                 return
-            mujoco.mj_setState(
-                model, data, simulator.last_trajectory[0, k], mujoco.mjtState.mjSTATE_FULLPHYSICS
-            )
-            mujoco.mj_forward(model, data)
-            renderer.update_scene(data, camera=camera)
-            image = Image.fromarray(renderer.render())
+            physics = simulator.last_trajectory[0, k]
+            image = Image.fromarray(renderer.render(physics))
             label = (
-                f"t = {data.time:5.1f} s   from {state_string(sensed)} to {state_string(action)}"
+                f"t = {physics[0]:5.1f} s   from {state_string(sensed)} to {state_string(action)}"
             )
             canvas = ImageDraw.Draw(image)
             canvas.rectangle((0, 0, size[1], 22), fill=(0, 0, 0))

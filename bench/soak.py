@@ -1,0 +1,60 @@
+"""Soak: train the paper preset for many transitions; memory growth and NaN.
+
+Resident memory (VmRSS) is sampled at every evaluation (every 2,048
+iterations). Growth is measured from the first sample after ``--settle-s``
+seconds, when the tables, the simulators and NumPy's buffers have all been
+allocated, to the last. The Q table is checked for NaN at the end.
+
+    python bench/soak.py [--iterations 1000000] [--settle-s 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hexagait.learning.config import preset_config
+from hexagait.learning.trainer import Progress, Trainer
+
+
+def rss_mb() -> float:
+    """Resident set size of this process (Linux ``/proc/self/status``)."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError("no VmRSS in /proc/self/status")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--iterations", type=int, default=1_000_000)
+    parser.add_argument("--settle-s", type=float, default=60.0)
+    args = parser.parse_args()
+    samples: list[tuple[float, int, float]] = []
+    began = time.perf_counter()
+
+    def sample(p: Progress) -> None:
+        samples.append((time.perf_counter() - began, p.iteration, rss_mb()))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = Trainer.create(preset_config("paper", iterations=args.iterations), tmp)
+        result = trainer.run(sample)
+    settled = next(s for s in samples if s[0] >= args.settle_s)
+    last = samples[-1]
+    q = result.agent.q[result.agent.mask]
+    print(f"{result.iterations:,} transitions in {last[0]:.0f} s")
+    print(
+        f"memory {samples[0][2]:.1f} MB at the first evaluation, {settled[2]:.1f} MB after "
+        f"{settled[0]:.0f} s (iteration {settled[1]:,}), {last[2]:.1f} MB at the end: "
+        f"growth {100 * (last[2] / settled[2] - 1):+.2f}% after the first minute"
+    )
+    nan, bad = int(np.isnan(q).sum()), int((~np.isfinite(q)).sum())
+    print(f"NaN in the Q table: {nan}; not finite: {bad}")
+
+
+if __name__ == "__main__":
+    main()
