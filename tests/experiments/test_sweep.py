@@ -112,3 +112,23 @@ def test_summary_table_has_a_row_a_configuration(local_sweep):
     assert len(table) == 2 + 2
     assert table[2].startswith("| default-fuzzy-reduced-healthy | 2 |")
     assert table[3].startswith("| default-fuzzy-reduced-L2-missing | 2 |")
+
+
+def test_a_task_stopped_with_a_checkpoint_continues_where_it_stopped(tmp_path):
+    import os
+    import signal
+
+    from hexagait.experiments.sweep import run_task
+    from hexagait.learning.trainer import Trainer, TrainingStoppedError
+
+    name, config = SPEC.tasks()[0]
+    trainer = Trainer.create(config, tmp_path / "sweep" / name)
+    with pytest.raises(TrainingStoppedError):
+        trainer.run(lambda progress: os.kill(os.getpid(), signal.SIGINT))
+    stopped = (tmp_path / "sweep" / name / "metrics.csv").read_text().count("\n")
+    row = run_task(name, config.to_toml(), str(tmp_path / "sweep"))
+    assert row["iterations"] == 512 and stopped == 2  # header and the first evaluation
+    Trainer.create(config, tmp_path / "whole").run()
+    assert (tmp_path / "sweep" / name / "agent.npz").read_bytes() == (
+        tmp_path / "whole" / "agent.npz"
+    ).read_bytes()

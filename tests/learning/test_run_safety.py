@@ -133,6 +133,8 @@ def test_a_full_disk_during_training_is_one_sentence(tmp_path, monkeypatch):
         (["--seed", "-1"], "--seed must be a whole number of at least 0, got -1"),
         (["--seed", str(2**64)], "--seed must be below 2**63"),
         (["--robots", "100000"], "--robots must be at most 4,096"),
+        (["--reward", "nice"], "unknown reward 'nice'"),
+        (["--reward", "/nonexistent.toml"], "cannot read the rule file"),
     ],
 )
 def test_bad_numbers_leave_no_folder_behind(tmp_path, args, message):

@@ -2,7 +2,8 @@
 
 Each task trains into its own run directory under the sweep's folder and
 evaluates the result; a task is finished when its ``evaluation.json`` exists,
-so an interrupted sweep, started again, runs only the missing tasks. Tasks run
+so an interrupted sweep, started again, runs only the missing tasks, and a
+task stopped with a checkpoint continues from it. Tasks run
 in a local process pool, or on a Ray cluster (``hexagait[ray]``). A task that
 fails is retried once; if it fails again its row says so (``status``), it is
 never dropped.
@@ -128,10 +129,13 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     from hexagait.learning.trainer import Trainer
 
     run = RunDir(Path(sweep_dir) / name)
-    run.clear()  # an unfinished run starts over
     config = TrainConfig.loads(config_toml, source=name)
     started = time.perf_counter()
-    result = Trainer.create(config, run.path).run()
+    if run.agent_path.is_file() and run.load_config() == config:
+        trainer = Trainer.resume(run.path)  # stopped (Ctrl-C, SIGTERM) with a checkpoint
+    else:
+        trainer = Trainer.create(config, run.path, replace=True)  # anything else starts over
+    result = trainer.run()
     evaluation = evaluate_run(run.path)
     learned = evaluation["learned"]
     return {

@@ -84,8 +84,12 @@ class TrainResult:
         )
 
 
-class TrainingStoppedError(Exception):
-    """SIGINT or SIGTERM stopped the run; a checkpoint was written first."""
+class TrainingStoppedError(BaseException):
+    """SIGINT or SIGTERM stopped the run; a checkpoint was written first.
+
+    A BaseException, as KeyboardInterrupt is: a request to stop, which code
+    that retries failures (``except Exception``, sweeps) must not swallow.
+    """
 
     def __init__(self, signum: int, iteration: int) -> None:
         super().__init__(f"stopped by {signal.Signals(signum).name} at iteration {iteration:,}")
