@@ -23,14 +23,14 @@ $(VENV)/.installed-$(TEST_EXTRAS): pyproject.toml | $(BIN)/python
 	touch $@ $(VENV)/.installed
 
 # The main job: train the default preset into runs/default, evaluate it on the
-# dynamic model against the scripted tripod, write the figures and report, and
-# a video where MuJoCo can render offscreen (the leading '-': a missing GL
-# library prints what to install and does not fail the job).
+# dynamic model against the scripted tripod, a video where MuJoCo can render
+# offscreen (the leading '-': a missing GL library prints what to install and
+# does not fail the job), then the figures and the report, which plays the video.
 run: $(VENV)/.installed
 	$(BIN)/hexagait train --preset default --out runs/default --force
 	$(BIN)/hexagait evaluate runs/default
+	-$(BIN)/hexagait render runs/default
 	$(BIN)/hexagait report runs/default
-	-$(BIN)/hexagait render runs/default --out runs/default/walk.mp4
 
 test: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python -m ruff check src tests bench

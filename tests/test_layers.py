@@ -23,7 +23,14 @@ LAYERS = (
 )
 """Lowest first; a module is in the layer of the longest prefix that names it."""
 
-RUN_FILES = ("config.toml", "agent.npz", "metrics.csv", "evaluation.json", "report.html")
+RUN_FILES = (
+    "config.toml",
+    "agent.npz",
+    "metrics.csv",
+    "evaluation.json",
+    "report.html",
+    "walk.mp4",
+)
 
 
 def module_name(path: Path) -> str:

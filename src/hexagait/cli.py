@@ -250,14 +250,16 @@ def evaluate(
 
 
 @app.command()
-def report(run: RunArgument) -> None:
+def report(
+    run: RunArgument, embed_video: Annotated[bool, opt("Put walk.mp4 inside the page.")] = False
+) -> None:
     """Write the run's figures (PNG, SVG) and a self-contained report.html."""
     from hexagait.analysis.evaluate import describe_evaluation
     from hexagait.learning.rundir import RunDir
     from hexagait.viz.report import write_report
 
     with user_errors(), console.status("figures and report"):
-        page = write_report(run)
+        page = write_report(run, embed_video)
     say(f"report: {page} (figures in {RunDir(run).figures_dir})")
     say("\n".join(describe_evaluation(RunDir(run).load_evaluation())[:2]))
 
@@ -265,7 +267,7 @@ def report(run: RunArgument) -> None:
 @app.command()
 def render(
     run: RunArgument,
-    out: Annotated[Path, opt("Video file, .mp4 or .gif.")] = Path("walk.mp4"),
+    out: Annotated[Path | None, opt("Video file, .mp4 or .gif; default RUN/walk.mp4.")] = None,
     seconds: Annotated[float, opt("Length of the video.")] = 12.0,
     fps: Annotated[int, opt("Frames per second.")] = 25,
 ) -> None:
@@ -274,7 +276,7 @@ def render(
 
     with user_errors("seconds"), console.status(f"rendering {seconds:g} s"):
         try:
-            frames = render_run(run, out, seconds, fps)
+            frames, out = render_run(run, out, seconds, fps)
         except RuntimeError as exc:  # no GL: the message says what to install
             raise ValueError(str(exc)) from None
     say(f"wrote {out}: {frames} frames at {fps} fps")

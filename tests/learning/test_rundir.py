@@ -3,7 +3,7 @@ import pytest
 from hexagait.learning.config import preset_config
 from hexagait.learning.rundir import RunDir
 
-FILES = ("config.toml", "agent.npz", "metrics.csv", "evaluation.json", "report.html")
+FILES = ("config.toml", "agent.npz", "metrics.csv", "evaluation.json", "report.html", "walk.mp4")
 
 
 def test_clear_deletes_the_runs_files_and_nothing_else(tmp_path):
@@ -13,9 +13,9 @@ def test_clear_deletes_the_runs_files_and_nothing_else(tmp_path):
         (run.path / name).write_text("x")
     (run.figures_dir / "q_table.png").write_text("x")
     (run.figures_dir / "notes.txt").write_text("mine")
-    (run.path / "walk.mp4").write_text("mine")
+    (run.path / "my-video.mp4").write_text("mine")
     run.clear()
-    assert sorted(p.name for p in run.path.rglob("*")) == ["figures", "notes.txt", "walk.mp4"]
+    assert sorted(p.name for p in run.path.rglob("*")) == ["figures", "my-video.mp4", "notes.txt"]
 
 
 def test_a_folder_that_is_no_run_says_so(tmp_path):

@@ -110,3 +110,18 @@ def test_report_names_the_broken_legs_and_the_healthy_reference(run, tmp_path):
     assert re.search(r"broken legs</th><td>L2:missing<", page)
     assert "the tripod walked on the healthy robot" in page
     assert tripod_label(evaluation) == "scripted tripod, healthy robot"
+
+
+def test_the_report_plays_the_video_beside_it_or_inside_it(run):
+    import base64
+
+    (run / "walk.mp4").write_bytes(b"not really an mp4, but bytes")
+    try:
+        page = write_report(run).read_text()
+        assert "<video" in page and "src='walk.mp4'" in page
+        inside = write_report(run, embed_video=True).read_text()
+        encoded = base64.b64encode(b"not really an mp4, but bytes").decode()
+        assert f"src='data:video/mp4;base64,{encoded}'" in inside
+    finally:
+        (run / "walk.mp4").unlink()
+    assert "No video yet" in write_report(run).read_text()

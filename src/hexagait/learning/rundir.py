@@ -6,6 +6,7 @@
     RUN/evaluation.json   the evaluation on the dynamic model
     RUN/figures/          PNG and SVG figures
     RUN/report.html       the self-contained report
+    RUN/walk.mp4          the video of the learned gait (``hexagait render``)
     RUN/sweep-row.json    the row of a sweep task that finished
     RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
                           name holds the first 16 hex digits of its sha256)
@@ -41,6 +42,7 @@ AGENT_FILE = "agent.npz"
 METRICS_FILE = "metrics.csv"
 EVALUATION_FILE = "evaluation.json"
 REPORT_FILE = "report.html"
+VIDEO_FILE = "walk.mp4"
 FIGURES_DIR = "figures"
 SWEEP_ROW_FILE = "sweep-row.json"
 LOCK_FILE = ".lock"
@@ -138,6 +140,11 @@ class RunDir:
         return self.path / REPORT_FILE
 
     @property
+    def video_path(self) -> Path:
+        """``walk.mp4``, the video ``hexagait render`` writes by default."""
+        return self.path / VIDEO_FILE
+
+    @property
     def figures_dir(self) -> Path:
         """``figures/``."""
         return self.path / FIGURES_DIR
@@ -186,6 +193,7 @@ class RunDir:
             self.metrics_path,
             self.evaluation_path,
             self.report_path,
+            self.video_path,
             self.sweep_row_path,
             *self.path.glob(f"{RULES_PREFIX}*.toml"),
         ):

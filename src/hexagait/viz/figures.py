@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.colors import LogNorm
+from matplotlib.colors import LogNorm, Normalize
 from matplotlib.patches import Polygon, Rectangle
 
 from hexagait.robot.footholds import foot_targets_m
@@ -15,25 +15,136 @@ from hexagait.robot.legs import LEGS, LegState
 from hexagait.states import N_STATES, parse_state, state_legs_table, state_string, support_polygon
 from hexagait.viz.style import plt, save_figure
 
+UNEXPLORED_RGBA = (0.86, 0.86, 0.86, 1.0)
+"""Allowed pairs never tried: light grey."""
+MASKED_RGBA = (1.0, 1.0, 1.0, 1.0)
+"""Pairs the state-action space leaves out: white."""
+_PIXELS_PER_INCH = 150  # save_figure's dpi
+_PANEL_IN = 1.5 * N_STATES / _PIXELS_PER_INCH  # at least one pixel a pair, with room
 
-def plot_q_table(q: np.ndarray, visits: np.ndarray, path: str | Path) -> Path:
-    """Q(s, a) beside the visit counts N(s, a), 729 x 729 each; disallowed pairs blank."""
-    figure, (left, right) = plt.subplots(1, 2, figsize=(13, 5.6))
-    shown = np.where(np.isfinite(q), q, np.nan)
-    limit = np.nanmax(np.abs(shown)) or 1.0
-    image = left.imshow(shown, cmap="coolwarm", vmin=-limit, vmax=limit, interpolation="nearest")
-    figure.colorbar(image, ax=left, label="Q(s, a)")
-    left.set_title("Q values")
+
+Q_COLORMAP = "viridis"
+"""No grey or white in it: an explored pair never looks like an unexplored or masked one."""
+
+
+def q_value_norm(q: np.ndarray, visits: np.ndarray) -> Normalize:
+    """A colour scale from the explored values only: their 1st to 99th percentile."""
+    explored = q[visits > 0]
+    if not len(explored):
+        return Normalize(-1.0, 1.0)
+    low, high = np.percentile(explored, [1, 99])
+    return Normalize(low, max(high, low + 1e-6))
+
+
+def q_table_rgba(q: np.ndarray, visits: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The Q panel's pixels (729, 729, 4): explored pairs by value, the rest kept apart.
+
+    Explored pairs take the colour of their value; allowed pairs
+    never tried are grey (their Q is only the initial value); pairs outside
+    the space are white.
+    """
+    rgba = plt.get_cmap(Q_COLORMAP)(q_value_norm(q, visits)(np.where(visits > 0, q, 0.0)))
+    rgba[mask & (visits == 0)] = UNEXPLORED_RGBA
+    rgba[~mask] = MASKED_RGBA
+    return rgba
+
+
+def plot_q_table(
+    q: np.ndarray,
+    visits: np.ndarray,
+    mask: np.ndarray,
+    path: str | Path,
+    cycle_pairs: list[tuple[int, int]] | None = None,
+) -> Path:
+    """Q(s, a) and visits N(s, a) at one pixel a pair or more, and the greedy value by state.
+
+    ``cycle_pairs`` (the learned cycle's state and action pairs) are circled
+    on both tables and marked on the value curve.
+    """
+    figure = plt.figure(figsize=(2 * _PANEL_IN + 2.5, _PANEL_IN + 3.2))
+    grid = figure.add_gridspec(2, 2, height_ratios=[_PANEL_IN, 2.2], hspace=0.25, wspace=0.28)
+    left, right = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1])
+    left.imshow(q_table_rgba(q, visits, mask), interpolation="nearest")
+    colours = plt.cm.ScalarMappable(q_value_norm(q, visits), Q_COLORMAP)
+    figure.colorbar(colours, ax=left, label="Q(s, a) of explored pairs", fraction=0.04)
+    left.legend(
+        handles=[
+            Rectangle((0, 0), 1, 1, color=UNEXPLORED_RGBA, label="allowed, never tried"),
+            Rectangle(
+                (0, 0), 1, 1, facecolor=MASKED_RGBA, edgecolor="0.5", label="not in the space"
+            ),
+        ],
+        loc="lower left",
+        fontsize=8,
+        framealpha=0.9,
+    )
+    left.set_title("Q values (the paper's Fig. 7)")
     counts = np.where(visits > 0, visits, np.nan)
     norm = LogNorm(vmin=1, vmax=max(2, int(visits.max())))
-    image = right.imshow(counts, cmap="viridis", norm=norm, interpolation="nearest")
-    figure.colorbar(image, ax=right, label="visits N(s, a) (log scale)")
+    image = right.imshow(counts, cmap="plasma", norm=norm, interpolation="nearest")
+    figure.colorbar(image, ax=right, label="visits N(s, a) (log scale)", fraction=0.04)
     explored = int((visits > 0).sum())
-    right.set_title(f"explored pairs: {explored:,} of {N_STATES * N_STATES:,}")
+    right.set_title(
+        f"explored pairs: {explored:,} of {int(mask.sum()):,} allowed "
+        f"({N_STATES * N_STATES:,} in all)"
+    )
+    pairs = np.array(cycle_pairs or [], dtype=int).reshape(-1, 2)
     for axes in (left, right):
         axes.set_xlabel("action: target state index (Eq. 1)")
         axes.set_ylabel("state index (Eq. 1)")
+        if len(pairs):
+            axes.scatter(
+                pairs[:, 1],
+                pairs[:, 0],
+                s=90,
+                facecolors="none",
+                edgecolors="black",
+                linewidths=1.4,
+                label="learned cycle",
+            )
+    summary = figure.add_subplot(grid[1, :])
+    values = np.where(visits.any(axis=1), np.where(mask, q, -np.inf).max(axis=1), np.nan)
+    summary.plot(
+        np.arange(N_STATES),
+        values,
+        ".",
+        markersize=2.5,
+        color="tab:blue",
+        label="max_a Q(s, a), states visited",
+    )
+    if len(pairs):
+        summary.plot(
+            pairs[:, 0],
+            values[pairs[:, 0]],
+            "o",
+            markersize=8,
+            markerfacecolor="none",
+            markeredgecolor="black",
+            label="learned cycle's states",
+        )
+        for state in pairs[:, 0]:
+            summary.annotate(
+                state_string(int(state)),
+                (state, values[state]),
+                textcoords="offset points",
+                xytext=(4, 6),
+                fontsize=8,
+            )
+    summary.set_xlim(-5, N_STATES + 5)
+    summary.set_xlabel("state index (Eq. 1)")
+    summary.set_ylabel("greedy value")
+    summary.grid(alpha=0.3)
+    summary.legend(loc="lower right", fontsize=8)
     return save_figure(figure, path)
+
+
+def cycle_pairs(evaluation: dict) -> list[tuple[int, int]]:
+    """The learned cycle's (state, commanded action) pairs, read from the evaluated walk."""
+    learned = evaluation["learned"]
+    walk = learned["trajectory"]
+    states = ["LLLLLL", *walk["sensed"][:-1]]  # the state each command was given in
+    commanded = dict(zip(states, walk["commanded"], strict=True))
+    return [(parse_state(s), parse_state(commanded[s])) for s in learned["cycle"] if s in commanded]
 
 
 def tripod_label(evaluation: dict) -> str:

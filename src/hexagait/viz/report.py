@@ -14,6 +14,7 @@ from hexagait.reward.choice import is_rule_base
 from hexagait.reward.surface import default_axes, reward_surface
 from hexagait.viz.figures import (
     METRICS_COLUMNS,
+    cycle_pairs,
     plot_cycle_footprints,
     plot_gait_diagram,
     plot_learning_curve,
@@ -49,7 +50,9 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
     for suffix in ("png", "svg"):
         if rules is not None and axes is not None:
             plot_reward_surface(reward_surface(rules, *axes), out / f"reward_surface.{suffix}")
-        plot_q_table(agent.q, agent.visits, out / f"q_table.{suffix}")
+        plot_q_table(
+            agent.q, agent.visits, agent.mask, out / f"q_table.{suffix}", cycle_pairs(evaluation)
+        )
         plot_trajectory(evaluation, out / f"trajectory.{suffix}")
         sensed = evaluation["learned"]["trajectory"]["sensed"][:32]
         plot_gait_diagram(sensed, evaluation["transition_s"], out / f"gait_diagram.{suffix}")
@@ -83,16 +86,35 @@ def _table(rows: list[tuple[str, object]]) -> str:
     return f"<table>{body}</table>"
 
 
-def write_report(run_dir: str | Path) -> Path:
-    """Figures, then the report page (the run evaluated first if it is not); returns its path."""
+def _video_html(run: RunDir, embed: bool) -> str:
+    """The run's video, linked beside the report or (``embed``) inside it; nothing if none."""
+    if not run.video_path.is_file():
+        return "<p>No video yet: <code>hexagait render RUN</code> writes walk.mp4 here.</p>"
+    if embed:
+        data = base64.b64encode(run.video_path.read_bytes()).decode()
+        source = f"data:video/mp4;base64,{data}"
+    else:
+        source = html.escape(run.video_path.name)
+    return (
+        f"<video controls autoplay muted loop playsinline width='640' src='{source}'>"
+        f"<a href='{html.escape(run.video_path.name)}'>walk.mp4</a></video>"
+    )
+
+
+def write_report(run_dir: str | Path, embed_video: bool = False) -> Path:
+    """Figures, then the report page (the run evaluated first if it is not); returns its path.
+
+    The video (``RUN/walk.mp4``) plays in the page, linked beside it, or with
+    ``embed_video`` inside it, so that the report stays one file.
+    """
     run = RunDir(run_dir).require()
     if not run.has_evaluation():
         evaluate_run(run.path)
     with run.lock():
-        return _write_page(run, make_figures(run.path))
+        return _write_page(run, make_figures(run.path), _video_html(run, embed_video))
 
 
-def _write_page(run: RunDir, pngs: dict[str, Path]) -> Path:
+def _write_page(run: RunDir, pngs: dict[str, Path], video: str) -> Path:
     evaluation = run.load_evaluation()
     converged = run.converged_at()
     learned, tripod = evaluation["learned"], evaluation["tripod"]
@@ -170,6 +192,7 @@ on the floor).{html.escape(_fault_sentence(faults))}</p>
 <h2>Key numbers</h2>{_table(key_numbers)}
 <h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
 <p>Convergence: {html.escape(paper)}.</p>
+<h2>The learned gait, walking</h2>{video}
 <h2>Figures</h2>{figures_html}
 <h2>What was run</h2><pre>{html.escape(config_text)}</pre>
 </body></html>

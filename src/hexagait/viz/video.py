@@ -71,11 +71,16 @@ def _write_video(path: Path, frames: list[np.ndarray], fps: int) -> None:
     atomic_write(path, lambda handle: handle.write(data))
 
 
-def render_run(run_dir: str | Path, path: str | Path, seconds: float = 12.0, fps: int = 25) -> int:
-    """Render a training run's greedy gait from s0 on its own robot; return the frames."""
-    agent, config = RunDir(run_dir).load_agent()
+def render_run(
+    run_dir: str | Path, path: str | Path | None = None, seconds: float = 12.0, fps: int = 25
+) -> tuple[int, Path]:
+    """Render a run's greedy gait from s0 on its own robot (to ``RUN/walk.mp4`` unless ``path``
+    says otherwise); return the frames and the file."""
+    run = RunDir(run_dir)
+    agent, config = run.load_agent()
+    target = Path(path) if path is not None else run.video_path
     env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
     try:
-        return render_policy(env, greedy_policy(agent, config.seed), path, seconds, fps)
+        return render_policy(env, greedy_policy(agent, config.seed), target, seconds, fps), target
     finally:
         env.close()

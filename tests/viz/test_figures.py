@@ -1,0 +1,51 @@
+import numpy as np
+
+from hexagait.learning.spaces import action_mask
+from hexagait.viz.figures import (
+    MASKED_RGBA,
+    UNEXPLORED_RGBA,
+    cycle_pairs,
+    plot_q_table,
+    q_table_rgba,
+)
+
+
+def test_the_q_table_keeps_masked_unexplored_and_explored_pairs_apart(tmp_path):
+    mask = action_mask("reduced")
+    q = np.where(mask, 2.0, -np.inf)  # optimistic initial values, as the default preset's
+    visits = np.zeros(mask.shape, dtype=int)
+    allowed = np.argwhere(mask)
+    (s1, a1), (s2, a2) = allowed[0], allowed[1]
+    q[s1, a1], q[s2, a2] = 0.5, -0.4
+    visits[s1, a1] = visits[s2, a2] = 3
+    rgba = q_table_rgba(q, visits, mask)
+    masked = np.argwhere(~mask)[0]
+    unexplored = allowed[2]
+    assert tuple(rgba[tuple(masked)]) == MASKED_RGBA
+    assert tuple(rgba[tuple(unexplored)]) == UNEXPLORED_RGBA
+    explored = {tuple(rgba[s1, a1]), tuple(rgba[s2, a2])}
+    assert explored.isdisjoint({MASKED_RGBA, UNEXPLORED_RGBA}) and len(explored) == 2
+    # High values yellow, low ones purple.
+    assert rgba[s1, a1][0] > rgba[s1, a1][2] and rgba[s2, a2][2] > rgba[s2, a2][0]
+    path = plot_q_table(q, visits, mask, tmp_path / "q.png", [(int(s1), int(a1))])
+    from matplotlib.image import imread
+
+    assert imread(path).shape[1] >= 2 * 729  # at least one pixel a pair in each table
+
+
+def test_the_cycle_pairs_are_the_commands_given_in_each_cycle_state():
+    evaluation = {
+        "learned": {
+            "cycle": ["BLBLBL", "FBFBFB"],
+            "trajectory": {
+                "sensed": ["FBFBFB", "BLBLBL", "FBFBFB"],
+                "commanded": ["FBFBFB", "BLBLBL", "FBFBFB"],
+            },
+        }
+    }
+    from hexagait.states import parse_state
+
+    assert cycle_pairs(evaluation) == [
+        (parse_state("BLBLBL"), parse_state("FBFBFB")),
+        (parse_state("FBFBFB"), parse_state("BLBLBL")),
+    ]
