@@ -1,5 +1,9 @@
 import csv
 import io
+import os
+import shutil
+import subprocess
+import sys
 
 import pytest
 from typer.testing import CliRunner
@@ -228,3 +232,33 @@ def test_report_draws_the_surface_of_rules_without_tilt(tmp_path):
     Trainer.create(config, run).run()
     runner.invoke(app, ["evaluate", str(run), "--transitions", "8"])
     assert "reward_surface" in make_figures(run)
+
+
+def test_view_without_a_display_says_so_in_one_sentence(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    result = runner.invoke(app, ["view", "runs/none"])
+    assert result.exit_code == 2
+    assert result.output.strip() == (
+        "error: hexagait view needs a display and DISPLAY is not set: run it on a desktop, "
+        "or render a video instead (hexagait render RUN)"
+    )
+
+
+@pytest.mark.skipif(
+    not shutil.which("xvfb-run") and not os.environ.get("CI"), reason="needs Debian's xvfb"
+)
+def test_view_plays_the_gait_in_mujocos_viewer_under_a_virtual_display(tmp_path):
+    run = tmp_path / "run"
+    args = ["train", "--out", str(run), "--robots", "8", "--iterations", "256"]
+    assert runner.invoke(app, args).exit_code == 0
+    environment = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MUJOCO_GL")}
+    command = ["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", sys.executable, "-m", "hexagait"]
+    result = subprocess.run(
+        [*command, "view", str(run), "--transitions", "3"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=environment,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "walked 3 transitions" in result.stdout

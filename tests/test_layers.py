@@ -19,7 +19,7 @@ LAYERS = (
     ("hexagait.analysis",),
     ("hexagait.experiments",),
     ("hexagait.viz",),
-    ("hexagait.cli", "hexagait.__main__"),
+    ("hexagait.cli", "hexagait.cli_io", "hexagait.__main__"),
 )
 """Lowest first; a module is in the layer of the longest prefix that names it."""
 

@@ -3,16 +3,13 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.markup import escape
 
 from hexagait import states as st
+from hexagait.cli_io import console, opt, say, user_errors
 from hexagait.scenario import Scenario
 
 if TYPE_CHECKING:
@@ -24,51 +21,12 @@ app = typer.Typer(
     rich_markup_mode=None,  # help texts show [train] and [[rules]] as written
     help="Learn and analyse six-legged walking gaits: MuJoCo physics, Q-learning, fuzzy rewards.",
 )
-console = Console(highlight=False)
-err_console = Console(stderr=True, highlight=False)
-
-USAGE_ERROR = 2
-
-
-def opt(help_text: str, *names: str) -> typer.models.OptionInfo:
-    """An option with its help text (and flag names, where they differ from the parameter)."""
-    return typer.Option(*names, help=help_text)
-
-
-FaultOption = Annotated[
-    list[str] | None, typer.Option(help="A broken leg, LEG:stuck|weak[:F]|missing (repeatable).")
-]
+FaultOption = Annotated[list[str] | None, opt("A broken leg: LEG:stuck|weak[:F]|missing.")]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
 RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
 RulesOption = Annotated[
-    str, typer.Option("--rules", help="Rule file (.toml), or fuzzy (default), straight or crisp.")
+    str, opt("Rule file (.toml), or fuzzy (default), straight or crisp.", "--rules")
 ]
-
-
-def say(text: str) -> None:
-    """Print plain text: nothing in it is read as markup."""
-    console.print(escape(text), soft_wrap=True)
-
-
-@contextmanager
-def user_errors(*parameters: str) -> Iterator[None]:
-    """A bad input or unwritable path becomes one sentence on stderr and exit code 2.
-
-    A library error that starts with one of the command's ``parameters``
-    names its flag instead (``repeats`` -> ``--repeats``).
-    """
-    try:
-        yield
-    except (ValueError, OSError) as exc:
-        if isinstance(exc, OSError):
-            message = f"cannot use {exc.filename}: {exc.strerror}"
-        else:
-            message = str(exc)
-            for name in parameters:
-                if message.startswith(f"{name} "):
-                    message = "--" + name.replace("_", "-") + message[len(name) :]
-        err_console.print(f"[bold red]error:[/] {escape(message)}", soft_wrap=True)
-        raise typer.Exit(USAGE_ERROR) from None
 
 
 @app.command()
@@ -84,11 +42,9 @@ def model(out: Annotated[Path, opt("Folder for hexapod.xml and scene.xml.")]) ->
 
 @app.command()
 def states(
-    state: Annotated[
-        str | None, typer.Argument(help="A state: index 0..728 or six letters of L, F, B.")
-    ] = None,
-    all_states: Annotated[bool, typer.Option("--all", help="Every state.")] = False,
-    as_csv: Annotated[bool, typer.Option("--csv", help="CSV on stdout.")] = False,
+    state: Annotated[str | None, typer.Argument(help="Index 0..728 or six of L, F, B.")] = None,
+    all_states: Annotated[bool, opt("Every state.", "--all")] = False,
+    as_csv: Annotated[bool, opt("CSV on stdout.", "--csv")] = False,
 ) -> None:
     """Show a state's legs, stance set and static stability margin, or the whole table."""
     with user_errors():
@@ -260,8 +216,8 @@ def report(
 
     with user_errors(), console.status("figures and report"):
         page = write_report(run, embed_video)
-    say(f"report: {page} (figures in {RunDir(run).figures_dir})")
-    say("\n".join(describe_evaluation(RunDir(run).load_evaluation())[:2]))
+    lines = describe_evaluation(RunDir(run).load_evaluation())[:2]
+    say("\n".join([f"report: {page} (figures in {RunDir(run).figures_dir})", *lines]))
 
 
 @app.command()
@@ -280,6 +236,18 @@ def render(
         except RuntimeError as exc:  # no GL: the message says what to install
             raise ValueError(str(exc)) from None
     say(f"wrote {out}: {frames} frames at {fps} fps")
+
+
+@app.command()
+def view(
+    run: RunArgument,
+    transitions: Annotated[int | None, opt("Stop after this many (default: when closed).")] = None,
+) -> None:
+    """Watch the learned gait live in MuJoCo's viewer, from s0 and then cycling."""
+    from hexagait.viz.viewer import view_run
+
+    with user_errors("transitions"):
+        say(f"walked {view_run(run, transitions)} transitions")
 
 
 @app.command()
