@@ -22,7 +22,17 @@ from hexagait.states import state_string
 Policy = Callable[[int], int]
 """A policy maps the sensed state to the commanded one."""
 
-_MEASURED = ("x", "y", "yaw_deg", "tilt_deg", "min_height", "body_contact", "fallen", "unstable")
+_MEASURED = (
+    "x",
+    "y",
+    "yaw_deg",
+    "tilt_deg",
+    "min_height",
+    "body_contact",
+    "fallen",
+    "unstable",
+    "foot_slip_m",
+)
 """``info`` keys a walk keeps from each transition."""
 
 
@@ -49,6 +59,8 @@ class Walk:
     body_contact: np.ndarray
     fallen: np.ndarray
     unstable: np.ndarray
+    foot_slip_m: np.ndarray
+    """Per transition and leg (T, 6): ground distance moved while loaded."""
     transition_s: float
 
     @property

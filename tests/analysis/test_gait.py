@@ -55,3 +55,21 @@ def test_gait_cycle_of_a_walk():
     cycle = gait_cycle(walk, start=0)
     assert sorted(cycle) == sorted(tripod) and cycle[0] == min(tripod)
     assert gait_cycle([1, 2, 3], start=0) == ()
+
+
+def test_the_scripted_tripod_does_not_slide_and_a_dragging_walk_does():
+    from hexagait.analysis.gait import foot_slip
+    from hexagait.env import HexapodGaitEnv
+    from hexagait.gaits import scripted_policy
+    from hexagait.walk import walk_policy
+
+    tripod = cycle_states(GAITS["tripod"])
+    walk = walk_policy(HexapodGaitEnv(), scripted_policy(tripod), 12, tripod[-1])
+    slip = foot_slip(walk.foot_slip_m, 4)
+    assert not slip["sliding"] and slip["dragging_transitions_per_cycle"] == 0.0
+    assert all(0.0 < m < 0.02 for m in slip["per_cycle_m"])  # rolling feet, nothing dragged
+    drag = [parse_state("FFFBFB"), parse_state("FBFBFB")]  # L2 dragged forward, then back
+    walk = walk_policy(HexapodGaitEnv(), scripted_policy(drag), 8, parse_state("FBFBFB"))
+    slip = foot_slip(walk.foot_slip_m, 2)
+    assert slip["sliding"] and "L2" in slip["dragged_legs"]
+    assert slip["dragging_transitions_per_cycle"] >= 1.0

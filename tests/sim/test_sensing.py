@@ -23,3 +23,21 @@ def test_yaw_from_quaternion_and_wrap():
     np.testing.assert_allclose(
         wrap_deg(np.array([190.0, -190.0, 180.0, 10.0])), [-170, 170, 180, 10]
     )
+
+
+def test_foot_slip_is_zero_holding_a_pose_and_a_dragged_foot_slides():
+    import numpy as np
+
+    from hexagait import states as st
+    from hexagait.analysis.gait import SLIP_THRESHOLD_M
+    from hexagait.sim.simulator import TransitionSimulator
+
+    sim = TransitionSimulator(2)
+    sim.reset(np.arange(2), np.full(2, st.parse_state("FBFBFB")))
+    held = sim.step(np.full(2, st.parse_state("FBFBFB")))
+    assert held.foot_slip_m.max() < 1e-6  # zero but for float noise (1e-9 m)
+    dragged = sim.step(np.array([st.parse_state("FFFBFB"), st.parse_state("FBFBFB")]))
+    l2 = st.LEGS.index("L2")
+    assert dragged.foot_slip_m[0, l2] > SLIP_THRESHOLD_M  # L2 dragged BACK -> FRONT
+    assert np.all(np.delete(dragged.foot_slip_m[0], l2) < SLIP_THRESHOLD_M)
+    assert dragged.foot_slip_m[1].max() < 1e-6  # still holding

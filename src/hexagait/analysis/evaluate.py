@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from hexagait.analysis.gait import analyse_cycle, stride
+from hexagait.analysis.gait import analyse_cycle, foot_slip, stride
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import tripod_from_s0
 from hexagait.learning.agent import QAgent, greedy_policy
@@ -32,6 +32,7 @@ def _trajectory(walk: Walk) -> dict[str, list]:
         "tilt_deg": walk.tilt_deg.tolist(),
         "sensed": [state_string(s) for s in walk.sensed],
         "commanded": [state_string(s) for s in walk.commanded],
+        "foot_slip_m": walk.foot_slip_m.tolist(),
     }
 
 
@@ -46,9 +47,14 @@ def describe_walk(walk: Walk, body_length_m: float) -> dict[str, object]:
         start = walk.transitions - whole
         cycle_speed = walk.speed_m_s(skip=start) if whole else summary.speed_m_s
         length_m, period_s = stride(cycle, cycle_speed, walk.transition_s)
+        slip = foot_slip(walk.foot_slip_m[start:] if whole else walk.foot_slip_m, len(cycle))
+        gait = analyse_cycle(cycle).as_dict()
+        if slip["sliding"]:
+            gait["gait_class"] += ", sliding"
         out.update(
             {
-                "gait": analyse_cycle(cycle).as_dict(),
+                "gait": gait,
+                "foot_slip": slip,
                 "cycle_speed_m_s": cycle_speed,
                 "stride_length_m": length_m,
                 "stride_period_s": period_s,

@@ -133,3 +133,31 @@ def stride(
     if not _swing_matrix(cycle).any():
         return None, period_s
     return speed_m_s * period_s, period_s
+
+
+SLIP_THRESHOLD_M = 0.020
+"""A foot slips in a transition when it moves more than this along the ground while loaded.
+
+Measured (``Measurements.foot_slip_m``): a planted foot of the scripted gaits
+moves at most 8 mm a transition (tripod and wave; 11 mm in the tetrapod), the
+sphere foot rolling and the contacts giving a little; a foot dragged on the
+ground while the others hold (FBFBFB -> FFFBFB drags L2) moves 31 to 32 mm.
+20 mm lies between the two with room on both sides.
+"""
+
+
+def foot_slip(slip_m: np.ndarray, cycle_length: int) -> dict[str, object]:
+    """Per leg, the ground distance moved while loaded per cycle, and the dragging transitions.
+
+    ``slip_m`` (T, 6) covers whole cycles of ``cycle_length`` transitions.
+    A transition drags a foot when that foot slips more than ``SLIP_THRESHOLD_M``.
+    """
+    cycles = max(1, len(slip_m) // cycle_length)
+    dragging = slip_m > SLIP_THRESHOLD_M
+    return {
+        "threshold_m": SLIP_THRESHOLD_M,
+        "per_cycle_m": (slip_m.sum(axis=0) / cycles).tolist(),
+        "dragging_transitions_per_cycle": float(dragging.any(axis=1).sum() / cycles),
+        "dragged_legs": [leg for leg, d in zip(LEGS, dragging.any(axis=0), strict=True) if d],
+        "sliding": bool(dragging.any()),
+    }

@@ -74,6 +74,11 @@ class Measurements:
         The physics diverged; the robot was reset and its motion is reported as zero.
     foot_force_n:
         Foot touch readings at the end, shape (N, 6).
+    foot_slip_m:
+        How far each foot moved along the ground while loaded (its touch
+        sensor above the contact threshold at both ends of a physics step),
+        summed over the transition, shape (N, 6). A planted foot barely moves;
+        a foot dragged on the ground moves by up to a stroke.
     """
 
     x: np.ndarray
@@ -94,15 +99,15 @@ class Measurements:
     fallen: np.ndarray
     unstable: np.ndarray
     foot_force_n: np.ndarray
+    foot_slip_m: np.ndarray
 
-    def robot(self, i: int) -> dict[str, float | int | bool]:
-        """Scalar measurements of robot ``i`` as plain Python values (for an ``info`` dict)."""
-        out: dict[str, float | int | bool] = {}
+    def robot(self, i: int) -> dict[str, float | int | bool | np.ndarray]:
+        """Measurements of robot ``i`` (for an ``info`` dict): plain Python scalars, and the
+        per-leg ones as arrays (6,)."""
+        out: dict[str, float | int | bool | np.ndarray] = {}
         for f in fields(self):
             value = getattr(self, f.name)[i]
-            if f.name == "foot_force_n":
-                continue
-            out[f.name] = value.item()
+            out[f.name] = value.copy() if np.ndim(value) else value.item()
         return out
 
 
@@ -121,6 +126,25 @@ def neutral_x_m(geometry: HexapodGeometry) -> np.ndarray:
     """Each foot's neutral point along the body's x axis, shape (6,): FRONT is ahead of it."""
     targets = foot_targets_m(geometry)
     return 0.5 * (targets[:, LegState.FRONT, 0] + targets[:, LegState.BACK, 0])
+
+
+def rotate(quat: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Vectors (..., 3) rotated by unit quaternions (..., 4) ``(w, x, y, z)``."""
+    w, axis = quat[..., :1], quat[..., 1:]
+    twice = 2.0 * np.cross(axis, vectors)
+    return vectors + w * twice + np.cross(axis, twice)
+
+
+def foot_slip_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) -> np.ndarray:
+    """Ground distance each foot moves while loaded, summed over a trajectory, (N, 6).
+
+    ``qpos`` (N, K, nq) gives the torso's world pose, ``foot_torso_m``
+    (N, K, 6, 3) the feet in the torso frame, ``loaded`` (N, K, 6) whether
+    each foot carries load; a step counts where it does at both of its ends.
+    """
+    world = qpos[:, :, None, :3] + rotate(qpos[:, :, None, 3:7], foot_torso_m)
+    step = np.linalg.norm(np.diff(world[..., :2], axis=1), axis=-1)  # (N, K-1, 6)
+    return np.sum(np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0), axis=1)
 
 
 def sense_states(
@@ -195,4 +219,9 @@ def measure(
         fallen=completed & (tilt_deg > fall_tilt_deg),
         unstable=~completed,
         foot_force_n=foot_force,
+        foot_slip_m=foot_slip_m(
+            qpos,
+            sensordata[:, :, layout.foot_position],
+            sensordata[:, :, layout.foot_touch] > contact_force_threshold_n,
+        ),
     )

@@ -9,6 +9,7 @@ import numpy as np
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.patches import Polygon, Rectangle
 
+from hexagait.analysis.gait import SLIP_THRESHOLD_M
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS, LegState
@@ -193,9 +194,18 @@ def plot_trajectory(evaluation: dict, path: str | Path, every: int = 8) -> Path:
 
 
 def plot_gait_diagram(
-    sensed: list[str], transition_s: float, path: str | Path, title: str = "Gait diagram"
+    sensed: list[str],
+    transition_s: float,
+    path: str | Path,
+    title: str = "Gait diagram",
+    slip_m: list[list[float]] | None = None,
 ) -> Path:
-    """Stance bars per leg over time (legs top to bottom in the standard order)."""
+    """Stance bars per leg over time (legs top to bottom in the standard order).
+
+    With ``slip_m`` (per transition and leg), a transition in which a foot
+    slips more than ``SLIP_THRESHOLD_M`` along the ground is marked red and
+    hatched on that leg's row.
+    """
     legs = np.array(
         [[ch != "L" for ch in s] for s in sensed]
     )  # (T, 6) stance at each transition end
@@ -209,6 +219,37 @@ def plot_gait_diagram(
             if legs[t, row] and previous[t]
         ]
         axes.broken_barh(spans, (len(LEGS) - 1 - row - 0.35, 0.7), color="tab:green")
+        if slip_m is not None:
+            slipped = [
+                (t * transition_s, transition_s)
+                for t, step in enumerate(slip_m[: len(sensed)])
+                if step[row] > SLIP_THRESHOLD_M
+            ]
+            axes.broken_barh(
+                slipped,
+                (len(LEGS) - 1 - row - 0.35, 0.7),
+                facecolor="tab:red",
+                edgecolor="darkred",
+                hatch="///",
+                alpha=0.8,
+            )
+    if slip_m is not None:
+        axes.legend(
+            handles=[
+                Rectangle((0, 0), 1, 1, color="tab:green", label="stance"),
+                Rectangle(
+                    (0, 0),
+                    1,
+                    1,
+                    facecolor="tab:red",
+                    hatch="///",
+                    label=f"foot slides > {SLIP_THRESHOLD_M * 1e3:.0f} mm",
+                ),
+            ],
+            loc="upper right",
+            fontsize=8,
+            framealpha=0.9,
+        )
     axes.set_yticks(range(len(LEGS)), list(reversed(LEGS)))
     axes.set_xlabel("time (s)")
     axes.set_ylabel("leg")

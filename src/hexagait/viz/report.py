@@ -54,8 +54,13 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
             agent.q, agent.visits, agent.mask, out / f"q_table.{suffix}", cycle_pairs(evaluation)
         )
         plot_trajectory(evaluation, out / f"trajectory.{suffix}")
-        sensed = evaluation["learned"]["trajectory"]["sensed"][:32]
-        plot_gait_diagram(sensed, evaluation["transition_s"], out / f"gait_diagram.{suffix}")
+        walk = evaluation["learned"]["trajectory"]
+        plot_gait_diagram(
+            walk["sensed"][:32],
+            evaluation["transition_s"],
+            out / f"gait_diagram.{suffix}",
+            slip_m=walk.get("foot_slip_m"),
+        )
         plot_learning_curve(
             run.read_metrics(METRICS_COLUMNS),
             out / f"learning_curve.{suffix}",
@@ -76,6 +81,17 @@ def _fault_sentence(faults: list[str]) -> str:
     return (
         f" The robot learned and walked with broken legs ({', '.join(faults)}); "
         "the tripod walked on the healthy robot."
+    )
+
+
+def _slip_text(slip: dict | None) -> str:
+    if not slip:
+        return "-"
+    legs = ", ".join(f"{m * 1e3:.0f}" for m in slip["per_cycle_m"])
+    dragged = ", ".join(slip["dragged_legs"]) or "none"
+    return (
+        f"{legs} mm; {slip['dragging_transitions_per_cycle']:.1f} transitions a cycle drag a foot "
+        f"(> {slip['threshold_m'] * 1e3:.0f} mm; legs: {dragged})"
     )
 
 
@@ -139,6 +155,14 @@ def _write_page(run: RunDir, pngs: dict[str, Path], video: str) -> Path:
             else f"{learned['stride_length_m']:.3f} m in {learned['stride_period_s']:.2f} s",
         ),
         ("duty factors (L1..R3)", ", ".join(f"{d:.2f}" for d in gait.get("duty_factor", []))),
+        (
+            "foot slip per cycle, loaded (L1..R3)",
+            _slip_text(learned.get("foot_slip")),
+        ),
+        (
+            "scripted tripod's foot slip per cycle",
+            _slip_text(tripod.get("foot_slip")),
+        ),
         (
             "stability margin along the cycle",
             "-"
