@@ -23,6 +23,7 @@ app = typer.Typer(
 )
 FaultOption = Annotated[list[str] | None, opt("A broken leg: LEG:stuck|weak[:F]|missing.")]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
+RunOrSweep = Annotated[Path, typer.Argument(help="A training run or a sweep's folder.")]
 RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
 RulesOption = Annotated[
     str, opt("Rule file (.toml), or fuzzy (default), straight or crisp.", "--rules")
@@ -207,13 +208,19 @@ def evaluate(
 
 @app.command()
 def report(
-    run: RunArgument, embed_video: Annotated[bool, opt("Put walk.mp4 inside the page.")] = False
+    run: RunOrSweep, embed_video: Annotated[bool, opt("Put walk.mp4 inside the page.")] = False
 ) -> None:
-    """Write the run's figures (PNG, SVG) and a self-contained report.html."""
+    """Write a run's figures (PNG, SVG) and a self-contained report.html, or a sweep's page."""
     from hexagait.analysis.evaluate import describe_evaluation
+    from hexagait.experiments.sweep import SWEEP_FILE
     from hexagait.learning.rundir import RunDir
     from hexagait.viz.report import write_report
+    from hexagait.viz.sweep_report import write_sweep_report
 
+    if (run / SWEEP_FILE).is_file():
+        with user_errors(), console.status("the sweep's report"):
+            say(f"sweep report: {write_sweep_report(run)}")
+        return
     with user_errors(), console.status("figures and report"):
         page = write_report(run, embed_video)
     lines = describe_evaluation(RunDir(run).load_evaluation())[:2]

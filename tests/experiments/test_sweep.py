@@ -132,3 +132,15 @@ def test_a_task_stopped_with_a_checkpoint_continues_where_it_stopped(tmp_path):
     assert (tmp_path / "sweep" / name / "agent.npz").read_bytes() == (
         tmp_path / "whole" / "agent.npz"
     ).read_bytes()
+
+
+def test_the_sweep_report_lists_every_configuration(local_sweep):
+    from hexagait.viz.sweep_report import write_sweep_report
+
+    out, rows, _ = local_sweep
+    page = write_sweep_report(out).read_text()
+    for configuration in {r["configuration"] for r in rows}:
+        assert f"<td>{configuration}</td>" in page
+        assert f"{configuration}: gait diagram" in page
+    assert page.count("data:image/png;base64,") == 1 + 2  # the curves, a diagram each
+    assert "| configuration | seeds |" in page  # the markdown table for docs/results.md

@@ -241,35 +241,69 @@ def _run_on_ray(
             ray.shutdown()
 
 
-def summary_table(rows: list[dict[str, object]]) -> str:
-    """A markdown table: per configuration, mean and range over its finished seeds."""
-    groups: dict[str, list[dict[str, object]]] = {}
+SUMMARY_COLUMNS = (
+    "configuration",
+    "seeds",
+    "iterations to converge",
+    "learned / healthy tripod",
+    "heading drift deg",
+    "falls",
+    "gait class",
+)
+
+
+def groups(rows: list[dict[str, object]]) -> dict[str, list[dict[str, object]]]:
+    """The finished rows of each configuration, in grid order."""
+    out: dict[str, list[dict[str, object]]] = {}
     for row in rows:
         if row["status"] == "done":
-            groups.setdefault(str(row["configuration"]), []).append(row)
-    lines = [
-        "| configuration | seeds | iterations to converge | learned / healthy tripod | "
-        "heading drift deg | falls | gait class |",
-        "|---|---|---|---|---|---|---|",
-    ]
+            out.setdefault(str(row["configuration"]), []).append(row)
+    return out
 
-    def spread(values: list[float], fmt: str) -> str:
-        if not values:
-            return "-"
-        mean = sum(values) / len(values)
-        return f"{mean:{fmt}} ({min(values):{fmt}} to {max(values):{fmt}})"
 
-    for name, group in groups.items():
+def _spread(values: list[float], fmt: str) -> str:
+    if not values:
+        return "-"
+    mean = sum(values) / len(values)
+    return f"{mean:{fmt}} ({min(values):{fmt}} to {max(values):{fmt}})"
+
+
+def summary_rows(rows: list[dict[str, object]]) -> list[tuple[str, ...]]:
+    """Per configuration, mean and range over its finished seeds (``SUMMARY_COLUMNS``)."""
+    out = []
+    for name, group in groups(rows).items():
         converged = [float(r["converged_at"]) for r in group if r["converged_at"] != ""]
-        classes = sorted({str(r["gait_class"]) for r in group})
-        lines.append(
-            f"| {name} | {len(group)} | {spread(converged, ',.0f')} "
-            f"({len(converged)} of {len(group)} converged) "
-            f"| {spread([float(r['speed_ratio']) for r in group], '.3f')} "
-            f"| {spread([float(r['heading_drift_deg']) for r in group], '+.1f')} "
-            f"| {sum(int(r['falls']) for r in group)} | {', '.join(classes)} |"
+        out.append(
+            (
+                name,
+                str(len(group)),
+                f"{_spread(converged, ',.0f')} ({len(converged)} of {len(group)} converged)",
+                _spread([float(r["speed_ratio"]) for r in group], ".3f"),
+                _spread([float(r["heading_drift_deg"]) for r in group], "+.1f"),
+                str(sum(int(r["falls"]) for r in group)),
+                ", ".join(sorted({str(r["gait_class"]) for r in group})),
+            )
         )
+    return out
+
+
+def summary_table(rows: list[dict[str, object]]) -> str:
+    """A markdown table: per configuration, mean and range over its finished seeds."""
+    lines = [
+        "| " + " | ".join(SUMMARY_COLUMNS) + " |",
+        "|" + "---|" * len(SUMMARY_COLUMNS),
+    ]
+    lines += ["| " + " | ".join(row) + " |" for row in summary_rows(rows)]
     return "\n".join(lines)
+
+
+def read_rows(sweep_dir: str | Path) -> list[dict[str, object]]:
+    """The rows of a sweep's ``sweep.csv`` (a ValueError when the folder is no sweep)."""
+    path = Path(sweep_dir) / SWEEP_FILE
+    if not path.is_file():
+        raise ValueError(f"{sweep_dir} is not a sweep (no {SWEEP_FILE})")
+    with open(path, newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
 
 
 def write_rows(path: Path, rows: list[dict[str, object]]) -> None:

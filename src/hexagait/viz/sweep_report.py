@@ -1,0 +1,144 @@
+"""``SWEEP/report.html``: a sweep on one self-contained page.
+
+The table (mean and range over seeds per configuration, the search's best
+where a ``SWEEP/<configuration>.optimum.json`` from ``hexagait optimum --out``
+sits beside it), the learning curves overlaid, each configuration's gait
+diagram, links to the run reports, and the table again as markdown for
+docs/results.md.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from hexagait.atomic import atomic_write_text
+from hexagait.experiments.sweep import SUMMARY_COLUMNS, groups, read_rows, summary_rows
+from hexagait.experiments.sweep import summary_table as markdown_table
+from hexagait.learning.rundir import RunDir
+from hexagait.viz.figures import plot_gait_diagram
+from hexagait.viz.style import plt, save_figure
+
+SWEEP_REPORT_FILE = "report.html"
+
+
+def _embedded(draw: Callable[[Path], Path]) -> str:
+    """A figure drawn by ``draw(path)`` into a temporary PNG, as base64 for a data URI."""
+    with tempfile.TemporaryDirectory() as tmp:
+        return base64.b64encode(draw(Path(tmp) / "figure.png").read_bytes()).decode()
+
+
+def _image(data: str, caption: str) -> str:
+    return (
+        f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,{data}'>"
+        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+    )
+
+
+def _plot_learning_curves(sweep: Path, by_configuration: dict[str, list[dict]], path: Path) -> Path:
+    figure, axes = plt.subplots(figsize=(10, 4.5))
+    for name, rows in by_configuration.items():
+        curves = []
+        for row in rows:
+            metrics = RunDir(sweep / str(row["name"])).read_metrics(
+                ("iteration", "greedy_speed_m_s")
+            )
+            tripod = float(row["tripod_speed_m_s"])
+            curves.append((metrics["iteration"], metrics["greedy_speed_m_s"] / tripod))
+        length = min(len(c[0]) for c in curves)
+        mean = np.mean([c[1][:length] for c in curves], axis=0)
+        axes.plot(curves[0][0][:length], mean, label=f"{name} ({len(curves)} seeds)")
+    axes.axhline(1.0, color="0.4", linestyle="--", linewidth=1, label="healthy tripod")
+    axes.set_xlabel("iteration")
+    axes.set_ylabel("greedy gait speed / tripod (mean over seeds)")
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=8)
+    return save_figure(figure, path)
+
+
+def _gait_diagram(sweep: Path, name: str, row: dict) -> str:
+    evaluation = RunDir(sweep / str(row["name"])).load_evaluation()
+    walk = evaluation["learned"]["trajectory"]
+    data = _embedded(
+        lambda path: plot_gait_diagram(
+            walk["sensed"][:32],
+            evaluation["transition_s"],
+            path,
+            title=f"{name}, seed {row['seed']}",
+            slip_m=walk.get("foot_slip_m"),
+        )
+    )
+    return _image(data, f"{name}: gait diagram")
+
+
+def _search_best(sweep: Path, name: str) -> str:
+    path = sweep / f"{name}.optimum.json"
+    if not path.is_file():
+        return "-"
+    best = json.loads(path.read_text(encoding="utf-8")).get("reward")
+    if not best:
+        return "no safe cycle"
+    return f"{best['speed_ratio']:.3f} ({best['walked']['heading_drift_deg']:+.1f} deg)"
+
+
+def write_sweep_report(sweep_dir: str | Path) -> Path:
+    """Write ``SWEEP/report.html`` from the sweep's rows and runs; return its path."""
+    sweep = Path(sweep_dir)
+    rows = read_rows(sweep)
+    by_configuration = groups(rows)
+    if not by_configuration:
+        raise ValueError(f"{sweep} has no finished run yet")
+    header = "".join(
+        f"<th>{html.escape(c)}</th>" for c in (*SUMMARY_COLUMNS, "best by search", "runs")
+    )
+    body = ""
+    for summary in summary_rows(rows):
+        name = summary[0]
+        links = " ".join(
+            f"<a href='{html.escape(str(r['name']))}/report.html'>seed {r['seed']}</a>"
+            if (sweep / str(r["name"]) / "report.html").is_file()
+            else f"seed {r['seed']}"
+            for r in by_configuration[name]
+        )
+        cells = "".join(f"<td>{html.escape(c)}</td>" for c in (*summary, _search_best(sweep, name)))
+        body += f"<tr>{cells}<td>{links}</td></tr>"
+    failed = [r for r in rows if r["status"] != "done"]
+    failed_text = f"; {len(failed)} failed" if failed else ""
+    diagrams = "".join(_gait_diagram(sweep, n, g[0]) for n, g in by_configuration.items())
+    curves = _image(
+        _embedded(lambda path: _plot_learning_curves(sweep, by_configuration, path)),
+        "Greedy gait speed against iterations, mean over seeds, per configuration",
+    )
+    page = f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>hexagait sweep {html.escape(sweep.name)}</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 1200px; margin: 2em auto; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
+th, td {{ text-align: left; padding: 0.25em 0.6em; border-bottom: 1px solid #ddd; }}
+figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
+figcaption {{ color: #555; font-size: 0.9em; }}
+pre {{ background: #f4f4f4; padding: 0.6em; overflow-x: auto; }}
+</style>
+<script>
+window.addEventListener("load", () => {{
+  const ok = [...document.images].every(i => i.complete && i.naturalWidth > 0);
+  document.body.dataset.images = ok ? "loaded" : "broken";
+}});
+</script></head><body>
+<h1>hexagait sweep <code>{html.escape(sweep.name)}</code></h1>
+<p>{len(rows)} runs in {len(by_configuration)} configurations{failed_text}.
+Mean (min to max) over the seeds; speed against the healthy robot's scripted
+tripod, from s0, 120 transitions.</p>
+<table><tr>{header}</tr>{body}</table>
+<h2>Learning curves</h2>{curves}
+<h2>Gait diagrams (first seed of each configuration)</h2>{diagrams}
+<h2>The table as markdown (docs/results.md)</h2><pre>{html.escape(markdown_table(rows))}</pre>
+</body></html>
+"""
+    return atomic_write_text(sweep / SWEEP_REPORT_FILE, page)
