@@ -259,6 +259,30 @@ def plot_gait_diagram(
     return save_figure(figure, path)
 
 
+def plot_foot_slip(evaluation: dict, path: str | Path) -> Path:
+    """Per leg, how far its foot slides while loaded per cycle: learned gait and tripod."""
+    figure, axes = plt.subplots(figsize=(8, 3.6))
+    positions = np.arange(len(LEGS))
+    walks = (
+        ("learned", "learned gait", "tab:blue"),
+        ("tripod", tripod_label(evaluation), "tab:orange"),
+    )
+    for offset, (key, label, color) in zip((-0.2, 0.2), walks, strict=True):
+        slip = evaluation[key].get("foot_slip")
+        if slip:
+            per_cycle_mm = np.array(slip["per_cycle_m"]) * 1e3
+            axes.bar(positions + offset, per_cycle_mm, width=0.4, color=color, label=label)
+    axes.set_xticks(positions, LEGS)
+    axes.set_ylabel("slide while loaded (mm a cycle)")
+    axes.set_title(
+        f"Foot slip (a transition drags a foot past {SLIP_THRESHOLD_M * 1e3:.0f} mm; "
+        "planted feet roll a few mm)"
+    )
+    axes.grid(axis="y", alpha=0.3)
+    axes.legend(fontsize=8)
+    return save_figure(figure, path)
+
+
 METRICS_COLUMNS = ("iteration", "mean_reward", "greedy_speed_m_s", "max_abs_dq", "explored_pairs")
 """The metrics.csv columns the learning curve draws."""
 

@@ -16,6 +16,7 @@ from hexagait.viz.figures import (
     METRICS_COLUMNS,
     cycle_pairs,
     plot_cycle_footprints,
+    plot_foot_slip,
     plot_gait_diagram,
     plot_learning_curve,
     plot_q_table,
@@ -29,7 +30,8 @@ FIGURES = (
     ("reward_surface", "The reward over two inputs: forward progress and tilt, the paper's Fig. 4"),
     ("q_table", "Q values and explored state-action pairs (the paper's Fig. 7)"),
     ("trajectory", "Evaluated trajectories (the paper's Fig. 8)"),
-    ("gait_diagram", "Gait diagram of the learned policy"),
+    ("gait_diagram", "Gait diagram of the learned policy (red: a foot sliding on the ground)"),
+    ("foot_slip", "Foot slip per leg and cycle, learned gait and scripted tripod"),
     ("learning_curve", "Learning curve"),
     ("cycle_footprints", "The learned gait cycle"),
 )
@@ -69,6 +71,7 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
             tripod_name=tripod_label(evaluation),
         )
         plot_cycle_footprints(evaluation["learned"]["cycle"], out / f"cycle_footprints.{suffix}")
+        plot_foot_slip(evaluation, out / f"foot_slip.{suffix}")
     for name, _ in FIGURES:
         if (out / f"{name}.png").is_file():
             pngs[name] = out / f"{name}.png"
