@@ -68,6 +68,7 @@ def test_each_figure_is_drawn_with_labelled_axes(run, name):
         "gait_diagram": ["time (s)", "leg"],
         "learning_curve": ["iterations", "speed (m/s)", "mean reward"],
         "cycle_footprints": ["x (m)", "y (m)"],
+        "foot_slip": ["slide while loaded (mm a cycle)", "R3", "scripted tripod"],
     }[name]
     for label in labels:
         assert label in svg, f"{name}: no {label!r}"
