@@ -41,3 +41,23 @@ def test_foot_slip_is_zero_holding_a_pose_and_a_dragged_foot_slides():
     assert dragged.foot_slip_m[0, l2] > SLIP_THRESHOLD_M  # L2 dragged BACK -> FRONT
     assert np.all(np.delete(dragged.foot_slip_m[0], l2) < SLIP_THRESHOLD_M)
     assert dragged.foot_slip_m[1].max() < 1e-6  # still holding
+
+
+def test_foot_slip_rotates_the_feet_as_mujoco_does():
+    import mujoco
+    import numpy as np
+
+    from hexagait.sim.sensing import foot_slip_m
+
+    rng = np.random.default_rng(3)
+    qpos = rng.normal(size=(2, 5, 7))
+    qpos[..., 3:7] /= np.linalg.norm(qpos[..., 3:7], axis=-1, keepdims=True)
+    feet = rng.normal(size=(2, 5, 6, 3))
+    loaded = rng.random((2, 5, 6)) > 0.3
+    world = np.empty((2, 5, 6, 3))
+    for n, k, leg in np.ndindex(2, 5, 6):
+        mujoco.mju_rotVecQuat(world[n, k, leg], feet[n, k, leg], qpos[n, k, 3:7])
+    world += qpos[:, :, None, :3]
+    step = np.linalg.norm(np.diff(world[..., :2], axis=1), axis=-1)
+    expected = np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0).sum(axis=1)
+    np.testing.assert_allclose(foot_slip_m(qpos, feet, loaded), expected, rtol=1e-12, atol=1e-12)

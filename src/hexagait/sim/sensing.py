@@ -128,11 +128,17 @@ def neutral_x_m(geometry: HexapodGeometry) -> np.ndarray:
     return 0.5 * (targets[:, LegState.FRONT, 0] + targets[:, LegState.BACK, 0])
 
 
-def rotate(quat: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """Vectors (..., 3) rotated by unit quaternions (..., 4) ``(w, x, y, z)``."""
-    w, axis = quat[..., :1], quat[..., 1:]
-    twice = 2.0 * np.cross(axis, vectors)
-    return vectors + w * twice + np.cross(axis, twice)
+def _planar_rotation_rows(quat: np.ndarray) -> np.ndarray:
+    """The x and y rows of the rotation matrices of unit quaternions ``(w, x, y, z)``,
+    shape (..., 2, 3): all a foot's ground position needs of the torso's orientation."""
+    w, x, y, z = (quat[..., i] for i in range(4))
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        ],
+        -2,
+    )
 
 
 def foot_slip_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) -> np.ndarray:
@@ -142,8 +148,10 @@ def foot_slip_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) 
     (N, K, 6, 3) the feet in the torso frame, ``loaded`` (N, K, 6) whether
     each foot carries load; a step counts where it does at both of its ends.
     """
-    world = qpos[:, :, None, :3] + rotate(qpos[:, :, None, 3:7], foot_torso_m)
-    step = np.linalg.norm(np.diff(world[..., :2], axis=1), axis=-1)  # (N, K-1, 6)
+    rows = _planar_rotation_rows(qpos[:, :, 3:7])  # (N, K, 2, 3)
+    ground = qpos[:, :, None, :2] + foot_torso_m @ rows.swapaxes(-1, -2)  # (N, K, 6, 2)
+    moved = np.diff(ground, axis=1)
+    step = np.sqrt(moved[..., 0] ** 2 + moved[..., 1] ** 2)  # (N, K-1, 6)
     return np.sum(np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0), axis=1)
 
 
