@@ -279,7 +279,16 @@ def plot_foot_slip(evaluation: dict, path: str | Path) -> Path:
         "planted feet roll a few mm)"
     )
     axes.grid(axis="y", alpha=0.3)
-    axes.legend(fontsize=8)
+    if axes.get_legend_handles_labels()[0]:
+        axes.legend(fontsize=8)
+    else:  # an evaluation.json written before foot slip was measured
+        axes.text(
+            0.5,
+            0.5,
+            "no foot slip in evaluation.json: run hexagait evaluate again",
+            ha="center",
+            transform=axes.transAxes,
+        )
     return save_figure(figure, path)
 
 
