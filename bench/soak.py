@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from hexagait.learning.config import preset_config
-from hexagait.learning.trainer import Progress, Trainer
+from hexagait.learning.trainer import Progress, Trainer, TrainingStoppedError
 
 
 def rss_mb() -> float:
@@ -39,14 +39,24 @@ def main() -> None:
 
     def sample(p: Progress) -> None:
         samples.append((time.perf_counter() - began, p.iteration, rss_mb()))
+        if len(samples) % 50 == 0:  # a line every 102,400 transitions
+            print(
+                f"  {p.iteration:>9,} transitions, {samples[-1][0]:6.0f} s, "
+                f"{samples[-1][2]:.1f} MB",
+                flush=True,
+            )
 
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer.create(preset_config("paper", iterations=args.iterations), tmp)
-        result = trainer.run(sample)
+        try:
+            trainer.run(sample)
+        except TrainingStoppedError as stopped:  # a time limit: report what was soaked
+            print(f"{stopped}", flush=True)
+    agent = trainer.agent
     settled = next(s for s in samples if s[0] >= args.settle_s)
     last = samples[-1]
-    q = result.agent.q[result.agent.mask]
-    print(f"{result.iterations:,} transitions in {last[0]:.0f} s")
+    q = agent.q[agent.mask]
+    print(f"{agent.iteration:,} transitions in {last[0]:.0f} s")
     print(
         f"memory {samples[0][2]:.1f} MB at the first evaluation, {settled[2]:.1f} MB after "
         f"{settled[0]:.0f} s (iteration {settled[1]:,}), {last[2]:.1f} MB at the end: "

@@ -281,7 +281,7 @@ def summary_rows(rows: list[dict[str, object]]) -> list[tuple[str, ...]]:
                 _spread([float(r["speed_ratio"]) for r in group], ".3f"),
                 _spread([float(r["heading_drift_deg"]) for r in group], "+.1f"),
                 str(sum(int(r["falls"]) for r in group)),
-                ", ".join(sorted({str(r["gait_class"]) for r in group})),
+                "; ".join(sorted({str(r["gait_class"]) for r in group})),
             )
         )
     return out
