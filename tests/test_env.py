@@ -58,7 +58,7 @@ def test_same_seed_and_actions_give_equal_observations_and_info():
             if terminated:
                 trace.append(env.reset())
         runs.append(trace)
-    assert runs[0] == runs[1]
+    np.testing.assert_equal(runs[0], runs[1])  # exactly, the per-leg arrays of info too
 
 
 def test_info_has_the_measurements_and_the_reward_is_the_sum_of_its_parts():
@@ -79,7 +79,7 @@ def test_env_pickles_and_the_copy_acts_identically():
     env.reset(seed=0, options={"state": "FBFBFB"})
     env.step(parse_state("BLBLBL"))
     copy = pickle.loads(pickle.dumps(env))
-    assert copy.step(parse_state("BFBFBF")) == env.step(parse_state("BFBFBF"))
+    np.testing.assert_equal(copy.step(parse_state("BFBFBF")), env.step(parse_state("BFBFBF")))
 
 
 def test_reset_to_a_state_and_bad_options():

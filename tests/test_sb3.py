@@ -1,50 +1,26 @@
-"""Stable-Baselines3 trains on the batched simulator (the ``sb3`` extra; CI installs it)."""
+"""Stable-Baselines3 trains on the batched simulator (the ``sb3`` extra; CI installs it).
 
-import numpy as np
+The cases (tests/sb3_cases.py) run in a fresh interpreter: in this one the
+rendering tests may have loaded Mesa's EGL driver, and torch's triton then
+crashes on import (two LLVMs in one process).
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
-sb3 = pytest.importorskip("stable_baselines3", reason="the sb3 extra is not installed")
-
-from stable_baselines3.common.env_checker import check_env  # noqa: E402
-
-from hexagait.env import HexapodGaitEnv  # noqa: E402
-from hexagait.sb3 import HexapodSB3VecEnv  # noqa: E402
+pytest.importorskip("stable_baselines3", reason="the sb3 extra is not installed")
 
 
-def test_sb3s_own_checker_accepts_the_single_env():
-    check_env(HexapodGaitEnv(), warn=True)
-
-
-def test_episodes_end_as_sb3_expects():
-    env = HexapodSB3VecEnv(num_envs=4, max_episode_steps=2)
-    first = env.reset()
-    assert first.shape == (4,)
-    env.step(np.full(4, 455))
-    observations, rewards, dones, infos = env.step(np.full(4, 455))
-    assert dones.all() and rewards.dtype == np.float32
-    assert all(info["TimeLimit.truncated"] for info in infos)
-    assert all("terminal_observation" in info for info in infos)
-    np.testing.assert_array_equal(observations, first)  # reset in the same step, to s0
-    assert env.get_attr("num_envs") == [4] * 4 and env.env_is_wrapped(object) == [False] * 4
-
-
-def test_dqn_learns_on_64_robots_in_one_rollout_a_step():
-    env = HexapodSB3VecEnv(num_envs=64, max_episode_steps=40)
-    model = sb3.DQN(
-        "MlpPolicy",
-        env,
-        learning_starts=256,
-        train_freq=1,
-        gradient_steps=4,
-        seed=0,
-        policy_kwargs={"net_arch": [64]},
-        buffer_size=20_000,
+def test_stable_baselines3_trains_on_the_batched_simulator():
+    cases = Path(__file__).with_name("sb3_cases.py")
+    result = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(cases)],
+        capture_output=True,
+        text=True,
+        timeout=900,
     )
-    states = np.arange(729)
-    obs = model.policy.obs_to_tensor(states)[0]
-    before = model.q_net(obs).detach().numpy()
-    model.learn(total_timesteps=4096)
-    after = model.q_net(obs).detach().numpy()
-    assert model.num_timesteps >= 4096
-    assert np.abs(after - before).max() > 1e-2  # learning moved the values...
-    assert (after.argmax(axis=1) != before.argmax(axis=1)).any()  # ...and the greedy policy
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+    assert "3 passed" in result.stdout

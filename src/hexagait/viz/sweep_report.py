@@ -21,11 +21,11 @@ import numpy as np
 from hexagait.atomic import atomic_write_text
 from hexagait.experiments.sweep import SUMMARY_COLUMNS, groups, read_rows, summary_rows
 from hexagait.experiments.sweep import summary_table as markdown_table
-from hexagait.learning.rundir import RunDir
+from hexagait.learning.rundir import REPORT_FILE, RunDir
 from hexagait.viz.figures import plot_gait_diagram
 from hexagait.viz.style import plt, save_figure
 
-SWEEP_REPORT_FILE = "report.html"
+SWEEP_REPORT_FILE = REPORT_FILE  # a sweep's page is named as a run's
 
 
 def _embedded(draw: Callable[[Path], Path]) -> str:
@@ -100,11 +100,12 @@ def write_sweep_report(sweep_dir: str | Path) -> Path:
     body = ""
     for summary in summary_rows(rows):
         name = summary[0]
+        pages = [(r, RunDir(sweep / str(r["name"])).report_path) for r in by_configuration[name]]
         links = " ".join(
-            f"<a href='{html.escape(str(r['name']))}/report.html'>seed {r['seed']}</a>"
-            if (sweep / str(r["name"]) / "report.html").is_file()
+            f"<a href='{html.escape(str(page.relative_to(sweep)))}'>seed {r['seed']}</a>"
+            if page.is_file()
             else f"seed {r['seed']}"
-            for r in by_configuration[name]
+            for r, page in pages
         )
         cells = "".join(f"<td>{html.escape(c)}</td>" for c in (*summary, _search_best(sweep, name)))
         body += f"<tr>{cells}<td>{links}</td></tr>"
