@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -255,6 +256,10 @@ def view(
 
     with user_errors("transitions"):
         say(f"walked {view_run(run, transitions)} transitions")
+    # MuJoCo's viewer (GLFW on GLX) can crash in the interpreter's teardown under
+    # Xvfb; the walk is over and nothing is left to write, so leave at once.
+    sys.stdout.flush()
+    os._exit(0)
 
 
 @app.command()
