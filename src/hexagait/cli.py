@@ -32,13 +32,14 @@ RulesOption = Annotated[
 
 
 @app.command()
-def model(out: Annotated[Path, opt("Folder for hexapod.xml and scene.xml.")]) -> None:
-    """Write the MuJoCo model (robot and scene) that stock MuJoCo opens."""
+def model(out: Annotated[Path, opt("Folder for hexapod.xml, scene.xml, hexapod.urdf.")]) -> None:
+    """Write the MuJoCo model (robot and scene) that stock MuJoCo opens, and a URDF for ROS."""
     from hexagait.robot.mjcf import describe_model, write_model
 
     with user_errors():
         scene = write_model(out)
-    say(f"wrote {scene.parent / 'hexapod.xml'} and {scene}\n{describe_model()}")
+    say(f"wrote {scene.parent / 'hexapod.xml'}, {scene}, {scene.parent / 'hexapod.urdf'}")
+    say(describe_model())
     say(f"view it: python -m mujoco.viewer --mjcf={scene}")
 
 
@@ -260,6 +261,41 @@ def view(
     # Xvfb; the walk is over and nothing is left to write, so leave at once.
     sys.stdout.flush()
     os._exit(0)
+
+
+@app.command()
+def export(
+    run: RunArgument,
+    out: Annotated[Path | None, opt("Folder for the files; default RUN/export.")] = None,
+    rate: Annotated[float, opt("Frames per second of the CSV and YAML.")] = 50.0,
+    cycles: Annotated[int, opt("Gait cycles after the stand-up.")] = 10,
+    calibration: Annotated[Path | None, opt("Servo calibration (.toml); default PhantomX.")] = None,
+    clip: Annotated[
+        bool, opt("Clip frames beyond a limit (each is listed) instead of refusing.")
+    ] = False,
+) -> None:
+    """Write the learned gait as servo trajectories (CSV, ROS 2 YAML, ArbotiX poses), checked."""
+    from hexagait.hardware.export import describe_export, export_run
+
+    with user_errors("rate", "cycles"), console.status("checking and writing the gait"):
+        summary = export_run(run, out, rate, cycles, calibration, clip)
+    for line in describe_export(summary):
+        say(line)
+
+
+@app.command()
+def replay(
+    trajectory: Annotated[Path, typer.Argument(help="An exported gait.csv or gait.yaml.")],
+    calibration: Annotated[Path | None, opt("Servo calibration (.toml); default PhantomX.")] = None,
+    from_angles: Annotated[bool, opt("Play the CSV's radians columns, not its ticks.")] = False,
+    fault: FaultOption = None,
+) -> None:
+    """Play an exported trajectory on the dynamic model from s0, frame by frame at its rate."""
+    from hexagait.hardware.export import describe_replay, replay_file
+
+    with user_errors(), console.status(f"replaying {trajectory}"):
+        replayed = replay_file(trajectory, calibration, Scenario.build(fault), from_angles)
+    say(describe_replay(replayed))
 
 
 @app.command()

@@ -17,11 +17,17 @@ def model():
 
 def test_written_xml_loads_in_stock_mujoco(tmp_path):
     scene = write_model(tmp_path)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["hexapod.xml", "scene.xml"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "hexapod.urdf",
+        "hexapod.xml",
+        "scene.xml",
+    ]
     loaded = mujoco.MjModel.from_xml_path(str(scene))
     assert loaded.nu == 18
     robot_only = mujoco.MjModel.from_xml_path(str(tmp_path / "hexapod.xml"))
     assert robot_only.nu == 18 and robot_only.ngeom == loaded.ngeom - 1  # no floor
+    urdf = mujoco.MjModel.from_xml_path(str(tmp_path / "hexapod.urdf"))
+    assert urdf.njnt == 18
 
 
 def test_model_has_actuators_foot_sites_and_touch_sensors(model):

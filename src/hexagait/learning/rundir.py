@@ -8,6 +8,7 @@
     RUN/report.html       the self-contained report
     RUN/walk.mp4          the video of the learned gait (``hexagait render``)
     RUN/sweep-row.json    the row of a sweep task that finished
+    RUN/export/           servo trajectories for a real robot (``hexagait export``)
     RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
                           name holds the first 16 hex digits of its sha256)
     RUN/.lock             held (an OS file lock) by the one process writing the run
@@ -44,6 +45,7 @@ EVALUATION_FILE = "evaluation.json"
 REPORT_FILE = "report.html"
 VIDEO_FILE = "walk.mp4"
 FIGURES_DIR = "figures"
+EXPORT_DIR = "export"
 SWEEP_ROW_FILE = "sweep-row.json"
 LOCK_FILE = ".lock"
 RULES_PREFIX = "rules-"
@@ -148,6 +150,11 @@ class RunDir:
     def figures_dir(self) -> Path:
         """``figures/``."""
         return self.path / FIGURES_DIR
+
+    @property
+    def export_dir(self) -> Path:
+        """Where ``hexagait export`` writes by default."""
+        return self.path / EXPORT_DIR
 
     @property
     def sweep_row_path(self) -> Path:

@@ -228,16 +228,20 @@ def write_model(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     timestep_s: float = DEFAULT_TIMESTEP_S,
 ) -> Path:
-    """Write ``hexapod.xml`` and ``scene.xml`` into ``out_dir``; return the scene's path.
+    """Write ``hexapod.xml``, ``scene.xml`` and ``hexapod.urdf`` into ``out_dir``; return the
+    scene's path.
 
     Each file is written to a temporary file and renamed, so a reader never
     sees half a model.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    from hexagait.robot.urdf import URDF_FILE, urdf_xml  # urdf reads the compiled model
+
     for name, text in (
         (ROBOT_FILE, robot_xml(geometry)),
         (SCENE_FILE, scene_xml(geometry, timestep_s)),
+        (URDF_FILE, urdf_xml(geometry)),
     ):
         atomic_write_text(out / name, text)
     return out / SCENE_FILE

@@ -1,0 +1,1 @@
+"""From the simulator to a real robot: servo calibration, trajectories, export, replay."""

@@ -1,0 +1,301 @@
+"""``hexagait export``: a run's learned gait as files a real robot plays, checked first.
+
+An export folder (``RUN/export/`` by default) holds:
+
+    gait.csv           time, 18 angles (rad), 18 goal positions (ticks), 18 speeds
+    gait.yaml          the same as a ROS 2 trajectory_msgs/msg/JointTrajectory
+    gait_poses.h       poses and sequences for the ArbotiX Bioloid pose engine
+    calibration.toml   the calibration the ticks came from
+    export.json        the limit checks, the torque table and the round trip
+
+Nothing is written unless every check passes (or ``clip`` is asked for).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexagait.atomic import atomic_write_text
+from hexagait.env import HexapodGaitEnv
+from hexagait.hardware import formats
+from hexagait.hardware.calibration import Calibration
+from hexagait.hardware.limits import clip, kinematic_violations, torque_check
+from hexagait.hardware.replay import Replay, replay
+from hexagait.hardware.trajectory import ServoTrajectory, gait_trajectory
+from hexagait.learning.agent import QAgent, greedy_policy
+from hexagait.learning.config import TrainConfig
+from hexagait.learning.rundir import RunDir
+from hexagait.robot import names
+from hexagait.scenario import Scenario
+from hexagait.sim.config import SimConfig
+from hexagait.states import state_string
+from hexagait.walk import walk_policy
+
+CSV_FILE = "gait.csv"
+YAML_FILE = "gait.yaml"
+HEADER_FILE = "gait_poses.h"
+CALIBRATION_FILE = "calibration.toml"
+SUMMARY_FILE = "export.json"
+POSE_ENGINE_RATE_HZ = 30.0
+"""The Bioloid pose engine's interpolation rate: the header's poses are no denser."""
+_WALK_TRANSITIONS = 120
+
+
+def learned_gait(agent: QAgent, config: TrainConfig) -> tuple[list[int], list[int]]:
+    """The greedy walk from s0 as commanded states: the stand-up, then one cycle.
+
+    The policy is deterministic in the sensed state, so the walk repeats once a
+    sensed state does; the transitions before the first repeated state's
+    first visit are the stand-up, those from there to the repeat the cycle.
+    """
+    env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
+    walk = walk_policy(env, greedy_policy(agent, config.seed), _WALK_TRANSITIONS)
+    env.close()
+    seen: dict[int, int] = {}
+    before = [0, *walk.sensed.tolist()]  # the state each transition starts from
+    for position, state in enumerate(before):
+        if state in seen:
+            start = seen[state]
+            commanded = walk.commanded.tolist()
+            return commanded[:start], commanded[start:position]
+        seen[state] = position
+    raise ValueError(f"the learned gait does not settle into a cycle in {_WALK_TRANSITIONS} steps")
+
+
+@dataclass(frozen=True)
+class RoundTrip:
+    """The exported file replayed, against the same commands carried out by the simulator."""
+
+    simulated: Replay
+    replayed: Replay
+
+    @property
+    def distance_ratio(self) -> float:
+        """Replayed distance over the simulator's."""
+        return self.replayed.distance_m / self.simulated.distance_m
+
+    @property
+    def heading_difference_deg(self) -> float:
+        """Replayed heading drift minus the simulator's."""
+        return self.replayed.heading_drift_deg - self.simulated.heading_drift_deg
+
+    def as_dict(self) -> dict[str, float]:
+        """Plain values for ``export.json``."""
+        return {
+            "simulated_distance_m": self.simulated.distance_m,
+            "replayed_distance_m": self.replayed.distance_m,
+            "distance_ratio": self.distance_ratio,
+            "simulated_heading_drift_deg": self.simulated.heading_drift_deg,
+            "replayed_heading_drift_deg": self.replayed.heading_drift_deg,
+            "heading_difference_deg": self.heading_difference_deg,
+            "replayed_fallen": self.replayed.fallen,
+        }
+
+
+def as_played(trajectory: ServoTrajectory, calibration: Calibration) -> tuple[ServoTrajectory, Any]:
+    """The trajectory a robot receives: angles rounded to ticks, speeds rounded to the register."""
+    ticks = calibration.ticks(trajectory.angles_rad)
+    speeds = calibration.speed_deg_s(formats.moving_speeds(trajectory, calibration))
+    played = ServoTrajectory(
+        calibration.angles_rad(ticks),
+        trajectory.rate_hz,
+        trajectory.standup_frames,
+        trajectory.cycle_frames,
+    )
+    return played, np.radians(speeds)
+
+
+def round_trip(
+    standup: list[int],
+    cycle: list[int],
+    cycles: int,
+    trajectory: ServoTrajectory,
+    calibration: Calibration,
+    scenario: Scenario,
+    config: SimConfig,
+) -> RoundTrip:
+    """Replay ``trajectory`` as the robot gets it beside the simulator's own execution.
+
+    The simulator's execution is the trajectory at the physics rate, which
+    the replay carries out step for step as the simulator does.
+    """
+    exact = gait_trajectory(standup, cycle, cycles, 1.0 / config.timestep_s, scenario, config)
+    played, speeds = as_played(trajectory, calibration)
+    return RoundTrip(replay(exact, scenario, config), replay(played, scenario, config, speeds))
+
+
+def _speed_rows(trajectory: ServoTrajectory, calibration: Calibration) -> list[dict[str, object]]:
+    speed = np.degrees(trajectory.speeds_rad_s()).max(axis=0)
+    servo_deg = calibration.servo_deg(trajectory.angles_rad)
+    return [
+        {
+            "joint": joint,
+            "servo_id": int(calibration.ids[j]),
+            "min_servo_deg": float(servo_deg[:, j].min()),
+            "max_servo_deg": float(servo_deg[:, j].max()),
+            "limits_deg": calibration.limits_deg[j].tolist(),
+            "max_speed_deg_s": float(speed[j]),
+            "speed_limit_deg_s": calibration.servo.speed_limit_deg_s,
+        }
+        for j, joint in enumerate(names.JOINTS)
+    ]
+
+
+def export_run(
+    run_dir: str | Path,
+    out_dir: str | Path | None = None,
+    rate_hz: float = 50.0,
+    cycles: int = 10,
+    calibration_path: str | Path | None = None,
+    allow_clip: bool = False,
+) -> dict[str, Any]:
+    """Check and write a run's learned gait for a real robot; returns ``export.json``'s content.
+
+    Raises ValueError (one sentence: joint, servo ID, time, value) when a
+    frame is beyond a limit and ``allow_clip`` is off, or when a servo would
+    be held at stall.
+    """
+    if not 1.0 <= rate_hz <= 1000.0:
+        raise ValueError(f"rate must be within 1..1000 Hz, got {rate_hz:g}")
+    run = RunDir(run_dir)
+    agent, config = run.load_agent()
+    calibration = Calibration.load(calibration_path)
+    standup, cycle = learned_gait(agent, config)
+    scenario, sim = config.scenario, config.sim
+    header_rate = min(rate_hz, POSE_ENGINE_RATE_HZ)
+    trajectories = {
+        rate: gait_trajectory(standup, cycle, cycles, rate, scenario, sim)
+        for rate in {rate_hz, header_rate}
+    }
+    clipped: dict[float, list[int]] = {}
+    for rate, trajectory in trajectories.items():
+        violations = kinematic_violations(trajectory, calibration)
+        if violations and not allow_clip:
+            raise ValueError(
+                f"{violations[0].sentence()} ({len(violations)} frame limits broken in all); "
+                "nothing was written: pass --clip to clip the trajectory to the limits"
+            )
+        if violations:
+            trajectories[rate], clipped[rate] = clip(trajectory, calibration)
+    trajectory = trajectories[rate_hz]
+    trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim)
+    torques = torque_check(trip.replayed, calibration)
+    if torques.stalled:
+        raise ValueError(f"{torques.stalled[0]}; nothing was written")
+    out = Path(out_dir) if out_dir is not None else run.export_dir
+    out.mkdir(parents=True, exist_ok=True)
+    title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
+    formats.write_csv(out / CSV_FILE, trajectory, calibration)
+    formats.write_yaml(out / YAML_FILE, trajectory)
+    formats.write_pose_header(out / HEADER_FILE, trajectories[header_rate], calibration, title)
+    atomic_write_text(out / CALIBRATION_FILE, calibration.text)
+    servo = calibration.servo
+    summary = {
+        "run": str(run.path),
+        "standup": [state_string(s) for s in standup],
+        "cycle": [state_string(s) for s in cycle],
+        "cycles": cycles,
+        "rate_hz": rate_hz,
+        "pose_header_rate_hz": header_rate,
+        "frames": trajectory.frames,
+        "duration_s": trajectory.duration_s,
+        "calibration": calibration.source,
+        "servo": {
+            "model": servo.model,
+            "stall_torque_nm": servo.stall_torque_nm,
+            "continuous_torque_nm": servo.continuous_torque_nm,
+            "speed_limit_deg_s": servo.speed_limit_deg_s,
+            "no_load_speed_deg_s": servo.no_load_speed_rpm * 6.0,
+        },
+        "clipped_frames": {f"{rate:g} Hz": frames for rate, frames in clipped.items()},
+        "joints": _speed_rows(trajectory, calibration),
+        "torques": torques.rows,
+        "over_continuous_torque": torques.over_continuous,
+        "round_trip": trip.as_dict(),
+        "files": [CSV_FILE, YAML_FILE, HEADER_FILE, CALIBRATION_FILE, SUMMARY_FILE],
+    }
+    atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    return summary | {"out": str(out)}
+
+
+def describe_export(summary: dict[str, Any]) -> list[str]:
+    """An export's summary in lines a person reads: files, round trip, torques, speeds."""
+    trip, servo = summary["round_trip"], summary["servo"]
+    joints = summary["joints"]
+    fastest = max(joints, key=lambda row: row["max_speed_deg_s"])
+    lines = [
+        f"wrote {', '.join(summary['files'])} in {summary['out']}",
+        f"gait {'>'.join(summary['cycle'])} after {len(summary['standup'])} stand-up "
+        f"transition(s), {summary['cycles']} cycles, {summary['frames']} frames at "
+        f"{summary['rate_hz']:g} Hz ({summary['duration_s']:.2f} s); the pose header at "
+        f"{summary['pose_header_rate_hz']:g} Hz",
+        f"replayed from the ticks: {trip['replayed_distance_m']:+.3f} m, "
+        f"{trip['distance_ratio']:.3f} of the simulator's {trip['simulated_distance_m']:+.3f} m; "
+        f"heading {trip['heading_difference_deg']:+.2f} deg from the simulator's",
+        f"fastest joint: {fastest['joint']} (servo {fastest['servo_id']}) at "
+        f"{fastest['max_speed_deg_s']:.0f} deg/s, limit {servo['speed_limit_deg_s']:.0f} "
+        f"(no-load {servo['no_load_speed_deg_s']:.0f})",
+        f"{'joint':<9} {'servo':>5} {'peak N·m':>9} {'RMS N·m':>8} {'at stall':>8} {'longest':>8}",
+    ]
+    for row in summary["torques"]:
+        lines.append(
+            f"{row['joint']:<9} {row['servo_id']:>5} {row['peak_torque_nm']:>9.2f} "
+            f"{row['rms_torque_nm']:>8.2f} {row['saturated_fraction']:>8.1%} "
+            f"{row['longest_stall_s']:>7.3f}s"
+        )
+    over = summary["over_continuous_torque"]
+    if over:
+        lines.append(
+            f"warning: {len(over)} joints carry more RMS torque than ROBOTIS's continuous-load "
+            f"advice ({servo['continuous_torque_nm']:g} N·m, a fifth of stall): expect the "
+            "servos to heat; walk in bursts"
+        )
+    clipped = {rate: frames for rate, frames in summary["clipped_frames"].items() if frames}
+    for rate, frames in clipped.items():
+        lines.append(f"clipped {len(frames)} frames at {rate}: {', '.join(map(str, frames))}")
+    return lines
+
+
+def read_trajectory(
+    path: str | Path, calibration: Calibration, from_angles: bool = False
+) -> tuple[ServoTrajectory, np.ndarray | None]:
+    """An exported CSV or YAML as the robot plays it: angles from the ticks (or the radians
+    columns with ``from_angles``) and the speeds it was sent (None: each frame's own move)."""
+    path = Path(path)
+    if path.suffix.lower() in (".yaml", ".yml"):
+        return formats.read_yaml(path), None
+    if path.suffix.lower() != ".csv":
+        raise ValueError(f"{path}: replay reads an exported .csv or .yaml file")
+    rate, angles, ticks, speeds = formats.read_csv(path)
+    if from_angles:
+        return ServoTrajectory(angles, rate), None
+    played = ServoTrajectory(calibration.angles_rad(ticks), rate)
+    return played, np.radians(calibration.speed_deg_s(speeds))
+
+
+def replay_file(
+    path: str | Path,
+    calibration_path: str | Path | None = None,
+    scenario: Scenario | None = None,
+    from_angles: bool = False,
+) -> Replay:
+    """Play an exported file from s0 on the dynamic model (``hexagait replay``)."""
+    calibration = Calibration.load(calibration_path)
+    trajectory, speeds = read_trajectory(path, calibration, from_angles)
+    return replay(trajectory, scenario, None, speeds)
+
+
+def describe_replay(replayed: Replay) -> str:
+    """One line on a replay's walk."""
+    return (
+        f"{replayed.distance_m:+.3f} m in {replayed.duration_s:.2f} s "
+        f"({replayed.speed_m_s:.4f} m/s), heading drift {replayed.heading_drift_deg:+.2f} deg, "
+        f"sideways {replayed.sideways_m:+.3f} m, max tilt {replayed.max_tilt_deg:.1f} deg, "
+        f"{'fell' if replayed.fallen else 'no fall'}; "
+        f"largest RMS torque {replayed.rms_torque_nm.max():.2f} N·m"
+    )

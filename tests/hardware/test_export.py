@@ -1,0 +1,91 @@
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from hexagait.cli import app
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.hardware.calibration import Calibration
+from hexagait.hardware.export import export_run, learned_gait, replay_file
+from hexagait.learning.rundir import RunDir
+from hexagait.states import state_string
+
+runner = CliRunner()
+
+
+def test_the_learned_gait_is_the_stand_up_and_one_cycle(tripod_run):
+    agent, config = RunDir(tripod_run).load_agent()
+    standup, cycle = learned_gait(agent, config)
+    tripod = cycle_states(GAITS["tripod"])
+    assert standup == [tripod[-1]]
+    assert [state_string(s) for s in cycle] == [state_string(s) for s in tripod]
+
+
+@pytest.fixture(scope="module")
+def exported(tripod_run, tmp_path_factory):
+    out = tmp_path_factory.mktemp("exported")
+    return export_run(tripod_run, out, rate_hz=50.0, cycles=3), out
+
+
+def test_export_writes_every_file_and_its_checks(exported):
+    summary, out = exported
+    for name in summary["files"]:
+        assert (out / name).is_file()
+    saved = json.loads((out / "export.json").read_text())
+    assert saved["round_trip"]["distance_ratio"] >= 0.95
+    assert abs(saved["round_trip"]["heading_difference_deg"]) < 2.0
+    assert len(saved["torques"]) == 18
+    assert all(row["max_speed_deg_s"] <= row["speed_limit_deg_s"] for row in saved["joints"])
+
+
+def test_replaying_the_csv_walks_the_round_trips_distance(exported):
+    summary, out = exported
+    replayed = replay_file(out / "gait.csv")
+    assert replayed.distance_m == pytest.approx(summary["round_trip"]["replayed_distance_m"])
+    assert replayed.distance_m > 0.2
+
+
+def test_a_trajectory_beyond_a_limit_is_refused_and_nothing_written(tripod_run, tmp_path):
+    calibration = tmp_path / "narrow.toml"
+    narrow = "limits_deg = [-72.0, 100.0]"  # a lifted femur reaches -73.8 deg
+    calibration.write_text(Calibration.load().text.replace("limits_deg = [-100.0, 100.0]", narrow))
+    out = tmp_path / "out"
+    with pytest.raises(ValueError) as refused:
+        export_run(tripod_run, out, calibration_path=calibration, cycles=1)
+    message = str(refused.value)
+    assert message.startswith("L1_femur (servo 3) at 0.000 s: -73.8 deg is beyond its range")
+    assert "--clip" in message
+    assert not out.exists()
+
+
+def test_clip_clips_and_lists_the_frames(tripod_run, tmp_path):
+    calibration = tmp_path / "narrow.toml"
+    narrow = "limits_deg = [-9.0, 75.0]"  # the coxae swing 10 deg either way
+    calibration.write_text(Calibration.load().text.replace("limits_deg = [-75.0, 75.0]", narrow))
+    out = tmp_path / "out"
+    clipped = export_run(tripod_run, out, calibration_path=calibration, cycles=1, allow_clip=True)
+    assert clipped["clipped_frames"]["50 Hz"] and clipped["clipped_frames"]["30 Hz"]
+    coxae = [row for row in clipped["joints"] if row["joint"].endswith("coxa")]
+    assert all(row["min_servo_deg"] >= -9.0 for row in coxae)
+    assert (out / "gait.csv").is_file()
+
+
+def test_cli_export_and_replay(tripod_run, tmp_path):
+    out = tmp_path / "cli"
+    result = runner.invoke(app, ["export", str(tripod_run), "--out", str(out), "--cycles", "2"])
+    assert result.exit_code == 0, result.output
+    assert "of the simulator's" in result.output and "L2_femur" in result.output
+    result = runner.invoke(app, ["replay", str(out / "gait.yaml")])
+    assert result.exit_code == 0, result.output
+    assert "no fall" in result.output
+    for bad in (["export", str(tripod_run), "--rate", "0"], ["replay", str(out / "export.json")]):
+        result = runner.invoke(app, bad)
+        assert result.exit_code == 2
+        assert "Traceback" not in result.output
+
+
+def test_the_default_export_folder_is_the_runs(tripod_run):
+    summary = export_run(tripod_run, cycles=1)
+    assert summary["out"] == str(RunDir(tripod_run).export_dir)
+    assert np.isfinite(summary["round_trip"]["distance_ratio"])
