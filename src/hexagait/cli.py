@@ -23,6 +23,9 @@ app = typer.Typer(
     help="Learn and analyse six-legged walking gaits: MuJoCo physics, Q-learning, fuzzy rewards.",
 )
 FaultOption = Annotated[list[str] | None, opt("A broken leg: LEG:stuck|weak[:F]|missing.")]
+PhysicsOption = Annotated[
+    str | None, opt("Physics: friction=F,mass=M,strength=S,latency_s=L,sensor_noise_n=N.")
+]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
 RunOrSweep = Annotated[Path, typer.Argument(help="A training run or a sweep's folder.")]
 RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
@@ -82,6 +85,7 @@ def gait(
     reverse: Annotated[bool, opt("Walk the cycle backwards.")] = False,
     as_json: Annotated[bool, opt("JSON on stdout.", "--json")] = False,
     fault: FaultOption = None,
+    physics: PhysicsOption = None,
 ) -> None:
     """Walk a scripted reference gait in the environment and report how it went."""
     import json
@@ -89,8 +93,8 @@ def gait(
     from hexagait.env import HexapodGaitEnv
     from hexagait.walk import walk_gait
 
-    with user_errors("cycles"), console.status(f"walking {cycles} {name} cycles"):
-        env = HexapodGaitEnv(scenario=Scenario.build(fault))
+    with user_errors("cycles", "physics"), console.status(f"walking {cycles} {name} cycles"):
+        env = HexapodGaitEnv(scenario=Scenario.build(fault, physics=physics))
         walked = walk_gait(env, name, cycles, reverse)
         env.close()
     if as_json:
@@ -151,6 +155,10 @@ def train(
     gamma: Annotated[float | None, opt("Discount, [0, 1).")] = None,
     seed: Annotated[int | None, opt("Random seed.")] = None,
     fault: FaultOption = None,
+    physics: PhysicsOption = None,
+    randomize_physics: Annotated[
+        bool | None, opt("Draw each robot's physics anew every episode.", "--randomize-physics")
+    ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
 ) -> None:
@@ -161,7 +169,7 @@ def train(
     with user_errors("seed", "robots", "iterations", "alpha", "gamma", "epsilon"):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            if any(v is not None for v in given):
+            if any(v is not None for v in [*given, physics, randomize_physics]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
         elif out is None:
@@ -169,7 +177,8 @@ def train(
         else:
             settings = {"iterations": iterations, "robots": robots, "space": space}
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
-            chosen = TrainConfig.resolve(preset, config, fault, seed=seed, **settings)
+            settings |= {"seed": seed, "randomize_physics": randomize_physics}
+            chosen = TrainConfig.resolve(preset, config, fault, physics, **settings)
             trainer = Trainer.create(chosen, out, replace=force)
     _run_training(trainer)
 
@@ -296,6 +305,33 @@ def replay(
     with user_errors(), console.status(f"replaying {trajectory}"):
         replayed = replay_file(trajectory, calibration, Scenario.build(fault), from_angles)
     say(describe_replay(replayed))
+
+
+@app.command()
+def robustness(
+    runs: Annotated[list[Path] | None, typer.Argument(help="Runs whose gaits to test.")] = None,
+    variations: Annotated[int, opt("Physics variations drawn.")] = 200,
+    seed: Annotated[int, opt("Seed of the draws.")] = 0,
+    transitions: Annotated[int, opt("Transitions of each walk from s0.")] = 120,
+    out: Annotated[Path, opt("Folder for robustness.json and robustness.png.")] = Path(
+        "robustness"
+    ),
+) -> None:
+    """Walk the scripted tripod and each run's gait under many physics variations."""
+    from hexagait.analysis import robustness as rb
+    from hexagait.viz.robustness import plot_robustness
+
+    with user_errors("variations", "transitions"), console.status("walking the variations"):
+        if transitions < 1:
+            raise ValueError(f"transitions must be at least 1, got {transitions}")
+        gaits = [rb.scripted_tripod(), *(rb.learned_gait(run) for run in runs or [])]
+        result = rb.robustness(gaits, variations, seed, transitions)
+        out.mkdir(parents=True, exist_ok=True)
+        rb.save_robustness(result, out / "robustness.json")
+        plot_robustness(result, out / "robustness.png")
+    for line in rb.describe_robustness(result):
+        say(line)
+    say(f"wrote {out / 'robustness.json'} and {out / 'robustness.png'}")
 
 
 @app.command()

@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from hexagait import DEFAULT_MAX_EPISODE_STEPS, ENV_ID
 from hexagait.checkpoint import check_arrays
 from hexagait.reward import RewardFunction, resolve_reward, total
-from hexagait.scenario import Scenario
+from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.render import FrameRenderer, set_physics
 from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
@@ -42,7 +42,8 @@ def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> N
     """
     diverged = np.flatnonzero(m.unstable)
     if len(diverged):
-        physics, sensed = simulator.rest_states(np.zeros(len(diverged), dtype=np.int64))
+        own = [simulator.physics_of[r] for r in diverged.tolist()]
+        physics, sensed = simulator.rest_states(np.zeros(len(diverged), dtype=np.int64), own)
         qpos = physics[:, 1:8]
         m.sensed_state[diverged] = sensed
         m.x[diverged], m.y[diverged] = qpos[:, 0], qpos[:, 1]
@@ -108,7 +109,8 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     steps), so without a limit an episode would practically never end.
 
     The dynamics are deterministic: the seed of ``reset`` seeds
-    ``np_random`` as Gymnasium asks, but no outcome depends on it.
+    ``np_random`` as Gymnasium asks, and the foot-sensor noise of a scenario
+    whose physics has some (``Physics.sensor_noise_n``); nothing else depends on it.
 
     ## Arguments
     - ``reward``: ``"fuzzy"``, ``"straight"``, ``"crisp"``, ``"forward"``, a
@@ -118,8 +120,9 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
       camera's frame, MuJoCo offscreen) or ``"human"`` (MuJoCo's viewer; needs
       a display).
     - ``scenario``: ``hexagait.scenario.Scenario``, the robot and its world:
-      geometry and broken legs, e.g. ``Scenario.build(["L2:missing"])``
-      (kinds ``stuck``, ``weak`` with ``weak:0.3`` the torque fraction, ``missing``).
+      geometry, broken legs and physics, e.g. ``Scenario.build(["L2:missing"],
+      physics="friction=0.7")`` (kinds ``stuck``, ``weak`` with ``weak:0.3``
+      the torque fraction, ``missing``; physics ``hexagait.scenario.Physics``).
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
     ``sideways``, ``turn_deg``, ``tilt_deg``, ``height``, ``min_height``,
@@ -166,6 +169,8 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.int64, dict[str, Any]]:
         super().reset(seed=seed)
+        if seed is not None:
+            self.simulator.seed = seed
         state = _reset_state(options)
         sensed = self.simulator.reset(np.array([0]), np.array([state]))
         qpos = self.simulator.physics[0, 1:8]
@@ -230,6 +235,12 @@ class HexapodGaitVectorEnv(VectorEnv):
     ``info["_final_info"]`` are true. Every key ``k`` has its mask ``_k``, as
     Gymnasium's vector envs write them. Actions are integer states, checked
     as the single env checks them.
+
+    Physics: every robot has the scenario's, unless ``reset`` is given
+    ``options["physics"]`` (a ``Physics`` a robot), or ``randomize_physics``
+    draws each robot's anew at every episode start from the documented
+    ranges (``hexagait.scenario.PHYSICS_RANGES``: domain randomisation). A
+    draw depends only on the seed, the robot and its episode count.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
@@ -245,8 +256,12 @@ class HexapodGaitVectorEnv(VectorEnv):
         scenario: Scenario | None = None,
         reset_state: int = 0,
         max_episode_steps: int | None = None,
+        randomize_physics: bool = False,
     ) -> None:
         self.num_envs = num_envs
+        self.randomize_physics = randomize_physics
+        self.episodes = np.zeros(num_envs, dtype=np.int64)
+        self._physics_seed = 0
         self.scenario = scenario or Scenario()
         self.config = config or SimConfig()
         self.reward_function = resolve_reward(reward, self.scenario.geometry)
@@ -265,8 +280,19 @@ class HexapodGaitVectorEnv(VectorEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        if seed is not None:
+            self.simulator.seed = self._physics_seed = seed
         state = _reset_state({"state": (options or {}).get("state", self.reset_state)})
         robots = np.arange(self.num_envs)
+        given = (options or {}).get("physics")
+        if given is not None:
+            given = [given] * self.num_envs if isinstance(given, Physics) else list(given)
+            if len(given) != self.num_envs or not all(isinstance(p, Physics) for p in given):
+                raise ValueError(f"options['physics'] must be a Physics or {self.num_envs} of them")
+            self.simulator.set_physics(robots, given)
+        elif self.randomize_physics:
+            self.episodes[:] = 0
+            self._draw_physics(robots)
         sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
         self.episode_steps[:] = 0
         return sensed.copy(), {"sensed_state": sensed.copy()}
@@ -300,21 +326,46 @@ class HexapodGaitVectorEnv(VectorEnv):
             info["_final_obs"] = done
             info["final_info"] = _with_masks({k: v.copy() for k, v in values.items()}, done)
             info["_final_info"] = done
+            if self.randomize_physics:
+                self.episodes[robots] += 1
+                self._draw_physics(robots)
             observations[robots] = self.simulator.reset(
                 robots, np.full(len(robots), self.reset_state)
             )
             self.episode_steps[robots] = 0
         return observations, reward, terminated, truncated, info
 
+    def _draw_physics(self, robots: np.ndarray) -> None:
+        """Each robot's physics for its current episode, from the documented ranges."""
+        draws = [
+            Physics.draw(
+                np.random.Generator(
+                    np.random.Philox(key=self._physics_seed, counter=[0, 0, self.episodes[r], r])
+                )
+            )
+            for r in robots.tolist()
+        ]
+        self.simulator.set_physics(robots, draws)
+
     def state_arrays(self) -> dict[str, np.ndarray]:
         """The robots' physics and the episode counters, for a checkpoint."""
-        return {**self.simulator.state_arrays(), "episode_steps": self.episode_steps}
+        return {
+            **self.simulator.state_arrays(),
+            "episode_steps": self.episode_steps,
+            "episode_count": self.episodes,
+        }
 
     def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
         """Take the state saved by :meth:`state_arrays`, checking it first."""
         self.simulator.load_state(arrays, source)
-        check_arrays(arrays, {"episode_steps": self.episode_steps.shape}, source)
+        shapes = {"episode_steps": self.episode_steps.shape, "episode_count": self.episodes.shape}
+        if "episode_count" not in arrays:  # checkpoints written before domain randomisation
+            shapes.pop("episode_count")
+        check_arrays(arrays, shapes, source)
         self.episode_steps = arrays["episode_steps"].copy()
+        self.episodes = arrays.get("episode_count", np.zeros_like(self.episodes)).copy()
+        if self.randomize_physics:
+            self._draw_physics(np.arange(self.num_envs))
 
     def close_extras(self, **kwargs: Any) -> None:
         self.simulator.close()

@@ -5,8 +5,8 @@ validated there, written into ``config.toml``, and passed unchanged to the
 simulator, the environments, the agent, the search and the sweeps. It is the
 one place that parses a fault: nothing else reads a ``LEG:KIND`` string.
 
-Today it holds the robot's geometry and its leg faults. New descriptions of
-the robot and its world (physics variations, terrain, a walking command) are
+It holds the robot's geometry, its leg faults and its physics variations.
+New descriptions of the robot and its world (terrain, a walking command) are
 new fields here, read by whichever layer they concern.
 
 Faults:
@@ -22,6 +22,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
 from hexagait.robot.legs import LEGS
@@ -71,6 +73,127 @@ class LegFault:
         return f"{self.leg}:{self.kind}{suffix}"
 
 
+@dataclass(frozen=True)
+class PhysicsRange:
+    """Where a physics factor may be set (``bounds``) and the realistic span it is drawn from."""
+
+    low: float
+    high: float
+    bounds: tuple[float, float]
+    source: str
+
+
+PHYSICS_RANGES: dict[str, PhysicsRange] = {
+    "friction": PhysicsRange(
+        0.5,
+        1.25,
+        (0.05, 3.0),
+        "foot-floor friction scale; legged_gym's default friction_range is 0.5..1.25",
+    ),
+    "mass": PhysicsRange(
+        0.9,
+        1.3,
+        (0.5, 3.0),
+        "body mass scale: -10 % (no battery) to +30 % (a Raspberry Pi, a camera and a "
+        "2,200 mAh 3S LiPo on the plate, about 0.3 kg)",
+    ),
+    "strength": PhysicsRange(
+        0.75,
+        1.0,
+        (0.05, 1.5),
+        "servo torque scale: the AX-12A's stall torque is rated at 12 V and scales with "
+        "the supply, 9 to 12 V (ROBOTIS e-manual)",
+    ),
+    "latency_s": PhysicsRange(
+        0.0,
+        0.04,
+        (0.0, 0.1),
+        "command delay: up to one 30 Hz pose-engine frame plus bus and USB delays "
+        "(the Dynamixel return delay defaults to 0.5 ms); at most the settle time",
+    ),
+    "sensor_noise_n": PhysicsRange(
+        0.0,
+        0.3,
+        (0.0, 5.0),
+        "standard deviation of the foot touch reading: an FSR's noise and drift at "
+        "light load, below the 0.5 N contact threshold",
+    ),
+}
+"""Each physics factor's documented range (drawn by domain randomisation) and hard bounds."""
+
+
+@dataclass(frozen=True)
+class Physics:
+    """How the real robot differs from the model as built (1 and 0: no difference).
+
+    Attributes
+    ----------
+    friction:
+        Scale of every contact's sliding friction.
+    mass:
+        Scale of the body's mass and inertia (a payload on the plate).
+    strength:
+        Scale of every servo's torque limit (its speed under load scales with it).
+    latency_s:
+        Delay between a command and the servos acting on it.
+    sensor_noise_n:
+        Standard deviation of the noise on each foot's touch reading when the
+        state is sensed.
+    """
+
+    friction: float = 1.0
+    mass: float = 1.0
+    strength: float = 1.0
+    latency_s: float = 0.0
+    sensor_noise_n: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, span in PHYSICS_RANGES.items():
+            value = getattr(self, name)
+            low, high = span.bounds
+            if not (isinstance(value, int | float) and low <= value <= high):
+                raise ValueError(f"physics {name} must be within {low:g}..{high:g}, got {value!r}")
+
+    @classmethod
+    def parse(cls, text: str) -> Physics:
+        """Physics from ``"friction=0.7,mass=1.2"`` (unnamed factors keep their nominal value)."""
+        values: dict[str, float] = {}
+        for item in (part.strip() for part in text.split(",") if part.strip()):
+            name, sep, value = item.partition("=")
+            name = name.strip()
+            if not sep or name not in PHYSICS_RANGES:
+                raise ValueError(
+                    f"physics is NAME=VALUE[,NAME=VALUE] with names {', '.join(PHYSICS_RANGES)}; "
+                    f"got {item!r}"
+                )
+            try:
+                values[name] = float(value)
+            except ValueError:
+                raise ValueError(
+                    f"physics {name} must be a number, got {value.strip()!r}"
+                ) from None
+        return cls(**values)
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator) -> Physics:
+        """A variation drawn uniformly from every factor's documented range."""
+        return cls(**{n: float(rng.uniform(r.low, r.high)) for n, r in PHYSICS_RANGES.items()})
+
+    @property
+    def nominal(self) -> bool:
+        """Whether this is the model as built."""
+        return self == Physics()
+
+    def __str__(self) -> str:
+        nominal = Physics()
+        changed = [
+            f"{n}={getattr(self, n):g}"
+            for n in PHYSICS_RANGES
+            if getattr(self, n) != getattr(nominal, n)
+        ]
+        return ",".join(changed) or "nominal"
+
+
 FaultSpec = Mapping[str, str] | Iterable[str | LegFault] | None
 """Faults as ``{"L2": "missing"}``, ``["L2:missing", "R1:weak:0.3"]`` or LegFaults."""
 
@@ -107,10 +230,14 @@ class Scenario:
     faults:
         Broken legs, at most one fault a leg, kept in LEGS order. Build with
         :meth:`build` from strings or a mapping.
+    physics:
+        How the simulated world differs from the model as built (friction,
+        payload, servo strength, latency, sensor noise).
     """
 
     geometry: HexapodGeometry = DEFAULT_GEOMETRY
     faults: tuple[LegFault, ...] = field(default=())
+    physics: Physics = field(default_factory=Physics)
 
     def __post_init__(self) -> None:
         faults = tuple(self.faults)
@@ -124,10 +251,16 @@ class Scenario:
 
     @classmethod
     def build(
-        cls, faults: FaultSpec = None, geometry: HexapodGeometry = DEFAULT_GEOMETRY
+        cls,
+        faults: FaultSpec = None,
+        geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+        physics: Physics | str | None = None,
     ) -> Scenario:
-        """A scenario from fault strings (``["L2:missing"]``) or ``{"L2": "missing"}``."""
-        return cls(geometry=geometry, faults=_parse_faults(faults))
+        """A scenario from fault strings (``["L2:missing"]``) or ``{"L2": "missing"}``, and
+        physics as a :class:`Physics` or ``"friction=0.7,mass=1.2"``."""
+        if isinstance(physics, str):
+            physics = Physics.parse(physics)
+        return cls(geometry=geometry, faults=_parse_faults(faults), physics=physics or Physics())
 
     # What the faults mean ------------------------------------------------------
 
@@ -157,23 +290,39 @@ class Scenario:
         """The same robot and world with no broken leg."""
         return dataclasses.replace(self, faults=())
 
+    def with_physics(self, physics: Physics) -> Scenario:
+        """The same robot in a world of other physics."""
+        return dataclasses.replace(self, physics=physics)
+
     # config.toml ---------------------------------------------------------------
 
     def to_dict(self) -> dict[str, object]:
         """Plain tables for ``config.toml``."""
-        return {"faults": list(self.fault_strings), "geometry": dataclasses.asdict(self.geometry)}
+        return {
+            "faults": list(self.fault_strings),
+            "geometry": dataclasses.asdict(self.geometry),
+            "physics": dataclasses.asdict(self.physics),
+        }
 
     @classmethod
     def from_dict(cls, data: Mapping[str, object], source: str = "config") -> Scenario:
         """Read the tables :meth:`to_dict` writes, naming any unknown key."""
-        unknown = set(data) - {"faults", "geometry"}
+        unknown = set(data) - {"faults", "geometry", "physics"}
         if unknown:
             raise ValueError(f"{source}: unknown setting scenario.{', '.join(sorted(unknown))}")
         faults = data.get("faults", [])
         if not isinstance(faults, list):
             raise ValueError(f"{source}: scenario.faults must be a list of LEG:KIND strings")
         geometry = _geometry_from_dict(data.get("geometry", {}), source)
-        return cls.build(faults, geometry)
+        physics = data.get("physics", {})
+        if not isinstance(physics, Mapping) or set(physics) - set(PHYSICS_RANGES):
+            raise ValueError(
+                f"{source}: scenario.physics is a table of {', '.join(PHYSICS_RANGES)}"
+            )
+        try:
+            return cls.build(faults, geometry, Physics(**physics))
+        except ValueError as exc:
+            raise ValueError(f"{source}: scenario.{exc}") from None
 
 
 def _geometry_from_dict(data: object, source: str) -> HexapodGeometry:

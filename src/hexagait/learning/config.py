@@ -12,7 +12,7 @@ import tomli_w
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
-from hexagait.scenario import Scenario
+from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.tomlfile import read_toml_file
 
@@ -52,6 +52,10 @@ class TrainConfig:
         Dyna-Q sweeps over the learned model after each step (0: plain Q-learning).
     horizon:
         Transitions after which a robot is reset to s0 (0: only on a fall or divergence).
+    randomize_physics:
+        Domain randomisation: every robot's physics is drawn anew from the
+        documented ranges (``hexagait.scenario.PHYSICS_RANGES``) at each
+        episode start (see ``horizon``).
     eval_every:
         Iterations between greedy-gait evaluations and metrics rows.
     checkpoint_every:
@@ -85,6 +89,7 @@ class TrainConfig:
     mirror: bool = False
     planning_sweeps: int = 0
     horizon: int = 0
+    randomize_physics: bool = False
     eval_every: int = 2048
     checkpoint_every: int = 8192
     eval_transitions: int = 24
@@ -175,12 +180,14 @@ class TrainConfig:
         preset: str | None = None,
         file: str | Path | None = None,
         faults: list[str] | None = None,
+        physics: str | None = None,
         **overrides: object,
     ) -> TrainConfig:
         """A run's configuration: a preset, then the keys a file gives, then the flags.
 
         The preset is ``preset``, else the one the file names, else ``default``.
-        ``faults`` replace the scenario's broken legs (its geometry stays).
+        ``faults`` replace the scenario's broken legs and ``physics``
+        (``"friction=0.7,mass=1.2"``) its physics; its geometry stays.
         ``overrides`` of None are not given; ``epsilon`` sets the starting
         exploration rate, and the end rate too where the preset does not decay it.
         """
@@ -200,8 +207,13 @@ class TrainConfig:
                 chosen["epsilon_end"] = epsilon
         if sim:
             chosen["sim"] = SimConfig(**{**dataclasses.asdict(base.sim), **sim})
+        scenario = base.scenario
         if faults is not None:
-            chosen["scenario"] = Scenario.build(faults, base.scenario.geometry)
+            scenario = Scenario.build(faults, scenario.geometry, scenario.physics)
+        if physics is not None:
+            scenario = scenario.with_physics(Physics.parse(physics))
+        if scenario != base.scenario:
+            chosen["scenario"] = scenario
         return dataclasses.replace(base, **chosen)
 
 

@@ -172,6 +172,7 @@ class Trainer:
             scenario=config.scenario,
             reset_state=0,
             max_episode_steps=config.horizon or None,
+            randomize_physics=config.randomize_physics,
         )
         self.evaluator = HexapodGaitEnv(config.reward, config.sim, config.scenario)
         self.monitor = ConvergenceMonitor(config.patience, config.convergence_tol)

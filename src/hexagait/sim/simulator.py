@@ -26,7 +26,7 @@ from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import N_LEGS
 from hexagait.robot.mjcf import load_model
 from hexagait.robot.tables import ik_table, transition_table
-from hexagait.scenario import Scenario
+from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.faults import apply_faults, stuck_columns
 from hexagait.sim.sensing import (
@@ -36,6 +36,7 @@ from hexagait.sim.sensing import (
     neutral_x_m,
     sense_states,
 )
+from hexagait.sim.variations import delay, latency_steps, set_physics, varied_copy
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
@@ -76,7 +77,10 @@ class TransitionSimulator:
     config:
         Timing, physics options and sensing thresholds.
     scenario:
-        The robot and its world (geometry, leg faults), the same for every robot.
+        The robot and its world (geometry, leg faults, physics), the same for
+        every robot unless :meth:`set_physics` gives robots physics of their own.
+    seed:
+        Seeds the foot-sensor noise (drawn only where the physics has some).
     """
 
     def __init__(
@@ -84,6 +88,7 @@ class TransitionSimulator:
         n_robots: int = 1,
         config: SimConfig | None = None,
         scenario: Scenario | None = None,
+        seed: int = 0,
     ) -> None:
         if n_robots < 1:
             raise ValueError(f"n_robots must be at least 1, got {n_robots}")
@@ -93,9 +98,16 @@ class TransitionSimulator:
         self.n_robots = n_robots
         self.config = config
         self.scenario = scenario
-        self.model = load_model(geometry, config.timestep_s)
-        config.apply(self.model)
-        apply_faults(self.model, scenario)
+        self._built = load_model(geometry, config.timestep_s)  # options and faults, nominal physics
+        config.apply(self._built)
+        apply_faults(self._built, scenario)
+        self.model = varied_copy(self._built, scenario.physics)
+        self.seed = seed
+        self.steps = 0
+        self.physics_of: list[Physics] = [scenario.physics] * n_robots
+        self._models = [self.model] * n_robots
+        self._latency = np.full(n_robots, latency_steps(scenario.physics, config.timestep_s))
+        self._noise_n = np.full(n_robots, scenario.physics.sensor_noise_n)
         self._stuck = stuck_columns(scenario)
         self.substeps_per_transition = config.substeps_per_transition
         self._layout = SensorLayout.of(self.model)
@@ -105,7 +117,7 @@ class TransitionSimulator:
         self._threads = config.thread_count(n_robots)
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
         self._runner: rollout.Rollout | None = None
-        self._rest: dict[int, tuple[np.ndarray, int]] = {}
+        self._rest: dict[tuple[int, Physics], tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
         self.commanded = np.zeros(n_robots, dtype=np.int64)
@@ -125,6 +137,7 @@ class TransitionSimulator:
             "robot_physics": self.physics,
             "robot_commanded": self.commanded,
             "robot_sensed": self.sensed,
+            "simulator_steps": np.array(self.steps, dtype=np.int64),
         }
 
     def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
@@ -135,10 +148,28 @@ class TransitionSimulator:
                 f"{source}: checkpoint has {len(saved)} robots, the run has {self.n_robots}"
             )
         shapes = {name: value.shape for name, value in self.state_arrays().items()}
+        if "simulator_steps" not in arrays:  # checkpoints written before sensor noise
+            shapes.pop("simulator_steps")
         check_arrays(arrays, shapes, source)
         self.physics = arrays["robot_physics"].copy()
         self.commanded = arrays["robot_commanded"].copy()
         self.sensed = arrays["robot_sensed"].copy()
+        self.steps = int(arrays.get("simulator_steps", 0))
+
+    # Physics of each robot ------------------------------------------------------
+
+    def set_physics(self, robots: np.ndarray, variations: list[Physics]) -> None:
+        """Give ``robots`` physics of their own (from their next transition or reset on)."""
+        for robot, physics in zip(np.asarray(robots).tolist(), variations, strict=True):
+            self.physics_of[robot] = physics
+            if physics == self.scenario.physics:
+                self._models[robot] = self.model
+            elif self._models[robot] is self.model:
+                self._models[robot] = varied_copy(self._built, physics)
+            else:
+                set_physics(self._models[robot], self._built, physics)
+            self._latency[robot] = latency_steps(physics, self.config.timestep_s)
+            self._noise_n[robot] = physics.sensor_noise_n
 
     # Pickling: the rollout thread pool is rebuilt on first use.
     def __getstate__(self) -> dict[str, object]:
@@ -152,10 +183,11 @@ class TransitionSimulator:
             self._runner.close()
             self._runner = None
 
-    def _rollout(self, initial: np.ndarray, controls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _rollout(
+        self, models: list[mujoco.MjModel], initial: np.ndarray, controls: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         if self._runner is None:
             self._runner = rollout.Rollout(nthread=self._threads)
-        models = [self.model] * len(initial)
         return self._runner.rollout(models, self._datas, initial, controls)
 
     def _pose_state(self, state: int) -> np.ndarray:
@@ -172,19 +204,29 @@ class TransitionSimulator:
         mujoco.mj_getState(self.model, data, out, _FULL)
         return out
 
-    def rest_states(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def rest_states(
+        self, states: np.ndarray, physics: list[Physics] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Physics states (M, nstate) at rest at the origin in each state's pose, and their sensing.
 
         Each is the pose held for ``reset_settle_s`` from just above the floor,
-        then moved to x = y = 0 and time 0; computed once per state and cached.
+        then moved to x = y = 0 and time 0, in the scenario's physics or the
+        given ``physics`` (one per state); computed once per pair and cached.
         """
         states = np.asarray(states, dtype=np.int64)
-        missing = sorted({int(s) for s in states} - self._rest.keys())
+        physics = physics or [self.scenario.physics] * len(states)
+        keys = [(int(s), p) for s, p in zip(states, physics, strict=True)]
+        missing = sorted(set(keys) - self._rest.keys(), key=lambda k: (k[0], str(k[1])))
         if missing:
-            initial = np.stack([self._pose_state(s) for s in missing])
+            initial = np.stack([self._pose_state(s) for s, _ in missing])
             steps = round(self.config.reset_settle_s / self.config.timestep_s)
-            controls = np.repeat(ik_table(self.geometry)[missing][:, None, :], steps, axis=1)
-            trajectory, sensordata = self._rollout(initial, controls)
+            poses = ik_table(self.geometry)[[s for s, _ in missing]]
+            controls = np.repeat(poses[:, None, :], steps, axis=1)
+            models = [
+                self.model if p == self.scenario.physics else varied_copy(self._built, p)
+                for _, p in missing
+            ]
+            trajectory, sensordata = self._rollout(models, initial, controls)
             final = trajectory[:, -1].copy()
             final[:, 0] = 0.0  # time
             final[:, 1:3] = 0.0  # x, y
@@ -195,12 +237,12 @@ class TransitionSimulator:
                 self._neutral_x,
                 self.config.contact_force_threshold_n,
             )
-            for s, physics, seen in zip(missing, final, sensed, strict=True):
-                physics.setflags(write=False)
-                self._rest[s] = (physics, int(seen))
-        physics = np.stack([self._rest[int(s)][0] for s in states])
-        sensed = np.array([self._rest[int(s)][1] for s in states], dtype=np.int64)
-        return physics, sensed
+            for key, rest, seen in zip(missing, final, sensed, strict=True):
+                rest.setflags(write=False)
+                self._rest[key] = (rest, int(seen))
+        rests = np.stack([self._rest[key][0] for key in keys])
+        sensed = np.array([self._rest[key][1] for key in keys], dtype=np.int64)
+        return rests, sensed
 
     def reset(self, robots: np.ndarray, states: np.ndarray) -> np.ndarray:
         """Put ``robots`` at rest at the origin in ``states``; return their sensed states."""
@@ -208,11 +250,26 @@ class TransitionSimulator:
         states = np.asarray(states, dtype=np.int64)
         if np.any((states < 0) | (states >= N_STATES)):
             raise ValueError(f"reset states must be in 0..{N_STATES - 1}")
-        physics, sensed = self.rest_states(states)
+        physics, sensed = self.rest_states(states, [self.physics_of[r] for r in robots.tolist()])
         self.physics[robots] = physics
         self.commanded[robots] = states
         self.sensed[robots] = sensed
         return sensed
+
+    def _add_sensor_noise(self, sensordata: np.ndarray) -> None:
+        """Noise on the foot touch readings the state is sensed from (the last substep's).
+
+        Drawn from a counter-based generator keyed by the seed and the step
+        count, so that a resumed run draws what an uninterrupted one would.
+        """
+        noisy = np.flatnonzero(self._noise_n)
+        if not len(noisy):
+            return
+        rng = np.random.Generator(np.random.Philox(key=self.seed, counter=[0, 0, 0, self.steps]))
+        draws = rng.standard_normal((self.n_robots, len(self._layout.foot_touch)))[noisy]
+        sensordata[noisy[:, None], -1, self._layout.foot_touch[None, :]] += (
+            self._noise_n[noisy, None] * draws
+        )
 
     def controls(self, from_states: np.ndarray, to_states: np.ndarray) -> np.ndarray:
         """Servo targets of N transitions, shape (N, K, 18)."""
@@ -233,9 +290,14 @@ class TransitionSimulator:
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
         controls = self.controls(self.commanded, actions)
+        for robot in np.flatnonzero(self._latency):  # commands arrive late
+            held = ik_table(self.geometry)[self.commanded[robot]]
+            controls[robot] = delay(controls[robot], held, int(self._latency[robot]))
         if len(self._stuck):  # stuck joints hold where they are, whatever is commanded
             controls[:, :, self._stuck] = start[:, None, 1 + 7 + self._stuck]
-        trajectory, sensordata = self._rollout(start, controls)
+        trajectory, sensordata = self._rollout(self._models, start, controls)
+        self._add_sensor_noise(sensordata)
+        self.steps += 1
         end_time = start[:, 0] + self.substeps_per_transition * self.config.timestep_s
         # A diverged rollout repeats its last state: time stops short of the end.
         completed = trajectory[:, -1, 0] > end_time - 0.5 * self.config.timestep_s

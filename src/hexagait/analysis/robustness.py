@@ -1,0 +1,206 @@
+"""How a gait survives the differences between the model and a real robot.
+
+Each gait walks from s0 for a number of transitions on many robots at once
+(one vector env), each robot with physics drawn from the documented ranges
+(``hexagait.scenario.PHYSICS_RANGES``), beside one robot with the scenario's
+own physics, the nominal. A walk succeeds when the robot does not fall,
+reaches ``SUCCESS_SPEED_RATIO`` of the nominal walk's speed, and ends within
+``SUCCESS_DRIFT_DEG`` of the heading it started with.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexagait.atomic import atomic_write_text
+from hexagait.env import HexapodGaitVectorEnv
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.learning.agent import greedy_policy
+from hexagait.learning.rundir import RunDir
+from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
+from hexagait.sim.config import SimConfig
+from hexagait.sim.sensing import wrap_deg, yaw_rad_from_quat
+
+SUCCESS_SPEED_RATIO = 0.8
+SUCCESS_DRIFT_DEG = 10.0
+
+Controller = Callable[[int, np.ndarray], np.ndarray]
+"""Actions (N,) of a step, from the step's index and the sensed states (N,)."""
+
+
+@dataclass(frozen=True)
+class GaitUnderTest:
+    """A gait to test: its name, its robot, and how it picks actions."""
+
+    name: str
+    scenario: Scenario
+    controller: Callable[[], Controller]
+    """Makes a fresh controller (a learned policy remembers its tie-breaks)."""
+    sim: SimConfig = field(default_factory=SimConfig)
+
+
+def scripted_tripod(scenario: Scenario | None = None) -> GaitUnderTest:
+    """The scripted tripod from s0, open loop: stand up in FBFBFB, then cycle."""
+    cycle = cycle_states(GAITS["tripod"])
+    script = [cycle[-1]]
+
+    def make() -> Controller:
+        def act(step: int, sensed: np.ndarray) -> np.ndarray:
+            state = script[step] if step < len(script) else cycle[(step - 1) % len(cycle)]
+            return np.full(len(sensed), state, dtype=np.int64)
+
+        return act
+
+    return GaitUnderTest("scripted tripod", scenario or Scenario(), make)
+
+
+def learned_gait(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
+    """A run's greedy policy, closed loop on each robot's sensed state."""
+    agent, config = RunDir(run_dir).load_agent()
+    name = name or f"{config.preset} preset ({run_dir})"
+
+    def make() -> Controller:
+        policy = greedy_policy(agent, config.seed)
+
+        def act(step: int, sensed: np.ndarray) -> np.ndarray:
+            return np.array([policy(int(s)) for s in sensed], dtype=np.int64)
+
+        return act
+
+    return GaitUnderTest(name, config.scenario, make, config.sim)
+
+
+def draw_variations(count: int, seed: int) -> list[Physics]:
+    """``count`` physics variations drawn uniformly from the documented ranges."""
+    if count < 1:
+        raise ValueError(f"variations must be at least 1, got {count}")
+    rng = np.random.Generator(np.random.PCG64(seed))
+    return [Physics.draw(rng) for _ in range(count)]
+
+
+def walk_variations(
+    gait: GaitUnderTest, variations: list[Physics], transitions: int, seed: int = 0
+) -> dict[str, np.ndarray]:
+    """Walk ``gait`` on the nominal robot (index 0) and one robot a variation.
+
+    Returns per-robot arrays: speed along +x (m/s), heading drift (deg),
+    whether it fell, and its transitions walked before a fall.
+    """
+    physics = [gait.scenario.physics, *variations]
+    env = HexapodGaitVectorEnv(len(physics), "forward", gait.sim, gait.scenario)
+    sensed, _ = env.reset(seed=seed, options={"physics": physics})
+    yaw0 = yaw_rad_from_quat(env.simulator.physics[:, 4:8])
+    act = gait.controller()
+    fallen = np.zeros(len(physics), dtype=bool)
+    x = np.zeros(len(physics))
+    yaw = yaw0.copy()
+    for step in range(transitions):
+        sensed, _, terminated, _, info = env.step(act(step, sensed))
+        alive = ~fallen
+        x[alive], yaw[alive] = info["x"][alive], np.radians(info["yaw_deg"][alive])
+        fallen |= terminated
+    env.close()
+    transition_s = gait.sim.transition_s
+    return {
+        "speed_m_s": x / (transitions * transition_s),
+        "heading_drift_deg": wrap_deg(np.degrees(yaw - yaw0)),
+        "fallen": fallen,
+    }
+
+
+def robustness(
+    gaits: list[GaitUnderTest], count: int = 200, seed: int = 0, transitions: int = 120
+) -> dict[str, Any]:
+    """Success of every gait over the same ``count`` variations; the JSON a figure reads."""
+    variations = draw_variations(count, seed)
+    factors = {name: [getattr(p, name) for p in variations] for name in PHYSICS_RANGES}
+    results = []
+    for gait in gaits:
+        walked = walk_variations(gait, variations, transitions, seed)
+        nominal = float(walked["speed_m_s"][0])
+        speed = walked["speed_m_s"][1:]
+        drift = walked["heading_drift_deg"][1:]
+        fell = walked["fallen"][1:]
+        fast = speed >= SUCCESS_SPEED_RATIO * nominal
+        straight = np.abs(drift) <= SUCCESS_DRIFT_DEG
+        success = ~fell & fast & straight
+        results.append(
+            {
+                "gait": gait.name,
+                "nominal_speed_m_s": nominal,
+                "nominal_heading_drift_deg": float(walked["heading_drift_deg"][0]),
+                "nominal_fallen": bool(walked["fallen"][0]),
+                "success_rate": float(success.mean()),
+                "fall_rate": float(fell.mean()),
+                "slow_rate": float((~fast).mean()),
+                "drift_rate": float((~straight).mean()),
+                "median_speed_ratio": float(np.median(speed) / nominal) if nominal else None,
+                "success": success.tolist(),
+                "speed_m_s": speed.tolist(),
+                "heading_drift_deg": drift.tolist(),
+                "fallen": fell.tolist(),
+            }
+        )
+    return {
+        "variations": count,
+        "seed": seed,
+        "transitions": transitions,
+        "success": {
+            "speed_ratio": SUCCESS_SPEED_RATIO,
+            "heading_drift_deg": SUCCESS_DRIFT_DEG,
+            "no_fall": True,
+        },
+        "ranges": {
+            name: {"low": r.low, "high": r.high, "source": r.source}
+            for name, r in PHYSICS_RANGES.items()
+        },
+        "factors": factors,
+        "gaits": results,
+    }
+
+
+def breaking_factor(result: dict[str, Any], gait: dict[str, Any]) -> tuple[str, float]:
+    """The factor whose worst fifth of its range loses the most successes, and that rate."""
+    success = np.array(gait["success"], dtype=bool)
+    worst: tuple[str, float] = ("", 1.0)
+    for name, values in result["factors"].items():
+        values = np.asarray(values)
+        low, high = result["ranges"][name]["low"], result["ranges"][name]["high"]
+        edges = np.linspace(low, high, 6)
+        for lo, hi in itertools.pairwise(edges):
+            inside = (values >= lo) & (values <= hi)
+            if inside.any() and success[inside].mean() < worst[1]:
+                worst = (f"{name} in {lo:.3g}..{hi:.3g}", float(success[inside].mean()))
+    return worst
+
+
+def save_robustness(result: dict[str, Any], path: str | Path) -> Path:
+    """Write the result as JSON (atomically)."""
+    target = Path(path)
+    atomic_write_text(target, json.dumps(result, indent=1) + "\n")
+    return target
+
+
+def describe_robustness(result: dict[str, Any]) -> list[str]:
+    """One line a gait: success, what failed, and the factor that breaks it most."""
+    lines = [
+        f"{result['variations']} physics variations (seed {result['seed']}), "
+        f"{result['transitions']} transitions from s0; success: no fall, "
+        f"{SUCCESS_SPEED_RATIO:g} of the nominal speed, heading within {SUCCESS_DRIFT_DEG:g} deg"
+    ]
+    for gait in result["gaits"]:
+        where, rate = breaking_factor(result, gait)
+        worst = f"worst: {where} ({rate:.0%})" if where else "no variation fails"
+        lines.append(
+            f"{gait['gait']}: {gait['success_rate']:.1%} succeed (nominal "
+            f"{gait['nominal_speed_m_s']:.4f} m/s); falls {gait['fall_rate']:.1%}, slow "
+            f"{gait['slow_rate']:.1%}, drift {gait['drift_rate']:.1%}; {worst}"
+        )
+    return lines

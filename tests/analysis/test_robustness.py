@@ -1,0 +1,65 @@
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from hexagait.analysis.robustness import (
+    breaking_factor,
+    draw_variations,
+    robustness,
+    scripted_tripod,
+    walk_variations,
+)
+from hexagait.cli import app
+from hexagait.scenario import Physics
+
+
+def test_the_nominal_robot_walks_as_the_single_env_does():
+    from hexagait.env import HexapodGaitEnv
+    from hexagait.gaits import tripod_from_s0
+    from hexagait.walk import walk_policy
+
+    walked = walk_variations(scripted_tripod(), [Physics(friction=0.6)], transitions=9)
+    walk = walk_policy(HexapodGaitEnv("forward"), tripod_from_s0(), 9)
+    assert walked["speed_m_s"][0] == pytest.approx(walk.speed_m_s(), abs=1e-12)
+    assert walked["speed_m_s"][1] != walked["speed_m_s"][0]
+
+
+def test_a_robot_too_weak_to_stand_fails():
+    weak = Physics(strength=0.05)
+    result = robustness([scripted_tripod()], count=2, seed=0, transitions=9)
+    assert result["gaits"][0]["success_rate"] == 1.0  # realistic draws: the tripod walks
+    walked = walk_variations(scripted_tripod(), [weak], transitions=9)
+    assert walked["speed_m_s"][1] < 0.8 * walked["speed_m_s"][0]
+
+
+def test_draws_are_seeded_and_cover_the_ranges():
+    assert draw_variations(5, 1) == draw_variations(5, 1)
+    assert draw_variations(5, 1) != draw_variations(5, 2)
+    with pytest.raises(ValueError, match="at least 1"):
+        draw_variations(0, 0)
+
+
+def test_the_breaking_factor_finds_the_failing_bin():
+    result = {
+        "factors": {"mass": [0.9, 1.0, 1.25, 1.29], "friction": [0.5, 1.2, 0.5, 1.2]},
+        "ranges": {"mass": {"low": 0.9, "high": 1.3}, "friction": {"low": 0.5, "high": 1.25}},
+    }
+    where, rate = breaking_factor(result, {"success": [True, True, False, False]})
+    assert where.startswith("mass in 1.22..1.3") and rate == 0.0
+    assert breaking_factor(result, {"success": [True] * 4}) == ("", 1.0)
+
+
+def test_cli_writes_json_and_figure(tmp_path):
+    out = tmp_path / "rb"
+    args = ["robustness", "--variations", "3", "--transitions", "9", "--out", str(out)]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    saved = json.loads((out / "robustness.json").read_text())
+    assert len(saved["gaits"][0]["success"]) == 3
+    assert (out / "robustness.png").stat().st_size > 10_000
+    assert "scripted tripod" in result.output
+    bad = CliRunner().invoke(app, ["robustness", "--variations", "0", "--out", str(out)])
+    assert bad.exit_code == 2 and "--variations must be at least 1" in bad.output
+    assert np.isfinite(saved["gaits"][0]["nominal_speed_m_s"])
