@@ -5,7 +5,7 @@ import pytest
 
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.hardware.calibration import Calibration
-from hexagait.hardware.limits import MAX_STALL_S, clip, kinematic_violations, torque_check
+from hexagait.hardware.limits import clip, kinematic_violations, torque_check
 from hexagait.hardware.replay import replay
 from hexagait.hardware.trajectory import gait_trajectory
 from hexagait.robot import names
@@ -57,7 +57,8 @@ def test_a_servo_held_at_stall_is_refused_and_rms_over_advice_warns(tripod, cali
     assert check.stalled == []  # the tripod never holds a servo at stall that long
     assert "L2_femur" in check.over_continuous  # a walking femur carries ~half of stall
     stalled = dataclasses.replace(
-        replayed, longest_stall_s=np.where(np.arange(18) == 4, 2 * MAX_STALL_S, 0.0)
+        replayed,
+        longest_stall_s=np.where(np.arange(18) == 4, 2 * calibration.servo.max_stall_s, 0.0),
     )
     refused = torque_check(stalled, calibration).stalled
     assert len(refused) == 1 and refused[0].startswith("L2_femur (servo 15) is held at its stall")

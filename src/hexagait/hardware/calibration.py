@@ -33,6 +33,7 @@ _SERVO_KEYS = (
     "stall_torque_nm",
     "continuous_torque_fraction",
     "speed_margin",
+    "max_stall_s",
 )
 _JOINT_KEYS = ("direction", "zero_deg", "offset_deg", "limits_deg")
 
@@ -51,6 +52,8 @@ class ServoSpec:
     stall_torque_nm: float
     continuous_torque_fraction: float
     speed_margin: float
+    max_stall_s: float
+    """Longest time an export may hold a servo at its stall torque: longer, it cannot follow."""
 
     @property
     def deg_per_tick(self) -> float:
@@ -193,7 +196,14 @@ def _servo(table: dict[str, Any], source: str) -> ServoSpec:
     for key in ("ticks", "center_tick", "max_speed_register"):
         if not values[key].is_integer():
             raise ValueError(f"{source}: servo.{key} must be a whole number")
-    positive = ("ticks", "range_deg", "speed_unit_rpm", "no_load_speed_rpm", "stall_torque_nm")
+    positive = (
+        "ticks",
+        "range_deg",
+        "speed_unit_rpm",
+        "no_load_speed_rpm",
+        "stall_torque_nm",
+        "max_stall_s",
+    )
     for key in positive:
         if values[key] <= 0:
             raise ValueError(f"{source}: servo.{key} must be positive")
@@ -213,6 +223,7 @@ def _servo(table: dict[str, Any], source: str) -> ServoSpec:
         stall_torque_nm=values["stall_torque_nm"],
         continuous_torque_fraction=values["continuous_torque_fraction"],
         speed_margin=values["speed_margin"],
+        max_stall_s=values["max_stall_s"],
     )
 
 

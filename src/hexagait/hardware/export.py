@@ -186,7 +186,10 @@ def export_run(
     trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim)
     torques = torque_check(trip.replayed, calibration)
     if torques.stalled:
-        raise ValueError(f"{torques.stalled[0]}; nothing was written")
+        raise ValueError(
+            f"{torques.stalled[0]}; nothing was written (a calibration with a larger "
+            "servo.max_stall_s accepts it)"
+        )
     out = Path(out_dir) if out_dir is not None else run.export_dir
     out.mkdir(parents=True, exist_ok=True)
     title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
@@ -211,6 +214,7 @@ def export_run(
             "continuous_torque_nm": servo.continuous_torque_nm,
             "speed_limit_deg_s": servo.speed_limit_deg_s,
             "no_load_speed_deg_s": servo.no_load_speed_rpm * 6.0,
+            "max_stall_s": servo.max_stall_s,
         },
         "clipped_frames": {f"{rate:g} Hz": frames for rate, frames in clipped.items()},
         "joints": _speed_rows(trajectory, calibration),

@@ -4,8 +4,8 @@ Kinematic limits (joint range, goal-position range, joint speed) are facts
 of the servo and the assembly: a frame beyond one is refused, or clipped
 when the user asks, and every clipped frame is listed. Torque is judged on
 the dynamic model's replay of the trajectory: a servo held at its whole
-force range for longer than ``MAX_STALL_S`` cannot follow the gait and is
-refused; an RMS torque over ROBOTIS's continuous-load advice (a fifth of
+force range for longer than the calibration's ``max_stall_s`` cannot follow
+the gait and is refused; an RMS torque over ROBOTIS's continuous-load advice (a fifth of
 stall) is a warning, because a walking PhantomX AX carries about half its
 stall torque on the femurs whatever the gait (docs/results.md measures the
 scripted tripod).
@@ -22,9 +22,6 @@ from hexagait.hardware.calibration import Calibration
 from hexagait.hardware.replay import Replay
 from hexagait.hardware.trajectory import ServoTrajectory
 from hexagait.robot import names
-
-MAX_STALL_S = 0.1
-"""Longest time a servo may stay at its whole force range (hexagait's choice)."""
 
 
 @dataclass(frozen=True)
@@ -132,7 +129,7 @@ class TorqueCheck:
 
     rows: list[dict[str, object]]
     stalled: list[str]
-    """Sentences for servos held at stall longer than ``MAX_STALL_S``: refused."""
+    """Sentences for servos held at stall longer than ``max_stall_s``: refused."""
     over_continuous: list[str]
     """Joints whose RMS torque is over the continuous-load advice: a warning."""
 
@@ -144,11 +141,12 @@ def torque_check(replayed: Replay, calibration: Calibration) -> TorqueCheck:
     stalled, over = [], []
     for j, row in enumerate(rows):
         row["servo_id"] = int(calibration.ids[j])
-        if replayed.longest_stall_s[j] > MAX_STALL_S:
+        if replayed.longest_stall_s[j] > servo.max_stall_s:
             stalled.append(
                 f"{row['joint']} (servo {row['servo_id']}) is held at its stall torque "
                 f"{servo.stall_torque_nm:g} N·m for {replayed.longest_stall_s[j]:.2f} s "
-                f"(more than {MAX_STALL_S:g} s): it cannot follow the gait"
+                f"(more than servo.max_stall_s, {servo.max_stall_s:g} s): it cannot follow "
+                "the gait"
             )
         if replayed.rms_torque_nm[j] > servo.continuous_torque_nm:
             over.append(str(row["joint"]))
