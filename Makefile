@@ -31,6 +31,7 @@ run: $(VENV)/.installed
 	$(BIN)/hexagait evaluate runs/default
 	-$(BIN)/hexagait render runs/default
 	$(BIN)/hexagait report runs/default
+	$(BIN)/hexagait export runs/default
 
 test: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python -m ruff check src tests bench
