@@ -97,7 +97,9 @@ class RoundTrip:
         }
 
 
-def as_played(trajectory: ServoTrajectory, calibration: Calibration) -> tuple[ServoTrajectory, Any]:
+def as_played(
+    trajectory: ServoTrajectory, calibration: Calibration
+) -> tuple[ServoTrajectory, np.ndarray]:
     """The trajectory a robot receives: angles rounded to ticks, speeds rounded to the register."""
     ticks = calibration.ticks(trajectory.angles_rad)
     speeds = calibration.speed_deg_s(formats.moving_speeds(trajectory, calibration))
@@ -191,12 +193,7 @@ def export_run(
             "servo.max_stall_s accepts it)"
         )
     out = Path(out_dir) if out_dir is not None else run.export_dir
-    out.mkdir(parents=True, exist_ok=True)
     title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
-    formats.write_csv(out / CSV_FILE, trajectory, calibration)
-    formats.write_yaml(out / YAML_FILE, trajectory)
-    formats.write_pose_header(out / HEADER_FILE, trajectories[header_rate], calibration, title)
-    atomic_write_text(out / CALIBRATION_FILE, calibration.text)
     servo = calibration.servo
     summary = {
         "run": str(run.path),
@@ -223,7 +220,13 @@ def export_run(
         "round_trip": trip.as_dict(),
         "files": [CSV_FILE, YAML_FILE, HEADER_FILE, CALIBRATION_FILE, SUMMARY_FILE],
     }
-    atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    with run.lock():  # no other process writes the run meanwhile
+        out.mkdir(parents=True, exist_ok=True)
+        formats.write_csv(out / CSV_FILE, trajectory, calibration)
+        formats.write_yaml(out / YAML_FILE, trajectory)
+        formats.write_pose_header(out / HEADER_FILE, trajectories[header_rate], calibration, title)
+        atomic_write_text(out / CALIBRATION_FILE, calibration.text)
+        atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     return summary | {"out": str(out)}
 
 

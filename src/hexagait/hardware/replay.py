@@ -8,6 +8,10 @@ point's ``time_from_start`` means and what the ArbotiX pose engine does. At
 the physics rate (200 Hz) the setpoints are exactly the simulator's own
 control sequence.
 
+The scenario's faults, friction, body mass and servo strength apply (they
+are in its model); its latency and sensor noise do not: a replay is open
+loop and on time.
+
 The replay steps one robot with ``mujoco.mj_step`` in Python because it reads
 MuJoCo's actuator forces at every step, which a batched rollout does not
 return; one robot for a few thousand steps takes well under a second.
