@@ -64,7 +64,8 @@ def scripted_tripod(scenario: Scenario | None = None) -> GaitUnderTest:
 def learned_gait(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     """A run's greedy policy, closed loop on each robot's sensed state."""
     agent, config = RunDir(run_dir).load_agent()
-    name = name or f"{config.preset} preset ({run_dir})"
+    randomized = ", domain-randomised" if config.randomize_physics else ""
+    name = name or f"{config.preset} preset{randomized} ({run_dir})"
 
     def make() -> Controller:
         policy = greedy_policy(agent, config.seed)

@@ -10,6 +10,8 @@ import numpy as np
 from hexagait.viz.style import plt, save_figure
 
 _BINS = 5
+_STYLES = ("-", "--", "-.", ":")
+_MARKERS = ("o", "s", "^", "D")
 _LABELS = {
     "friction": "friction scale",
     "mass": "body mass scale",
@@ -29,13 +31,18 @@ def plot_robustness(result: dict[str, Any], path: str | Path) -> Path:
         edges = np.linspace(span["low"], span["high"], _BINS + 1)
         which = np.clip(np.digitize(values, edges) - 1, 0, _BINS - 1)
         centres = 0.5 * (edges[:-1] + edges[1:])
-        for gait in result["gaits"]:
+        for k, gait in enumerate(result["gaits"]):
             success = np.asarray(gait["success"], dtype=float)
             rates = [
                 success[which == b].mean() if np.any(which == b) else np.nan for b in range(_BINS)
             ]
-            ax.plot(
-                centres, rates, marker="o", label=f"{gait['gait']} ({gait['success_rate']:.0%})"
+            ax.plot(  # styles and sizes differ so that gaits on the same line all show
+                centres,
+                rates,
+                linestyle=_STYLES[k % len(_STYLES)],
+                marker=_MARKERS[k % len(_MARKERS)],
+                markersize=9 - 1.5 * (k % 4),
+                label=f"{gait['gait']} ({gait['success_rate']:.1%})",
             )
         ax.set_xlabel(_LABELS.get(name, name))
         ax.set_ylim(-0.03, 1.03)
