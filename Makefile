@@ -30,8 +30,8 @@ run: $(VENV)/.installed
 	$(BIN)/hexagait train --preset default --out runs/default --force
 	$(BIN)/hexagait evaluate runs/default
 	-$(BIN)/hexagait render runs/default
-	$(BIN)/hexagait report runs/default
 	$(BIN)/hexagait export runs/default
+	$(BIN)/hexagait report runs/default
 
 test: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python -m ruff check src tests bench

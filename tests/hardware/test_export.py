@@ -89,3 +89,17 @@ def test_the_default_export_folder_is_the_runs(tripod_run):
     summary = export_run(tripod_run, cycles=1)
     assert summary["out"] == str(RunDir(tripod_run).export_dir)
     assert np.isfinite(summary["round_trip"]["distance_ratio"])
+
+
+def test_the_report_shows_the_export(tripod_run, tmp_path):
+    import shutil
+
+    from hexagait.viz.report import _export_html
+
+    run = tmp_path / "run"
+    shutil.copytree(tripod_run, run, ignore=shutil.ignore_patterns("export", ".lock"))
+    assert "Not exported yet" in _export_html(RunDir(run))
+    export_run(run, cycles=1)
+    section = _export_html(RunDir(run))
+    assert "of the simulator&#x27;s distance" in section
+    assert "over the continuous-load advice" in section

@@ -120,3 +120,14 @@ def test_old_checkpoints_without_the_new_counters_load():
     old = {k: v for k, v in arrays.items() if k not in ("simulator_steps", "episode_count")}
     env.load_state(old)
     assert env.simulator.steps == 0
+
+
+def test_a_reset_can_give_each_robot_its_physics():
+    env = HexapodGaitVectorEnv(2, "forward")
+    env.reset(seed=0, options={"physics": [Physics(), Physics(mass=1.2)]})
+    assert env.simulator.physics_of == [Physics(), Physics(mass=1.2)]
+    env.reset(seed=0, options={"physics": Physics(friction=0.8)})
+    assert env.simulator.physics_of == [Physics(friction=0.8)] * 2
+    with pytest.raises(ValueError, match=r"a Physics or 2 of them"):
+        env.reset(options={"physics": [Physics()]})
+    env.close()

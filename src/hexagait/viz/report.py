@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import base64
 import html
+import json
 from pathlib import Path
 
 from hexagait.analysis.evaluate import evaluate_run
 from hexagait.atomic import atomic_write_text
+from hexagait.hardware.export import SUMMARY_FILE
 from hexagait.learning.rundir import RunDir
 from hexagait.reward import load_rules
 from hexagait.reward.choice import is_rule_base
@@ -120,6 +122,48 @@ def _video_html(run: RunDir, embed: bool) -> str:
     )
 
 
+def _export_html(run: RunDir) -> str:
+    """The run's export for a real robot (``hexagait export``): round trip and servo loads."""
+    path = run.export_dir / SUMMARY_FILE
+    if not path.is_file():
+        return (
+            "<p>Not exported yet: <code>hexagait export RUN</code> writes the gait as servo "
+            "trajectories (CSV, ROS 2 YAML, ArbotiX poses) into RUN/export/.</p>"
+        )
+    summary = json.loads(path.read_text(encoding="utf-8"))
+    trip, servo = summary["round_trip"], summary["servo"]
+    fastest = max(summary["joints"], key=lambda row: row["max_speed_deg_s"])
+    heaviest = max(summary["torques"], key=lambda row: row["rms_torque_nm"])
+    rows = [
+        ("files", ", ".join(summary["files"])),
+        (
+            "frames",
+            f"{summary['frames']} at {summary['rate_hz']:g} Hz ({summary['duration_s']:.1f} s)",
+        ),
+        (
+            "replayed from the ticks",
+            f"{trip['distance_ratio']:.3f} of the simulator's distance, heading "
+            f"{trip['heading_difference_deg']:+.2f} deg from its",
+        ),
+        (
+            "fastest joint",
+            f"{fastest['joint']} (servo {fastest['servo_id']}), {fastest['max_speed_deg_s']:.0f} "
+            f"deg/s; limit {servo['speed_limit_deg_s']:.0f}",
+        ),
+        (
+            "largest RMS torque",
+            f"{heaviest['rms_torque_nm']:.2f} N·m, {heaviest['joint']} "
+            f"(servo {heaviest['servo_id']}); stall {servo['stall_torque_nm']:g} N·m",
+        ),
+        (
+            "over the continuous-load advice",
+            f"{len(summary['over_continuous_torque'])} joints "
+            f"(RMS above {servo['continuous_torque_nm']:g} N·m, a fifth of stall)",
+        ),
+    ]
+    return _table(rows)
+
+
 def write_report(run_dir: str | Path, embed_video: bool = False) -> Path:
     """Figures, then the report page (the run evaluated first if it is not); returns its path.
 
@@ -135,6 +179,7 @@ def write_report(run_dir: str | Path, embed_video: bool = False) -> Path:
 
 def _write_page(run: RunDir, pngs: dict[str, Path], video: str) -> Path:
     evaluation = run.load_evaluation()
+    export = _export_html(run)
     converged = run.converged_at()
     learned, tripod = evaluation["learned"], evaluation["tripod"]
     gait = learned.get("gait", {})
@@ -220,6 +265,7 @@ on the floor).{html.escape(_fault_sentence(faults))}</p>
 <h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
 <p>Convergence: {html.escape(paper)}.</p>
 <h2>The learned gait, walking</h2>{video}
+<h2>On a real PhantomX</h2>{export}
 <h2>Figures</h2>{figures_html}
 <h2>What was run</h2><pre>{html.escape(config_text)}</pre>
 </body></html>
