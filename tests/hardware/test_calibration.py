@@ -76,6 +76,8 @@ def _edited(tmp_path, old, new):
         ("limits_deg = [-75.0, 75.0]", "limits_deg = [75.0, -75.0]", "low < high"),
         ("speed_margin = 0.8", "speed_margin = 1.5", "servo.speed_margin must be in (0, 1]"),
         ("[legs.L3]", "[legs.X3]", "needs a [legs.L3] table"),
+        ("speed_margin = 0.8", "speed_margni = 0.8", "unknown key servo.speed_margni"),
+        ("side_sign = -1", "side_sing = -1", "unknown key legs.R1.side_sing"),
     ],
 )
 def test_a_bad_file_is_one_sentence_naming_it(tmp_path, old, new, message):

@@ -115,6 +115,7 @@ class Calibration:
         ids, signs = [], []
         for leg in LEGS:
             table = _table(legs, leg, source, "legs.")
+            _refuse_unknown(table, {"ids", "side_sign"}, f"legs.{leg}", source)
             leg_ids = table.get("ids")
             if not (
                 isinstance(leg_ids, list)
@@ -191,7 +192,14 @@ def _number(table: dict[str, Any], key: str, where: str, source: str) -> float:
     return float(value)
 
 
+def _refuse_unknown(table: dict[str, Any], known: set[str], where: str, source: str) -> None:
+    unknown = set(table) - known
+    if unknown:
+        raise ValueError(f"{source}: unknown key {where}.{sorted(unknown)[0]}")
+
+
 def _servo(table: dict[str, Any], source: str) -> ServoSpec:
+    _refuse_unknown(table, {*_SERVO_KEYS, "model"}, "servo", source)
     values = {key: _number(table, key, "servo", source) for key in _SERVO_KEYS}
     for key in ("ticks", "center_tick", "max_speed_register"):
         if not values[key].is_integer():
@@ -229,9 +237,7 @@ def _servo(table: dict[str, Any], source: str) -> ServoSpec:
 
 def _joint(table: dict[str, Any], part: str, source: str) -> dict[str, Any]:
     where = f"joints.{part}"
-    unknown = set(table) - set(_JOINT_KEYS)
-    if unknown:
-        raise ValueError(f"{source}: unknown key {where}.{sorted(unknown)[0]}")
+    _refuse_unknown(table, set(_JOINT_KEYS), where, source)
     direction = _number(table, "direction", where, source)
     if direction not in (1.0, -1.0):
         raise ValueError(f"{source}: {where}.direction must be 1 or -1")
