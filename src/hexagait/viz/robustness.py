@@ -49,7 +49,11 @@ def plot_robustness(result: dict[str, Any], path: str | Path) -> Path:
         ax.grid(alpha=0.3)
     first = np.atleast_1d(axes)[0]
     first.set_ylabel("success rate")
-    first.legend(loc="lower left", fontsize=7)
+    handles, labels = first.get_legend_handles_labels()
+    figure.tight_layout(rect=(0, 0, 1, 0.92))  # room for the title above
+    figure.legend(  # below the panels; saving with a tight box makes room for it
+        handles, labels, loc="upper center", ncol=2, fontsize=8, bbox_to_anchor=(0.5, 0.0)
+    )
     figure.suptitle(
         f"Success over {result['variations']} physics variations "
         f"(no fall, {result['success']['speed_ratio']:g} of nominal speed, "
