@@ -117,6 +117,7 @@ class TransitionSimulator:
         self._threads = config.thread_count(n_robots)
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
         self._runner: rollout.Rollout | None = None
+        self._outputs: tuple[np.ndarray, np.ndarray] | None = None
         self._rest: dict[tuple[int, Physics], tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
@@ -175,6 +176,7 @@ class TransitionSimulator:
     def __getstate__(self) -> dict[str, object]:
         state = self.__dict__.copy()
         state["_runner"] = None
+        state["_outputs"] = None
         return state
 
     def close(self) -> None:
@@ -184,11 +186,33 @@ class TransitionSimulator:
             self._runner = None
 
     def _rollout(
-        self, models: list[mujoco.MjModel], initial: np.ndarray, controls: np.ndarray
+        self,
+        models: list[mujoco.MjModel],
+        initial: np.ndarray,
+        controls: np.ndarray,
+        reuse: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
+        """Roll out; with ``reuse``, into the same output arrays every call.
+
+        A transition's trajectories are megabytes; allocating them anew every
+        step let glibc's heap grow in a long run (docs/performance.md, the soak).
+        The arrays are valid until the next reusing call.
+        """
         if self._runner is None:
             self._runner = rollout.Rollout(nthread=self._threads)
-        return self._runner.rollout(models, self._datas, initial, controls)
+        if not reuse:
+            return self._runner.rollout(models, self._datas, initial, controls)
+        shape = (len(initial), controls.shape[1])
+        if self._outputs is None or self._outputs[0].shape[:2] != shape:
+            self._outputs = (
+                np.empty((*shape, self._nstate)),
+                np.empty((*shape, self.model.nsensordata)),
+            )
+        state, sensordata = self._outputs
+        self._runner.rollout(
+            models, self._datas, initial, controls, state=state, sensordata=sensordata
+        )
+        return state, sensordata
 
     def _pose_state(self, state: int) -> np.ndarray:
         """Full physics state in a state's pose, the body just above its nominal height
@@ -295,7 +319,7 @@ class TransitionSimulator:
             controls[robot] = delay(controls[robot], held, int(self._latency[robot]))
         if len(self._stuck):  # stuck joints hold where they are, whatever is commanded
             controls[:, :, self._stuck] = start[:, None, 1 + 7 + self._stuck]
-        trajectory, sensordata = self._rollout(self._models, start, controls)
+        trajectory, sensordata = self._rollout(self._models, start, controls, reuse=True)
         self._add_sensor_noise(sensordata)
         self.steps += 1
         end_time = start[:, 0] + self.substeps_per_transition * self.config.timestep_s
@@ -314,7 +338,7 @@ class TransitionSimulator:
             self.config.body_contact_threshold_n,
             self.config.fall_tilt_deg,
         )
-        self.last_trajectory = trajectory  # (N, K, nstate), for rendering
+        self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.physics = trajectory[:, -1].copy()
         self.commanded = actions.copy()
         self.sensed = result.sensed_state.copy()
