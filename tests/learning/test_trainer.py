@@ -53,6 +53,19 @@ def test_resume_equals_an_uninterrupted_run(tmp_path):
     assert [r[:8] for r in rows[0]] == [r[:8] for r in rows[1]]  # all but wall time
 
 
+def test_resume_of_a_randomised_noisy_run_equals_an_uninterrupted_one(tmp_path):
+    # each episode draws its robot's physics, touch noise among them
+    noisy = {"randomize_physics": True, "horizon": 8}
+    Trainer.create(small(seed=3, **noisy), tmp_path / "whole").run()
+    Trainer.create(small(seed=3, iterations=512, **noisy), tmp_path / "split").run()
+    Trainer.resume(tmp_path / "split", iterations=1024).run()
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    assert (whole / "agent.npz").read_bytes() == (split / "agent.npz").read_bytes()
+    plain = tmp_path / "plain"
+    Trainer.create(small(seed=3, horizon=8), plain).run()
+    assert (plain / "agent.npz").read_bytes() != (whole / "agent.npz").read_bytes()
+
+
 def test_run_directory_files(tmp_path):
     result = Trainer.create(small(), tmp_path / "run").run()
     run = tmp_path / "run"
