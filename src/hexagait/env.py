@@ -293,6 +293,8 @@ class HexapodGaitVectorEnv(VectorEnv):
         elif self.randomize_physics:
             self.episodes[:] = 0
             self._draw_physics(robots)
+        else:  # a physics option holds for the reset it was given to
+            self.simulator.set_physics(robots, [self.scenario.physics] * self.num_envs)
         sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
         self.episode_steps[:] = 0
         return sensed.copy(), {"sensed_state": sensed.copy()}

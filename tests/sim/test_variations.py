@@ -128,6 +128,8 @@ def test_a_reset_can_give_each_robot_its_physics():
     assert env.simulator.physics_of == [Physics(), Physics(mass=1.2)]
     env.reset(seed=0, options={"physics": Physics(friction=0.8)})
     assert env.simulator.physics_of == [Physics(friction=0.8)] * 2
+    env.reset(seed=0)
+    assert env.simulator.physics_of == [Physics()] * 2
     with pytest.raises(ValueError, match=r"a Physics or 2 of them"):
         env.reset(options={"physics": [Physics()]})
     env.close()
