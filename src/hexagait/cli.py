@@ -166,7 +166,7 @@ def train(
     from hexagait.learning.config import TrainConfig
     from hexagait.learning.trainer import Trainer
 
-    with user_errors("seed", "robots", "iterations", "alpha", "gamma", "epsilon"):
+    with user_errors("seed", "robots", "iterations", "alpha", "gamma", "epsilon", "physics"):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
             if any(v is not None for v in [*given, physics, randomize_physics]):

@@ -65,6 +65,15 @@ def write_csv(path: Path, trajectory: ServoTrajectory, calibration: Calibration)
     atomic_write_text(path, buffer.getvalue())
 
 
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the trajectory ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: the trajectory is not UTF-8 text") from None
+
+
 def _rate(times: np.ndarray, path: Path) -> float:
     if len(times) < 2:
         raise ValueError(f"{path}: a trajectory needs at least two frames")
@@ -76,10 +85,7 @@ def _rate(times: np.ndarray, path: Path) -> float:
 
 def read_csv(path: Path) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     """Rate (Hz), angles (F, 18), goal positions (F, 18) and speeds (F, 18) of an exported CSV."""
-    try:
-        rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: cannot read the trajectory ({exc})") from None
+    rows = list(csv.reader(_read_text(path).splitlines()))
     if not rows or rows[0] != csv_columns():
         raise ValueError(f"{path}: not a hexagait trajectory CSV (its header differs)")
     try:
@@ -123,9 +129,9 @@ def write_yaml(path: Path, trajectory: ServoTrajectory, frame_id: str = "base_li
 def read_yaml(path: Path) -> ServoTrajectory:
     """The trajectory of a ``JointTrajectory`` YAML file with hexagait's 18 joints."""
     try:
-        message = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ValueError(f"{path}: cannot read the trajectory ({exc})") from None
+        message = yaml.safe_load(_read_text(path))
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: malformed YAML ({exc})") from None
     if not isinstance(message, dict) or message.get("joint_names") != list(names.JOINTS):
         raise ValueError(f"{path}: not a JointTrajectory of hexagait's 18 joints")
     try:
