@@ -104,3 +104,15 @@ def test_pose_header_compiles(tmp_path, calibration):
     subprocess.run(
         ["g++", "-fsyntax-only", "-I", str(tmp_path), str(tmp_path / "main.cpp")], check=True
     )
+
+
+def test_yaml_of_another_robot_or_not_yaml_is_refused(tmp_path, tripod):
+    path = tmp_path / "gait.yaml"
+    formats.write_yaml(path, tripod)
+    other = tmp_path / "other.yaml"
+    other.write_text(path.read_text().replace("L1_coxa", "lf_coxa_joint", 1))
+    with pytest.raises(ValueError, match="not a JointTrajectory of hexagait's 18 joints"):
+        formats.read_yaml(other)
+    other.write_text("points: [unclosed")
+    with pytest.raises(ValueError, match="malformed YAML"):
+        formats.read_yaml(other)
