@@ -8,7 +8,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "hexagait"
 
 LAYERS = (
-    ("hexagait", "hexagait.atomic", "hexagait.checkpoint", "hexagait.tomlfile"),
+    ("hexagait", "hexagait.atomic", "hexagait.checkpoint", "hexagait.tomlfile", "hexagait.memory"),
     ("hexagait.robot",),
     ("hexagait.states", "hexagait.scenario", "hexagait.gaits"),
     ("hexagait.sim",),

@@ -33,6 +33,7 @@ from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
 from hexagait.learning.rundir import RunDir, RunLock
+from hexagait.memory import fix_mmap_threshold
 from hexagait.states import state_string
 from hexagait.walk import gait_cycle, walk_policy
 
@@ -162,6 +163,7 @@ class Trainer:
     """One training run in a run directory (``hexagait.learning.rundir``)."""
 
     def __init__(self, config: TrainConfig, run_dir: str | Path) -> None:
+        fix_mmap_threshold()  # a long run's memory stays flat (hexagait.memory)
         self.config = config
         self.run_dir = RunDir(run_dir)
         self.agent = make_agent(config)
