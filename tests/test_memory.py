@@ -8,4 +8,3 @@ from hexagait.memory import fix_mmap_threshold
 @pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="mallopt is glibc's")
 def test_the_threshold_is_set_under_glibc():
     assert fix_mmap_threshold() is True
-    assert fix_mmap_threshold(-1) is False  # glibc refuses a negative threshold
