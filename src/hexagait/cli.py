@@ -324,7 +324,7 @@ def robustness(
     with user_errors("variations", "transitions"), console.status("walking the variations"):
         if transitions < 1:
             raise ValueError(f"transitions must be at least 1, got {transitions}")
-        gaits = [rb.scripted_tripod(), *(rb.learned_gait(run) for run in runs or [])]
+        gaits = [rb.scripted_tripod(), *(rb.gait_of_run(run) for run in runs or [])]
         result = rb.robustness(gaits, variations, seed, transitions)
         out.mkdir(parents=True, exist_ok=True)
         rb.save_robustness(result, out / "robustness.json")

@@ -8,21 +8,10 @@ import yaml
 
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.hardware import formats
-from hexagait.hardware.calibration import Calibration
 from hexagait.hardware.trajectory import gait_trajectory
 from hexagait.robot import names
 
 CYCLE = cycle_states(GAITS["tripod"])
-
-
-@pytest.fixture(scope="module")
-def calibration():
-    return Calibration.load()
-
-
-@pytest.fixture(scope="module")
-def tripod():
-    return gait_trajectory([CYCLE[-1]], CYCLE, 2, 50.0)
 
 
 def test_csv_round_trip(tmp_path, tripod, calibration):

@@ -1,26 +1,13 @@
 import dataclasses
 
 import numpy as np
-import pytest
 
 from hexagait.gaits import GAITS, cycle_states
-from hexagait.hardware.calibration import Calibration
 from hexagait.hardware.limits import clip, kinematic_violations, torque_check
 from hexagait.hardware.replay import replay
-from hexagait.hardware.trajectory import gait_trajectory
 from hexagait.robot import names
 
 CYCLE = cycle_states(GAITS["tripod"])
-
-
-@pytest.fixture(scope="module")
-def calibration():
-    return Calibration.load()
-
-
-@pytest.fixture(scope="module")
-def tripod():
-    return gait_trajectory([CYCLE[-1]], CYCLE, 1, 50.0)
 
 
 def test_the_tripod_is_within_every_kinematic_limit(tripod, calibration):

@@ -61,7 +61,7 @@ def scripted_tripod(scenario: Scenario | None = None) -> GaitUnderTest:
     return GaitUnderTest("scripted tripod", scenario or Scenario(), make)
 
 
-def learned_gait(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
+def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     """A run's greedy policy, closed loop on each robot's sensed state."""
     agent, config = RunDir(run_dir).load_agent()
     randomized = ", domain-randomised" if config.randomize_physics else ""
