@@ -110,23 +110,35 @@ def walk_policy(
     )
 
 
+def loop_span(sensed: list[int] | np.ndarray, start: int = 0) -> tuple[int, int] | None:
+    """Where a deterministic walk starts repeating: positions ``(first, repeat)`` in
+    ``start, sensed[0], sensed[1], ...`` of a state's first visit and its first repeat.
+
+    Position ``i`` is the state transition ``i`` starts from, so transitions
+    ``first..repeat-1`` are the loop and those before it lead into it. None
+    when no state repeats.
+    """
+    seen: dict[int, int] = {}
+    for position, state in enumerate([start, *[int(s) for s in sensed]]):
+        if state in seen:
+            return seen[state], position
+        seen[state] = position
+    return None
+
+
 def gait_cycle(sensed: list[int] | np.ndarray, start: int = 0) -> tuple[int, ...]:
     """The loop a deterministic walk settles into: states from a state's first repeat.
 
-    Walks ``start, sensed[0], sensed[1], ...`` until a state repeats; the states
-    from its first visit up to the repeat are the cycle, rotated to begin at its
-    lowest state index so that the same loop always reads the same. Empty when
-    no state repeats.
+    The states of :func:`loop_span`'s loop, rotated to begin at its lowest
+    state index so that the same loop always reads the same. Empty when no
+    state repeats.
     """
-    seen: dict[int, int] = {}
-    sequence = [start, *[int(s) for s in sensed]]
-    for position, state in enumerate(sequence):
-        if state in seen:
-            loop = sequence[seen[state] : position]
-            first = loop.index(min(loop))
-            return tuple(loop[first:] + loop[:first])
-        seen[state] = position
-    return ()
+    span = loop_span(sensed, start)
+    if span is None:
+        return ()
+    loop = [start, *[int(s) for s in sensed]][span[0] : span[1]]
+    first = loop.index(min(loop))
+    return tuple(loop[first:] + loop[:first])
 
 
 @dataclass(frozen=True)

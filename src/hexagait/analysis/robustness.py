@@ -21,7 +21,7 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
-from hexagait.gaits import GAITS, cycle_states
+from hexagait.gaits import tripod_from_s0
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
@@ -47,14 +47,13 @@ class GaitUnderTest:
 
 
 def scripted_tripod(scenario: Scenario | None = None) -> GaitUnderTest:
-    """The scripted tripod from s0, open loop: stand up in FBFBFB, then cycle."""
-    cycle = cycle_states(GAITS["tripod"])
-    script = [cycle[-1]]
+    """The scripted tripod from s0, open loop (``gaits.tripod_from_s0``), on every robot."""
 
     def make() -> Controller:
+        script = tripod_from_s0()
+
         def act(step: int, sensed: np.ndarray) -> np.ndarray:
-            state = script[step] if step < len(script) else cycle[(step - 1) % len(cycle)]
-            return np.full(len(sensed), state, dtype=np.int64)
+            return np.full(len(sensed), script(int(sensed[0])), dtype=np.int64)
 
         return act
 

@@ -34,7 +34,7 @@ from hexagait.robot import names
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.states import state_string
-from hexagait.walk import walk_policy
+from hexagait.walk import loop_span, walk_policy
 
 CSV_FILE = "gait.csv"
 YAML_FILE = "gait.yaml"
@@ -56,15 +56,13 @@ def learned_gait(agent: QAgent, config: TrainConfig) -> tuple[list[int], list[in
     env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
     walk = walk_policy(env, greedy_policy(agent, config.seed), _WALK_TRANSITIONS)
     env.close()
-    seen: dict[int, int] = {}
-    before = [0, *walk.sensed.tolist()]  # the state each transition starts from
-    for position, state in enumerate(before):
-        if state in seen:
-            start = seen[state]
-            commanded = walk.commanded.tolist()
-            return commanded[:start], commanded[start:position]
-        seen[state] = position
-    raise ValueError(f"the learned gait does not settle into a cycle in {_WALK_TRANSITIONS} steps")
+    span = loop_span(walk.sensed)
+    if span is None:
+        raise ValueError(
+            f"the learned gait does not settle into a cycle in {_WALK_TRANSITIONS} steps"
+        )
+    commanded = walk.commanded.tolist()
+    return commanded[: span[0]], commanded[span[0] : span[1]]
 
 
 @dataclass(frozen=True)
