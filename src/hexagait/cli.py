@@ -26,6 +26,14 @@ FaultOption = Annotated[list[str] | None, opt("A broken leg: LEG:stuck|weak[:F]|
 PhysicsOption = Annotated[
     str | None, opt("Physics: friction=F,mass=M,strength=S,latency_s=L,sensor_noise_n=N.")
 ]
+CommandOption = Annotated[
+    str | None,
+    opt(
+        "Walking command: a name (forward, left, turn-left, arc-right, ...), "
+        "heading=DEG[,turn=T] or vx=..,vy=..,yaw=..",
+        "--command",
+    ),
+]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
 RunOrSweep = Annotated[Path, typer.Argument(help="A training run or a sweep's folder.")]
 RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
@@ -69,12 +77,14 @@ def states(
 def stand(
     min_margin_m: Annotated[float, opt("Check the states whose margin exceeds this.")] = 0.01,
     duration_s: Annotated[float, opt("Simulated time to hold each pose.")] = 2.0,
+    command: CommandOption = None,
 ) -> None:
     """Hold every stable state's pose in MuJoCo and report whether the robot stands."""
     from hexagait.sim.hold import stand_check
 
-    with user_errors("duration_s"), console.status("holding the stable states' poses"):
-        check = stand_check(min_margin_m, duration_s)
+    with user_errors("duration_s", "command"), console.status("holding the stable states' poses"):
+        walking = Scenario.build(command=command)
+        check = stand_check(min_margin_m, duration_s, walking.geometry, walking.command)
     say(check.describe())
 
 
@@ -86,6 +96,7 @@ def gait(
     as_json: Annotated[bool, opt("JSON on stdout.", "--json")] = False,
     fault: FaultOption = None,
     physics: PhysicsOption = None,
+    command: CommandOption = None,
 ) -> None:
     """Walk a scripted reference gait in the environment and report how it went."""
     import json
@@ -93,8 +104,11 @@ def gait(
     from hexagait.env import HexapodGaitEnv
     from hexagait.walk import walk_gait
 
-    with user_errors("cycles", "physics"), console.status(f"walking {cycles} {name} cycles"):
-        env = HexapodGaitEnv(scenario=Scenario.build(fault, physics=physics))
+    with (
+        user_errors("cycles", "physics", "command"),
+        console.status(f"walking {cycles} {name} cycles"),
+    ):
+        env = HexapodGaitEnv(scenario=Scenario.build(fault, physics=physics, command=command))
         walked = walk_gait(env, name, cycles, reverse)
         env.close()
     if as_json:
@@ -156,6 +170,7 @@ def train(
     seed: Annotated[int | None, opt("Random seed.")] = None,
     fault: FaultOption = None,
     physics: PhysicsOption = None,
+    command: CommandOption = None,
     randomize_physics: Annotated[
         bool | None, opt("Draw each robot's physics anew every episode.", "--randomize-physics")
     ] = None,
@@ -166,10 +181,12 @@ def train(
     from hexagait.learning.config import TrainConfig
     from hexagait.learning.trainer import Trainer
 
-    with user_errors("seed", "robots", "iterations", "alpha", "gamma", "epsilon", "physics"):
+    with user_errors(
+        "seed", "robots", "iterations", "alpha", "gamma", "epsilon", "physics", "command"
+    ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            if any(v is not None for v in [*given, physics, randomize_physics]):
+            if any(v is not None for v in [*given, physics, command, randomize_physics]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
         elif out is None:
@@ -178,7 +195,7 @@ def train(
             settings = {"iterations": iterations, "robots": robots, "space": space}
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
             settings |= {"seed": seed, "randomize_physics": randomize_physics}
-            chosen = TrainConfig.resolve(preset, config, fault, physics, **settings)
+            chosen = TrainConfig.resolve(preset, config, fault, physics, command, **settings)
             trainer = Trainer.create(chosen, out, replace=force)
     _run_training(trainer)
 

@@ -5,9 +5,10 @@ validated there, written into ``config.toml``, and passed unchanged to the
 simulator, the environments, the agent, the search and the sweeps. It is the
 one place that parses a fault: nothing else reads a ``LEG:KIND`` string.
 
-It holds the robot's geometry, its leg faults and its physics variations.
-New descriptions of the robot and its world (terrain, a walking command) are
-new fields here, read by whichever layer they concern.
+It holds the robot's geometry, its leg faults, its physics variations and
+its walking command (``robot.command``: which way "forward" is). New
+descriptions of the robot and its world (terrain) are new fields here, read
+by whichever layer they concern.
 
 Faults:
 
@@ -25,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
 from hexagait.robot.legs import LEGS
 
@@ -233,11 +235,15 @@ class Scenario:
     physics:
         How the simulated world differs from the model as built (friction,
         payload, servo strength, latency, sensor noise).
+    command:
+        The way to walk: it shapes the footholds (each leg strokes along it)
+        and the reward's progress is measured along it.
     """
 
     geometry: HexapodGeometry = DEFAULT_GEOMETRY
     faults: tuple[LegFault, ...] = field(default=())
     physics: Physics = field(default_factory=Physics)
+    command: WalkCommand = FORWARD
 
     def __post_init__(self) -> None:
         faults = tuple(self.faults)
@@ -255,12 +261,21 @@ class Scenario:
         faults: FaultSpec = None,
         geometry: HexapodGeometry = DEFAULT_GEOMETRY,
         physics: Physics | str | None = None,
+        command: WalkCommand | str | None = None,
     ) -> Scenario:
-        """A scenario from fault strings (``["L2:missing"]``) or ``{"L2": "missing"}``, and
-        physics as a :class:`Physics` or ``"friction=0.7,mass=1.2"``."""
+        """A scenario from fault strings (``["L2:missing"]``) or ``{"L2": "missing"}``,
+        physics as a :class:`Physics` or ``"friction=0.7,mass=1.2"``, and a command as a
+        :class:`WalkCommand` or its text (``"turn-left"``, ``"heading=45"``)."""
         if isinstance(physics, str):
             physics = Physics.parse(physics)
-        return cls(geometry=geometry, faults=_parse_faults(faults), physics=physics or Physics())
+        if isinstance(command, str):
+            command = WalkCommand.parse(command)
+        return cls(
+            geometry=geometry,
+            faults=_parse_faults(faults),
+            physics=physics or Physics(),
+            command=command or FORWARD,
+        )
 
     # What the faults mean ------------------------------------------------------
 
@@ -281,10 +296,12 @@ class Scenario:
     def left_right_symmetric(self) -> bool:
         """Whether the robot is its own mirror image (each leg's fault on its partner too).
 
-        Only then does a transition's left-right mirror image happen as well.
+        Only then, and with a command that is its own mirror image (no sideways
+        or turning part), does a transition's left-right mirror image happen as well.
         """
         mirrored = {(_mirror_leg(f.leg), f.kind, f.fraction) for f in self.faults}
-        return mirrored == {(f.leg, f.kind, f.fraction) for f in self.faults}
+        same_faults = mirrored == {(f.leg, f.kind, f.fraction) for f in self.faults}
+        return same_faults and self.command.mirrored() == self.command
 
     def healthy(self) -> Scenario:
         """The same robot and world with no broken leg."""
@@ -294,6 +311,10 @@ class Scenario:
         """The same robot in a world of other physics."""
         return dataclasses.replace(self, physics=physics)
 
+    def with_command(self, command: WalkCommand) -> Scenario:
+        """The same robot walking another way."""
+        return dataclasses.replace(self, command=command)
+
     # config.toml ---------------------------------------------------------------
 
     def to_dict(self) -> dict[str, object]:
@@ -302,12 +323,13 @@ class Scenario:
             "faults": list(self.fault_strings),
             "geometry": dataclasses.asdict(self.geometry),
             "physics": dataclasses.asdict(self.physics),
+            "command": dataclasses.asdict(self.command),
         }
 
     @classmethod
     def from_dict(cls, data: Mapping[str, object], source: str = "config") -> Scenario:
         """Read the tables :meth:`to_dict` writes, naming any unknown key."""
-        unknown = set(data) - {"faults", "geometry", "physics"}
+        unknown = set(data) - {"faults", "geometry", "physics", "command"}
         if unknown:
             raise ValueError(f"{source}: unknown setting scenario.{', '.join(sorted(unknown))}")
         faults = data.get("faults", [])
@@ -319,8 +341,13 @@ class Scenario:
             raise ValueError(
                 f"{source}: scenario.physics is a table of {', '.join(PHYSICS_RANGES)}"
             )
+        command = data.get("command", {})  # absent in runs made before commands
+        if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw"}:
+            raise ValueError(f"{source}: scenario.command is a table of vx, vy, yaw")
         try:
-            return cls.build(faults, geometry, Physics(**physics))
+            return cls.build(
+                faults, geometry, Physics(**physics), WalkCommand(**command) if command else None
+            )
         except ValueError as exc:
             raise ValueError(f"{source}: scenario.{exc}") from None
 

@@ -17,6 +17,8 @@ import numpy as np
 
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cycle
+from hexagait.robot.command import FORWARD, WalkCommand
+from hexagait.robot.footholds import stroke_scale
 from hexagait.states import state_string
 
 Policy = Callable[[int], int]
@@ -28,6 +30,7 @@ _MEASURED = (
     "yaw_deg",
     "tilt_deg",
     "min_height",
+    "progress",
     "body_contact",
     "fallen",
     "unstable",
@@ -42,7 +45,8 @@ class Walk:
 
     ``start`` is the state it started in at rest, at ``start_x``, ``start_y``,
     heading ``start_yaw_deg``; ``sensed`` holds the state reached after each
-    transition and ``commanded`` the action.
+    transition and ``commanded`` the action. ``command`` is the walking
+    command, its heading taken in the world frame (a walk starts facing +x).
     """
 
     start: int
@@ -56,22 +60,45 @@ class Walk:
     yaw_deg: np.ndarray
     tilt_deg: np.ndarray
     min_height: np.ndarray
+    progress: np.ndarray
+    """Per transition: metres along the command (``Measurements.progress``)."""
     body_contact: np.ndarray
     fallen: np.ndarray
     unstable: np.ndarray
     foot_slip_m: np.ndarray
     """Per transition and leg (T, 6): ground distance moved while loaded."""
     transition_s: float
+    command: WalkCommand = FORWARD
 
     @property
     def transitions(self) -> int:
         """Number of transitions walked."""
         return len(self.commanded)
 
-    def speed_m_s(self, skip: int = 0) -> float:
-        """Mean +x speed after the first ``skip`` transitions (from the start pose when 0)."""
+    def along_across_m(self, skip: int = 0) -> tuple[float, float]:
+        """World displacement after the first ``skip`` transitions along the command's
+        heading and across it (to its left): +x and +y for the forward command."""
         x0 = self.start_x if skip == 0 else self.x[skip - 1]
-        return float((self.x[-1] - x0) / ((self.transitions - skip) * self.transition_s))
+        y0 = self.start_y if skip == 0 else self.y[skip - 1]
+        heading = np.radians(self.command.heading_deg)
+        c, s = np.cos(heading), np.sin(heading)
+        dx, dy = self.x[-1] - x0, self.y[-1] - y0
+        return float(c * dx + s * dy), float(c * dy - s * dx)
+
+    def speed_m_s(self, skip: int = 0) -> float:
+        """Mean speed along the command after the first ``skip`` transitions (from the
+        start pose when 0): along its world heading for a translation (+x forward),
+        the progress summed over the transitions where the command turns."""
+        duration_s = (self.transitions - skip) * self.transition_s
+        if self.command.yaw:
+            return float(np.sum(self.progress[skip:]) / duration_s)
+        return self.along_across_m(skip)[0] / duration_s
+
+    def yaw_rate_deg_s(self, skip: int = 0) -> float:
+        """Mean turning rate after the first ``skip`` transitions, counter-clockwise."""
+        yaw0 = self.start_yaw_deg if skip == 0 else self.yaw_deg[skip - 1]
+        turned = np.sum(np.diff(np.unwrap(np.radians([yaw0, *self.yaw_deg[skip:]]))))
+        return float(np.degrees(turned) / ((self.transitions - skip) * self.transition_s))
 
 
 def walk_policy(
@@ -107,6 +134,7 @@ def walk_policy(
         *start,
         **{k: np.array(v) for k, v in rows.items()},
         transition_s=env.config.transition_s,
+        command=env.scenario.command,
     )
 
 
@@ -143,13 +171,23 @@ def gait_cycle(sensed: list[int] | np.ndarray, start: int = 0) -> tuple[int, ...
 
 @dataclass(frozen=True)
 class WalkSummary:
-    """How a walk went: along world +x from its start, drifts, tilt, falls, its cycle."""
+    """How a walk went: along its command from its start (+x for forward), drifts, tilt,
+    falls, its cycle.
+
+    ``distance_m`` is along the command's world heading for a translation and
+    the progress (the arc at the turn radius included) for a command that
+    turns; ``sideways_drift_m`` is across the heading (+y for forward);
+    ``heading_drift_deg`` the heading change (the turn itself for a turning
+    command), ``yaw_rate_deg_s`` its rate.
+    """
 
     transitions: int
     distance_m: float
     speed_m_s: float
     heading_drift_deg: float
     sideways_drift_m: float
+    yaw_rate_deg_s: float
+    command: str
     mean_tilt_deg: float
     max_tilt_deg: float
     falls: int
@@ -163,15 +201,26 @@ class WalkSummary:
 
 
 def summarize(walk: Walk) -> WalkSummary:
-    """Distance along +x, speed, drifts, tilt, falls and body contact once the robot stood up."""
+    """Distance along the command, speed, drifts, tilt, falls and body contact once the
+    robot stood up."""
     standing = np.flatnonzero(~walk.body_contact)
     after = walk.body_contact[standing[0] :] if len(standing) else walk.body_contact
+    along_m, across_m = walk.along_across_m()
+    duration_s = walk.transitions * walk.transition_s
+    yaw_rate = walk.yaw_rate_deg_s()
     return WalkSummary(
         transitions=walk.transitions,
-        distance_m=float(walk.x[-1] - walk.start_x),
+        distance_m=float(np.sum(walk.progress)) if walk.command.yaw else along_m,
         speed_m_s=walk.speed_m_s(),
-        heading_drift_deg=float(walk.yaw_deg[-1] - walk.start_yaw_deg),
-        sideways_drift_m=float(walk.y[-1] - walk.start_y),
+        # A turning command's heading change runs past 180 degrees: unwrapped.
+        heading_drift_deg=(
+            yaw_rate * duration_s
+            if walk.command.yaw
+            else float(walk.yaw_deg[-1] - walk.start_yaw_deg)
+        ),
+        sideways_drift_m=across_m,
+        yaw_rate_deg_s=yaw_rate,
+        command=str(walk.command),
         mean_tilt_deg=float(walk.tilt_deg.mean()),
         max_tilt_deg=float(walk.tilt_deg.max()),
         falls=int(walk.fallen.sum()),
@@ -196,11 +245,12 @@ class GaitWalk:
         """The walk in a few lines a person reads."""
         s = self.summary
         return (
-            f"{self.gait}: {self.cycles} cycles, {s.transitions} transitions\n"
-            f"  distance {s.distance_m:+.3f} m along x, speed {s.speed_m_s:+.4f} m/s, "
+            f"{self.gait}, walking {s.command}: {self.cycles} cycles, {s.transitions} transitions\n"
+            f"  distance {s.distance_m:+.3f} m along the command, speed {s.speed_m_s:+.4f} m/s, "
             f"{self.body_lengths_per_cycle:+.3f} body lengths a cycle\n"
             f"  stride efficiency {self.stride_efficiency:.3f}, heading drift "
-            f"{s.heading_drift_deg:+.2f} deg, sideways drift {s.sideways_drift_m:+.3f} m\n"
+            f"{s.heading_drift_deg:+.2f} deg ({s.yaw_rate_deg_s:+.2f} deg/s), "
+            f"sideways drift {s.sideways_drift_m:+.3f} m\n"
             f"  max tilt {s.max_tilt_deg:.2f} deg, falls {s.falls}, "
             f"sensed != commanded {s.sensed_mismatches} times"
         )
@@ -226,11 +276,12 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
     walk = walk_policy(env, scripted_policy(cycle), cycles * len(cycle), start_state=cycle[-1])
     summary = summarize(walk)
     geometry = env.scenario.geometry
+    stroke_m = stroke_scale(geometry, env.scenario.command) * geometry.stroke_m
     strokes = cycles * strokes_per_cycle(GAITS[name])
     return GaitWalk(
         gait=name + (" reversed" if reverse else ""),
         cycles=cycles,
         summary=summary,
         body_lengths_per_cycle=summary.distance_m / cycles / geometry.body_length_m,
-        stride_efficiency=summary.distance_m / (strokes * geometry.stroke_m),
+        stride_efficiency=summary.distance_m / (strokes * stroke_m),
     )

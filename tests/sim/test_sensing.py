@@ -2,17 +2,31 @@ import numpy as np
 import pytest
 
 from hexagait import states as st
+from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
-from hexagait.sim.sensing import neutral_x_m, sense_states, wrap_deg, yaw_rad_from_quat
+from hexagait.sim.sensing import sense_states, stroke_frame, wrap_deg, yaw_rad_from_quat
 
 
 def test_sense_states_by_force_threshold_and_foot_position():
-    neutral = neutral_x_m(G)
+    frame = stroke_frame(G)
     force = np.array([[5.0, 0.2, 3.0, 0.0, 2.0, 1.0]])
-    foot_x = neutral + np.array([0.02, 0.02, -0.02, 0.0, -0.01, 0.03])
-    sensed = sense_states(force, foot_x[None, :], neutral, threshold_n=0.5)
+    feet = frame.neutral_xy.copy()
+    feet[:, 0] += [0.02, 0.02, -0.02, 0.0, -0.01, 0.03]
+    feet[:, 1] += 0.05  # sideways offsets do not count straight ahead
+    sensed = sense_states(force, feet[None], frame, threshold_n=0.5)
     # L2 touches with 0.2 N only: below the threshold, so it counts as lifted.
     assert st.state_string(int(sensed[0])) == "FLBLBF"
+
+
+def test_sensed_front_and_back_follow_the_commands_stroke():
+    # Crab walking left: FRONT is to the left of neutral (+y), whatever x says.
+    frame = stroke_frame(G, WalkCommand.parse("left"))
+    np.testing.assert_allclose(frame.axes, np.tile([0.0, 1.0], (6, 1)), atol=1e-12)
+    feet = frame.neutral_xy + np.array([0.03, 0.0])
+    feet[:3, 1] += 0.01
+    feet[3:, 1] -= 0.01
+    sensed = sense_states(np.full((1, 6), 2.0), feet[None], frame, threshold_n=0.5)
+    assert st.state_string(int(sensed[0])) == "FFFBBB"
 
 
 def test_yaw_from_quaternion_and_wrap():

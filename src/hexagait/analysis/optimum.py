@@ -94,7 +94,7 @@ def transition_graph(
         raise ValueError(f"batch_size must be at least 1, got {batch_size}")
     scenario = scenario or Scenario()
     nodes = start_states(scenario)
-    allowed = action_mask(space)[nodes]
+    allowed = action_mask(space, scenario.geometry, scenario.command)[nodes]
     if fault_aware:
         allowed = allowed & np.isin(np.arange(N_STATES), nodes)[None, :]
     sources, actions = np.nonzero(allowed)

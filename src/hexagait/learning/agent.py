@@ -279,7 +279,7 @@ def make_agent(config: TrainConfig) -> QAgent:
     teach one the robot cannot make (R2 missing instead).
     """
     return QAgent(
-        action_mask(config.space),
+        action_mask(config.space, config.scenario.geometry, config.scenario.command),
         alpha=config.alpha,
         gamma=config.gamma,
         epsilon=EpsilonSchedule(

@@ -12,6 +12,7 @@ import tomli_w
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
+from hexagait.robot.command import WalkCommand
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.tomlfile import read_toml_file
@@ -181,13 +182,15 @@ class TrainConfig:
         file: str | Path | None = None,
         faults: list[str] | None = None,
         physics: str | None = None,
+        command: str | None = None,
         **overrides: object,
     ) -> TrainConfig:
         """A run's configuration: a preset, then the keys a file gives, then the flags.
 
         The preset is ``preset``, else the one the file names, else ``default``.
         ``faults`` replace the scenario's broken legs and ``physics``
-        (``"friction=0.7,mass=1.2"``) its physics; its geometry stays.
+        (``"friction=0.7,mass=1.2"``) its physics, ``command`` (``"turn-left"``,
+        ``"heading=45"``) its walking command; its geometry stays.
         ``overrides`` of None are not given; ``epsilon`` sets the starting
         exploration rate, and the end rate too where the preset does not decay it.
         """
@@ -209,9 +212,11 @@ class TrainConfig:
             chosen["sim"] = SimConfig(**{**dataclasses.asdict(base.sim), **sim})
         scenario = base.scenario
         if faults is not None:
-            scenario = Scenario.build(faults, scenario.geometry, scenario.physics)
+            scenario = dataclasses.replace(scenario, faults=Scenario.build(faults).faults)
         if physics is not None:
             scenario = scenario.with_physics(Physics.parse(physics))
+        if command is not None:
+            scenario = scenario.with_command(WalkCommand.parse(command))
         if scenario != base.scenario:
             chosen["scenario"] = scenario
         return dataclasses.replace(base, **chosen)

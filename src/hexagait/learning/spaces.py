@@ -5,6 +5,9 @@ cannot help, each by a rule with a physical reason (Bunting and Rogers' 2009
 Q-learning hexapod removed 96.11% by excluding opposing leg motions). A mask
 acts in action selection and in the max of the update alike. Every state keeps
 at least one allowed action (no dead ends), wherever a fall may leave it.
+
+The rules that judge statics take the stability margins of the robot's
+footholds (its geometry and walking command); the others need nothing.
 """
 
 from __future__ import annotations
@@ -15,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexagait.robot.command import FORWARD, WalkCommand
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LegState
 from hexagait.states import DIGIT_WEIGHTS, N_STATES, stability_margins, state_legs_table
 
@@ -24,18 +29,18 @@ def _legs() -> tuple[np.ndarray, np.ndarray]:
     return legs[:, None, :], legs[None, :, :]  # (729, 1, 6) from, (1, 729, 6) to
 
 
-def stable_target() -> np.ndarray:
+def stable_target(margins: np.ndarray) -> np.ndarray:
     """Target states whose feet carry the body: centre of mass inside the support polygon."""
-    return np.broadcast_to(stability_margins() > 0.0, (N_STATES, N_STATES))
+    return np.broadcast_to(margins > 0.0, (N_STATES, N_STATES))
 
 
-def no_drag() -> np.ndarray:
+def no_drag(margins: np.ndarray | None = None) -> np.ndarray:
     """No stance foot is dragged forward (BACK -> FRONT on the ground): it pushes the body back."""
     src, dst = _legs()
     return ~np.any((src == LegState.BACK) & (dst == LegState.FRONT), axis=-1)
 
 
-def no_opposing_stance() -> np.ndarray:
+def no_opposing_stance(margins: np.ndarray | None = None) -> np.ndarray:
     """Stance feet move together: no foot holds still while another strokes FRONT -> BACK.
 
     Feet that stay on the ground through a transition are rigidly linked by the
@@ -48,7 +53,7 @@ def no_opposing_stance() -> np.ndarray:
     return ~(strokes & holds)
 
 
-def supported_transition() -> np.ndarray:
+def supported_transition(margins: np.ndarray) -> np.ndarray:
     """The feet on the ground through the transition carry the body at its start and at its end.
 
     Those feet (stance in both states) are the only support while the others
@@ -59,7 +64,6 @@ def supported_transition() -> np.ndarray:
     through = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
     at_start = np.where(through, src, LegState.LIFTED) @ DIGIT_WEIGHTS
     at_end = np.where(through, dst, LegState.LIFTED) @ DIGIT_WEIGHTS
-    margins = stability_margins()
     return (margins[at_start] > 0.0) & (margins[at_end] > 0.0)
 
 
@@ -71,10 +75,11 @@ def stand_up() -> np.ndarray:
 
 @dataclass(frozen=True)
 class Rule:
-    """One reduction rule: its name, the pairs it keeps, and why."""
+    """One reduction rule: its name, the pairs it keeps (given the states' stability
+    margins), and why."""
 
     name: str
-    keeps: Callable[[], np.ndarray]
+    keeps: Callable[[np.ndarray], np.ndarray]
 
     @property
     def why(self) -> str:
@@ -101,8 +106,11 @@ SPACES: dict[str, tuple[str, ...]] = {
 
 
 @functools.cache
-def action_mask(space: str) -> np.ndarray:
-    """Allowed (state, action) pairs of a space, shape (729, 729), read-only.
+def action_mask(
+    space: str, geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> np.ndarray:
+    """Allowed (state, action) pairs of a space for a robot's footholds, shape (729, 729),
+    read-only.
 
     Where the rules leave a state without any action (the body on the floor:
     s0, or what a fall leaves, such as one foot down), the robot stands up on
@@ -111,9 +119,10 @@ def action_mask(space: str) -> np.ndarray:
     """
     if space not in SPACES:
         raise ValueError(f"unknown space {space!r}; one of {', '.join(SPACES)}")
+    margins = stability_margins(geometry, command)
     mask = np.ones((N_STATES, N_STATES), dtype=bool)
     for name in SPACES[space]:
-        mask &= RULES[name].keeps()
+        mask &= RULES[name].keeps(margins)
     dead = ~mask.any(axis=1)
     if dead.any():
         mask[dead] = (stand_up() & no_drag())[dead]
@@ -123,6 +132,7 @@ def action_mask(space: str) -> np.ndarray:
 
 def removal_report(space: str) -> list[tuple[str, float]]:
     """Share of the 531,441 pairs each rule of a space removes, alone, and the space's total."""
-    rows = [(name, 1.0 - float(RULES[name].keeps().mean())) for name in SPACES[space]]
+    margins = stability_margins()
+    rows = [(name, 1.0 - float(RULES[name].keeps(margins).mean())) for name in SPACES[space]]
     rows.append((f"{space} (all together)", 1.0 - float(action_mask(space).mean())))
     return rows

@@ -1,4 +1,4 @@
-"""The simplest reward: forward progress along the robot's heading, a penalty for falling."""
+"""The simplest reward: progress along the walking command, a penalty for falling."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ from hexagait.sim.sensing import Measurements
 
 @dataclass(frozen=True)
 class ForwardProgress:
-    """Forward progress in strokes (1.0 is one full stroke), minus ``fall_penalty`` on a fall."""
+    """Progress along the command in strokes (1.0 is one full stroke), minus
+    ``fall_penalty`` on a fall."""
 
     stroke_m: float = 0.06
     fall_penalty: float = 1.0
@@ -20,6 +21,6 @@ class ForwardProgress:
         """Parts ``forward`` and ``fall``."""
         failed = measurements.fallen | measurements.unstable
         return {
-            "forward": measurements.forward / self.stroke_m,
+            "forward": measurements.progress / self.stroke_m,
             "fall": np.where(failed, -self.fall_penalty, 0.0),
         }

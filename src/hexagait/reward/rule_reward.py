@@ -30,14 +30,18 @@ class RuleEvaluator(Protocol):
 def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
     """The reward inputs a rule base may name, from a transition's measurements.
 
-    ``forward`` (metres along the start heading), ``lateral`` (|sideways| metres),
-    ``turn`` (|degrees|), ``tilt`` (degrees), ``height`` (metres), and the flags
-    ``fallen``, ``unstable``, ``body_contact``, ``body_on_floor`` as 0.0 / 1.0.
+    ``forward`` (metres of progress along the walking command: straight ahead,
+    along the start heading; turning in place, the arc turned at the turn
+    radius), ``lateral`` (metres of translation off the command), ``turn``
+    (|degrees| of heading change off the command), ``tilt`` (degrees),
+    ``height`` (metres), and the flags ``fallen``, ``unstable``,
+    ``body_contact``, ``body_on_floor`` as 0.0 / 1.0. Straight ahead, the
+    first three are the body's forward, |sideways| and |turn|.
     """
     return {
-        "forward": m.forward,
-        "lateral": np.abs(m.sideways),
-        "turn": np.abs(m.turn_deg),
+        "forward": m.progress,
+        "lateral": m.drift,
+        "turn": np.abs(m.turn_error_deg),
         "tilt": m.tilt_deg,
         "height": m.min_height,
         "fallen": m.fallen.astype(float),

@@ -1,4 +1,9 @@
-"""Foot targets of each leg state, in the body frame, and the joint angles that reach them."""
+"""Foot targets of each leg state, in the body frame, and the joint angles that reach them.
+
+The walking command (``robot.command``) sets the direction of each leg's
+stroke; the stroke's length is the geometry's, shortened for every leg alike
+where a command would carry a foot out of its reach or past a joint limit.
+"""
 
 from __future__ import annotations
 
@@ -6,30 +11,73 @@ import functools
 
 import numpy as np
 
+from hexagait.robot.command import FORWARD, WalkCommand, stroke_vectors
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
 
+_SCALE_STEPS = 40  # bisection steps of the stroke's workspace scale
 
-def foot_targets_m(geometry: HexapodGeometry) -> np.ndarray:
-    """Foot centre of every leg in every leg state, body frame, shape (6, 3, 3).
 
-    Indexed ``[leg, leg_state, xyz]``. FRONT and BACK are on the ground at plus
-    and minus half the stroke from the neutral point along the body's x axis;
-    LIFTED is the neutral point raised by the lift height.
-    """
+def _targets(geometry: HexapodGeometry, strokes_m: np.ndarray) -> np.ndarray:
     neutral = geometry.neutral_feet_m()
     targets = np.repeat(neutral[:, None, :], N_LEG_STATES, axis=1)
-    targets[:, LegState.FRONT, 0] += 0.5 * geometry.stroke_m
-    targets[:, LegState.BACK, 0] -= 0.5 * geometry.stroke_m
+    targets[:, LegState.FRONT, :2] += 0.5 * strokes_m
+    targets[:, LegState.BACK, :2] -= 0.5 * strokes_m
     targets[:, LegState.LIFTED, 2] += geometry.lift_height_m
     return targets
 
 
+def _reachable(geometry: HexapodGeometry, targets: np.ndarray) -> bool:
+    try:
+        for leg in range(N_LEGS):
+            leg_ik(geometry, leg, targets[leg])
+    except ValueError:
+        return False
+    return True
+
+
 @functools.cache
-def leg_state_angles_rad(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+def stroke_scale(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> float:
+    """Share of the geometry's stroke that the command's footholds keep, in (0, 1].
+
+    1 where every FRONT and BACK foothold is reachable; otherwise the largest
+    share that is, found by bisection.
+    """
+    vectors = geometry.stroke_m * stroke_vectors(geometry, command)
+    if _reachable(geometry, _targets(geometry, vectors)):
+        return 1.0
+    low, high = 0.0, 1.0
+    for _ in range(_SCALE_STEPS):
+        middle = 0.5 * (low + high)
+        low, high = (
+            (middle, high)
+            if _reachable(geometry, _targets(geometry, middle * vectors))
+            else (low, middle)
+        )
+    if low == 0.0:
+        raise ValueError(f"no stroke of command {command} is within the legs' reach")
+    return low
+
+
+def foot_targets_m(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> np.ndarray:
+    """Foot centre of every leg in every leg state, body frame, shape (6, 3, 3).
+
+    Indexed ``[leg, leg_state, xyz]``. FRONT and BACK are on the ground at plus
+    and minus half the stroke from the neutral point along the leg's stroke
+    vector (the body's x axis for the forward command); LIFTED is the neutral
+    point raised by the lift height.
+    """
+    vectors = stroke_vectors(geometry, command)
+    return _targets(geometry, stroke_scale(geometry, command) * geometry.stroke_m * vectors)
+
+
+@functools.cache
+def leg_state_angles_rad(
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> np.ndarray:
     """Joint angles of each leg in each leg state, shape (6, 3, 3): ``[leg, leg_state, joint]``."""
-    targets = foot_targets_m(geometry)
+    targets = foot_targets_m(geometry, command)
     angles = np.stack([leg_ik(geometry, leg, targets[leg]) for leg in range(N_LEGS)])
     angles.setflags(write=False)
     return angles

@@ -8,6 +8,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from hexagait.robot.codec import N_STATES, check_index, state_legs_table
+from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import foot_targets_m, leg_state_angles_rad
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import link_centres_m
@@ -17,22 +18,26 @@ _MIN_POLYGON_AREA_M2 = 1e-10  # below this the stance feet are collinear: no sup
 
 
 @functools.cache
-def _leg_pose_link_centres(geometry: HexapodGeometry) -> np.ndarray:
+def _leg_pose_link_centres(geometry: HexapodGeometry, command: WalkCommand) -> np.ndarray:
     """Link mass centres of each leg in each leg state, shape (6, 3 states, 3 links, 3)."""
-    angles = leg_state_angles_rad(geometry)
+    angles = leg_state_angles_rad(geometry, command)
     return np.stack([link_centres_m(geometry, leg, angles[leg]) for leg in range(N_LEGS)])
 
 
-def center_of_mass_m(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+def center_of_mass_m(
+    index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> np.ndarray:
     """Whole-robot centre of mass in the body frame for a state's leg poses, shape (3,)."""
-    centres = _leg_pose_link_centres(geometry)
+    centres = _leg_pose_link_centres(geometry, command)
     masses = np.array([geometry.coxa_mass_kg, geometry.femur_mass_kg, geometry.tibia_mass_kg])
     legs = state_legs_table()[check_index(index)]
     leg_moment = np.einsum("lkc,k->c", centres[np.arange(N_LEGS), legs], masses)
     return leg_moment / geometry.total_mass_kg
 
 
-def support_polygon(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+def support_polygon(
+    index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> np.ndarray:
     """Ground projection of the stance feet, body frame, shape (k, 2).
 
     With three or more stance feet and a non-degenerate hull, the convex hull's
@@ -40,7 +45,7 @@ def support_polygon(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) ->
     """
     legs = state_legs_table()[check_index(index)]
     stance = np.flatnonzero(legs != LegState.LIFTED)
-    feet = foot_targets_m(geometry)[stance, legs[stance], :2]
+    feet = foot_targets_m(geometry, command)[stance, legs[stance], :2]
     if len(feet) < 3:
         return feet
     try:
@@ -50,7 +55,9 @@ def support_polygon(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) ->
     return feet[hull.vertices]  # scipy returns 2-D hull vertices counter-clockwise
 
 
-def stability_margin(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> float:
+def stability_margin(
+    index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> float:
     """Static stability margin (McGhee and Frank, 1968), metres.
 
     The distance from the centre of mass's ground projection to the nearest
@@ -58,10 +65,10 @@ def stability_margin(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -
     fewer than three stance feet (or collinear ones) has no support polygon:
     its margin is ``-inf``.
     """
-    polygon = support_polygon(index, geometry)
+    polygon = support_polygon(index, geometry, command)
     if len(polygon) < 3:
         return float("-inf")
-    com = center_of_mass_m(index, geometry)[:2]
+    com = center_of_mass_m(index, geometry, command)[:2]
     starts, ends = polygon, np.roll(polygon, -1, axis=0)
     if _cross(starts, ends).sum() <= _MIN_POLYGON_AREA_M2 * 2.0:
         return float("-inf")
@@ -79,8 +86,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @functools.cache
-def stability_margins(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+def stability_margins(
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> np.ndarray:
     """Stability margin of every state, shape (729,), read-only."""
-    margins = np.array([stability_margin(s, geometry) for s in range(N_STATES)])
+    margins = np.array([stability_margin(s, geometry, command) for s in range(N_STATES)])
     margins.setflags(write=False)
     return margins

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexagait.robot.codec import N_STATES, state_legs_table
+from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import foot_targets_m, leg_state_angles_rad
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
@@ -25,9 +26,11 @@ DEFAULT_WAYPOINTS = 16
 
 
 @functools.cache
-def ik_table(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
+def ik_table(
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
+) -> np.ndarray:
     """Joint angles of every robot state, shape (729, 18), columns in ``names.JOINTS`` order."""
-    per_leg = leg_state_angles_rad(geometry)
+    per_leg = leg_state_angles_rad(geometry, command)
     legs = state_legs_table()
     table = per_leg[np.arange(N_LEGS)[None, :], legs].reshape(N_STATES, N_LEGS * 3)
     table.setflags(write=False)
@@ -63,18 +66,26 @@ class TransitionTable:
 
 @functools.cache
 def transition_table(
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY, n_waypoints: int = DEFAULT_WAYPOINTS
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    command: WalkCommand = FORWARD,
+    n_waypoints: int = DEFAULT_WAYPOINTS,
+    to_command: WalkCommand | None = None,
 ) -> TransitionTable:
-    """Waypoints for all 6 x 9 leg moves along straight foot paths (IK at each waypoint)."""
+    """Waypoints for all 6 x 9 leg moves along straight foot paths (IK at each waypoint).
+
+    With ``to_command``, the moves start at ``command``'s footholds and end at
+    ``to_command``'s: how the robot changes the way it walks.
+    """
     if n_waypoints < 2:
         raise ValueError(f"a move needs at least 2 waypoints, got {n_waypoints}")
-    targets = foot_targets_m(geometry)  # (6, 3, 3)
+    start = foot_targets_m(geometry, command)  # (6, 3, 3)
+    end = start if to_command is None else foot_targets_m(geometry, to_command)
     fraction = np.linspace(0.0, 1.0, n_waypoints)[:, None]
     waypoints = np.empty((N_LEGS, N_LEG_STATES, N_LEG_STATES, n_waypoints, 3))
     for leg in range(N_LEGS):
         for src in range(N_LEG_STATES):
             for dst in range(N_LEG_STATES):
-                path = targets[leg, src] + fraction * (targets[leg, dst] - targets[leg, src])
+                path = start[leg, src] + fraction * (end[leg, dst] - start[leg, src])
                 waypoints[leg, src, dst] = leg_ik(geometry, leg, path)
     waypoints.setflags(write=False)
     return TransitionTable(waypoints)

@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 
 from hexagait.robot import names
+from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS
 from hexagait.robot.mjcf import load_model
@@ -69,9 +70,11 @@ def hold_state(
     state: int,
     duration_s: float = 2.0,
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    command: WalkCommand = FORWARD,
 ) -> HoldResult:
-    """Put the robot at rest in ``state``'s pose at nominal height; hold it ``duration_s``."""
-    angles = ik_table(geometry)[state]
+    """Put the robot at rest in ``state``'s pose (the command's footholds) at nominal
+    height; hold it ``duration_s``."""
+    angles = ik_table(geometry, command)[state]
     mujoco.mj_resetData(model, data)
     data.qpos[:7] = [0.0, 0.0, geometry.body_height_m, 1.0, 0.0, 0.0, 0.0]
     data.qpos[7:] = angles
@@ -113,15 +116,17 @@ def stand_check(
     min_margin_m: float = 0.01,
     duration_s: float = 2.0,
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    command: WalkCommand = FORWARD,
 ) -> StandCheck:
-    """Hold every state whose stability margin exceeds ``min_margin_m`` for ``duration_s``."""
+    """Hold every state whose stability margin exceeds ``min_margin_m`` for ``duration_s``,
+    in the footholds of ``command``."""
     if not duration_s > 0:
         raise ValueError(f"duration_s must be positive, got {duration_s}")
     model = load_model(geometry)
     data = mujoco.MjData(model)
-    chosen = np.flatnonzero(stability_margins(geometry) > min_margin_m)
+    chosen = np.flatnonzero(stability_margins(geometry, command) > min_margin_m)
     started = time.perf_counter()
-    held = [hold_state(model, data, int(s), duration_s, geometry) for s in chosen]
+    held = [hold_state(model, data, int(s), duration_s, geometry, command) for s in chosen]
     elapsed_s = time.perf_counter() - started
     steps = len(chosen) * round(duration_s / model.opt.timestep)
     return StandCheck(

@@ -6,6 +6,7 @@ simulated trajectory); nothing loops over robots in Python.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, fields
 
 import mujoco
@@ -13,6 +14,7 @@ import numpy as np
 
 from hexagait.robot import names
 from hexagait.robot.codec import DIGIT_WEIGHTS
+from hexagait.robot.command import FORWARD, WalkCommand, turn_radius_m
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import LEGS, LegState
@@ -53,9 +55,19 @@ class Measurements:
         World displacement of the body's centre during the transition.
     forward, sideways:
         The same displacement in the heading frame at the start of the
-        transition (metres): what a reward should judge, whatever way the robot faces.
+        transition (metres), whatever way the robot faces.
     turn_deg:
         Heading change, wrapped to (-180, 180].
+    progress:
+        Metres along the walking command: the body's motion (forward,
+        sideways, and the turn as an arc at the turn radius) projected on the
+        command's unit twist. Straight ahead, it is ``forward``; turning in
+        place, the arc turned. What a reward should judge.
+    drift:
+        Metres of translation off the command (``|sideways|`` straight ahead;
+        the centre's motion when turning in place).
+    turn_error_deg:
+        Heading change off the command (``turn_deg`` for a pure translation).
     tilt_deg:
         Largest tilt of the body from upright during the transition.
     height, min_height:
@@ -89,6 +101,9 @@ class Measurements:
     forward: np.ndarray
     sideways: np.ndarray
     turn_deg: np.ndarray
+    progress: np.ndarray
+    drift: np.ndarray
+    turn_error_deg: np.ndarray
     tilt_deg: np.ndarray
     height: np.ndarray
     min_height: np.ndarray
@@ -122,10 +137,52 @@ def wrap_deg(angle_deg: np.ndarray) -> np.ndarray:
     return 180.0 - np.mod(180.0 - angle_deg, 360.0)
 
 
-def neutral_x_m(geometry: HexapodGeometry) -> np.ndarray:
-    """Each foot's neutral point along the body's x axis, shape (6,): FRONT is ahead of it."""
-    targets = foot_targets_m(geometry)
-    return 0.5 * (targets[:, LegState.FRONT, 0] + targets[:, LegState.BACK, 0])
+@dataclass(frozen=True)
+class StrokeFrame:
+    """What sensing needs of the footholds and the command: one robot's, or N robots'
+    stacked along a leading axis (:meth:`stack`).
+
+    Attributes
+    ----------
+    neutral_xy:
+        Each foot's neutral point in the body frame, shape (6, 2) or (N, 6, 2).
+    axes:
+        Each leg's unit stroke direction, shape (6, 2) or (N, 6, 2): FRONT is
+        ahead of neutral along it.
+    twist:
+        The command's unit twist ``(vx, vy, radius * yaw)``, shape (3,) or (N, 3).
+    turn_radius_m:
+        The radius a turn is measured at, as an arc.
+    """
+
+    neutral_xy: np.ndarray
+    axes: np.ndarray
+    twist: np.ndarray
+    turn_radius_m: float
+
+    @classmethod
+    def stack(cls, frames: list[StrokeFrame]) -> StrokeFrame:
+        """One frame a robot, stacked (all of one geometry)."""
+        return cls(
+            np.stack([f.neutral_xy for f in frames]),
+            np.stack([f.axes for f in frames]),
+            np.stack([f.twist for f in frames]),
+            frames[0].turn_radius_m,
+        )
+
+
+@functools.cache
+def stroke_frame(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> StrokeFrame:
+    """The stroke frame of a robot's footholds under a command."""
+    targets = foot_targets_m(geometry, command)
+    front, back = targets[:, LegState.FRONT, :2], targets[:, LegState.BACK, :2]
+    stroke = front - back
+    length = np.hypot(stroke[:, 0], stroke[:, 1])
+    # A foot at the turn's centre has no stroke: its FRONT and BACK are its body-x sides.
+    axes = np.where(
+        length[:, None] > 1e-12, stroke / np.maximum(length, 1e-12)[:, None], [1.0, 0.0]
+    )
+    return StrokeFrame(0.5 * (front + back), axes, command.twist(geometry), turn_radius_m(geometry))
 
 
 def _planar_rotation_rows(quat: np.ndarray) -> np.ndarray:
@@ -156,12 +213,15 @@ def foot_slip_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) 
 
 
 def sense_states(
-    foot_force_n: np.ndarray, foot_x_m: np.ndarray, neutral_x: np.ndarray, threshold_n: float
+    foot_force_n: np.ndarray, foot_xy_m: np.ndarray, frame: StrokeFrame, threshold_n: float
 ) -> np.ndarray:
-    """Robot states from foot forces and foot x positions in the body frame, shapes (N, 6)."""
+    """Robot states from foot forces (N, 6) and foot positions in the body frame (N, 6, 2):
+    a loaded foot is FRONT when it lies ahead of its neutral point along its stroke."""
     on_ground = foot_force_n > threshold_n
+    offset = foot_xy_m - frame.neutral_xy
+    ahead = offset[..., 0] * frame.axes[..., 0] + offset[..., 1] * frame.axes[..., 1]
     legs = np.where(
-        on_ground, np.where(foot_x_m >= neutral_x, LegState.FRONT, LegState.BACK), LegState.LIFTED
+        on_ground, np.where(ahead >= 0.0, LegState.FRONT, LegState.BACK), LegState.LIFTED
     )
     return legs @ DIGIT_WEIGHTS
 
@@ -173,7 +233,7 @@ def measure(
     commanded: np.ndarray,
     completed: np.ndarray,
     layout: SensorLayout,
-    neutral_x: np.ndarray,
+    frame: StrokeFrame,
     contact_force_threshold_n: float,
     body_contact_threshold_n: float,
     fall_tilt_deg: float,
@@ -203,20 +263,31 @@ def measure(
     )
     end_sensors = sensordata[:, -1]
     foot_force = end_sensors[:, layout.foot_touch]
-    foot_x = end_sensors[:, layout.foot_position[:, 0]]
-    sensed = sense_states(foot_force, foot_x, neutral_x, contact_force_threshold_n)
+    foot_xy = end_sensors[:, layout.foot_position[:, :2]]
+    sensed = sense_states(foot_force, foot_xy, frame, contact_force_threshold_n)
     belly_touch = sensordata[:, :, layout.belly_touch] > body_contact_threshold_n
     belly = belly_touch.any(axis=1)
     on_floor = belly_touch[:, -1] | (belly & ~belly_touch[:, 0])
+    forward = cos0 * dx + sin0 * dy
+    sideways = -sin0 * dx + cos0 * dy
+    cx, cy, c_turn = np.moveaxis(frame.twist, -1, 0)
+    arc = frame.turn_radius_m * np.radians(turn_deg)
+    progress = cx * forward + cy * sideways + c_turn * arc
+    # Residuals: the turn's is kept in degrees so that a pure translation's is turn_deg itself.
+    drift = np.hypot(forward - progress * cx, sideways - progress * cy)
+    turn_error_deg = turn_deg - np.degrees(progress * c_turn / frame.turn_radius_m)
     return Measurements(
         x=end_qpos[:, 0].copy(),
         y=end_qpos[:, 1].copy(),
         yaw_deg=np.degrees(yaw1),
         dx=dx,
         dy=dy,
-        forward=cos0 * dx + sin0 * dy,
-        sideways=-sin0 * dx + cos0 * dy,
+        forward=forward,
+        sideways=sideways,
         turn_deg=turn_deg,
+        progress=progress,
+        drift=drift,
+        turn_error_deg=turn_error_deg,
         tilt_deg=tilt_deg,
         height=end_qpos[:, 2].copy(),
         min_height=qpos[:, :, 2].min(axis=1),

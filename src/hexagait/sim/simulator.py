@@ -22,6 +22,7 @@ from mujoco import rollout
 
 from hexagait.checkpoint import check_arrays
 from hexagait.robot.codec import N_STATES, state_legs_table
+from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import N_LEGS
 from hexagait.robot.mjcf import load_model
@@ -32,9 +33,10 @@ from hexagait.sim.faults import apply_faults, stuck_columns
 from hexagait.sim.sensing import (
     Measurements,
     SensorLayout,
+    StrokeFrame,
     measure,
-    neutral_x_m,
     sense_states,
+    stroke_frame,
 )
 from hexagait.sim.variations import delay, latency_steps, set_physics, varied_copy
 
@@ -55,10 +57,17 @@ def interpolation_matrix(n_waypoints: int, n_substeps: int) -> np.ndarray:
 
 @functools.cache
 def leg_control_table(
-    geometry: HexapodGeometry, move_substeps: int, settle_substeps: int
+    geometry: HexapodGeometry,
+    command: WalkCommand,
+    move_substeps: int,
+    settle_substeps: int,
+    to_command: WalkCommand | None = None,
 ) -> np.ndarray:
-    """Servo targets of every leg move at every substep, shape (6, 3, 3, K, 3), read-only."""
-    waypoints = transition_table(geometry).waypoints_rad
+    """Servo targets of every leg move at every substep, shape (6, 3, 3, K, 3), read-only;
+    from ``command``'s footholds to ``to_command``'s where given."""
+    if to_command == command:
+        to_command = None
+    waypoints = transition_table(geometry, command, to_command=to_command).waypoints_rad
     weights = interpolation_matrix(waypoints.shape[3], move_substeps)
     move = np.einsum("kw,lstwj->lstkj", weights, waypoints)
     hold = np.repeat(move[..., -1:, :], settle_substeps, axis=3)
@@ -81,6 +90,10 @@ class TransitionSimulator:
         every robot unless :meth:`set_physics` gives robots physics of their own.
     seed:
         Seeds the foot-sensor noise (drawn only where the physics has some).
+
+    Each robot walks the scenario's command unless :meth:`set_command` gives
+    it another: its next transition then moves from the footholds of the
+    command it was in to those of the new one.
     """
 
     def __init__(
@@ -111,14 +124,19 @@ class TransitionSimulator:
         self._stuck = stuck_columns(scenario)
         self.substeps_per_transition = config.substeps_per_transition
         self._layout = SensorLayout.of(self.model)
-        self._neutral_x = neutral_x_m(geometry)
-        self._controls = leg_control_table(geometry, config.move_substeps, config.settle_substeps)
+        self._frame = stroke_frame(geometry, scenario.command)
+        self._poses = ik_table(geometry, scenario.command)
+        self._controls = leg_control_table(
+            geometry, scenario.command, config.move_substeps, config.settle_substeps
+        )
+        self.command_of: list[WalkCommand] = [scenario.command] * n_robots
+        self._footing_of: list[WalkCommand] = [scenario.command] * n_robots
         self._nstate = mujoco.mj_stateSize(self.model, _FULL)
         self._threads = config.thread_count(n_robots)
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
         self._runner: rollout.Rollout | None = None
         self._outputs: tuple[np.ndarray, np.ndarray] | None = None
-        self._rest: dict[tuple[int, Physics], tuple[np.ndarray, int]] = {}
+        self._rest: dict[tuple[int, Physics, WalkCommand], tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
         self.commanded = np.zeros(n_robots, dtype=np.int64)
@@ -172,6 +190,27 @@ class TransitionSimulator:
             self._latency[robot] = latency_steps(physics, self.config.timestep_s)
             self._noise_n[robot] = physics.sensor_noise_n
 
+    # Walking command of each robot ------------------------------------------------
+
+    def set_command(self, robots: np.ndarray, commands: list[WalkCommand]) -> None:
+        """Give ``robots`` walking commands of their own, from their next transition or reset."""
+        for robot, command in zip(np.asarray(robots).tolist(), commands, strict=True):
+            self.command_of[robot] = command
+
+    def _table(self, start: WalkCommand, end: WalkCommand) -> np.ndarray:
+        if start == end == self.scenario.command:
+            return self._controls
+        config = self.config
+        return leg_control_table(
+            self.geometry, start, config.move_substeps, config.settle_substeps, end
+        )
+
+    def _frame_of(self, robots: np.ndarray) -> StrokeFrame:
+        commands = [self.command_of[r] for r in robots.tolist()]
+        if all(c == self.scenario.command for c in commands):
+            return self._frame
+        return StrokeFrame.stack([stroke_frame(self.geometry, c) for c in commands])
+
     # Pickling: the rollout thread pool is rebuilt on first use.
     def __getstate__(self) -> dict[str, object]:
         state = self.__dict__.copy()
@@ -214,12 +253,12 @@ class TransitionSimulator:
         )
         return state, sensordata
 
-    def _pose_state(self, state: int) -> np.ndarray:
+    def _pose_state(self, state: int, command: WalkCommand) -> np.ndarray:
         """Full physics state in a state's pose, the body just above its nominal height
         (on its belly when no foot is down), at rest: the start of a reset's settle."""
         data = self._datas[0]
         mujoco.mj_resetData(self.model, data)
-        data.qpos[7:] = ik_table(self.geometry)[state]
+        data.qpos[7:] = ik_table(self.geometry, command)[state]
         legs = state_legs_table()[state]
         g = self.geometry
         height = g.body_height_m if np.any(legs) else g.body_thickness_m / 2
@@ -229,26 +268,31 @@ class TransitionSimulator:
         return out
 
     def rest_states(
-        self, states: np.ndarray, physics: list[Physics] | None = None
+        self,
+        states: np.ndarray,
+        physics: list[Physics] | None = None,
+        commands: list[WalkCommand] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Physics states (M, nstate) at rest at the origin in each state's pose, and their sensing.
 
         Each is the pose held for ``reset_settle_s`` from just above the floor,
-        then moved to x = y = 0 and time 0, in the scenario's physics or the
-        given ``physics`` (one per state); computed once per pair and cached.
+        then moved to x = y = 0 and time 0, in the scenario's physics and
+        command or the given ``physics`` and ``commands`` (one per state);
+        computed once per triple and cached.
         """
         states = np.asarray(states, dtype=np.int64)
         physics = physics or [self.scenario.physics] * len(states)
-        keys = [(int(s), p) for s, p in zip(states, physics, strict=True)]
-        missing = sorted(set(keys) - self._rest.keys(), key=lambda k: (k[0], str(k[1])))
+        commands = commands or [self.scenario.command] * len(states)
+        keys = [(int(s), p, c) for s, p, c in zip(states, physics, commands, strict=True)]
+        missing = sorted(set(keys) - self._rest.keys(), key=lambda k: (k[0], str(k[1]), str(k[2])))
         if missing:
-            initial = np.stack([self._pose_state(s) for s, _ in missing])
+            initial = np.stack([self._pose_state(s, c) for s, _, c in missing])
             steps = round(self.config.reset_settle_s / self.config.timestep_s)
-            poses = ik_table(self.geometry)[[s for s, _ in missing]]
+            poses = np.stack([ik_table(self.geometry, c)[s] for s, _, c in missing])
             controls = np.repeat(poses[:, None, :], steps, axis=1)
             models = [
                 self.model if p == self.scenario.physics else varied_copy(self._built, p)
-                for _, p in missing
+                for _, p, _ in missing
             ]
             trajectory, sensordata = self._rollout(models, initial, controls)
             final = trajectory[:, -1].copy()
@@ -257,8 +301,8 @@ class TransitionSimulator:
             end = sensordata[:, -1]
             sensed = sense_states(
                 end[:, self._layout.foot_touch],
-                end[:, self._layout.foot_position[:, 0]],
-                self._neutral_x,
+                end[:, self._layout.foot_position[:, :2]],
+                StrokeFrame.stack([stroke_frame(self.geometry, c) for _, _, c in missing]),
                 self.config.contact_force_threshold_n,
             )
             for key, rest, seen in zip(missing, final, sensed, strict=True):
@@ -274,7 +318,12 @@ class TransitionSimulator:
         states = np.asarray(states, dtype=np.int64)
         if np.any((states < 0) | (states >= N_STATES)):
             raise ValueError(f"reset states must be in 0..{N_STATES - 1}")
-        physics, sensed = self.rest_states(states, [self.physics_of[r] for r in robots.tolist()])
+        commands = [self.command_of[r] for r in robots.tolist()]
+        physics, sensed = self.rest_states(
+            states, [self.physics_of[r] for r in robots.tolist()], commands
+        )
+        for robot, command in zip(robots.tolist(), commands, strict=True):
+            self._footing_of[robot] = command
         self.physics[robots] = physics
         self.commanded[robots] = states
         self.sensed[robots] = sensed
@@ -295,10 +344,25 @@ class TransitionSimulator:
             self._noise_n[noisy, None] * draws
         )
 
-    def controls(self, from_states: np.ndarray, to_states: np.ndarray) -> np.ndarray:
-        """Servo targets of N transitions, shape (N, K, 18)."""
+    def controls(
+        self,
+        from_states: np.ndarray,
+        to_states: np.ndarray,
+        footings: list[tuple[WalkCommand, WalkCommand]] | None = None,
+    ) -> np.ndarray:
+        """Servo targets of N transitions, shape (N, K, 18); each from the footholds of a
+        command to those of another where ``footings`` gives them (the scenario's otherwise)."""
         legs = state_legs_table()
-        per_leg = self._controls[np.arange(N_LEGS), legs[from_states], legs[to_states]]
+        src, dst = legs[from_states], legs[to_states]
+        if footings is None or all(f == (self.scenario.command,) * 2 for f in footings):
+            per_leg = self._controls[np.arange(N_LEGS), src, dst]
+        else:
+            per_leg = np.stack(
+                [
+                    self._table(*footing)[np.arange(N_LEGS), src[i], dst[i]]
+                    for i, footing in enumerate(footings)
+                ]
+            )
         return per_leg.transpose(0, 2, 1, 3).reshape(len(from_states), -1, 3 * N_LEGS)
 
     def step(self, actions: np.ndarray) -> Measurements:
@@ -313,9 +377,10 @@ class TransitionSimulator:
         if np.any((actions < 0) | (actions >= N_STATES)):
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
-        controls = self.controls(self.commanded, actions)
+        footings = list(zip(self._footing_of, self.command_of, strict=True))
+        controls = self.controls(self.commanded, actions, footings)
         for robot in np.flatnonzero(self._latency):  # commands arrive late
-            held = ik_table(self.geometry)[self.commanded[robot]]
+            held = ik_table(self.geometry, self._footing_of[robot])[self.commanded[robot]]
             controls[robot] = delay(controls[robot], held, int(self._latency[robot]))
         if len(self._stuck):  # stuck joints hold where they are, whatever is commanded
             controls[:, :, self._stuck] = start[:, None, 1 + 7 + self._stuck]
@@ -333,7 +398,7 @@ class TransitionSimulator:
             actions,
             completed,
             self._layout,
-            self._neutral_x,
+            self._frame_of(np.arange(self.n_robots)),
             self.config.contact_force_threshold_n,
             self.config.body_contact_threshold_n,
             self.config.fall_tilt_deg,
@@ -341,5 +406,6 @@ class TransitionSimulator:
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.physics = trajectory[:, -1].copy()
         self.commanded = actions.copy()
+        self._footing_of = list(self.command_of)
         self.sensed = result.sensed_state.copy()
         return result

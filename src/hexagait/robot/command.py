@@ -1,0 +1,155 @@
+"""The walking command: which way the body should move, as ROS's ``cmd_vel`` says it.
+
+A command is a body twist direction ``(vx, vy, yaw)`` in the body frame:
+``vx`` forward, ``vy`` to the left, ``yaw`` counter-clockwise. Only its
+direction matters (the speed is what the gait makes of it). ``yaw`` is
+scaled by the turn radius, the farthest neutral foot's distance from the
+body's centre, so that ``(0, 0, 1)`` moves that foot as far as ``(1, 0, 0)``
+moves every foot.
+
+The command shapes the footholds, not the states: FRONT and BACK stay "on
+the ground, ahead of neutral" and "behind it", but ahead now means along the
+leg's stroke vector, the body's translation plus its rotation about the
+centre at that foot (:func:`stroke_vectors`). Straight ahead, ``(1, 0, 0)``,
+gives the paper's footholds exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hexagait.robot.geometry import HexapodGeometry
+
+_NAMED: dict[str, tuple[float, float, float]] = {
+    "forward": (1.0, 0.0, 0.0),
+    "backward": (-1.0, 0.0, 0.0),
+    "left": (0.0, 1.0, 0.0),
+    "right": (0.0, -1.0, 0.0),
+    "forward-left": (math.sqrt(0.5), math.sqrt(0.5), 0.0),
+    "forward-right": (math.sqrt(0.5), -math.sqrt(0.5), 0.0),
+    "backward-left": (-math.sqrt(0.5), math.sqrt(0.5), 0.0),
+    "backward-right": (-math.sqrt(0.5), -math.sqrt(0.5), 0.0),
+    "turn-left": (0.0, 0.0, 1.0),
+    "turn-right": (0.0, 0.0, -1.0),
+    "arc-left": (1.0, 0.0, 0.5),
+    "arc-right": (1.0, 0.0, -0.5),
+}
+COMMAND_NAMES = tuple(_NAMED)
+"""The gait library's commands, by name."""
+
+
+@dataclass(frozen=True)
+class WalkCommand:
+    """A body twist direction: forward ``vx``, leftward ``vy``, counter-clockwise ``yaw``."""
+
+    vx: float = 1.0
+    vy: float = 0.0
+    yaw: float = 0.0
+
+    def __post_init__(self) -> None:
+        values = (self.vx, self.vy, self.yaw)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"a walking command must be finite, got {values}")
+        if not any(values):
+            raise ValueError("a walking command needs a direction: vx, vy and yaw are all 0")
+
+    @classmethod
+    def parse(cls, text: str) -> WalkCommand:
+        """A command from a name (``forward``, ``turn-left``, ...), ``heading=DEG[,turn=T]``
+        or ``vx=..,vy=..,yaw=..`` (missing terms 0)."""
+        text = text.strip()
+        if text in _NAMED:
+            return cls(*_NAMED[text])
+        terms: dict[str, float] = {}
+        for item in filter(None, (part.strip() for part in text.split(","))):
+            key, sep, value = item.partition("=")
+            key = key.strip()
+            if not sep or key not in ("vx", "vy", "yaw", "heading", "turn"):
+                raise ValueError(
+                    f"unknown walking command {text!r}: give a name ({', '.join(COMMAND_NAMES)}), "
+                    "heading=DEG[,turn=T] or vx=..,vy=..,yaw=.."
+                )
+            try:
+                terms[key] = float(value)
+            except ValueError:
+                raise ValueError(f"walking command {key} must be a number, got {value!r}") from None
+        if "heading" in terms or "turn" in terms:
+            if {"vx", "vy", "yaw"} & terms.keys():
+                raise ValueError("give a walking command as heading/turn or as vx/vy/yaw, not both")
+            return cls.from_heading(terms.get("heading", 0.0), terms.get("turn", 0.0))
+        return cls(terms.get("vx", 0.0), terms.get("vy", 0.0), terms.get("yaw", 0.0))
+
+    @classmethod
+    def from_heading(cls, heading_deg: float, turn: float = 0.0) -> WalkCommand:
+        """Translation along ``heading_deg`` (counter-clockwise from forward) mixed with a
+        turn ``turn`` in [-1, 1] (1: turning left in place)."""
+        if not -1.0 <= turn <= 1.0:
+            raise ValueError(f"turn must be in [-1, 1], got {turn}")
+        if heading_deg == 0.0 and turn == 0.0:
+            return cls()
+        share = 1.0 - abs(turn)
+        heading = math.radians(heading_deg)
+        return cls(share * math.cos(heading), share * math.sin(heading), turn)
+
+    @property
+    def name(self) -> str | None:
+        """The command's library name, if it has one."""
+        for name, values in _NAMED.items():
+            if values == (self.vx, self.vy, self.yaw):
+                return name
+        return None
+
+    @property
+    def translates(self) -> bool:
+        """The body should move, not only turn."""
+        return self.vx != 0.0 or self.vy != 0.0
+
+    @property
+    def heading_deg(self) -> float:
+        """Direction of the translation, counter-clockwise from forward (0 when none)."""
+        return math.degrees(math.atan2(self.vy, self.vx)) if self.translates else 0.0
+
+    def mirrored(self) -> WalkCommand:
+        """The left-right mirror image: sideways and turning reversed."""
+        return WalkCommand(self.vx, -self.vy, -self.yaw)
+
+    def reversed(self) -> WalkCommand:
+        """The command walked backward: every stroke reversed."""
+        return WalkCommand(-self.vx, -self.vy, -self.yaw)
+
+    def twist(self, geometry: HexapodGeometry) -> np.ndarray:
+        """Unit twist ``(vx, vy, turn_radius * yaw)`` in metric units, shape (3,):
+        the direction that progress is measured along."""
+        vector = np.array([self.vx, self.vy, self.yaw * turn_radius_m(geometry)])
+        return vector / np.linalg.norm(vector)
+
+    def __str__(self) -> str:
+        return self.name or f"vx={self.vx:g},vy={self.vy:g},yaw={self.yaw:g}"
+
+
+FORWARD = WalkCommand()
+
+
+def turn_radius_m(geometry: HexapodGeometry) -> float:
+    """Distance of the farthest neutral foot from the body's centre: the radius a
+    command's ``yaw`` is measured at."""
+    return float(np.max(np.hypot(*geometry.neutral_feet_m()[:, :2].T)))
+
+
+def stroke_vectors(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> np.ndarray:
+    """Each leg's stroke direction, body frame, shape (6, 2), the longest of unit length.
+
+    The ground moves under a stance foot against the body's twist: a foot at
+    ``p`` sees the body move by ``v + yaw * z x p``. FRONT lies half a stroke
+    along this vector from the neutral point and BACK half a stroke against it.
+    """
+    feet = geometry.neutral_feet_m()[:, :2]
+    rate = command.yaw / turn_radius_m(geometry) if command.yaw else 0.0
+    vectors = np.empty((len(feet), 2))
+    vectors[:, 0] = command.vx - rate * feet[:, 1]
+    vectors[:, 1] = command.vy + rate * feet[:, 0]
+    longest = float(np.max(np.hypot(vectors[:, 0], vectors[:, 1])))
+    return vectors / longest
