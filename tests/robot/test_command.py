@@ -1,0 +1,78 @@
+import numpy as np
+import pytest
+
+from hexagait.robot.command import (
+    COMMAND_NAMES,
+    FORWARD,
+    WalkCommand,
+    stroke_vectors,
+    turn_radius_m,
+)
+from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
+from hexagait.robot.legs import LegState
+from hexagait.robot.tables import ik_table
+from hexagait.sim.hold import stand_check
+
+
+def test_translation_strokes_are_parallel_and_equal():
+    for heading in (0.0, 45.0, 90.0, 200.0):
+        vectors = stroke_vectors(G, WalkCommand.from_heading(heading))
+        expected = [np.cos(np.radians(heading)), np.sin(np.radians(heading))]
+        np.testing.assert_allclose(vectors, np.tile(expected, (6, 1)), atol=1e-12)
+
+
+def test_rotation_strokes_are_tangential_and_scale_with_the_radius():
+    feet = G.neutral_feet_m()[:, :2]
+    vectors = stroke_vectors(G, WalkCommand.parse("turn-left"))
+    np.testing.assert_allclose(np.einsum("ij,ij->i", vectors, feet), 0.0, atol=1e-12)
+    # Counter-clockwise: z x p, and the farthest foot strokes a whole stroke.
+    assert np.all(vectors[:, 0] * feet[:, 1] < 0)
+    np.testing.assert_allclose(
+        np.hypot(*vectors.T), np.hypot(*feet.T) / turn_radius_m(G), atol=1e-12
+    )
+
+
+def test_forward_gives_the_papers_footholds_exactly():
+    neutral = G.neutral_feet_m()
+    targets = foot_targets_m(G, FORWARD)
+    assert np.array_equal(targets[:, LegState.FRONT, 0], neutral[:, 0] + 0.5 * G.stroke_m)
+    assert np.array_equal(targets[:, LegState.BACK, 0], neutral[:, 0] - 0.5 * G.stroke_m)
+    assert np.array_equal(targets[:, LegState.FRONT, 1], neutral[:, 1])
+    assert np.array_equal(ik_table(G), ik_table(G, WalkCommand(1.0, 0.0, 0.0)))
+
+
+@pytest.mark.parametrize("name", ["left", "forward-left", "turn-left", "arc-left"])
+def test_a_mirrored_commands_table_is_the_mirror_of_the_original(name):
+    from hexagait.learning.agent import mirror_states
+
+    command = WalkCommand.parse(name)
+    table = ik_table(G, command).reshape(729, 6, 3)
+    mirrored = ik_table(G, command.mirrored()).reshape(729, 6, 3)
+    image = table[mirror_states()][:, [3, 4, 5, 0, 1, 2]]  # legs swapped L <-> R
+    image[..., 0] *= -1.0  # coxa yaw mirrored; femur and tibia pitch unchanged
+    np.testing.assert_allclose(mirrored, image, atol=1e-9)
+
+
+def test_every_library_commands_table_keeps_every_stable_state_standing():
+    for name in COMMAND_NAMES:
+        check = stand_check(min_margin_m=0.01, duration_s=0.5, command=WalkCommand.parse(name))
+        assert check.checked > 400, name
+        assert check.standing == check.checked, (name, check.describe())
+
+
+def test_commands_parse_and_refuse_in_one_sentence():
+    assert WalkCommand.parse("heading=90") == WalkCommand.from_heading(90.0)
+    assert WalkCommand.parse("vx=0.5,yaw=0.5") == WalkCommand(0.5, 0.0, 0.5)
+    assert WalkCommand.parse("turn-right").name == "turn-right"
+    assert WalkCommand.parse("heading=0,turn=1") == WalkCommand(0.0, 0.0, 1.0)
+    assert FORWARD.mirrored() == FORWARD and FORWARD.reversed().name == "backward"
+    for bad, words in [
+        ("sideways", "unknown walking command"),
+        ("vx=0", "needs a direction"),
+        ("heading=10,vx=1", "not both"),
+        ("turn=2", "turn must be in"),
+        ("vx=nan", "finite"),
+    ]:
+        with pytest.raises(ValueError, match=words):
+            WalkCommand.parse(bad)
