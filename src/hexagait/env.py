@@ -14,6 +14,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from hexagait import DEFAULT_MAX_EPISODE_STEPS, ENV_ID
 from hexagait.checkpoint import check_arrays
 from hexagait.reward import RewardFunction, resolve_reward, total
+from hexagait.robot.command import WalkCommand
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.render import FrameRenderer, set_physics
@@ -35,6 +36,14 @@ def _reset_state(options: dict[str, Any] | None) -> int:
     return int(state)
 
 
+def _commands(given: object, robots: int) -> list[WalkCommand]:
+    """A reset's ``options["command"]``: one command (or its text) for every robot, or one each."""
+    items = [given] * robots if isinstance(given, WalkCommand | str) else list(given)  # type: ignore[call-overload]
+    if len(items) != robots:
+        raise ValueError(f"options['command'] must be a command or {robots} of them")
+    return [c if isinstance(c, WalkCommand) else WalkCommand.parse(str(c)) for c in items]
+
+
 def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> None:
     """A diverged transition has no outcome to sense: report s0 at rest, where it is put back.
 
@@ -43,7 +52,10 @@ def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> N
     diverged = np.flatnonzero(m.unstable)
     if len(diverged):
         own = [simulator.physics_of[r] for r in diverged.tolist()]
-        physics, sensed = simulator.rest_states(np.zeros(len(diverged), dtype=np.int64), own)
+        commands = [simulator.command_of[r] for r in diverged.tolist()]
+        physics, sensed = simulator.rest_states(
+            np.zeros(len(diverged), dtype=np.int64), own, commands
+        )
         qpos = physics[:, 1:8]
         m.sensed_state[diverged] = sensed
         m.x[diverged], m.y[diverged] = qpos[:, 0], qpos[:, 1]
@@ -80,7 +92,16 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     ## Observation Space
     ``Discrete(729)``: the sensed state (a foot is on the ground when its touch
     force exceeds ``SimConfig.contact_force_threshold_n``; FRONT or BACK by its
-    position relative to its neutral point along the body's x axis).
+    position relative to its neutral point along its stroke: the body's x axis
+    for the forward command).
+
+    ## Walking Command
+    The scenario's ``command`` (``hexagait.robot.command.WalkCommand``: a body
+    twist direction, as ROS's ``cmd_vel``) shapes the footholds: FRONT and
+    BACK lie along each leg's stroke vector. ``reset(options={"command": C})``
+    walks ``C`` for that episode, and ``steer(C)`` changes it mid-episode
+    (path following does). The reward's progress is measured along it;
+    ``info["command"]`` names it.
 
     ## Rewards
     A pluggable function of the transition's measurements (``reward=``),
@@ -121,11 +142,13 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
       a display).
     - ``scenario``: ``hexagait.scenario.Scenario``, the robot and its world:
       geometry, broken legs and physics, e.g. ``Scenario.build(["L2:missing"],
-      physics="friction=0.7")`` (kinds ``stuck``, ``weak`` with ``weak:0.3``
-      the torque fraction, ``missing``; physics ``hexagait.scenario.Physics``).
+      physics="friction=0.7", command="left")`` (kinds ``stuck``, ``weak`` with
+      ``weak:0.3`` the torque fraction, ``missing``; physics
+      ``hexagait.scenario.Physics``).
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
-    ``sideways``, ``turn_deg``, ``tilt_deg``, ``height``, ``min_height``,
+    ``sideways``, ``turn_deg``, ``progress``, ``drift``, ``turn_error_deg``,
+    ``command``, ``tilt_deg``, ``height``, ``min_height``,
     ``body_contact``, ``body_on_floor``, ``sensed_state``, ``commanded_state``, ``fallen``,
     ``unstable`` and the reward's parts.
 
@@ -172,6 +195,9 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         if seed is not None:
             self.simulator.seed = seed
         state = _reset_state(options)
+        given = (options or {}).get("command")
+        command = self.scenario.command if given is None else _commands(given, 1)[0]
+        self.simulator.set_command(np.array([0]), [command])
         sensed = self.simulator.reset(np.array([0]), np.array([state]))
         qpos = self.simulator.physics[0, 1:8]
         info = {
@@ -180,8 +206,19 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
             "yaw_deg": float(np.degrees(yaw_rad_from_quat(qpos[3:7]))),
             "sensed_state": int(sensed[0]),
             "commanded_state": state,
+            "command": str(command),
         }
         return np.int64(sensed[0]), info
+
+    @property
+    def command(self) -> WalkCommand:
+        """The walking command the robot follows now."""
+        return self.simulator.command_of[0]
+
+    def steer(self, command: WalkCommand) -> None:
+        """Walk ``command`` from the next step on (until the next reset): the next
+        transition moves from the old command's footholds to the new one's."""
+        self.simulator.set_command(np.array([0]), [command])
 
     def step(self, action: int) -> tuple[np.int64, float, bool, bool, dict[str, Any]]:
         if not self.action_space.contains(action):
@@ -193,6 +230,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         reward, parts = _reward_parts(self.reward_function, m)
         info: dict[str, Any] = m.robot(0)
         info.update({name: float(value[0]) for name, value in parts.items()})
+        info["command"] = str(self.command)
         terminated = bool(m.fallen[0] or m.unstable[0])
         if self.render_mode == "human":
             self.render()
@@ -241,6 +279,10 @@ class HexapodGaitVectorEnv(VectorEnv):
     draws each robot's anew at every episode start from the documented
     ranges (``hexagait.scenario.PHYSICS_RANGES``: domain randomisation). A
     draw depends only on the seed, the robot and its episode count.
+
+    Walking command: the scenario's, unless ``reset`` is given
+    ``options["command"]`` (a ``WalkCommand`` or its text, or one a robot),
+    for that reset's episodes.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
@@ -295,6 +337,13 @@ class HexapodGaitVectorEnv(VectorEnv):
             self._draw_physics(robots)
         else:  # a physics option holds for the reset it was given to
             self.simulator.set_physics(robots, [self.scenario.physics] * self.num_envs)
+        command = (options or {}).get("command")  # like physics: for this reset only
+        self.simulator.set_command(
+            robots,
+            [self.scenario.command] * self.num_envs
+            if command is None
+            else _commands(command, self.num_envs),
+        )
         sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
         self.episode_steps[:] = 0
         return sensed.copy(), {"sensed_state": sensed.copy()}

@@ -1,0 +1,1 @@
+"""Steering: walking a command closed loop, following paths, and the gait library."""

@@ -1,0 +1,308 @@
+"""Closed-loop walking: hold a heading, follow a path, by steering the walking command.
+
+A hexapod is holonomic: it can walk any heading without turning. The
+follower keeps the body's yaw where it started and, every transition,
+commands the translation toward a point ``lookahead_m`` ahead on the path
+(pure pursuit), with a turn that cancels the yaw error. The leg-state policy
+is a gait's (the library's learned gait nearest the needed heading, or the
+scripted tripod); only the footholds change with the command, so a state
+sequence learned for one command walks any other. Commands are rounded
+(``heading_step_deg``, ``turn_step``) so that the footholds of a walk are a
+few dozen cached tables, not one a transition.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import tripod_from_s0
+from hexagait.robot.command import WalkCommand
+from hexagait.sim.sensing import wrap_deg
+
+Policy = Callable[[int], int]
+
+PATH_PRESETS = ("square", "figure-eight")
+
+
+@dataclass(frozen=True)
+class Steering:
+    """How pose errors become a command.
+
+    Attributes
+    ----------
+    lookahead_m:
+        How far ahead on the path the follower aims.
+    turn_per_deg:
+        Turn share (``WalkCommand.from_heading``'s ``turn``) per degree of yaw error.
+    max_turn:
+        Largest turn share used to hold the yaw.
+    heading_step_deg, turn_step:
+        Rounding of the commanded heading and turn.
+    goal_tolerance_m:
+        The walk ends within this of the path's last point.
+    """
+
+    lookahead_m: float = 0.08
+    turn_per_deg: float = 0.05
+    max_turn: float = 0.3
+    heading_step_deg: float = 5.0
+    turn_step: float = 0.05
+    goal_tolerance_m: float = 0.02
+
+    def __post_init__(self) -> None:
+        for name in ("lookahead_m", "heading_step_deg", "turn_step", "goal_tolerance_m"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if not 0.0 <= self.max_turn < 1.0:
+            raise ValueError(f"max_turn must be in [0, 1), got {self.max_turn}")
+
+    def command(self, direction_deg: float, yaw_error_deg: float) -> WalkCommand:
+        """The rounded command that walks ``direction_deg`` (body frame) and turns
+        against ``yaw_error_deg`` (target minus actual)."""
+        heading = self.heading_step_deg * round(direction_deg / self.heading_step_deg)
+        turn = float(np.clip(self.turn_per_deg * yaw_error_deg, -self.max_turn, self.max_turn))
+        turn = self.turn_step * round(turn / self.turn_step)
+        return WalkCommand.from_heading(float(wrap_deg(np.array(heading))), turn)
+
+
+def preset_path(name: str, size_m: float = 1.0, points: int = 200) -> np.ndarray:
+    """A preset path, shape (M, 2), from the origin: a ``size_m`` square walked
+    counter-clockwise, or a figure eight of two ``size_m``-wide loops."""
+    if name == "square":
+        s = size_m
+        return np.array([[0.0, 0.0], [s, 0.0], [s, s], [0.0, s], [0.0, 0.0]])
+    if name == "figure-eight":
+        t = np.linspace(0.0, 2.0 * np.pi, points)
+        # Two circles of diameter size_m touching at the origin, left loop first.
+        return np.stack([size_m * np.sin(t), 0.5 * size_m * np.sin(2.0 * t)], axis=1)
+    raise ValueError(f"unknown path {name!r}; presets are {', '.join(PATH_PRESETS)} or a CSV file")
+
+
+def read_path(path: str | Path) -> np.ndarray:
+    """Waypoints from a CSV of ``x,y`` rows in metres (a header line allowed)."""
+    text = Path(path).read_text(encoding="utf-8")
+    rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
+    if rows and not _numeric(rows[0]):
+        rows = rows[1:]
+    try:
+        points = np.array([[float(r[0]), float(r[1])] for r in rows])
+    except (ValueError, IndexError):
+        raise ValueError(f"{path}: every row must be x,y in metres") from None
+    if len(points) < 2 or not np.all(np.isfinite(points)):
+        raise ValueError(f"{path}: a path needs at least two finite x,y waypoints")
+    return points
+
+
+def _numeric(row: list[str]) -> bool:
+    try:
+        [float(c) for c in row[:2]]
+    except ValueError:
+        return False
+    return True
+
+
+def load_path(spec: str) -> np.ndarray:
+    """A preset's name or a CSV file's path."""
+    return preset_path(spec) if spec in PATH_PRESETS else read_path(spec)
+
+
+def _project(
+    path: np.ndarray, point: np.ndarray, window_m: tuple[float, float] | None = None
+) -> tuple[float, float]:
+    """Arc length along ``path`` of the point nearest ``point``, and the distance to it;
+    within the arc lengths ``window_m`` where given (a closed path passes its start twice)."""
+    starts, ends = path[:-1], path[1:]
+    edges = ends - starts
+    lengths = np.hypot(edges[:, 0], edges[:, 1])
+    before = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    t = np.einsum("ij,ij->i", point - starts, edges) / np.maximum(lengths**2, 1e-18)
+    if window_m is None:
+        low, high = np.zeros(len(edges)), np.ones(len(edges))
+    else:
+        low = (window_m[0] - before) / np.maximum(lengths, 1e-18)
+        high = (window_m[1] - before) / np.maximum(lengths, 1e-18)
+    usable = (high >= 0.0) & (low <= 1.0)
+    t = np.clip(t, np.clip(low, 0.0, 1.0), np.clip(high, 0.0, 1.0))
+    nearest = starts + t[:, None] * edges
+    distances = np.where(usable, np.hypot(*(point - nearest).T), np.inf)
+    best = int(np.argmin(distances))
+    return float(before[best] + t[best] * lengths[best]), float(distances[best])
+
+
+def _point_at(path: np.ndarray, arc_m: float) -> np.ndarray:
+    edges = np.diff(path, axis=0)
+    lengths = np.hypot(edges[:, 0], edges[:, 1])
+    cumulative = np.concatenate([[0.0], np.cumsum(lengths)])
+    arc_m = min(max(arc_m, 0.0), cumulative[-1])
+    i = min(int(np.searchsorted(cumulative, arc_m, side="right")) - 1, len(lengths) - 1)
+    return path[i] + (arc_m - cumulative[i]) / max(lengths[i], 1e-18) * edges[i]
+
+
+@dataclass(frozen=True)
+class PathWalk:
+    """A walk along a path: the planned waypoints and the walked poses, per transition."""
+
+    path: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yaw_deg: np.ndarray
+    tilt_deg: np.ndarray
+    falls: int
+    commands: tuple[str, ...]
+    transition_s: float
+    reached: bool
+
+    @property
+    def transitions(self) -> int:
+        """Transitions walked."""
+        return len(self.x)
+
+    def errors_m(self) -> np.ndarray:
+        """Distance of each walked pose from the planned path (its nearest point)."""
+        points = np.stack([self.x, self.y], axis=1)
+        return np.array([_project(self.path, p)[1] for p in points])
+
+    def corner_errors_m(self) -> np.ndarray:
+        """For each inner waypoint where the path turns, the walk's closest approach."""
+        points = np.stack([self.x, self.y], axis=1)
+        edges = np.diff(self.path, axis=0)
+        turns = np.abs(wrap_deg(np.degrees(np.diff(np.arctan2(edges[:, 1], edges[:, 0])))))
+        corners = [*self.path[1:-1][turns > 30.0], self.path[-1]]
+        return np.array([np.min(np.hypot(*(points - c).T)) for c in corners])
+
+    def summary(self) -> dict[str, object]:
+        """Path errors, corners, time, speed and yaw, for JSON and the CLI."""
+        errors = self.errors_m()
+        corners = self.corner_errors_m()
+        steps = np.hypot(
+            np.diff(np.concatenate([[0.0], self.x])), np.diff(np.concatenate([[0.0], self.y]))
+        )
+        duration_s = self.transitions * self.transition_s
+        return {
+            "transitions": self.transitions,
+            "duration_s": duration_s,
+            "reached_goal": self.reached,
+            "mean_path_error_m": float(errors.mean()),
+            "max_path_error_m": float(errors.max()),
+            "corner_errors_m": corners.tolist(),
+            "walked_m": float(steps.sum()),
+            "speed_m_s": float(steps.sum() / duration_s),
+            "max_yaw_error_deg": float(np.max(np.abs(wrap_deg(self.yaw_deg - self.yaw_deg[0])))),
+            "max_tilt_deg": float(self.tilt_deg.max()),
+            "falls": self.falls,
+            "commands_used": len(set(self.commands)),
+        }
+
+    def describe(self) -> str:
+        """The walk in a few lines a person reads."""
+        s = self.summary()
+        corners = ", ".join(f"{c * 100:.1f}" for c in s["corner_errors_m"])  # type: ignore[union-attr]
+        return (
+            f"walked {s['walked_m']:.2f} m in {s['transitions']} transitions ({s['duration_s']:.0f} s, "
+            f"{s['speed_m_s']:.4f} m/s); goal {'reached' if s['reached_goal'] else 'NOT reached'}\n"
+            f"  distance from the planned path: mean {s['mean_path_error_m'] * 100:.2f} cm, "
+            f"max {s['max_path_error_m'] * 100:.2f} cm; corners and goal within {corners} cm\n"
+            f"  yaw held within {s['max_yaw_error_deg']:.2f} deg, max tilt {s['max_tilt_deg']:.2f} deg, "
+            f"falls {s['falls']}, {s['commands_used']} distinct commands"
+        )
+
+
+def follow_path(
+    env: HexapodGaitEnv,
+    path: np.ndarray,
+    steering: Steering | None = None,
+    gaits: Mapping[str, Policy] | None = None,
+    max_transitions: int = 600,
+    on_step: Callable[[int], None] | None = None,
+) -> PathWalk:
+    """Walk ``path`` (M, 2), world metres from the start pose, closed loop, from s0.
+
+    ``gaits`` maps library command names to leg-state policies; each
+    transition uses the one whose heading is nearest the needed one (the
+    scripted tripod without a library). The walk ends at the goal or after
+    ``max_transitions``.
+    """
+    steering = steering or Steering()
+    path = np.asarray(path, dtype=float)
+    if path.ndim != 2 or path.shape[1] != 2 or len(path) < 2:
+        raise ValueError("a path is at least two x,y waypoints")
+    length_m = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+    policies = _policies(gaits)
+    observation, info = env.reset(options={"state": 0})
+    sensed = int(observation)
+    x, y, yaw = info["x"], info["y"], info["yaw_deg"]
+    hold_yaw = yaw
+    rows: dict[str, list] = {k: [] for k in ("x", "y", "yaw_deg", "tilt_deg", "fallen", "command")}
+    reached = False
+    arc = 0.0
+    for step in range(max_transitions):
+        here = np.array([x, y])
+        # Progress along the path only moves on, by at most a little more than a stroke.
+        arc, _ = _project(path, here, (arc - 0.02, arc + steering.lookahead_m + 0.1))
+        goal = path[-1]
+        if (
+            arc >= length_m - steering.lookahead_m
+            and np.hypot(*(goal - here)) < steering.goal_tolerance_m
+        ):
+            reached = True
+            break
+        target = _point_at(path, arc + steering.lookahead_m)
+        if arc >= length_m - steering.lookahead_m:
+            target = goal
+        world_deg = math.degrees(math.atan2(target[1] - y, target[0] - x))
+        command = steering.command(world_deg - yaw, float(wrap_deg(np.array(hold_yaw - yaw))))
+        env.steer(command)
+        action = _nearest(policies, command)(sensed)
+        observation, _, _, _, info = env.step(action)
+        sensed = int(observation)
+        x, y, yaw = info["x"], info["y"], info["yaw_deg"]
+        for key in ("x", "y", "yaw_deg", "tilt_deg", "fallen"):
+            rows[key].append(info[key])
+        rows["command"].append(str(command))
+        if on_step is not None:
+            on_step(step)
+    return PathWalk(
+        path=path,
+        x=np.array(rows["x"]),
+        y=np.array(rows["y"]),
+        yaw_deg=np.array(rows["yaw_deg"]),
+        tilt_deg=np.array(rows["tilt_deg"]),
+        falls=int(np.sum(rows["fallen"])),
+        commands=tuple(rows["command"]),
+        transition_s=env.config.transition_s,
+        reached=reached,
+    )
+
+
+def _policies(gaits: Mapping[str, Policy] | None) -> dict[WalkCommand, Policy]:
+    if not gaits:
+        return {WalkCommand(): tripod_from_s0()}
+    return {WalkCommand.parse(name): policy for name, policy in gaits.items()}
+
+
+def _nearest(policies: dict[WalkCommand, Policy], command: WalkCommand) -> Policy:
+    """The policy of the library command nearest ``command`` (by twist direction)."""
+    if len(policies) == 1:
+        return next(iter(policies.values()))
+    wanted = np.array([command.vx, command.vy, command.yaw])
+    wanted = wanted / np.linalg.norm(wanted)
+
+    def closeness(c: WalkCommand) -> float:
+        v = np.array([c.vx, c.vy, c.yaw])
+        return float(v @ wanted / np.linalg.norm(v))
+
+    return policies[max(policies, key=closeness)]
+
+
+def line_path(heading_deg: float, length_m: float = 10.0) -> np.ndarray:
+    """A straight path from the origin along ``heading_deg`` (world, from +x)."""
+    h = math.radians(heading_deg)
+    return np.array([[0.0, 0.0], [length_m * math.cos(h), length_m * math.sin(h)]])
