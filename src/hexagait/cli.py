@@ -352,6 +352,66 @@ def robustness(
 
 
 @app.command()
+def library(
+    out: Annotated[Path, opt("Folder for a run a gait and library.json.")] = Path("library"),
+    preset: Annotated[str, opt("paper or default (default).")] = "default",
+    seed: Annotated[int, opt("Random seed.")] = 0,
+    iterations: Annotated[int | None, opt("Iteration budget of each gait.")] = None,
+    command: Annotated[
+        list[str] | None, opt("Only these library commands (forward, left, turn-left, ...).")
+    ] = None,
+) -> None:
+    """Learn the gait library: forward, backward, crab, diagonals, turns and arcs; mirror
+    images and reversals start from the gait they are a symmetry of."""
+    from hexagait.robot.command import COMMAND_NAMES
+    from hexagait.steering import library as lib
+    from hexagait.viz.steering import plot_library
+
+    rows: list[dict] = []
+
+    def show(row: dict) -> None:
+        rows.append(row)
+        say(lib.describe_row(row, rows[0]["speed_m_s"]))
+
+    with user_errors("seed", "iterations"):
+        names = tuple(command) if command else COMMAND_NAMES
+        done = lib.train_library(out, preset, seed, iterations, names, on_gait=show)
+        plot_library(lib.library_tracks(out, done), out / "library.png")
+    say(f"{len(done)} gaits; wrote {out / lib.LIBRARY_FILE} and {out / 'library.png'}")
+
+
+@app.command()
+def follow(
+    path: Annotated[str, typer.Argument(help="square, figure-eight or a CSV of x,y waypoints.")],
+    library_dir: Annotated[
+        Path | None,
+        opt("A gait library (hexagait library); the scripted tripod without.", "--library"),
+    ] = None,
+    max_transitions: Annotated[int, opt("Give up after this many transitions.")] = 600,
+    out: Annotated[Path, opt("Folder for path.json and path.png.")] = Path("follow"),
+) -> None:
+    """Walk a path closed loop: the robot aims ahead on the path, holding its heading."""
+    from hexagait.env import HexapodGaitEnv
+    from hexagait.steering.follow import follow_path, load_path, save_path_walk
+    from hexagait.steering.library import library_gaits
+    from hexagait.viz.steering import plot_path
+
+    with user_errors("max_transitions"), console.status(f"walking {path}"):
+        if max_transitions < 1:
+            raise ValueError(f"max_transitions must be at least 1, got {max_transitions}")
+        waypoints = load_path(path)
+        gaits = library_gaits(library_dir) if library_dir is not None else None
+        env = HexapodGaitEnv()
+        walk = follow_path(env, waypoints, gaits=gaits, max_transitions=max_transitions)
+        env.close()
+        out.mkdir(parents=True, exist_ok=True)
+        save_path_walk(walk, out / "path.json")
+        plot_path(waypoints, [("walked", walk.x, walk.y)], out / "path.png", title=path)
+    say(walk.describe())
+    say(f"wrote {out / 'path.json'} and {out / 'path.png'}")
+
+
+@app.command()
 def optimum(
     space: Annotated[str, opt("full, stable or reduced.")] = "reduced",
     reward: RewardOption = "fuzzy",

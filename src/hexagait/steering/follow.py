@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -22,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import tripod_from_s0
 from hexagait.robot.command import WalkCommand
@@ -206,12 +208,14 @@ class PathWalk:
         s = self.summary()
         corners = ", ".join(f"{c * 100:.1f}" for c in s["corner_errors_m"])  # type: ignore[union-attr]
         return (
-            f"walked {s['walked_m']:.2f} m in {s['transitions']} transitions ({s['duration_s']:.0f} s, "
-            f"{s['speed_m_s']:.4f} m/s); goal {'reached' if s['reached_goal'] else 'NOT reached'}\n"
+            f"walked {s['walked_m']:.2f} m in {s['transitions']} transitions "
+            f"({s['duration_s']:.0f} s, {s['speed_m_s']:.4f} m/s); "
+            f"goal {'reached' if s['reached_goal'] else 'NOT reached'}\n"
             f"  distance from the planned path: mean {s['mean_path_error_m'] * 100:.2f} cm, "
             f"max {s['max_path_error_m'] * 100:.2f} cm; corners and goal within {corners} cm\n"
-            f"  yaw held within {s['max_yaw_error_deg']:.2f} deg, max tilt {s['max_tilt_deg']:.2f} deg, "
-            f"falls {s['falls']}, {s['commands_used']} distinct commands"
+            f"  yaw held within {s['max_yaw_error_deg']:.2f} deg, "
+            f"max tilt {s['max_tilt_deg']:.2f} deg, falls {s['falls']}, "
+            f"{s['commands_used']} distinct commands"
         )
 
 
@@ -306,3 +310,14 @@ def line_path(heading_deg: float, length_m: float = 10.0) -> np.ndarray:
     """A straight path from the origin along ``heading_deg`` (world, from +x)."""
     h = math.radians(heading_deg)
     return np.array([[0.0, 0.0], [length_m * math.cos(h), length_m * math.sin(h)]])
+
+
+def save_path_walk(walk: PathWalk, path: str | Path) -> Path:
+    """The walk's summary, planned path and track as JSON (written atomically)."""
+    data = {
+        **walk.summary(),
+        "planned_m": walk.path.tolist(),
+        "track": {"x": walk.x.tolist(), "y": walk.y.tolist(), "yaw_deg": walk.yaw_deg.tolist()},
+        "commands": list(walk.commands),
+    }
+    return atomic_write_text(path, json.dumps(data, indent=1))

@@ -1,0 +1,236 @@
+"""The gait library: one learned gait per walking command, reusing symmetric knowledge.
+
+Five commands are learned from scratch (forward, left, forward-left,
+turn-left, arc-left); the other seven are symmetries of one of them and
+start from its Q table:
+
+- a mirror image (right, forward-right, turn-right, arc-right): the robot is
+  left-right symmetric, so ``Q'[s, a] = Q[m(s), m(a)]`` with ``m`` the
+  mirror of the states (L and R legs swapped);
+- a reversal (backward, backward-right, backward-left): reversing the
+  command reverses every stroke, so a state sequence walks the reversed
+  command as it walked the original; the table is taken as it is.
+
+Each then trains on its own command until it converges (confirming the
+reuse, in a fraction of the iterations), and is evaluated on the dynamic
+model open loop (``hexagait evaluate``) and, for a translation, held on its
+heading (``steering.follow``). ``LIBRARY/library.json`` holds the table.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexagait.analysis.evaluate import evaluate_run
+from hexagait.atomic import atomic_write_text
+from hexagait.env import HexapodGaitEnv
+from hexagait.learning.agent import greedy_policy, mirror_states
+from hexagait.learning.config import TrainConfig
+from hexagait.learning.rundir import RunDir
+from hexagait.learning.trainer import Trainer
+from hexagait.robot.command import COMMAND_NAMES, turn_radius_m
+from hexagait.steering.follow import follow_path, line_path
+
+LIBRARY_FILE = "library.json"
+HELD_TRANSITIONS = 120
+
+PLAN: tuple[tuple[str, str | None, str | None], ...] = (
+    ("forward", None, None),
+    ("backward", "forward", "reverse"),
+    ("left", None, None),
+    ("right", "left", "mirror"),
+    ("forward-left", None, None),
+    ("forward-right", "forward-left", "mirror"),
+    ("backward-right", "forward-left", "reverse"),
+    ("backward-left", "forward-right", "reverse"),
+    ("turn-left", None, None),
+    ("turn-right", "turn-left", "mirror"),
+    ("arc-left", None, None),
+    ("arc-right", "arc-left", "mirror"),
+)
+"""Each library command, the command its table starts from, and the symmetry."""
+
+assert {name for name, _, _ in PLAN} == set(COMMAND_NAMES)
+
+
+def reused_table(q: np.ndarray, how: str) -> np.ndarray:
+    """A Q table carried over by a symmetry (``mirror`` or ``reverse``)."""
+    if how == "mirror":
+        m = mirror_states()
+        return q[np.ix_(m, m)]
+    if how == "reverse":
+        return q.copy()
+    raise ValueError(f"unknown symmetry {how!r}; mirror or reverse")
+
+
+def _held(run: Path, config: TrainConfig) -> dict[str, float] | None:
+    """The run's gait held on its heading by the follower, for a translation."""
+    command = config.scenario.command
+    if command.yaw:
+        return None
+    agent, _ = RunDir(run).load_agent()
+    env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
+    walk = follow_path(
+        env,
+        line_path(command.heading_deg, 100.0),
+        gaits={str(command): greedy_policy(agent, config.seed)},
+        max_transitions=HELD_TRANSITIONS,
+    )
+    env.close()
+    heading = math.radians(command.heading_deg)
+    along = walk.x[-1] * math.cos(heading) + walk.y[-1] * math.sin(heading)
+    across = walk.y[-1] * math.cos(heading) - walk.x[-1] * math.sin(heading)
+    return {
+        "speed_m_s": float(along / (walk.transitions * walk.transition_s)),
+        "heading_drift_deg": float(walk.yaw_deg[-1] - walk.yaw_deg[0]),
+        "cross_track_share": float(abs(across) / max(abs(along), 1e-9)),
+        "falls": walk.falls,
+    }
+
+
+def library_row(
+    name: str, source: str | None, how: str | None, run: Path, wall_s: float
+) -> dict[str, Any]:
+    """One library gait: how it was learned and how it walks."""
+    evaluation = RunDir(run).load_evaluation()
+    config = RunDir(run).load_config()
+    learned = evaluation["learned"]
+    command = config.scenario.command
+    row: dict[str, Any] = {
+        "command": name,
+        "twist": [command.vx, command.vy, command.yaw],
+        "reused_from": source,
+        "symmetry": how,
+        "iterations": evaluation["iterations"],
+        "converged_at": RunDir(run).converged_at(),
+        "train_wall_s": wall_s,
+        "cycle": evaluation["learned_cycle_text"],
+        "gait_class": learned.get("gait", {}).get("gait_class"),
+        "speed_m_s": learned["speed_m_s"],
+        "heading_drift_deg": learned["heading_drift_deg"],
+        "yaw_rate_deg_s": learned["yaw_rate_deg_s"],
+        "sideways_drift_m": learned["sideways_drift_m"],
+        "falls": learned["falls"],
+        "max_tilt_deg": learned["max_tilt_deg"],
+        "tripod_speed_m_s": evaluation["tripod"]["speed_m_s"],
+    }
+    if command.yaw and not command.translates:
+        x, y = learned["trajectory"]["x"][-1], learned["trajectory"]["y"][-1]
+        turns = abs(learned["heading_drift_deg"]) / 360.0
+        row["centre_moved_per_turn_m"] = float(math.hypot(x, y) / max(turns, 1e-9))
+        row["turn_radius_m"] = turn_radius_m(config.scenario.geometry)
+    row["held"] = _held(run, config)
+    return row
+
+
+def train_library(
+    out: str | Path,
+    preset: str = "default",
+    seed: int = 0,
+    iterations: int | None = None,
+    names: tuple[str, ...] = COMMAND_NAMES,
+    on_gait: Callable[[dict[str, Any]], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Learn (or reuse) every library gait into ``out/<command>`` and write ``library.json``.
+
+    A command whose source is not in ``names`` is learned from scratch.
+    """
+    unknown = set(names) - set(COMMAND_NAMES)
+    if unknown:
+        raise ValueError(f"unknown library command {sorted(unknown)[0]!r}; one of {COMMAND_NAMES}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows: list[dict[str, Any]] = []
+    learned: dict[str, Path] = {}
+    for name, source, how in PLAN:
+        if name not in names:
+            continue
+        if source not in learned:
+            source = how = None
+        config = TrainConfig.resolve(preset, command=name, seed=seed, iterations=iterations)
+        run = out / name
+        trainer = Trainer.create(config, run, replace=True)
+        if source is not None and how is not None:
+            given = reused_table(RunDir(learned[source]).load_agent()[0].q, how)
+            agent = trainer.agent
+            agent.q[:] = np.where(agent.mask, np.where(np.isfinite(given), given, 0.0), -np.inf)
+        result = trainer.run()
+        evaluate_run(run)
+        learned[name] = run
+        row = library_row(name, source, how, run, result.wall_s)
+        rows.append(row)
+        if on_gait is not None:
+            on_gait(row)
+    atomic_write_text(
+        out / LIBRARY_FILE, json.dumps({"preset": preset, "seed": seed, "gaits": rows}, indent=1)
+    )
+    return rows
+
+
+def describe_row(row: dict[str, Any], forward_speed_m_s: float) -> str:
+    """One library gait in a line."""
+    reuse = f"{row['symmetry']} of {row['reused_from']}" if row["reused_from"] else "scratch"
+    text = (
+        f"{row['command']:<15} {reuse:<24} converged {row['converged_at'] or '-':>6}  "
+        f"{row['speed_m_s']:.4f} m/s ({row['speed_m_s'] / forward_speed_m_s:.3f} of forward)  "
+        f"yaw {row['heading_drift_deg']:+7.2f} deg ({row['yaw_rate_deg_s']:+.2f} deg/s)  "
+        f"{row['gait_class']}"
+    )
+    if "centre_moved_per_turn_m" in row:
+        text += f"  centre {row['centre_moved_per_turn_m'] * 100:.1f} cm/turn"
+    held = row.get("held")
+    if held:
+        text += (
+            f"\n{'':<15} held: {held['speed_m_s']:.4f} m/s "
+            f"({held['speed_m_s'] / forward_speed_m_s:.3f}), "
+            f"yaw {held['heading_drift_deg']:+.2f} deg, "
+            f"cross-track {held['cross_track_share'] * 100:.2f}%"
+        )
+    return text
+
+
+def describe_library(rows: list[dict[str, Any]]) -> list[str]:
+    """The library's table as lines."""
+    forward = next((r for r in rows if r["command"] == "forward"), rows[0])
+    return [describe_row(row, forward["speed_m_s"]) for row in rows]
+
+
+def library_gaits(library: str | Path) -> dict[str, Callable[[int], int]]:
+    """The greedy policy of every gait a library folder holds, by command name."""
+    library = Path(library)
+    gaits = {}
+    for name in COMMAND_NAMES:
+        run = RunDir(library / name)
+        if run.agent_path.exists():
+            agent, config = run.load_agent()
+            gaits[name] = greedy_policy(agent, config.seed)
+    if not gaits:
+        raise ValueError(f"{library} holds no library gait: make one with hexagait library")
+    return gaits
+
+
+def load_library(library: str | Path) -> list[dict[str, Any]]:
+    """The rows of a library's ``library.json``."""
+    path = Path(library) / LIBRARY_FILE
+    if not path.is_file():
+        raise ValueError(f"{library} has no {LIBRARY_FILE}: make it with hexagait library")
+    return json.loads(path.read_text(encoding="utf-8"))["gaits"]
+
+
+def library_tracks(
+    library: str | Path, rows: list[dict[str, Any]]
+) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Each gait's open-loop body-centre track from its evaluation: (command, x, y)."""
+    tracks = []
+    for row in rows:
+        trajectory = RunDir(Path(library) / row["command"]).load_evaluation()["learned"][
+            "trajectory"
+        ]
+        tracks.append((row["command"], np.array(trajectory["x"]), np.array(trajectory["y"])))
+    return tracks
