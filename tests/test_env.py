@@ -201,3 +201,49 @@ def test_render_mode_rgb_array_gives_the_tracking_cameras_frame():
     assert frame.shape == (480, 640, 3) and frame.std() > 5
     with pytest.raises(ValueError, match="render_mode must be one of rgb_array"):
         HexapodGaitEnv(render_mode="ascii")
+
+
+def test_check_env_passes_with_a_walking_command():
+    from hexagait.scenario import Scenario
+
+    env = HexapodGaitEnv(scenario=Scenario.build(command="forward-left"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+    _, info = env.reset(options={"command": "turn-left"})
+    assert info["command"] == "turn-left" and env.command.name == "turn-left"
+    _, _, _, _, info = env.step(parse_state("FBFBFB"))
+    assert info["command"] == "turn-left"
+    assert {"progress", "drift", "turn_error_deg"} <= info.keys()
+    _, info = env.reset()
+    assert info["command"] == str(env.scenario.command)  # an option holds for its reset only
+
+
+def test_a_crab_command_walks_sideways_and_its_progress_is_along_it():
+    from hexagait.gaits import tripod_from_s0
+    from hexagait.scenario import Scenario
+    from hexagait.walk import summarize, walk_policy
+
+    env = HexapodGaitEnv()
+    policy = tripod_from_s0()
+    observation, _ = env.reset(options={"command": "left"})
+    progress = []
+    for _ in range(9):
+        observation, _, _, _, info = env.step(policy(int(observation)))
+        progress.append(info["progress"])
+    assert info["y"] > 0.2 and abs(info["x"]) < 0.01
+    assert sum(progress) == pytest.approx(info["y"], abs=0.01)
+    env.close()
+    crab = HexapodGaitEnv(scenario=Scenario.build(command="left"))
+    summary = summarize(walk_policy(crab, tripod_from_s0(), 9))
+    assert summary.command == "left" and summary.distance_m > 0.2
+    assert abs(summary.sideways_drift_m) < 0.01
+
+
+def test_the_vector_env_takes_a_command_a_robot():
+    venv = HexapodGaitVectorEnv(num_envs=2)
+    venv.reset(options={"command": ["forward", "left"]})
+    assert [str(c) for c in venv.simulator.command_of] == ["forward", "left"]
+    with pytest.raises(ValueError, match="2 of them"):
+        venv.reset(options={"command": ["forward"]})
+    venv.close()

@@ -113,7 +113,9 @@ def _numeric(row: list[str]) -> bool:
 
 def load_path(spec: str) -> np.ndarray:
     """A preset's name or a CSV file's path."""
-    return preset_path(spec) if spec in PATH_PRESETS else read_path(spec)
+    if spec in PATH_PRESETS or not Path(spec).is_file():
+        return preset_path(spec)
+    return read_path(spec)
 
 
 def _project(

@@ -1,0 +1,53 @@
+import numpy as np
+import pytest
+
+from hexagait.env import HexapodGaitEnv
+from hexagait.robot.command import WalkCommand
+from hexagait.steering.follow import Steering, follow_path, load_path, preset_path, read_path
+
+
+@pytest.fixture(scope="module")
+def env():
+    made = HexapodGaitEnv()
+    yield made
+    made.close()
+
+
+@pytest.mark.parametrize("goal", [(0.3, 0.0), (-0.3, 0.0)], ids=["ahead", "behind"])
+def test_the_follower_reaches_a_waypoint_ahead_and_one_behind(env, goal):
+    walk = follow_path(env, np.array([[0.0, 0.0], goal]), max_transitions=40)
+    assert walk.reached and walk.falls == 0
+    assert np.hypot(walk.x[-1] - goal[0], walk.y[-1] - goal[1]) < 0.02
+    # Holonomic: it walks there without turning round.
+    assert np.max(np.abs(walk.yaw_deg - walk.yaw_deg[0])) < 3.0
+
+
+def test_a_square_is_followed_within_centimetres(env):
+    walk = follow_path(env, preset_path("square", size_m=0.3), max_transitions=80)
+    summary = walk.summary()
+    assert walk.reached and summary["falls"] == 0
+    assert summary["mean_path_error_m"] < 0.02
+    assert max(summary["corner_errors_m"]) < 0.05
+
+
+def test_steering_rounds_the_command_and_turns_against_the_yaw_error():
+    steering = Steering()
+    assert steering.command(0.0, 0.0) == WalkCommand()
+    left = steering.command(92.0, 0.0)
+    assert left == WalkCommand.from_heading(90.0)
+    turning = steering.command(0.0, 2.0)  # yawed right of the target: turn left
+    assert turning.yaw == pytest.approx(0.1) and turning.vx == pytest.approx(0.9)
+    assert steering.command(0.0, -90.0).yaw == pytest.approx(-steering.max_turn)
+
+
+def test_paths_from_presets_and_csv_files(tmp_path):
+    eight = preset_path("figure-eight")
+    assert np.allclose(eight[0], 0.0) and np.allclose(eight[-1], 0.0, atol=1e-12)
+    file = tmp_path / "path.csv"
+    file.write_text("x,y\n0,0\n0.5,0.25\n", encoding="utf-8")
+    assert np.array_equal(read_path(file), [[0.0, 0.0], [0.5, 0.25]])
+    file.write_text("0,0\n1\n", encoding="utf-8")
+    with pytest.raises(ValueError, match="every row must be x,y"):
+        read_path(file)
+    with pytest.raises(ValueError, match="unknown path"):
+        load_path("circle")
