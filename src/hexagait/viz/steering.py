@@ -36,8 +36,9 @@ def plot_path(
 def plot_library(tracks: Sequence[tuple[str, np.ndarray, np.ndarray]], out: str | Path) -> Path:
     """Every library gait's body-centre track from the origin, to scale."""
     figure, ax = plt.subplots(figsize=(6.0, 6.0))
-    for label, x, y in tracks:
-        ax.plot(x, y, lw=1.2, label=label)
+    colours = plt.get_cmap("tab20")  # twelve gaits: more colours than the default cycle's ten
+    for i, (label, x, y) in enumerate(tracks):
+        ax.plot(x, y, lw=1.2, label=label, color=colours(2 * i % 20 + i // 10))
         ax.annotate(label, (x[-1], y[-1]), fontsize=7)
     ax.plot([0], [0], "k+", ms=10)
     ax.set_aspect("equal")
