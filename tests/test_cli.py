@@ -36,6 +36,10 @@ def test_states_all_csv_is_the_whole_table():
         (["states", "FBFBFX"], "six letters"),
         (["states"], "either a state or --all"),
         (["model", "--out", "/proc/hexagait-not-writable"], "cannot use"),
+        (["gait", "tripod", "--command", "sideways"], "unknown walking command"),
+        (["train", "--out", "/tmp/x", "--command", "vx=0"], "needs a direction"),
+        (["follow", "circle"], "unknown path"),
+        (["library", "--command", "moonwalk"], "unknown library command"),
     ],
 )
 def test_bad_input_exits_2_with_one_sentence(args, message):
@@ -262,3 +266,18 @@ def test_view_plays_the_gait_in_mujocos_viewer_under_a_virtual_display(tmp_path)
     )
     assert result.returncode == 0, result.stdout + result.stderr
     assert "walked 3 transitions" in result.stdout
+
+
+def test_follow_walks_a_csv_path_and_writes_its_figure(tmp_path):
+    waypoints = tmp_path / "path.csv"
+    waypoints.write_text("x,y\n0,0\n0.15,0.1\n", encoding="utf-8")
+    result = runner.invoke(app, ["follow", str(waypoints), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    assert "goal reached" in result.output
+    assert (tmp_path / "out" / "path.json").is_file() and (tmp_path / "out" / "path.png").is_file()
+
+
+def test_gait_walks_a_command():
+    result = runner.invoke(app, ["gait", "tripod", "--cycles", "3", "--command", "left"])
+    assert result.exit_code == 0, result.output
+    assert "walking left" in result.output
