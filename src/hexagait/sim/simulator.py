@@ -125,7 +125,6 @@ class TransitionSimulator:
         self.substeps_per_transition = config.substeps_per_transition
         self._layout = SensorLayout.of(self.model)
         self._frame = stroke_frame(geometry, scenario.command)
-        self._poses = ik_table(geometry, scenario.command)
         self._controls = leg_control_table(
             geometry, scenario.command, config.move_substeps, config.settle_substeps
         )
