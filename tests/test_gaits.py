@@ -13,9 +13,9 @@ def env():
 
 
 def test_gait_definitions():
-    assert strokes_per_cycle(GAITS["tripod"]) == 2
-    assert strokes_per_cycle(GAITS["tetrapod"]) == 1
-    assert strokes_per_cycle(GAITS["wave"]) == 1
+    assert strokes_per_cycle(cycle_states(GAITS["tripod"])) == 2
+    assert strokes_per_cycle(cycle_states(GAITS["tetrapod"])) == 1
+    assert strokes_per_cycle(cycle_states(GAITS["wave"])) == 1
     assert cycle_states(GAITS["tripod"])[-1] == st.parse_state("FBFBFB")
     for name, gait in GAITS.items():
         stance = [len(st.stance_legs(s)) for s in cycle_states(gait)]

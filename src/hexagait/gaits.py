@@ -37,9 +37,9 @@ def cycle_states(gait: tuple[str, ...], reverse: bool = False) -> list[int]:
     return states
 
 
-def strokes_per_cycle(gait: tuple[str, ...]) -> int:
-    """Transitions of the cycle in which some foot on the ground moves FRONT -> BACK."""
-    states = cycle_states(gait)
+def strokes_per_cycle(states: Sequence[int]) -> int:
+    """Transitions of a cycle of state indices (ending where it starts, as
+    :func:`cycle_states` gives them) in which some foot on the ground moves FRONT -> BACK."""
     legs = state_legs_table()
     count = 0
     for before, after in zip([states[-1], *states[:-1]], states, strict=True):

@@ -9,7 +9,7 @@ walk is summarised, and written to JSON, by :class:`WalkSummary`.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -19,6 +19,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cycle
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import stroke_scale
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.states import state_string
 
 Policy = Callable[[int], int]
@@ -69,6 +70,7 @@ class Walk:
     """Per transition and leg (T, 6): ground distance moved while loaded."""
     transition_s: float
     command: WalkCommand = FORWARD
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY
 
     @property
     def transitions(self) -> int:
@@ -135,6 +137,7 @@ def walk_policy(
         **{k: np.array(v) for k, v in rows.items()},
         transition_s=env.config.transition_s,
         command=env.scenario.command,
+        geometry=env.scenario.geometry,
     )
 
 
@@ -238,7 +241,7 @@ class GaitWalk:
     cycles: int
     summary: WalkSummary
     body_lengths_per_cycle: float
-    stride_efficiency: float
+    stride_efficiency: float | None
     """Distance over the strokes the cycles command (1.0: every stroke carries the body)."""
 
     def describe(self) -> str:
@@ -248,7 +251,7 @@ class GaitWalk:
             f"{self.gait}, walking {s.command}: {self.cycles} cycles, {s.transitions} transitions\n"
             f"  distance {s.distance_m:+.3f} m along the command, speed {s.speed_m_s:+.4f} m/s, "
             f"{self.body_lengths_per_cycle:+.3f} body lengths a cycle\n"
-            f"  stride efficiency {self.stride_efficiency:.3f}, heading drift "
+            f"  stride efficiency {share_text(self.stride_efficiency)}, heading drift "
             f"{s.heading_drift_deg:+.2f} deg ({s.yaw_rate_deg_s:+.2f} deg/s), "
             f"sideways drift {s.sideways_drift_m:+.3f} m\n"
             f"  max tilt {s.max_tilt_deg:.2f} deg, falls {s.falls}, "
@@ -275,13 +278,26 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
     cycle = cycle_states(GAITS[name], reverse)
     walk = walk_policy(env, scripted_policy(cycle), cycles * len(cycle), start_state=cycle[-1])
     summary = summarize(walk)
-    geometry = env.scenario.geometry
-    stroke_m = stroke_scale(geometry, env.scenario.command) * geometry.stroke_m
-    strokes = cycles * strokes_per_cycle(GAITS[name])
     return GaitWalk(
         gait=name + (" reversed" if reverse else ""),
         cycles=cycles,
         summary=summary,
-        body_lengths_per_cycle=summary.distance_m / cycles / geometry.body_length_m,
-        stride_efficiency=summary.distance_m / (strokes * stroke_m),
+        body_lengths_per_cycle=summary.distance_m / cycles / env.scenario.geometry.body_length_m,
+        # A reversed cycle's strokes are the forward cycle's, run backwards.
+        stride_efficiency=stride_efficiency(walk, cycle_states(GAITS[name])),
     )
+
+
+def share_text(value: float | None) -> str:
+    """A share such as a stride efficiency to three places, or "-" where there is none."""
+    return "-" if value is None else f"{value:.3f}"
+
+
+def stride_efficiency(walk: Walk, cycle: Sequence[int]) -> float | None:
+    """Distance along the command over the strokes a walk of ``cycle`` (state indices,
+    ending where it starts) commands: 1.0 when every stroke carries the body its length;
+    None for a cycle without a stroke."""
+    geometry = walk.geometry
+    stroke_m = stroke_scale(geometry, walk.command) * geometry.stroke_m
+    strokes = walk.transitions / len(cycle) * strokes_per_cycle(cycle)
+    return summarize(walk).distance_m / (strokes * stroke_m) if strokes else None

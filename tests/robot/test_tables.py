@@ -4,7 +4,12 @@ from hexagait import states as st
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.kinematics import leg_fk
-from hexagait.robot.tables import ik_table, leg_state_angles_rad, transition_table
+from hexagait.robot.tables import (
+    ARC_WAYPOINTS,
+    ik_table,
+    leg_state_angles_rad,
+    transition_table,
+)
 
 MAX_WAYPOINT_STEP_RAD = np.radians(5.0)
 """Continuity bound: no joint moves more than 5 degrees between waypoints."""
@@ -57,3 +62,27 @@ def test_joint_paths_of_robot_transitions():
     np.testing.assert_allclose(
         paths[:, -1], ik_table()[[st.parse_state("BLBLBL"), 455]], atol=1e-12
     )
+
+
+def test_swing_arc_leaves_and_reaches_the_ground_straight_up_and_down():
+    arc = transition_table(n_waypoints=ARC_WAYPOINTS, swing="arc").waypoints_rad
+    line = transition_table(n_waypoints=ARC_WAYPOINTS).waypoints_rad
+    np.testing.assert_allclose(arc[..., [0, -1], :], line[..., [0, -1], :], atol=1e-12)
+    np.testing.assert_array_equal(arc[:, 2, 1], line[:, 2, 1])  # on the ground: a line
+    for leg in range(6):
+        lift = leg_fk(G, leg, arc[leg, 2, 0])  # BACK -> LIFTED
+        first = lift[1] - lift[0]
+        assert first[2] > 10 * np.hypot(*first[:2])  # off the ground straight up
+        last = lift[-1] - lift[-2]
+        assert abs(last[2]) < 0.2 * np.hypot(*last[:2])  # level at the top
+        land = leg_fk(G, leg, arc[leg, 0, 1])  # LIFTED -> FRONT
+        final = land[-1] - land[-2]
+        assert -final[2] > 10 * np.hypot(*final[:2])  # onto the ground straight down
+    assert np.abs(np.diff(arc, axis=3)).max() <= MAX_WAYPOINT_STEP_RAD
+
+
+def test_an_unknown_swing_is_refused():
+    import pytest
+
+    with pytest.raises(ValueError, match="unknown swing"):
+        transition_table(swing="hop")

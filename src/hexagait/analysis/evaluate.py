@@ -2,7 +2,10 @@
 
 Both walk from s0; with broken legs the learned policy walks on them and the
 reference stays the healthy robot's tripod (a broken robot's tripod hardly
-walks at all). The result is the run's ``evaluation.json``.
+walks at all). Then the learned cycle and the tripod are played back at servo
+speed (``hexagait.sim.playback``), open loop from rest in the cycle's first
+state, as an exported gait runs on a robot. The result is the run's
+``evaluation.json``.
 """
 
 from __future__ import annotations
@@ -14,12 +17,14 @@ import numpy as np
 
 from hexagait.analysis.gait import analyse_cycle, foot_slip, stride
 from hexagait.env import HexapodGaitEnv
-from hexagait.gaits import tripod_from_s0
+from hexagait.gaits import GAITS, cycle_states, scripted_policy, tripod_from_s0
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
+from hexagait.scenario import Scenario
+from hexagait.sim.playback import Playback
 from hexagait.states import stability_margins, state_string
-from hexagait.walk import Walk, summarize, walk_policy
+from hexagait.walk import Walk, share_text, stride_efficiency, summarize, walk_policy
 
 MIN_TRANSITIONS = 8
 
@@ -65,10 +70,57 @@ def describe_walk(walk: Walk, body_length_m: float) -> dict[str, object]:
     return out
 
 
-def evaluate_agent(
-    agent: QAgent, config: TrainConfig, transitions: int = 120, starts: int = 0
+def play_cycle(
+    actions: list[int],
+    config: TrainConfig,
+    playback: Playback,
+    transitions: int,
+    scenario: Scenario | None = None,
+) -> dict[str, object]:
+    """A cycle of commanded states (ending where it starts) played open loop at servo
+    speed from rest in its last state, on the run's robot or ``scenario``'s."""
+    scenario = scenario or config.scenario
+    env = HexapodGaitEnv(
+        config.reward, playback.config(scenario, config.sim), playback.scenario(scenario)
+    )
+    walk = walk_policy(env, scripted_policy(actions), transitions, start_state=actions[-1])
+    env.close()
+    entry = describe_walk(walk, scenario.geometry.body_length_m)
+    entry["stride_efficiency"] = stride_efficiency(walk, actions)
+    return entry
+
+
+def evaluate_playback(
+    cycle: tuple[int, ...], config: TrainConfig, playback: Playback, transitions: int
 ) -> dict[str, Any]:
-    """Greedy policy from s0 (and from ``starts`` random stable states) and the scripted tripod."""
+    """The learned cycle and the healthy robot's tripod played back at servo speed."""
+    timed = playback.config(config.scenario, config.sim)
+    learned = play_cycle([*cycle[1:], cycle[0]], config, playback, transitions)
+    tripod = play_cycle(
+        cycle_states(GAITS["tripod"]), config, playback, transitions, config.scenario.healthy()
+    )
+    geometry = config.scenario.geometry
+    return {
+        "servo_margin": playback.servo_margin,
+        "joint_speed_deg_s": float(np.degrees(playback.servo_speed_rad_s(geometry))),
+        "lift_m": playback.lift_m,
+        "transition_s": timed.transition_s,
+        "learned": learned,
+        "tripod": tripod,
+        "speed_ratio": learned["speed_m_s"] / tripod["speed_m_s"],
+    }
+
+
+def evaluate_agent(
+    agent: QAgent,
+    config: TrainConfig,
+    transitions: int = 120,
+    starts: int = 0,
+    playback: Playback | None = None,
+) -> dict[str, Any]:
+    """Greedy policy from s0 (and from ``starts`` random stable states) and the scripted
+    tripod; the learned cycle and the tripod played back (``playback``, by default
+    :class:`Playback`'s defaults)."""
     if transitions < MIN_TRANSITIONS:
         raise ValueError(f"transitions must be at least {MIN_TRANSITIONS}, got {transitions}")
     if starts < 0:
@@ -76,9 +128,8 @@ def evaluate_agent(
     env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
     healthy = HexapodGaitEnv(config.reward, config.sim, config.scenario.healthy())
     body_length = config.scenario.geometry.body_length_m
-    learned = describe_walk(
-        walk_policy(env, greedy_policy(agent, config.seed), transitions), body_length
-    )
+    greedy = walk_policy(env, greedy_policy(agent, config.seed), transitions)
+    learned = describe_walk(greedy, body_length)
     tripod = describe_walk(walk_policy(healthy, tripod_from_s0(), transitions), body_length)
     rng = np.random.default_rng(config.seed)
     stable = np.flatnonzero(stability_margins() > 0.01)
@@ -99,14 +150,27 @@ def evaluate_agent(
         "speed_ratio": learned["speed_m_s"] / tripod["speed_m_s"],
         "from_random_stable_states": others,
         "learned_cycle_text": ">".join(learned["cycle"]),
+        "playback": (
+            evaluate_playback(cycle, config, playback or Playback(), transitions)
+            if (cycle := summarize(greedy).cycle)
+            else None
+        ),
     }
 
 
-def evaluate_run(run_dir: str | Path, transitions: int = 120, starts: int = 0) -> dict[str, Any]:
+def evaluate_run(
+    run_dir: str | Path,
+    transitions: int = 120,
+    starts: int = 0,
+    playback: Playback | None = None,
+) -> dict[str, Any]:
     """Evaluate a run's trained agent; writes its ``evaluation.json`` and returns it."""
     run = RunDir(run_dir)
     agent, config = run.load_agent()
-    evaluation = {"run": str(run_dir), **evaluate_agent(agent, config, transitions, starts)}
+    evaluation = {
+        "run": str(run_dir),
+        **evaluate_agent(agent, config, transitions, starts, playback),
+    }
     with run.lock():
         run.save_evaluation(evaluation)
     return evaluation
@@ -124,6 +188,17 @@ def describe_evaluation(evaluation: dict[str, Any]) -> list[str]:
         f"tripod:  {tripod['speed_m_s']:.4f} m/s; "
         f"learned / tripod speed {evaluation['speed_ratio']:.3f}",
     ]
+    played = evaluation.get("playback")
+    if played:
+        lines.append(
+            f"playback at servo speed ({played['servo_margin']:g} of no-load, "
+            f"{played['transition_s']:.3f} s a transition): learned "
+            f"{played['learned']['speed_m_s']:.4f} m/s "
+            f"({played['learned']['yaw_rate_deg_s']:+.2f} deg/s), stride efficiency "
+            f"{share_text(played['learned']['stride_efficiency'])}, max tilt "
+            f"{played['learned']['max_tilt_deg']:.2f} deg, falls {played['learned']['falls']}; "
+            f"tripod {played['tripod']['speed_m_s']:.4f} m/s"
+        )
     for other in evaluation["from_random_stable_states"]:
         lines.append(
             f"  from {other['start']}: {other['speed_m_s']:.4f} m/s, falls {other['falls']}, "

@@ -45,6 +45,12 @@ class SimConfig:
         Simulated time a reset pose is held so the robot starts at rest.
     threads:
         Rollout threads; ``None`` means one a core (never more than robots).
+    playback:
+        Carry the moves out as a playback at servo speed does
+        (``hexagait.sim.playback``, which also sets ``move_s`` and no settle):
+        feet swing on arcs, and each leg's move is timed so that its largest
+        joint keeps one speed all the way. False: the paper's straight foot
+        paths, the waypoints evenly in time.
     """
 
     move_s: float = 0.3
@@ -59,6 +65,7 @@ class SimConfig:
     fall_tilt_deg: float = 60.0
     reset_settle_s: float = 0.6
     threads: int | None = None
+    playback: bool = False
 
     def __post_init__(self) -> None:
         for name in ("move_s", "timestep_s", "reset_settle_s"):

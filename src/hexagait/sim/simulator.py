@@ -26,7 +26,7 @@ from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import N_LEGS
 from hexagait.robot.mjcf import load_model
-from hexagait.robot.tables import ik_table, transition_table
+from hexagait.robot.tables import ARC_WAYPOINTS, ik_table, transition_table
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.faults import apply_faults, stuck_columns
@@ -44,15 +44,35 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
 
 
-def interpolation_matrix(n_waypoints: int, n_substeps: int) -> np.ndarray:
-    """Weights (K, W) that spread W waypoints evenly over K substeps, ending on the last."""
-    position = np.arange(1, n_substeps + 1) / n_substeps * (n_waypoints - 1)
+def interpolation_matrix(
+    n_waypoints: int, n_substeps: int, reached: np.ndarray | None = None
+) -> np.ndarray:
+    """Weights (K, W) that spread W waypoints over K substeps, ending on the last: evenly,
+    or waypoint ``w`` at the share ``reached[w]`` of the move's time (0 first, 1 last)."""
+    if reached is None:
+        position = np.arange(1, n_substeps + 1) / n_substeps * (n_waypoints - 1)
+    else:
+        shares = np.arange(1, n_substeps + 1) / n_substeps
+        position = np.interp(shares, reached, np.arange(n_waypoints, dtype=float))
     lower = np.minimum(np.floor(position).astype(int), n_waypoints - 2)
     upper_weight = position - lower
     weights = np.zeros((n_substeps, n_waypoints))
     weights[np.arange(n_substeps), lower] = 1.0 - upper_weight
     weights[np.arange(n_substeps), lower + 1] = upper_weight
     return weights
+
+
+def servo_timing(waypoints_rad: np.ndarray) -> np.ndarray:
+    """Share of a move's time at which each waypoint is reached, (..., W), so that the
+    largest joint of every segment runs at one speed (evenly where nothing moves).
+
+    ``waypoints_rad`` has shape (..., W, J).
+    """
+    segment = np.abs(np.diff(waypoints_rad, axis=-2)).max(axis=-1)  # (..., W-1)
+    elapsed = np.concatenate([np.zeros((*segment.shape[:-1], 1)), np.cumsum(segment, -1)], -1)
+    total = elapsed[..., -1:]
+    even = np.broadcast_to(np.linspace(0.0, 1.0, waypoints_rad.shape[-2]), elapsed.shape)
+    return np.where(total > 0, elapsed / np.where(total > 0, total, 1.0), even)
 
 
 @functools.cache
@@ -62,14 +82,25 @@ def leg_control_table(
     move_substeps: int,
     settle_substeps: int,
     to_command: WalkCommand | None = None,
+    playback: bool = False,
 ) -> np.ndarray:
     """Servo targets of every leg move at every substep, shape (6, 3, 3, K, 3), read-only;
-    from ``command``'s footholds to ``to_command``'s where given."""
+    from ``command``'s footholds to ``to_command``'s where given; with ``playback``, on
+    swing arcs at one joint speed (``SimConfig.playback``)."""
     if to_command == command:
         to_command = None
-    waypoints = transition_table(geometry, command, to_command=to_command).waypoints_rad
-    weights = interpolation_matrix(waypoints.shape[3], move_substeps)
-    move = np.einsum("kw,lstwj->lstkj", weights, waypoints)
+    path = {"n_waypoints": ARC_WAYPOINTS, "swing": "arc"} if playback else {}
+    waypoints = transition_table(geometry, command, to_command=to_command, **path).waypoints_rad
+    n_waypoints = waypoints.shape[3]
+    if playback:
+        reached = servo_timing(waypoints)
+        move = np.empty((*waypoints.shape[:3], move_substeps, waypoints.shape[4]))
+        for index in np.ndindex(*waypoints.shape[:3]):
+            weights = interpolation_matrix(n_waypoints, move_substeps, reached[index])
+            move[index] = weights @ waypoints[index]
+    else:
+        weights = interpolation_matrix(n_waypoints, move_substeps)
+        move = np.einsum("kw,lstwj->lstkj", weights, waypoints)
     hold = np.repeat(move[..., -1:, :], settle_substeps, axis=3)
     table = np.ascontiguousarray(np.concatenate([move, hold], axis=3))
     table.setflags(write=False)
@@ -126,7 +157,11 @@ class TransitionSimulator:
         self._layout = SensorLayout.of(self.model)
         self._frame = stroke_frame(geometry, scenario.command)
         self._controls = leg_control_table(
-            geometry, scenario.command, config.move_substeps, config.settle_substeps
+            geometry,
+            scenario.command,
+            config.move_substeps,
+            config.settle_substeps,
+            playback=config.playback,
         )
         self.command_of: list[WalkCommand] = [scenario.command] * n_robots
         self._footing_of: list[WalkCommand] = [scenario.command] * n_robots
@@ -201,7 +236,12 @@ class TransitionSimulator:
             return self._controls
         config = self.config
         return leg_control_table(
-            self.geometry, start, config.move_substeps, config.settle_substeps, end
+            self.geometry,
+            start,
+            config.move_substeps,
+            config.settle_substeps,
+            end,
+            config.playback,
         )
 
     def _frame_of(self, robots: np.ndarray) -> StrokeFrame:
