@@ -34,6 +34,12 @@ CommandOption = Annotated[
         "--command",
     ),
 ]
+PlaybackOption = Annotated[
+    bool, opt("Play back at servo speed: swing arcs, no settle (hexagait.sim.playback).")
+]
+MarginOption = Annotated[
+    float, opt("Playback: the largest joint's share of the AX-12A's no-load speed.")
+]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
 RunOrSweep = Annotated[Path, typer.Argument(help="A training run or a sweep's folder.")]
 RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
@@ -97,18 +103,26 @@ def gait(
     fault: FaultOption = None,
     physics: PhysicsOption = None,
     command: CommandOption = None,
+    playback: PlaybackOption = False,
+    servo_margin: MarginOption = 0.8,
 ) -> None:
     """Walk a scripted reference gait in the environment and report how it went."""
     import json
 
     from hexagait.env import HexapodGaitEnv
+    from hexagait.sim.playback import Playback
     from hexagait.walk import walk_gait
 
     with (
-        user_errors("cycles", "physics", "command"),
+        user_errors("cycles", "physics", "command", "servo_margin"),
         console.status(f"walking {cycles} {name} cycles"),
     ):
-        env = HexapodGaitEnv(scenario=Scenario.build(fault, physics=physics, command=command))
+        scenario = Scenario.build(fault, physics=physics, command=command)
+        if playback:
+            played = Playback(servo_margin)
+            env = HexapodGaitEnv(config=played.config(scenario), scenario=played.scenario(scenario))
+        else:
+            env = HexapodGaitEnv(scenario=scenario)
         walked = walk_gait(env, name, cycles, reverse)
         env.close()
     if as_json:
@@ -261,13 +275,19 @@ def render(
     out: Annotated[Path | None, opt("Video file, .mp4 or .gif; default RUN/walk.mp4.")] = None,
     seconds: Annotated[float, opt("Length of the video.")] = 12.0,
     fps: Annotated[int, opt("Frames per second.")] = 25,
+    playback: Annotated[
+        bool, opt("The learned cycle at servo speed from standing; default RUN/playback.mp4.")
+    ] = False,
+    servo_margin: MarginOption = 0.8,
 ) -> None:
     """Render the learned gait from s0 with MuJoCo's offscreen renderer."""
+    from hexagait.sim.playback import Playback
     from hexagait.viz.video import render_run
 
-    with user_errors("seconds"), console.status(f"rendering {seconds:g} s"):
+    with user_errors("seconds", "servo_margin"), console.status(f"rendering {seconds:g} s"):
         try:
-            frames, out = render_run(run, out, seconds, fps)
+            played = Playback(servo_margin) if playback else None
+            frames, out = render_run(run, out, seconds, fps, played)
         except RuntimeError as exc:  # no GL: the message says what to install
             raise ValueError(str(exc)) from None
     say(f"wrote {out}: {frames} frames at {fps} fps")
@@ -388,27 +408,25 @@ def follow(
         opt("A gait library (hexagait library); the scripted tripod without.", "--library"),
     ] = None,
     max_transitions: Annotated[int, opt("Give up after this many transitions.")] = 600,
-    out: Annotated[Path, opt("Folder for path.json and path.png.")] = Path("follow"),
+    out: Annotated[Path, opt("Folder for path.json, path.png and the video.")] = Path("follow"),
+    playback: PlaybackOption = False,
+    servo_margin: MarginOption = 0.8,
+    video: Annotated[bool, opt("Also write OUT/path.mp4 (needs offscreen GL).")] = False,
 ) -> None:
     """Walk a path closed loop: the robot aims ahead on the path, holding its heading."""
-    from hexagait.env import HexapodGaitEnv
-    from hexagait.steering.follow import follow_path, load_path, save_path_walk
     from hexagait.steering.library import library_gaits
-    from hexagait.viz.steering import plot_path
+    from hexagait.viz.steering import walk_path
 
-    with user_errors("max_transitions"), console.status(f"walking {path}"):
-        if max_transitions < 1:
-            raise ValueError(f"max_transitions must be at least 1, got {max_transitions}")
-        waypoints = load_path(path)
+    with user_errors("max_transitions", "servo_margin"), console.status(f"walking {path}"):
         gaits = library_gaits(library_dir) if library_dir is not None else None
-        env = HexapodGaitEnv()
-        walk = follow_path(env, waypoints, gaits=gaits, max_transitions=max_transitions)
-        env.close()
-        out.mkdir(parents=True, exist_ok=True)
-        save_path_walk(walk, out / "path.json")
-        plot_path(waypoints, [("walked", walk.x, walk.y)], out / "path.png", title=path)
+        try:
+            walk, written = walk_path(
+                path, out, gaits, max_transitions, servo_margin if playback else None, video
+            )
+        except RuntimeError as exc:  # no GL: the message says what to install
+            raise ValueError(str(exc)) from None
     say(walk.describe())
-    say(f"wrote {out / 'path.json'} and {out / 'path.png'}")
+    say(f"wrote {' and '.join(str(p) for p in written)}")
 
 
 @app.command()

@@ -44,6 +44,7 @@ METRICS_FILE = "metrics.csv"
 EVALUATION_FILE = "evaluation.json"
 REPORT_FILE = "report.html"
 VIDEO_FILE = "walk.mp4"
+PLAYBACK_VIDEO_FILE = "playback.mp4"
 FIGURES_DIR = "figures"
 EXPORT_DIR = "export"
 SWEEP_ROW_FILE = "sweep-row.json"
@@ -147,6 +148,11 @@ class RunDir:
         return self.path / VIDEO_FILE
 
     @property
+    def playback_video_path(self) -> Path:
+        """``playback.mp4``, the learned cycle at servo speed (``hexagait render --playback``)."""
+        return self.path / PLAYBACK_VIDEO_FILE
+
+    @property
     def figures_dir(self) -> Path:
         """``figures/``."""
         return self.path / FIGURES_DIR
@@ -201,6 +207,7 @@ class RunDir:
             self.evaluation_path,
             self.report_path,
             self.video_path,
+            self.playback_video_path,
             self.sweep_row_path,
             *self.path.glob(f"{RULES_PREFIX}*.toml"),
         ):

@@ -127,7 +127,10 @@ class WalkCommand:
         return vector / np.linalg.norm(vector)
 
     def __str__(self) -> str:
-        return self.name or f"vx={self.vx:g},vy={self.vy:g},yaw={self.yaw:g}"
+        if self.name:
+            return self.name
+        vx, vy, yaw = (0.0 if abs(v) < 1e-12 else v + 0.0 for v in (self.vx, self.vy, self.yaw))
+        return f"vx={vx:.6g},vy={vy:.6g},yaw={yaw:.6g}"
 
 
 FORWARD = WalkCommand()

@@ -27,7 +27,10 @@ from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import tripod_from_s0
 from hexagait.robot.command import WalkCommand
+from hexagait.scenario import Scenario
+from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg
+from hexagait.states import parse_state
 
 Policy = Callable[[int], int]
 
@@ -73,6 +76,19 @@ class Steering:
         turn = float(np.clip(self.turn_per_deg * yaw_error_deg, -self.max_turn, self.max_turn))
         turn = self.turn_step * round(turn / self.turn_step)
         return WalkCommand.from_heading(float(wrap_deg(np.array(heading))), turn)
+
+    def commands(self) -> list[WalkCommand]:
+        """Every command :meth:`command` can give (each rounded heading and turn)."""
+        turns = self.turn_step * np.arange(
+            -math.floor(self.max_turn / self.turn_step),
+            math.floor(self.max_turn / self.turn_step) + 1,
+        )
+        headings = self.heading_step_deg * np.arange(round(360.0 / self.heading_step_deg))
+        return [
+            WalkCommand.from_heading(float(wrap_deg(np.array(h))), float(t))
+            for h in headings
+            for t in turns
+        ]
 
 
 def preset_path(name: str, size_m: float = 1.0, points: int = 200) -> np.ndarray:
@@ -227,9 +243,11 @@ def follow_path(
     steering: Steering | None = None,
     gaits: Mapping[str, Policy] | None = None,
     max_transitions: int = 600,
-    on_step: Callable[[int], None] | None = None,
+    on_step: Callable[[int, WalkCommand], None] | None = None,
+    start_state: int = 0,
 ) -> PathWalk:
-    """Walk ``path`` (M, 2), world metres from the start pose, closed loop, from s0.
+    """Walk ``path`` (M, 2), world metres from the start pose, closed loop, from rest in
+    ``start_state`` (s0: on the belly).
 
     ``gaits`` maps library command names to leg-state policies; each
     transition uses the one whose heading is nearest the needed one (the
@@ -242,7 +260,7 @@ def follow_path(
         raise ValueError("a path is at least two x,y waypoints")
     length_m = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
     policies = _policies(gaits)
-    observation, info = env.reset(options={"state": 0})
+    observation, info = env.reset(options={"state": start_state})
     sensed = int(observation)
     x, y, yaw = info["x"], info["y"], info["yaw_deg"]
     hold_yaw = yaw
@@ -274,7 +292,7 @@ def follow_path(
             rows[key].append(info[key])
         rows["command"].append(str(command))
         if on_step is not None:
-            on_step(step)
+            on_step(step, command)
     return PathWalk(
         path=path,
         x=np.array(rows["x"]),
@@ -306,6 +324,20 @@ def _nearest(policies: dict[WalkCommand, Policy], command: WalkCommand) -> Polic
         return float(v @ wanted / np.linalg.norm(v))
 
     return policies[max(policies, key=closeness)]
+
+
+STANDING = parse_state("FBFBFB")
+"""Where a playback starts: standing in the tripod's stance (its low swing lift would not
+clear the floor with the body lying on it, as s0 does)."""
+
+
+def playback_env(playback: Playback, steering: Steering | None = None) -> HexapodGaitEnv:
+    """An environment that plays every command the follower can give at servo speed."""
+    scenario = Scenario()
+    commands = (steering or Steering()).commands()
+    return HexapodGaitEnv(
+        config=playback.config(scenario, commands=commands), scenario=playback.scenario(scenario)
+    )
 
 
 def line_path(heading_deg: float, length_m: float = 10.0) -> np.ndarray:

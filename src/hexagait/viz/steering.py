@@ -7,7 +7,65 @@ from pathlib import Path
 
 import numpy as np
 
+from hexagait.env import HexapodGaitEnv
+from hexagait.robot.command import WalkCommand
+from hexagait.sim.playback import Playback
+from hexagait.steering.follow import (
+    STANDING,
+    PathWalk,
+    Policy,
+    follow_path,
+    load_path,
+    playback_env,
+    save_path_walk,
+)
 from hexagait.viz.style import plt, save_figure
+from hexagait.viz.video import Recorder
+
+
+def _label(command: WalkCommand) -> str:
+    turn = f", turn {command.yaw:+.2f}" if command.yaw else ""
+    return f"walking {command.heading_deg:+.0f} deg{turn} (body frame)"
+
+
+def walk_path(
+    path: str,
+    out: Path,
+    gaits: dict[str, Policy] | None = None,
+    max_transitions: int = 600,
+    servo_margin: float | None = None,
+    video: bool = False,
+) -> tuple[PathWalk, list[Path]]:
+    """Follow a preset or a CSV path (``hexagait follow``) at the paper's pace from s0, or
+    played back at servo speed (``servo_margin``) from standing; write ``out/path.json``,
+    ``out/path.png`` and with ``video`` ``out/path.mp4``. Returns the walk and the files."""
+    if max_transitions < 1:
+        raise ValueError(f"max_transitions must be at least 1, got {max_transitions}")
+    waypoints = load_path(path)
+    if servo_margin is None:
+        env, start, pace = HexapodGaitEnv(), 0, "paper's pace"
+    else:
+        env, start, pace = playback_env(Playback(servo_margin)), STANDING, "servo speed"
+    recorder = Recorder(env.simulator) if video else None
+    try:
+        walk = follow_path(
+            env,
+            waypoints,
+            gaits=gaits,
+            max_transitions=max_transitions,
+            start_state=start,
+            on_step=None if recorder is None else lambda _, c: recorder.capture(_label(c)),
+        )
+    finally:
+        env.close()
+    out.mkdir(parents=True, exist_ok=True)
+    written = [save_path_walk(walk, out / "path.json")]
+    title = f"{path}, {pace} ({walk.transition_s:.3f} s a transition)"
+    written.append(plot_path(waypoints, [("walked", walk.x, walk.y)], out / "path.png", title))
+    if recorder is not None:
+        recorder.save(out / "path.mp4")
+        written.append(out / "path.mp4")
+    return walk, written
 
 
 def plot_path(
