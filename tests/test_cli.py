@@ -1,5 +1,6 @@
 import csv
 import io
+import json
 import os
 import shutil
 import subprocess
@@ -281,3 +282,23 @@ def test_gait_walks_a_command():
     result = runner.invoke(app, ["gait", "tripod", "--cycles", "3", "--command", "left"])
     assert result.exit_code == 0, result.output
     assert "walking left" in result.output
+
+
+def test_gait_plays_back_at_servo_speed():
+    paper = runner.invoke(app, ["gait", "tripod", "--cycles", "3", "--json"])
+    fast = runner.invoke(app, ["gait", "tripod", "--cycles", "3", "--json", "--playback"])
+    assert paper.exit_code == 0 and fast.exit_code == 0, paper.output + fast.output
+    assert json.loads(fast.output)["speed_m_s"] > 2 * json.loads(paper.output)["speed_m_s"]
+    bad = runner.invoke(app, ["gait", "--playback", "--servo-margin", "1.5"])
+    assert bad.exit_code == 2 and "servo margin must be in" in bad.output
+
+
+def test_follow_plays_a_path_back_at_servo_speed(tmp_path):
+    waypoints = tmp_path / "path.csv"
+    waypoints.write_text("x,y\n0,0\n0.3,0\n", encoding="utf-8")
+    out = tmp_path / "out"
+    result = runner.invoke(app, ["follow", str(waypoints), "--out", str(out), "--playback"])
+    assert result.exit_code == 0, result.output
+    assert "goal reached" in result.output
+    # At the paper's 0.4 s a transition the tripod takes 4 s for 0.3 m.
+    assert json.loads((out / "path.json").read_text())["duration_s"] < 3.0

@@ -126,3 +126,17 @@ def test_the_report_plays_the_video_beside_it_or_inside_it(run):
     finally:
         (run / "walk.mp4").unlink()
     assert "No video yet" in write_report(run).read_text()
+
+
+def test_the_evaluation_and_report_play_the_cycle_back_at_servo_speed(run):
+    evaluation = json.loads((run / "evaluation.json").read_text())
+    played = evaluation["playback"]
+    if not evaluation["learned"]["cycle"]:
+        assert played is None
+        return
+    assert played["servo_margin"] == 0.8 and played["transition_s"] < evaluation["transition_s"]
+    assert played["tripod"]["gait"]["gait_class"] == "tripod"
+    assert played["tripod"]["speed_m_s"] > 2 * evaluation["tripod"]["speed_m_s"]
+    assert played["tripod"]["stride_efficiency"] > 0.9
+    page = (run / "report.html").read_text()
+    assert "Played back at servo speed" in page and "hexagait render RUN --playback" in page

@@ -45,3 +45,22 @@ def test_bad_video_name_is_refused(tmp_path):
     agent = QAgent(action_mask("reduced"))
     with pytest.raises(ValueError, match=r"must end in \.mp4 or \.gif"):
         render_policy(HexapodGaitEnv(), greedy_policy(agent, 0), tmp_path / "walk.avi")
+
+
+@pytest.mark.skipif(
+    not rendering_available() and not os.environ.get("CI"), reason="no offscreen GL"
+)
+def test_a_played_back_video_runs_at_simulated_time(tmp_path):
+    from hexagait.gaits import GAITS, cycle_states, scripted_policy
+    from hexagait.scenario import Scenario
+    from hexagait.sim.playback import Playback
+
+    playback = Playback()
+    env = HexapodGaitEnv(config=playback.config(Scenario()), scenario=playback.scenario(Scenario()))
+    cycle = cycle_states(GAITS["tripod"])
+    frames = render_policy(
+        env, scripted_policy(cycle), tmp_path / "p.gif", 1.0, 10, (60, 80), cycle[-1]
+    )
+    # 10 frames a simulated second, though a transition lasts 0.135 s, not 0.4 s.
+    assert frames == 10
+    assert env.config.transition_s < 0.2

@@ -107,19 +107,56 @@ def _table(rows: list[tuple[str, object]]) -> str:
     return f"<table>{body}</table>"
 
 
-def _video_html(run: RunDir, embed: bool) -> str:
-    """The run's video, linked beside the report or (``embed``) inside it; nothing if none."""
-    if not run.video_path.is_file():
-        return "<p>No video yet: <code>hexagait render RUN</code> writes walk.mp4 here.</p>"
+def _video_html(run: RunDir, embed: bool, playback: bool = False) -> str:
+    """The run's video (or its playback's), linked beside the report or (``embed``) inside
+    it; a line saying how to make it if there is none."""
+    path = run.playback_video_path if playback else run.video_path
+    if not path.is_file():
+        how = "hexagait render RUN --playback" if playback else "hexagait render RUN"
+        return f"<p>No video yet: <code>{how}</code> writes {path.name} here.</p>"
     if embed:
-        data = base64.b64encode(run.video_path.read_bytes()).decode()
+        data = base64.b64encode(path.read_bytes()).decode()
         source = f"data:video/mp4;base64,{data}"
     else:
-        source = html.escape(run.video_path.name)
+        source = html.escape(path.name)
     return (
         f"<video controls autoplay muted loop playsinline width='640' src='{source}'>"
-        f"<a href='{html.escape(run.video_path.name)}'>walk.mp4</a></video>"
+        f"<a href='{html.escape(path.name)}'>{html.escape(path.name)}</a></video>"
     )
+
+
+def _playback_html(run: RunDir, evaluation: dict, embed: bool) -> str:
+    """The learned cycle and the tripod played back at servo speed, and its video."""
+    played = evaluation.get("playback")
+    if not played:
+        return "<p>The learned policy settles into no cycle, so there is nothing to play back.</p>"
+    learned, tripod = played["learned"], played["tripod"]
+    paper = evaluation["learned"]["speed_m_s"]
+    efficiency = learned.get("stride_efficiency")
+    rows = [
+        (
+            "timing",
+            f"{played['transition_s']:.3f} s a transition (the paper: "
+            f"{evaluation['transition_s']:.3f} s), no settle",
+        ),
+        (
+            "servo speed",
+            f"largest joint at {played['servo_margin']:g} of the AX-12A's no-load speed "
+            f"({played['joint_speed_deg_s']:.0f} deg/s)",
+        ),
+        ("swing", f"arc, {played['lift_m'] * 100:.1f} cm above the ground"),
+        (
+            "learned cycle's speed",
+            f"{learned['speed_m_s']:.4f} m/s"
+            + (f" ({learned['speed_m_s'] / paper:.2f} x the paper's pace)" if paper > 0 else ""),
+        ),
+        ("turning rate", f"{learned['yaw_rate_deg_s']:+.2f} deg/s"),
+        ("stride efficiency", "-" if efficiency is None else f"{efficiency:.3f}"),
+        ("max tilt", f"{learned['max_tilt_deg']:.2f} deg"),
+        ("falls", learned["falls"]),
+        ("scripted tripod played back", f"{tripod['speed_m_s']:.4f} m/s"),
+    ]
+    return _table(rows) + _video_html(run, embed, playback=True)
 
 
 def _export_html(run: RunDir) -> str:
@@ -174,11 +211,13 @@ def write_report(run_dir: str | Path, embed_video: bool = False) -> Path:
     if not run.has_evaluation():
         evaluate_run(run.path)
     with run.lock():
-        return _write_page(run, make_figures(run.path), _video_html(run, embed_video))
+        return _write_page(run, make_figures(run.path), embed_video)
 
 
-def _write_page(run: RunDir, pngs: dict[str, Path], video: str) -> Path:
+def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
     evaluation = run.load_evaluation()
+    video = _video_html(run, embed_video)
+    playback = _playback_html(run, evaluation, embed_video)
     export = _export_html(run)
     converged = run.converged_at()
     learned, tripod = evaluation["learned"], evaluation["tripod"]
@@ -265,6 +304,9 @@ on the floor).{html.escape(_fault_sentence(faults))}</p>
 <h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
 <p>Convergence: {html.escape(paper)}.</p>
 <h2>The learned gait, walking</h2>{video}
+<h2>Played back at servo speed</h2>
+<p>The learned cycle run open loop as one servo trajectory, from standing: feet swung on
+arcs, each transition as fast as its slowest leg move allows, no pause to settle.</p>{playback}
 <h2>On a real PhantomX</h2>{export}
 <h2>Figures</h2>{figures_html}
 <h2>What was run</h2><pre>{html.escape(config_text)}</pre>
