@@ -41,7 +41,9 @@ MarginOption = Annotated[
     float, opt("Playback: the largest joint's share of the AX-12A's no-load speed.")
 ]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
-RunOrSweep = Annotated[Path, typer.Argument(help="A training run or a sweep's folder.")]
+RunOrSweep = Annotated[
+    Path, typer.Argument(help="A training run, a sweep's folder or a gait library.")
+]
 RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
 RulesOption = Annotated[
     str, opt("Rule file (.toml), or fuzzy (default), straight or crisp.", "--rules")
@@ -256,12 +258,18 @@ def report(
     from hexagait.analysis.evaluate import describe_evaluation
     from hexagait.experiments.sweep import SWEEP_FILE
     from hexagait.learning.rundir import RunDir
+    from hexagait.steering.library import LIBRARY_FILE
+    from hexagait.viz.library_report import write_library_report
     from hexagait.viz.report import write_report
     from hexagait.viz.sweep_report import write_sweep_report
 
     if (run / SWEEP_FILE).is_file():
         with user_errors(), console.status("the sweep's report"):
             say(f"sweep report: {write_sweep_report(run)}")
+        return
+    if (run / LIBRARY_FILE).is_file():
+        with user_errors(), console.status("the library's report (walking its paths)"):
+            say(f"library report: {write_library_report(run)}")
         return
     with user_errors(), console.status("figures and report"):
         page = write_report(run, embed_video)

@@ -40,6 +40,13 @@ _MEASURED = (
 """``info`` keys a walk keeps from each transition."""
 
 
+def along_across_m(dx_m: float, dy_m: float, heading_deg: float) -> tuple[float, float]:
+    """A world displacement along ``heading_deg`` (from +x) and across it, to its left."""
+    heading = np.radians(heading_deg)
+    c, s = np.cos(heading), np.sin(heading)
+    return float(c * dx_m + s * dy_m), float(c * dy_m - s * dx_m)
+
+
 @dataclass(frozen=True)
 class Walk:
     """One robot's transitions; each array has shape (T,), poses at the end of each transition.
@@ -82,10 +89,7 @@ class Walk:
         heading and across it (to its left): +x and +y for the forward command."""
         x0 = self.start_x if skip == 0 else self.x[skip - 1]
         y0 = self.start_y if skip == 0 else self.y[skip - 1]
-        heading = np.radians(self.command.heading_deg)
-        c, s = np.cos(heading), np.sin(heading)
-        dx, dy = self.x[-1] - x0, self.y[-1] - y0
-        return float(c * dx + s * dy), float(c * dy - s * dx)
+        return along_across_m(self.x[-1] - x0, self.y[-1] - y0, self.command.heading_deg)
 
     def speed_m_s(self, skip: int = 0) -> float:
         """Mean speed along the command after the first ``skip`` transitions (from the

@@ -31,6 +31,7 @@ from hexagait.scenario import Scenario
 from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg
 from hexagait.states import parse_state
+from hexagait.walk import along_across_m
 
 Policy = Callable[[int], int]
 
@@ -185,6 +186,11 @@ class PathWalk:
         """Transitions walked."""
         return len(self.x)
 
+    def along_across_m(self, heading_deg: float) -> tuple[float, float]:
+        """Where the walk ended, from its start at the origin, along ``heading_deg`` and
+        across it."""
+        return along_across_m(float(self.x[-1]), float(self.y[-1]), heading_deg)
+
     def errors_m(self) -> np.ndarray:
         """Distance of each walked pose from the planned path (its nearest point)."""
         points = np.stack([self.x, self.y], axis=1)
@@ -331,12 +337,17 @@ STANDING = parse_state("FBFBFB")
 clear the floor with the body lying on it, as s0 does)."""
 
 
-def playback_env(playback: Playback, steering: Steering | None = None) -> HexapodGaitEnv:
+def playback_env(
+    playback: Playback,
+    steering: Steering | None = None,
+    scenario: Scenario | None = None,
+    reward: str = "fuzzy",
+) -> HexapodGaitEnv:
     """An environment that plays every command the follower can give at servo speed."""
-    scenario = Scenario()
+    scenario = scenario or Scenario()
     commands = (steering or Steering()).commands()
     return HexapodGaitEnv(
-        config=playback.config(scenario, commands=commands), scenario=playback.scenario(scenario)
+        reward, playback.config(scenario, commands=commands), playback.scenario(scenario)
     )
 
 

@@ -35,7 +35,8 @@ from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
 from hexagait.learning.trainer import Trainer
 from hexagait.robot.command import COMMAND_NAMES, turn_radius_m
-from hexagait.steering.follow import follow_path, line_path
+from hexagait.sim.playback import Playback
+from hexagait.steering.follow import STANDING, follow_path, line_path, playback_env
 
 LIBRARY_FILE = "library.json"
 HELD_TRANSITIONS = 120
@@ -69,28 +70,56 @@ def reused_table(q: np.ndarray, how: str) -> np.ndarray:
     raise ValueError(f"unknown symmetry {how!r}; mirror or reverse")
 
 
-def _held(run: Path, config: TrainConfig) -> dict[str, float] | None:
-    """The run's gait held on its heading by the follower, for a translation."""
+def _held(run: Path, config: TrainConfig, playback: Playback | None = None) -> dict | None:
+    """The run's gait held on its heading by the follower, for a translation; at the
+    paper's pace from s0, or played back at servo speed from standing."""
     command = config.scenario.command
     if command.yaw:
         return None
     agent, _ = RunDir(run).load_agent()
-    env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
+    if playback is None:
+        env, start = HexapodGaitEnv(config.reward, config.sim, config.scenario), 0
+    else:
+        env, start = playback_env(playback, None, config.scenario, config.reward), STANDING
     walk = follow_path(
         env,
         line_path(command.heading_deg, 100.0),
         gaits={str(command): greedy_policy(agent, config.seed)},
         max_transitions=HELD_TRANSITIONS,
+        start_state=start,
     )
     env.close()
-    heading = math.radians(command.heading_deg)
-    along = walk.x[-1] * math.cos(heading) + walk.y[-1] * math.sin(heading)
-    across = walk.y[-1] * math.cos(heading) - walk.x[-1] * math.sin(heading)
+    along, across = walk.along_across_m(command.heading_deg)
     return {
+        "transition_s": walk.transition_s,
         "speed_m_s": float(along / (walk.transitions * walk.transition_s)),
         "heading_drift_deg": float(walk.yaw_deg[-1] - walk.yaw_deg[0]),
         "cross_track_share": float(abs(across) / max(abs(along), 1e-9)),
+        "max_tilt_deg": float(walk.tilt_deg.max()),
         "falls": walk.falls,
+    }
+
+
+def _centre_per_turn(walked: dict[str, Any]) -> float:
+    """How far a walk turning in place moved its centre, per full turn (its start at the
+    origin)."""
+    x, y = walked["trajectory"]["x"][-1], walked["trajectory"]["y"][-1]
+    turns = abs(walked["heading_drift_deg"]) / 360.0
+    return float(math.hypot(x, y) / max(turns, 1e-9))
+
+
+def _played(evaluation: dict[str, Any]) -> dict[str, Any] | None:
+    """The run's cycle played back at servo speed, open loop (from its evaluation)."""
+    played = evaluation.get("playback")
+    if not played:
+        return None
+    learned = played["learned"]
+    keys = ("speed_m_s", "yaw_rate_deg_s", "heading_drift_deg", "stride_efficiency")
+    return {
+        "transition_s": played["transition_s"],
+        **{key: learned[key] for key in keys},
+        "max_tilt_deg": learned["max_tilt_deg"],
+        "falls": learned["falls"],
     }
 
 
@@ -120,12 +149,17 @@ def library_row(
         "max_tilt_deg": learned["max_tilt_deg"],
         "tripod_speed_m_s": evaluation["tripod"]["speed_m_s"],
     }
-    if command.yaw and not command.translates:
-        x, y = learned["trajectory"]["x"][-1], learned["trajectory"]["y"][-1]
-        turns = abs(learned["heading_drift_deg"]) / 360.0
-        row["centre_moved_per_turn_m"] = float(math.hypot(x, y) / max(turns, 1e-9))
+    turns_in_place = command.yaw and not command.translates
+    if turns_in_place:
+        row["centre_moved_per_turn_m"] = _centre_per_turn(learned)
         row["turn_radius_m"] = turn_radius_m(config.scenario.geometry)
     row["held"] = _held(run, config)
+    row["playback"] = _played(evaluation)
+    if turns_in_place and row["playback"]:
+        row["playback"]["centre_moved_per_turn_m"] = _centre_per_turn(
+            evaluation["playback"]["learned"]
+        )
+    row["held_playback"] = _held(run, config, Playback())
     return row
 
 
@@ -186,13 +220,30 @@ def describe_row(row: dict[str, Any], forward_speed_m_s: float) -> str:
         text += f"  centre {row['centre_moved_per_turn_m'] * 100:.1f} cm/turn"
     held = row.get("held")
     if held:
+        text += f"\n{'':<15} held: {_held_text(held, forward_speed_m_s)}"
+    played = row.get("playback")
+    if played:
+        efficiency = played["stride_efficiency"]
         text += (
-            f"\n{'':<15} held: {held['speed_m_s']:.4f} m/s "
-            f"({held['speed_m_s'] / forward_speed_m_s:.3f}), "
-            f"yaw {held['heading_drift_deg']:+.2f} deg, "
-            f"cross-track {held['cross_track_share'] * 100:.2f}%"
+            f"\n{'':<15} played back ({played['transition_s']:.3f} s a transition): "
+            f"{played['speed_m_s']:.4f} m/s, {played['yaw_rate_deg_s']:+.2f} deg/s, stride "
+            f"efficiency {'-' if efficiency is None else f'{efficiency:.3f}'}, "
+            f"max tilt {played['max_tilt_deg']:.2f} deg, falls {played['falls']}"
         )
+        if "centre_moved_per_turn_m" in played:
+            text += f", centre {played['centre_moved_per_turn_m'] * 100:.1f} cm/turn"
+    held_fast = row.get("held_playback")
+    if held_fast:
+        text += f"\n{'':<15} held, played back: {_held_text(held_fast, None)}"
     return text
+
+
+def _held_text(held: dict[str, Any], forward_speed_m_s: float | None) -> str:
+    share = "" if forward_speed_m_s is None else f" ({held['speed_m_s'] / forward_speed_m_s:.3f})"
+    return (
+        f"{held['speed_m_s']:.4f} m/s{share}, yaw {held['heading_drift_deg']:+.2f} deg, "
+        f"cross-track {held['cross_track_share'] * 100:.2f}%"
+    )
 
 
 def describe_library(rows: list[dict[str, Any]]) -> list[str]:

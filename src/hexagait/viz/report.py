@@ -25,6 +25,7 @@ from hexagait.viz.figures import (
     plot_trajectory,
     tripod_label,
 )
+from hexagait.viz.page import key_table
 from hexagait.viz.reward_surface import plot_reward_surface
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
@@ -100,13 +101,6 @@ def _slip_text(slip: dict | None) -> str:
     )
 
 
-def _table(rows: list[tuple[str, object]]) -> str:
-    body = "".join(
-        f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows
-    )
-    return f"<table>{body}</table>"
-
-
 def _video_html(run: RunDir, embed: bool, playback: bool = False) -> str:
     """The run's video (or its playback's), linked beside the report or (``embed``) inside
     it; a line saying how to make it if there is none."""
@@ -156,7 +150,7 @@ def _playback_html(run: RunDir, evaluation: dict, embed: bool) -> str:
         ("falls", learned["falls"]),
         ("scripted tripod played back", f"{tripod['speed_m_s']:.4f} m/s"),
     ]
-    return _table(rows) + _video_html(run, embed, playback=True)
+    return key_table(rows) + _video_html(run, embed, playback=True)
 
 
 def _export_html(run: RunDir) -> str:
@@ -198,7 +192,7 @@ def _export_html(run: RunDir) -> str:
             f"(RMS above {servo['continuous_torque_nm']:g} N·m, a fifth of stall)",
         ),
     ]
-    return _table(rows)
+    return key_table(rows)
 
 
 def write_report(run_dir: str | Path, embed_video: bool = False) -> Path:
@@ -300,7 +294,7 @@ window.addEventListener("load", () => {{
 (the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
 each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
 on the floor).{html.escape(_fault_sentence(faults))}</p>
-<h2>Key numbers</h2>{_table(key_numbers)}
+<h2>Key numbers</h2>{key_table(key_numbers)}
 <h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
 <p>Convergence: {html.escape(paper)}.</p>
 <h2>The learned gait, walking</h2>{video}

@@ -9,11 +9,8 @@ docs/results.md.
 
 from __future__ import annotations
 
-import base64
 import html
 import json
-import tempfile
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -23,22 +20,10 @@ from hexagait.experiments.sweep import SUMMARY_COLUMNS, groups, read_rows, summa
 from hexagait.experiments.sweep import summary_table as markdown_table
 from hexagait.learning.rundir import REPORT_FILE, RunDir
 from hexagait.viz.figures import plot_gait_diagram
+from hexagait.viz.page import embedded_png, figure_html
 from hexagait.viz.style import plt, save_figure
 
 SWEEP_REPORT_FILE = REPORT_FILE  # a sweep's page is named as a run's
-
-
-def _embedded(draw: Callable[[Path], Path]) -> str:
-    """A figure drawn by ``draw(path)`` into a temporary PNG, as base64 for a data URI."""
-    with tempfile.TemporaryDirectory() as tmp:
-        return base64.b64encode(draw(Path(tmp) / "figure.png").read_bytes()).decode()
-
-
-def _image(data: str, caption: str) -> str:
-    return (
-        f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,{data}'>"
-        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-    )
 
 
 def _plot_learning_curves(sweep: Path, by_configuration: dict[str, list[dict]], path: Path) -> Path:
@@ -65,7 +50,7 @@ def _plot_learning_curves(sweep: Path, by_configuration: dict[str, list[dict]], 
 def _gait_diagram(sweep: Path, name: str, row: dict) -> str:
     evaluation = RunDir(sweep / str(row["name"])).load_evaluation()
     walk = evaluation["learned"]["trajectory"]
-    data = _embedded(
+    data = embedded_png(
         lambda path: plot_gait_diagram(
             walk["sensed"][:32],
             evaluation["transition_s"],
@@ -74,7 +59,7 @@ def _gait_diagram(sweep: Path, name: str, row: dict) -> str:
             slip_m=walk.get("foot_slip_m"),
         )
     )
-    return _image(data, f"{name}: gait diagram")
+    return figure_html(data, f"{name}: gait diagram")
 
 
 def _search_best(sweep: Path, name: str) -> str:
@@ -112,8 +97,8 @@ def write_sweep_report(sweep_dir: str | Path) -> Path:
     failed = [r for r in rows if r["status"] != "done"]
     failed_text = f"; {len(failed)} failed" if failed else ""
     diagrams = "".join(_gait_diagram(sweep, n, g[0]) for n, g in by_configuration.items())
-    curves = _image(
-        _embedded(lambda path: _plot_learning_curves(sweep, by_configuration, path)),
+    curves = figure_html(
+        embedded_png(lambda path: _plot_learning_curves(sweep, by_configuration, path)),
         "Greedy gait speed against iterations, mean over seeds, per configuration",
     )
     page = f"""<!doctype html>

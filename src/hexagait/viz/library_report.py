@@ -1,0 +1,156 @@
+"""``LIBRARY/report.html``: the gait library on one self-contained page.
+
+The table of every command's gait (how it was learned, its speed and drift
+open loop and held on its heading, at the paper's pace and played back at
+servo speed), the library's tracks, each gait's diagram, and the square and
+the figure eight walked with the library at servo speed (written under
+``LIBRARY/follow/``).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+from typing import Any
+
+from hexagait.atomic import atomic_write_text
+from hexagait.learning.rundir import REPORT_FILE, RunDir
+from hexagait.steering.follow import PATH_PRESETS, PathWalk
+from hexagait.steering.library import (
+    HELD_TRANSITIONS,
+    library_gaits,
+    library_tracks,
+    load_library,
+)
+from hexagait.viz.figures import plot_gait_diagram
+from hexagait.viz.page import embedded_png, figure_html
+from hexagait.viz.steering import plot_library, walk_path
+
+COLUMNS = (
+    "command",
+    "learned from",
+    "converged at",
+    "gait",
+    "m/s",
+    "of forward",
+    "yaw (deg)",
+    "held: m/s, yaw, cross-track",
+    "played back: s a transition, m/s, deg/s, stride efficiency, tilt",
+    "held, played back",
+)
+
+
+def _held_cell(held: dict[str, Any] | None) -> str:
+    if not held:
+        return "-"
+    return (
+        f"{held['speed_m_s']:.4f}, {held['heading_drift_deg']:+.2f} deg, "
+        f"{held['cross_track_share'] * 100:.2f}%"
+    )
+
+
+def _played_cell(played: dict[str, Any] | None) -> str:
+    if not played:
+        return "-"
+    efficiency = played["stride_efficiency"]
+    return (
+        f"{played['transition_s']:.3f}, {played['speed_m_s']:.4f}, "
+        f"{played['yaw_rate_deg_s']:+.1f}, {'-' if efficiency is None else f'{efficiency:.3f}'}, "
+        f"{played['max_tilt_deg']:.1f} deg"
+    )
+
+
+def _cells(row: dict[str, Any], forward_m_s: float) -> tuple[str, ...]:
+    reuse = f"{row['symmetry']} of {row['reused_from']}" if row["reused_from"] else "scratch"
+    turn = f" ({row['yaw_rate_deg_s']:+.2f} deg/s)" if row["yaw_rate_deg_s"] else ""
+    return (
+        row["command"],
+        reuse,
+        str(row["converged_at"] or "-"),
+        str(row["gait_class"]),
+        f"{row['speed_m_s']:.4f}",
+        f"{row['speed_m_s'] / forward_m_s:.3f}",
+        f"{row['heading_drift_deg']:+.2f}{turn}",
+        _held_cell(row.get("held")),
+        _played_cell(row.get("playback")),
+        _held_cell(row.get("held_playback")),
+    )
+
+
+def _diagram(library: Path, row: dict[str, Any]) -> str:
+    evaluation = RunDir(library / row["command"]).load_evaluation()
+    walk = evaluation["learned"]["trajectory"]
+    data = embedded_png(
+        lambda path: plot_gait_diagram(
+            walk["sensed"][:24],
+            evaluation["transition_s"],
+            path,
+            title=f"{row['command']}: {row['cycle'] or 'no cycle'}",
+            slip_m=walk.get("foot_slip_m"),
+        )
+    )
+    return figure_html(data, f"{row['command']}: gait diagram from s0 at the paper's pace")
+
+
+def _path_html(name: str, walk: PathWalk, figure: Path) -> str:
+    data = base64.b64encode(figure.read_bytes()).decode()
+    lines = "<br>".join(html.escape(line) for line in walk.describe().splitlines())
+    return f"<h3>{html.escape(name)}</h3><p>{lines}</p>" + figure_html(
+        data, f"{name}: planned and walked at servo speed"
+    )
+
+
+def write_library_report(library_dir: str | Path, servo_margin: float = 0.8) -> Path:
+    """Write ``LIBRARY/report.html`` (walking the preset paths with the library at servo
+    speed into ``LIBRARY/follow/<path>``); return its path."""
+    library = Path(library_dir)
+    rows = load_library(library)
+    forward = next((r for r in rows if r["command"] == "forward"), rows[0])
+    header = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
+    body = "".join(
+        "<tr>"
+        + "".join(f"<td>{html.escape(c)}</td>" for c in _cells(row, forward["speed_m_s"]))
+        + "</tr>"
+        for row in rows
+    )
+    tracks = figure_html(
+        embedded_png(lambda path: plot_library(library_tracks(library, rows), path)),
+        "Each gait's body-centre track from s0, open loop at the paper's pace",
+    )
+    gaits = library_gaits(library)
+    paths = ""
+    for name in PATH_PRESETS:
+        walk, written = walk_path(name, library / "follow" / name, gaits, servo_margin=servo_margin)
+        paths += _path_html(name, walk, written[1])
+    diagrams = "".join(_diagram(library, row) for row in rows)
+    page = f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>hexagait gait library</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 1300px; margin: 2em auto; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.85em; }}
+th, td {{ text-align: left; padding: 0.25em 0.5em; border-bottom: 1px solid #ddd; }}
+figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
+figcaption {{ color: #555; font-size: 0.9em; }}
+</style>
+<script>
+window.addEventListener("load", () => {{
+  const ok = [...document.images].every(i => i.complete && i.naturalWidth > 0);
+  document.body.dataset.images = ok ? "loaded" : "broken";
+}});
+</script></head><body>
+<h1>hexagait gait library <code>{html.escape(library.name)}</code></h1>
+<p>One learned gait per walking command, {len(rows)} in all; a mirror image or a
+reversal starts from the Q table of the gait it is a symmetry of. Each walked
+{HELD_TRANSITIONS} transitions: open loop from s0 at the paper's pace (0.4 s a
+transition), held on its heading by the path follower, and its cycle played back at
+servo speed from standing (largest joint at {servo_margin:g} of the AX-12A's no-load
+speed, feet swung on arcs, no settle). Speeds in m/s along the command; a turn's
+progress is its arc at the farthest foot.</p>
+<table><tr>{header}</tr>{body}</table>
+{tracks}
+<h2>Paths walked with the library at servo speed</h2>{paths}
+<h2>Gait diagrams</h2>{diagrams}
+</body></html>
+"""
+    return atomic_write_text(library / REPORT_FILE, page)
