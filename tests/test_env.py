@@ -247,3 +247,62 @@ def test_the_vector_env_takes_a_command_a_robot():
     with pytest.raises(ValueError, match="2 of them"):
         venv.reset(options={"command": ["forward"]})
     venv.close()
+
+
+def test_the_single_env_draws_a_command_each_episode_from_its_range():
+    from gymnasium.utils.env_checker import check_env
+
+    from hexagait.robot.command import CommandRange
+
+    env = HexapodGaitEnv(command_range=CommandRange(heading_deg=(-90.0, 90.0)))
+    check_env(env, skip_render_check=True)
+    seen = set()
+    for seed in range(6):
+        _, info = env.reset(seed=seed)
+        seen.add(info["command"])
+        heading = np.degrees(np.arctan2(info["command_twist"][1], info["command_twist"][0]))
+        assert -90.0 <= heading <= 90.0 and round(heading) % 15 == 0
+        _, _, _, _, step_info = env.step(0)
+        assert step_info["command"] == info["command"]
+    assert len(seen) > 2
+    _, again = env.reset(seed=3)
+    env.reset(seed=3)
+    assert env.reset(seed=3)[1]["command"] == again["command"]  # seeded
+    env.close()
+
+
+def test_the_vector_env_draws_commands_per_robot_and_episode_and_resumes_them():
+    from hexagait.robot.command import CommandRange
+
+    spread = CommandRange(heading_deg=(-180.0, 180.0), turn=(-0.2, 0.2))
+
+    def make():
+        return HexapodGaitVectorEnv(4, max_episode_steps=2, command_range=spread)
+
+    env = make()
+    env.reset(seed=5)
+    first = env.simulator.command_of.copy()
+    assert len(set(first)) > 1
+    _, _, _, truncated, info = env.step(np.zeros(4, dtype=np.int64))
+    np.testing.assert_array_equal(
+        info["command_twist"][0], [first[0].vx, first[0].vy, first[0].yaw]
+    )
+    _, _, _, truncated, info = env.step(np.zeros(4, dtype=np.int64))
+    assert truncated.all() and (env.episodes == 1).all()
+    second = env.simulator.command_of.copy()
+    assert second != first  # a new episode, new draws
+    assert [tuple(t) for t in info["final_info"]["command_twist"]] == [
+        (c.vx, c.vy, c.yaw) for c in first
+    ]
+    saved = {k: v.copy() for k, v in env.state_arrays().items()}
+    resumed = make()
+    resumed.reset(seed=5)
+    resumed.load_state(saved)
+    assert resumed.simulator.command_of == second
+    actions = np.full(4, 455, dtype=np.int64)
+    a = env.step(actions)
+    b = resumed.step(actions)
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    env.close()
+    resumed.close()

@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from hexagait import DEFAULT_MAX_EPISODE_STEPS, ENV_ID
 from hexagait.checkpoint import check_arrays
 from hexagait.reward import RewardFunction, resolve_reward, total
-from hexagait.robot.command import WalkCommand
+from hexagait.robot.command import CommandRange, WalkCommand
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.render import FrameRenderer, set_physics
@@ -42,6 +42,10 @@ def _commands(given: object, robots: int) -> list[WalkCommand]:
     if len(items) != robots:
         raise ValueError(f"options['command'] must be a command or {robots} of them")
     return [c if isinstance(c, WalkCommand) else WalkCommand.parse(str(c)) for c in items]
+
+
+def _twist(command: WalkCommand) -> np.ndarray:
+    return np.array([command.vx, command.vy, command.yaw])
 
 
 def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> None:
@@ -100,8 +104,12 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     twist direction, as ROS's ``cmd_vel``) shapes the footholds: FRONT and
     BACK lie along each leg's stroke vector. ``reset(options={"command": C})``
     walks ``C`` for that episode, and ``steer(C)`` changes it mid-episode
-    (path following does). The reward's progress is measured along it;
-    ``info["command"]`` names it.
+    (path following does); with ``command_range``
+    (``hexagait.robot.command.CommandRange``) each reset without one draws
+    the episode's command from ``np_random``. The reward's progress is
+    measured along it; ``info["command"]`` names it and
+    ``info["command_twist"]`` gives ``(vx, vy, yaw)``, for a learner that
+    follows commands.
 
     ## Rewards
     A pluggable function of the transition's measurements (``reward=``),
@@ -148,7 +156,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
     ``sideways``, ``turn_deg``, ``progress``, ``drift``, ``turn_error_deg``,
-    ``command``, ``tilt_deg``, ``height``, ``min_height``,
+    ``command``, ``command_twist``, ``tilt_deg``, ``height``, ``min_height``,
     ``body_contact``, ``body_on_floor``, ``sensed_state``, ``commanded_state``, ``fallen``,
     ``unstable`` and the reward's parts.
 
@@ -168,6 +176,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         config: SimConfig | None = None,
         scenario: Scenario | None = None,
         render_mode: str | None = None,
+        command_range: CommandRange | None = None,
     ) -> None:
         if render_mode == "human" and not os.environ.get("DISPLAY"):
             raise ValueError("render_mode='human' needs a display (DISPLAY is not set)")
@@ -181,6 +190,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         self._viewer: Any = None
         self.scenario = scenario or Scenario()
         self.config = config or SimConfig()
+        self.command_range = command_range
         self.reward_function = resolve_reward(reward, self.scenario.geometry)
         self.simulator = TransitionSimulator(1, self.config, self.scenario)
         self.model = self.simulator.model
@@ -196,7 +206,12 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
             self.simulator.seed = seed
         state = _reset_state(options)
         given = (options or {}).get("command")
-        command = self.scenario.command if given is None else _commands(given, 1)[0]
+        if given is not None:
+            command = _commands(given, 1)[0]
+        elif self.command_range is not None:
+            command = self.command_range.draw(self.np_random)
+        else:
+            command = self.scenario.command
         self.simulator.set_command(np.array([0]), [command])
         sensed = self.simulator.reset(np.array([0]), np.array([state]))
         qpos = self.simulator.physics[0, 1:8]
@@ -207,6 +222,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
             "sensed_state": int(sensed[0]),
             "commanded_state": state,
             "command": str(command),
+            "command_twist": _twist(command),
         }
         return np.int64(sensed[0]), info
 
@@ -231,6 +247,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         info: dict[str, Any] = m.robot(0)
         info.update({name: float(value[0]) for name, value in parts.items()})
         info["command"] = str(self.command)
+        info["command_twist"] = _twist(self.command)
         terminated = bool(m.fallen[0] or m.unstable[0])
         if self.render_mode == "human":
             self.render()
@@ -282,7 +299,10 @@ class HexapodGaitVectorEnv(VectorEnv):
 
     Walking command: the scenario's, unless ``reset`` is given
     ``options["command"]`` (a ``WalkCommand`` or its text, or one a robot),
-    for that reset's episodes.
+    for that reset's episodes, or ``command_range`` draws each robot's anew
+    at every episode start (from the seed, the robot and its episode count,
+    so a restored checkpoint draws the same). ``info["command_twist"]`` (N, 3)
+    holds each robot's ``(vx, vy, yaw)``.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
@@ -299,9 +319,11 @@ class HexapodGaitVectorEnv(VectorEnv):
         reset_state: int = 0,
         max_episode_steps: int | None = None,
         randomize_physics: bool = False,
+        command_range: CommandRange | None = None,
     ) -> None:
         self.num_envs = num_envs
         self.randomize_physics = randomize_physics
+        self.command_range = command_range
         self.episodes = np.zeros(num_envs, dtype=np.int64)
         self._physics_seed = 0
         self.scenario = scenario or Scenario()
@@ -326,6 +348,8 @@ class HexapodGaitVectorEnv(VectorEnv):
             self.simulator.seed = self._physics_seed = seed
         state = _reset_state({"state": (options or {}).get("state", self.reset_state)})
         robots = np.arange(self.num_envs)
+        if self._draws:
+            self.episodes[:] = 0
         given = (options or {}).get("physics")
         if given is not None:
             given = [given] * self.num_envs if isinstance(given, Physics) else list(given)
@@ -333,17 +357,16 @@ class HexapodGaitVectorEnv(VectorEnv):
                 raise ValueError(f"options['physics'] must be a Physics or {self.num_envs} of them")
             self.simulator.set_physics(robots, given)
         elif self.randomize_physics:
-            self.episodes[:] = 0
             self._draw_physics(robots)
         else:  # a physics option holds for the reset it was given to
             self.simulator.set_physics(robots, [self.scenario.physics] * self.num_envs)
         command = (options or {}).get("command")  # like physics: for this reset only
-        self.simulator.set_command(
-            robots,
-            [self.scenario.command] * self.num_envs
-            if command is None
-            else _commands(command, self.num_envs),
-        )
+        if command is not None:
+            self.simulator.set_command(robots, _commands(command, self.num_envs))
+        elif self.command_range is not None:
+            self._draw_commands(robots)
+        else:
+            self.simulator.set_command(robots, [self.scenario.command] * self.num_envs)
         sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
         self.episode_steps[:] = 0
         return sensed.copy(), {"sensed_state": sensed.copy()}
@@ -368,6 +391,7 @@ class HexapodGaitVectorEnv(VectorEnv):
             else (self.episode_steps >= self.max_episode_steps) & ~terminated
         )
         values = {f: getattr(m, f) for f in m.__dataclass_fields__} | parts
+        values["command_twist"] = np.array([_twist(c) for c in self.simulator.command_of])
         info = _with_masks(values, np.ones(self.num_envs, dtype=bool))
         observations = m.sensed_state.copy()
         done = terminated | truncated
@@ -377,14 +401,35 @@ class HexapodGaitVectorEnv(VectorEnv):
             info["_final_obs"] = done
             info["final_info"] = _with_masks({k: v.copy() for k, v in values.items()}, done)
             info["_final_info"] = done
-            if self.randomize_physics:
+            if self._draws:
                 self.episodes[robots] += 1
+            if self.randomize_physics:
                 self._draw_physics(robots)
+            if self.command_range is not None:
+                self._draw_commands(robots)
             observations[robots] = self.simulator.reset(
                 robots, np.full(len(robots), self.reset_state)
             )
             self.episode_steps[robots] = 0
         return observations, reward, terminated, truncated, info
+
+    @property
+    def _draws(self) -> bool:
+        """Whether robots draw something anew every episode (counted in ``episodes``)."""
+        return self.randomize_physics or self.command_range is not None
+
+    def _draw_commands(self, robots: np.ndarray, standing: bool = False) -> None:
+        """Each robot's walking command for its current episode, from ``command_range``."""
+        assert self.command_range is not None
+        draws = [
+            self.command_range.draw(
+                np.random.Generator(
+                    np.random.Philox(key=self._physics_seed, counter=[0, 1, self.episodes[r], r])
+                )
+            )
+            for r in robots.tolist()
+        ]
+        self.simulator.set_command(robots, draws, standing)
 
     def _draw_physics(self, robots: np.ndarray) -> None:
         """Each robot's physics for its current episode, from the documented ranges."""
@@ -417,6 +462,8 @@ class HexapodGaitVectorEnv(VectorEnv):
         self.episodes = arrays.get("episode_count", np.zeros_like(self.episodes)).copy()
         if self.randomize_physics:
             self._draw_physics(np.arange(self.num_envs))
+        if self.command_range is not None:  # drawn again, as the episode counts say
+            self._draw_commands(np.arange(self.num_envs), standing=True)
 
     def close_extras(self, **kwargs: Any) -> None:
         self.simulator.close()

@@ -136,6 +136,65 @@ class WalkCommand:
 FORWARD = WalkCommand()
 
 
+@dataclass(frozen=True)
+class CommandRange:
+    """Walking commands drawn per episode: a heading and a turn, each uniform in its range
+    and rounded to its step (so that the footholds a run builds stay a few dozen tables).
+
+    ``CommandRange.parse("heading=-90:90,turn=-0.2:0.2")``; a single value is a range
+    of one.
+    """
+
+    heading_deg: tuple[float, float] = (-180.0, 180.0)
+    turn: tuple[float, float] = (0.0, 0.0)
+    heading_step_deg: float = 15.0
+    turn_step: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name, (low, high) in (("heading_deg", self.heading_deg), ("turn", self.turn)):
+            if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+                raise ValueError(f"command range {name} must be low <= high, got {low}:{high}")
+        if not -1.0 <= self.turn[0] <= self.turn[1] <= 1.0:
+            raise ValueError(f"command range turn must be within [-1, 1], got {self.turn}")
+        if not (self.heading_step_deg > 0 and self.turn_step > 0):
+            raise ValueError("command range steps must be positive")
+
+    @classmethod
+    def parse(cls, text: str) -> CommandRange:
+        """A range from ``heading=LOW:HIGH[,turn=LOW:HIGH]`` (degrees; turn shares)."""
+        given: dict[str, tuple[float, float]] = {}
+        for item in filter(None, (part.strip() for part in text.split(","))):
+            key, sep, value = item.partition("=")
+            key = {"heading": "heading_deg"}.get(key.strip(), key.strip())
+            if not sep or key not in ("heading_deg", "turn"):
+                raise ValueError(
+                    f"unknown command range {text!r}: give heading=LOW:HIGH[,turn=LOW:HIGH]"
+                )
+            low, _, high = value.partition(":")
+            try:
+                given[key] = (float(low), float(high or low))
+            except ValueError:
+                raise ValueError(f"command range {key} must be numbers, got {value!r}") from None
+        return cls(**given)
+
+    def draw(self, rng: np.random.Generator) -> WalkCommand:
+        """One command from the range."""
+        heading = _rounded(rng.uniform(*self.heading_deg), self.heading_step_deg, self.heading_deg)
+        turn = _rounded(rng.uniform(*self.turn), self.turn_step, self.turn)
+        if turn in (-1.0, 1.0):
+            return WalkCommand(0.0, 0.0, turn)
+        return WalkCommand.from_heading(heading, turn)
+
+
+def _rounded(value: float, step: float, bounds: tuple[float, float]) -> float:
+    """``value`` on the nearest multiple of ``step`` within ``bounds`` (or a bound itself)."""
+    low, high = bounds
+    rounded = step * round(value / step)
+    if rounded < low - 1e-12 or rounded > high + 1e-12:
+        return low if abs(value - low) <= abs(value - high) else high
+    return float(rounded) + 0.0
+
+
 def turn_radius_m(geometry: HexapodGeometry) -> float:
     """Distance of the farthest neutral foot from the body's centre: the radius a
     command's ``yaw`` is measured at."""

@@ -165,6 +165,7 @@ class TransitionSimulator:
         )
         self.command_of: list[WalkCommand] = [scenario.command] * n_robots
         self._footing_of: list[WalkCommand] = [scenario.command] * n_robots
+        self._uniform = True
         self._nstate = mujoco.mj_stateSize(self.model, _FULL)
         self._threads = config.thread_count(n_robots)
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
@@ -226,10 +227,23 @@ class TransitionSimulator:
 
     # Walking command of each robot ------------------------------------------------
 
-    def set_command(self, robots: np.ndarray, commands: list[WalkCommand]) -> None:
-        """Give ``robots`` walking commands of their own, from their next transition or reset."""
+    def set_command(
+        self, robots: np.ndarray, commands: list[WalkCommand], standing: bool = False
+    ) -> None:
+        """Give ``robots`` walking commands of their own, from their next transition or reset;
+        with ``standing``, their legs are on the new footholds already (a restored checkpoint)."""
         for robot, command in zip(np.asarray(robots).tolist(), commands, strict=True):
             self.command_of[robot] = command
+            if standing:
+                self._footing_of[robot] = command
+        self._update_uniform()
+
+    def _update_uniform(self) -> None:
+        """Whether every robot walks the scenario's command on its footholds (the fast path)."""
+        own = self.scenario.command
+        self._uniform = all(c == own for c in self.command_of) and all(
+            f == own for f in self._footing_of
+        )
 
     def _table(self, start: WalkCommand, end: WalkCommand) -> np.ndarray:
         if start == end == self.scenario.command:
@@ -245,9 +259,9 @@ class TransitionSimulator:
         )
 
     def _frame_of(self, robots: np.ndarray) -> StrokeFrame:
-        commands = [self.command_of[r] for r in robots.tolist()]
-        if all(c == self.scenario.command for c in commands):
+        if self._uniform:
             return self._frame
+        commands = [self.command_of[r] for r in robots.tolist()]
         return StrokeFrame.stack([stroke_frame(self.geometry, c) for c in commands])
 
     # Pickling: the rollout thread pool is rebuilt on first use.
@@ -363,6 +377,7 @@ class TransitionSimulator:
         )
         for robot, command in zip(robots.tolist(), commands, strict=True):
             self._footing_of[robot] = command
+        self._update_uniform()
         self.physics[robots] = physics
         self.commanded[robots] = states
         self.sensed[robots] = sensed
@@ -416,7 +431,9 @@ class TransitionSimulator:
         if np.any((actions < 0) | (actions >= N_STATES)):
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
-        footings = list(zip(self._footing_of, self.command_of, strict=True))
+        footings = (
+            None if self._uniform else list(zip(self._footing_of, self.command_of, strict=True))
+        )
         controls = self.controls(self.commanded, actions, footings)
         for robot in np.flatnonzero(self._latency):  # commands arrive late
             held = ik_table(self.geometry, self._footing_of[robot])[self.commanded[robot]]
@@ -445,6 +462,8 @@ class TransitionSimulator:
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.physics = trajectory[:, -1].copy()
         self.commanded = actions.copy()
-        self._footing_of = list(self.command_of)
+        if not self._uniform:  # the legs now stand on their commands' footholds
+            self._footing_of = list(self.command_of)
+            self._update_uniform()
         self.sensed = result.sensed_state.copy()
         return result
