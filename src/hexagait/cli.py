@@ -15,6 +15,7 @@ from hexagait.scenario import Scenario
 
 if TYPE_CHECKING:
     from hexagait.learning.trainer import Trainer
+    from hexagait.sim.playback import Playback
 
 app = typer.Typer(
     add_completion=False,
@@ -38,7 +39,8 @@ PlaybackOption = Annotated[
     bool, opt("Play back at servo speed: swing arcs, no settle (hexagait.sim.playback).")
 ]
 MarginOption = Annotated[
-    float, opt("Playback: the largest joint's share of the AX-12A's no-load speed.")
+    float | None,
+    opt("Playback: the largest joint's share of the AX-12A's no-load speed (default 0.6)."),
 ]
 RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
 RunOrSweep = Annotated[
@@ -48,6 +50,13 @@ RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward
 RulesOption = Annotated[
     str, opt("Rule file (.toml), or fuzzy (default), straight or crisp.", "--rules")
 ]
+
+
+def _playback(servo_margin: float | None) -> Playback:
+    """A playback at ``servo_margin`` (Playback's default when not given)."""
+    from hexagait.sim.playback import Playback
+
+    return Playback() if servo_margin is None else Playback(servo_margin)
 
 
 @app.command()
@@ -106,13 +115,12 @@ def gait(
     physics: PhysicsOption = None,
     command: CommandOption = None,
     playback: PlaybackOption = False,
-    servo_margin: MarginOption = 0.8,
+    servo_margin: MarginOption = None,
 ) -> None:
     """Walk a scripted reference gait in the environment and report how it went."""
     import json
 
     from hexagait.env import HexapodGaitEnv
-    from hexagait.sim.playback import Playback
     from hexagait.walk import walk_gait
 
     with (
@@ -121,7 +129,7 @@ def gait(
     ):
         scenario = Scenario.build(fault, physics=physics, command=command)
         if playback:
-            played = Playback(servo_margin)
+            played = _playback(servo_margin)
             env = HexapodGaitEnv(config=played.config(scenario), scenario=played.scenario(scenario))
         else:
             env = HexapodGaitEnv(scenario=scenario)
@@ -286,15 +294,14 @@ def render(
     playback: Annotated[
         bool, opt("The learned cycle at servo speed from standing; default RUN/playback.mp4.")
     ] = False,
-    servo_margin: MarginOption = 0.8,
+    servo_margin: MarginOption = None,
 ) -> None:
     """Render the learned gait from s0 with MuJoCo's offscreen renderer."""
-    from hexagait.sim.playback import Playback
     from hexagait.viz.video import render_run
 
     with user_errors("seconds", "servo_margin"), console.status(f"rendering {seconds:g} s"):
         try:
-            played = Playback(servo_margin) if playback else None
+            played = _playback(servo_margin) if playback else None
             frames, out = render_run(run, out, seconds, fps, played)
         except RuntimeError as exc:  # no GL: the message says what to install
             raise ValueError(str(exc)) from None
@@ -327,12 +334,20 @@ def export(
     clip: Annotated[
         bool, opt("Clip frames beyond a limit (each is listed) instead of refusing.")
     ] = False,
+    playback: Annotated[
+        bool, opt("The cycle at servo speed, after a stand-up at the paper's pace.")
+    ] = False,
+    servo_margin: MarginOption = None,
 ) -> None:
     """Write the learned gait as servo trajectories (CSV, ROS 2 YAML, ArbotiX poses), checked."""
     from hexagait.hardware.export import describe_export, export_run
 
-    with user_errors("rate", "cycles"), console.status("checking and writing the gait"):
-        summary = export_run(run, out, rate, cycles, calibration, clip)
+    with (
+        user_errors("rate", "cycles", "servo_margin"),
+        console.status("checking and writing the gait"),
+    ):
+        played = _playback(servo_margin) if playback else None
+        summary = export_run(run, out, rate, cycles, calibration, clip, played)
     for line in describe_export(summary):
         say(line)
 
@@ -418,7 +433,7 @@ def follow(
     max_transitions: Annotated[int, opt("Give up after this many transitions.")] = 600,
     out: Annotated[Path, opt("Folder for path.json, path.png and the video.")] = Path("follow"),
     playback: PlaybackOption = False,
-    servo_margin: MarginOption = 0.8,
+    servo_margin: MarginOption = None,
     video: Annotated[bool, opt("Also write OUT/path.mp4 (needs offscreen GL).")] = False,
 ) -> None:
     """Walk a path closed loop: the robot aims ahead on the path, holding its heading."""
@@ -429,7 +444,12 @@ def follow(
         gaits = library_gaits(library_dir) if library_dir is not None else None
         try:
             walk, written = walk_path(
-                path, out, gaits, max_transitions, servo_margin if playback else None, video
+                path,
+                out,
+                gaits,
+                max_transitions,
+                _playback(servo_margin) if playback else None,
+                video,
             )
         except RuntimeError as exc:  # no GL: the message says what to install
             raise ValueError(str(exc)) from None

@@ -103,3 +103,29 @@ def test_the_report_shows_the_export(tripod_run, tmp_path):
     section = _export_html(RunDir(run))
     assert "of the simulator&#x27;s distance" in section
     assert "over the continuous-load advice" in section
+
+
+def test_a_playback_exports_at_servo_speed_and_replays_as_the_simulator_walks(tripod_run, tmp_path):
+    from hexagait.sim.playback import Playback
+
+    paper = export_run(tripod_run, tmp_path / "paper", cycles=4)
+    fast = export_run(tripod_run, tmp_path / "fast", cycles=4, playback=Playback())
+    assert fast["playback"]["servo_margin"] == Playback().servo_margin
+    assert paper["playback"] is None
+    assert fast["duration_s"] < 0.6 * paper["duration_s"]
+    trip = fast["round_trip"]
+    assert not trip["replayed_fallen"] and 0.9 < trip["distance_ratio"] < 1.1
+    assert trip["replayed_distance_m"] > 0.9 * paper["round_trip"]["replayed_distance_m"]
+    result = runner.invoke(
+        app,
+        [
+            "export",
+            str(tripod_run),
+            "--out",
+            str(tmp_path / "cli"),
+            "--playback",
+            "--servo-margin",
+            "2",
+        ],
+    )
+    assert result.exit_code == 2 and "servo margin must be in" in result.output

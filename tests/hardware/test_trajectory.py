@@ -58,3 +58,36 @@ def test_bad_trajectories_are_refused():
         ServoTrajectory(np.zeros((4, 18)), 0.0)
     with pytest.raises(ValueError, match="cycles must be at least 1"):
         gait_trajectory([], CYCLE, 0, 50.0)
+
+
+def test_a_played_back_trajectory_stands_up_at_the_paper_pace_then_runs_at_servo_speed():
+    from hexagait.scenario import Scenario
+    from hexagait.sim.playback import Playback
+    from hexagait.states import parse_state
+
+    playback = Playback()
+    fast = playback.config(Scenario())
+    rate = 1.0 / fast.timestep_s
+    # The tripod's last state has a lifted leg: the playback starts at FBFBFB, all feet down.
+    cycle = [*CYCLE[1:], CYCLE[0]]
+    assert cycle[-1] == parse_state("BLBLBL")
+    paper = gait_trajectory([cycle[-1]], cycle, 2, rate)
+    played = gait_trajectory([cycle[-1]], cycle, 2, rate, playback=playback)
+    standup = round(2 * SimConfig().transition_s * rate)  # BLBLBL, then on to FBFBFB
+    assert played.standup_frames == standup
+    np.testing.assert_array_equal(played.angles_rad[: standup + 1], paper.angles_rad[: standup + 1])
+    assert played.cycle_frames == round(4 * fast.transition_s * rate)
+    assert played.frames == 1 + standup + 2 * played.cycle_frames
+    # One continuous trajectory: no joint jumps where the paces meet, none runs too fast.
+    fastest = np.abs(np.diff(played.angles_rad, axis=0)).max() * rate
+    assert fastest <= playback.servo_speed_rad_s(Scenario().geometry) * 1.001
+    assert played.cycle_frames < 0.5 * paper.cycle_frames
+
+
+def test_a_playback_needs_a_state_with_every_foot_down():
+    from hexagait.sim.playback import Playback
+    from hexagait.states import parse_state
+
+    hopping = [parse_state("LBLBLB"), parse_state("BLBLBL")]
+    with pytest.raises(ValueError, match="every foot down"):
+        gait_trajectory([], hopping, 1, 50.0, playback=Playback())

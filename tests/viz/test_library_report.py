@@ -21,9 +21,9 @@ def test_library_rows_carry_the_playback_and_the_held_walks(library):
     text = describe_library(rows)
     for row, line in zip(rows, text, strict=True):
         assert row["held"]["transition_s"] == pytest.approx(0.4)
-        assert row["held_playback"]["transition_s"] < 0.2
+        assert row["held_playback"]["transition_s"] < 0.3
         if row["cycle"]:  # a cycle to play back
-            assert row["playback"]["transition_s"] < 0.2 and "played back (" in line
+            assert row["playback"]["transition_s"] < 0.3 and "played back (" in line
         else:
             assert row["playback"] is None
 

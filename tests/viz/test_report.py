@@ -10,6 +10,7 @@ import pytest
 from hexagait.analysis.evaluate import evaluate_run
 from hexagait.learning.config import preset_config
 from hexagait.learning.trainer import Trainer
+from hexagait.sim.playback import Playback
 from hexagait.viz.figures import tripod_label
 from hexagait.viz.report import FIGURES, write_report
 
@@ -134,7 +135,8 @@ def test_the_evaluation_and_report_play_the_cycle_back_at_servo_speed(run):
     if not evaluation["learned"]["cycle"]:
         assert played is None
         return
-    assert played["servo_margin"] == 0.8 and played["transition_s"] < evaluation["transition_s"]
+    assert played["servo_margin"] == Playback().servo_margin
+    assert played["transition_s"] < evaluation["transition_s"]
     assert played["tripod"]["gait"]["gait_class"] == "tripod"
     assert played["tripod"]["speed_m_s"] > 2 * evaluation["tripod"]["speed_m_s"]
     assert played["tripod"]["stride_efficiency"] > 0.9

@@ -61,6 +61,6 @@ def test_a_played_back_video_runs_at_simulated_time(tmp_path):
     frames = render_policy(
         env, scripted_policy(cycle), tmp_path / "p.gif", 1.0, 10, (60, 80), cycle[-1]
     )
-    # 10 frames a simulated second, though a transition lasts 0.135 s, not 0.4 s.
+    # 10 frames a simulated second, though a transition lasts 0.18 s, not 0.4 s.
     assert frames == 10
-    assert env.config.transition_s < 0.2
+    assert env.config.transition_s < 0.25

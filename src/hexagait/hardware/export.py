@@ -33,6 +33,7 @@ from hexagait.learning.rundir import RunDir
 from hexagait.robot import names
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.sim.playback import Playback
 from hexagait.states import state_string
 from hexagait.walk import loop_span, walk_policy
 
@@ -118,13 +119,16 @@ def round_trip(
     calibration: Calibration,
     scenario: Scenario,
     config: SimConfig,
+    playback: Playback | None = None,
 ) -> RoundTrip:
     """Replay ``trajectory`` as the robot gets it beside the simulator's own execution.
 
     The simulator's execution is the trajectory at the physics rate, which
     the replay carries out step for step as the simulator does.
     """
-    exact = gait_trajectory(standup, cycle, cycles, 1.0 / config.timestep_s, scenario, config)
+    exact = gait_trajectory(
+        standup, cycle, cycles, 1.0 / config.timestep_s, scenario, config, playback
+    )
     played, speeds = as_played(trajectory, calibration)
     return RoundTrip(replay(exact, scenario, config), replay(played, scenario, config, speeds))
 
@@ -153,8 +157,12 @@ def export_run(
     cycles: int = 10,
     calibration_path: str | Path | None = None,
     allow_clip: bool = False,
+    playback: Playback | None = None,
 ) -> dict[str, Any]:
     """Check and write a run's learned gait for a real robot; returns ``export.json``'s content.
+
+    With ``playback`` the cycle is played at servo speed after a stand-up at the
+    paper's pace (:func:`hexagait.hardware.trajectory.gait_trajectory`).
 
     Raises ValueError (one sentence: joint, servo ID, time, value) when a
     frame is beyond a limit and ``allow_clip`` is off, or when a servo would
@@ -169,7 +177,7 @@ def export_run(
     scenario, sim = config.scenario, config.sim
     header_rate = min(rate_hz, POSE_ENGINE_RATE_HZ)
     trajectories = {
-        rate: gait_trajectory(standup, cycle, cycles, rate, scenario, sim)
+        rate: gait_trajectory(standup, cycle, cycles, rate, scenario, sim, playback)
         for rate in {rate_hz, header_rate}
     }
     clipped: dict[float, list[int]] = {}
@@ -183,7 +191,7 @@ def export_run(
         if violations:
             trajectories[rate], clipped[rate] = clip(trajectory, calibration)
     trajectory = trajectories[rate_hz]
-    trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim)
+    trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim, playback)
     torques = torque_check(trip.replayed, calibration)
     if torques.stalled:
         raise ValueError(
@@ -198,6 +206,13 @@ def export_run(
         "standup": [state_string(s) for s in standup],
         "cycle": [state_string(s) for s in cycle],
         "cycles": cycles,
+        "playback": None
+        if playback is None
+        else {
+            "servo_margin": playback.servo_margin,
+            "lift_m": playback.lift_m,
+            "transition_s": playback.config(scenario, sim).transition_s,
+        },
         "rate_hz": rate_hz,
         "pose_header_rate_hz": header_rate,
         "frames": trajectory.frames,
@@ -236,7 +251,8 @@ def describe_export(summary: dict[str, Any]) -> list[str]:
     lines = [
         f"wrote {', '.join(summary['files'])} in {summary['out']}",
         f"gait {'>'.join(summary['cycle'])} after {len(summary['standup'])} stand-up "
-        f"transition(s), {summary['cycles']} cycles, {summary['frames']} frames at "
+        f"transition(s), {summary['cycles']} cycles{_pace(summary.get('playback'))}, "
+        f"{summary['frames']} frames at "
         f"{summary['rate_hz']:g} Hz ({summary['duration_s']:.2f} s); the pose header at "
         f"{summary['pose_header_rate_hz']:g} Hz",
         f"replayed from the ticks: {trip['replayed_distance_m']:+.3f} m, "
@@ -264,6 +280,15 @@ def describe_export(summary: dict[str, Any]) -> list[str]:
     for rate, frames in clipped.items():
         lines.append(f"clipped {len(frames)} frames at {rate}: {', '.join(map(str, frames))}")
     return lines
+
+
+def _pace(playback: dict[str, Any] | None) -> str:
+    if not playback:
+        return ""
+    return (
+        f" played back at servo speed ({playback['servo_margin']:g} of no-load, "
+        f"{playback['transition_s']:.3f} s a transition)"
+    )
 
 
 def read_trajectory(

@@ -14,9 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexagait.robot.codec import state_legs_table
 from hexagait.robot.tables import ik_table
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.sim.playback import Playback
 from hexagait.sim.simulator import TransitionSimulator
 
 
@@ -106,13 +108,17 @@ def gait_trajectory(
     rate_hz: float,
     scenario: Scenario | None = None,
     config: SimConfig | None = None,
+    playback: Playback | None = None,
 ) -> ServoTrajectory:
     """The servo trajectory of commanded states: the stand-up from s0, then the cycle repeated.
 
     ``standup`` and ``cycle`` are the commanded states (actions) in order;
     the robot starts in s0's pose. Moves and settles take the simulator's
     ``move_s`` and ``settle_s``, so the trajectory is the one the simulator
-    carries out.
+    carries out. With ``playback`` the cycle runs at servo speed
+    (``hexagait.sim.playback``): the stand-up goes on at the paper's pace
+    until every foot is down, and the playback starts there, where the two
+    executions' poses agree (their lifted feet do not).
     """
     if cycles < 1:
         raise ValueError(f"cycles must be at least 1, got {cycles}")
@@ -120,16 +126,46 @@ def gait_trajectory(
         raise ValueError("the gait has no cycle to export")
     config = config or SimConfig()
     scenario = scenario or Scenario()
-    simulator = TransitionSimulator(1, config, scenario)
-    commanded = np.array([*standup, *list(cycle) * cycles], dtype=np.int64)
-    previous = np.concatenate([[0], commanded[:-1]])
-    controls = simulator.controls(previous, commanded).reshape(-1, 18)
-    simulator.close()
-    angles = sample_targets(ik_table(scenario.geometry)[0], controls, config.timestep_s, rate_hz)
-    per_transition = config.transition_s * rate_hz
+    cycle = list(cycle)
+    stages: list[tuple[list[int], Scenario, SimConfig]]
+    if playback is None:
+        stages = [([*standup, *cycle * cycles], scenario, config)]
+        standup_s = len(standup) * config.transition_s
+        cycle_s = len(cycle) * config.transition_s
+    else:
+        k = _first_standing(cycle)
+        fast = playback.config(scenario, config)
+        stages = [
+            ([*standup, *cycle[:k]], scenario, config),
+            ((cycle[k:] + cycle[:k]) * cycles, playback.scenario(scenario), fast),
+        ]
+        standup_s = (len(standup) + k) * config.transition_s
+        cycle_s = len(cycle) * fast.transition_s
+    controls, previous = [], 0
+    for commanded, stage_scenario, stage_config in stages:
+        if not commanded:
+            continue
+        simulator = TransitionSimulator(1, stage_config, stage_scenario)
+        states = np.array(commanded, dtype=np.int64)
+        before = np.concatenate([[previous], states[:-1]])
+        controls.append(simulator.controls(before, states).reshape(-1, 18))
+        simulator.close()
+        previous = int(states[-1])
+    angles = sample_targets(
+        ik_table(scenario.geometry)[0], np.vstack(controls), config.timestep_s, rate_hz
+    )
     return ServoTrajectory(
         angles,
         rate_hz,
-        standup_frames=round(len(standup) * per_transition),
-        cycle_frames=round(len(cycle) * per_transition),
+        standup_frames=round(standup_s * rate_hz),
+        cycle_frames=round(cycle_s * rate_hz),
     )
+
+
+def _first_standing(cycle: list[int]) -> int:
+    """The first commanded state of ``cycle`` whose start has every foot down."""
+    legs = state_legs_table()
+    for k in range(len(cycle)):
+        if np.all(legs[cycle[k - 1]]):
+            return k
+    raise ValueError("the cycle has no state with every foot down, where a playback can start")

@@ -42,14 +42,18 @@ class Playback:
     Attributes
     ----------
     servo_margin:
-        Share of the servo's no-load speed the largest joint of a move may use;
-        0.8 leaves a fifth for load and for a battery below 12 V.
+        Share of the servo's no-load speed the largest joint of a move may use.
+        0.6 is the fastest (in steps of 0.05) at which the default gait's
+        export passes the stall check (no servo held at stall torque for more
+        than 0.1 s): the AX-12A's torque falls with its speed, and at 0.7
+        the tibia of a stance leg stays at stall for 0.17 s
+        (docs/results.md).
     lift_m:
         Height of the foot's swing above the ground (hexapod controllers lift
         3 to 5 cm on flat ground).
     """
 
-    servo_margin: float = 0.8
+    servo_margin: float = 0.6
     lift_m: float = 0.035
 
     def __post_init__(self) -> None:

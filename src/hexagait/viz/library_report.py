@@ -16,6 +16,7 @@ from typing import Any
 
 from hexagait.atomic import atomic_write_text
 from hexagait.learning.rundir import REPORT_FILE, RunDir
+from hexagait.sim.playback import Playback
 from hexagait.steering.follow import PATH_PRESETS, PathWalk
 from hexagait.steering.library import (
     HELD_TRANSITIONS,
@@ -101,10 +102,11 @@ def _path_html(name: str, walk: PathWalk, figure: Path) -> str:
     )
 
 
-def write_library_report(library_dir: str | Path, servo_margin: float = 0.8) -> Path:
+def write_library_report(library_dir: str | Path, playback: Playback | None = None) -> Path:
     """Write ``LIBRARY/report.html`` (walking the preset paths with the library at servo
     speed into ``LIBRARY/follow/<path>``); return its path."""
     library = Path(library_dir)
+    playback = playback or Playback()
     rows = load_library(library)
     forward = next((r for r in rows if r["command"] == "forward"), rows[0])
     header = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
@@ -121,7 +123,7 @@ def write_library_report(library_dir: str | Path, servo_margin: float = 0.8) -> 
     gaits = library_gaits(library)
     paths = ""
     for name in PATH_PRESETS:
-        walk, written = walk_path(name, library / "follow" / name, gaits, servo_margin=servo_margin)
+        walk, written = walk_path(name, library / "follow" / name, gaits, playback=playback)
         paths += _path_html(name, walk, written[1])
     diagrams = "".join(_diagram(library, row) for row in rows)
     page = f"""<!doctype html>
@@ -144,7 +146,7 @@ window.addEventListener("load", () => {{
 reversal starts from the Q table of the gait it is a symmetry of. Each walked
 {HELD_TRANSITIONS} transitions: open loop from s0 at the paper's pace (0.4 s a
 transition), held on its heading by the path follower, and its cycle played back at
-servo speed from standing (largest joint at {servo_margin:g} of the AX-12A's no-load
+servo speed from standing (largest joint at {playback.servo_margin:g} of the AX-12A's no-load
 speed, feet swung on arcs, no settle). Speeds in m/s along the command; a turn's
 progress is its arc at the farthest foot.</p>
 <table><tr>{header}</tr>{body}</table>

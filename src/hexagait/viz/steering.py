@@ -33,19 +33,19 @@ def walk_path(
     out: Path,
     gaits: dict[str, Policy] | None = None,
     max_transitions: int = 600,
-    servo_margin: float | None = None,
+    playback: Playback | None = None,
     video: bool = False,
 ) -> tuple[PathWalk, list[Path]]:
     """Follow a preset or a CSV path (``hexagait follow``) at the paper's pace from s0, or
-    played back at servo speed (``servo_margin``) from standing; write ``out/path.json``,
+    played back at servo speed (``playback``) from standing; write ``out/path.json``,
     ``out/path.png`` and with ``video`` ``out/path.mp4``. Returns the walk and the files."""
     if max_transitions < 1:
         raise ValueError(f"max_transitions must be at least 1, got {max_transitions}")
     waypoints = load_path(path)
-    if servo_margin is None:
+    if playback is None:
         env, start, pace = HexapodGaitEnv(), 0, "paper's pace"
     else:
-        env, start, pace = playback_env(Playback(servo_margin)), STANDING, "servo speed"
+        env, start, pace = playback_env(playback), STANDING, "servo speed"
     recorder = Recorder(env.simulator) if video else None
     try:
         walk = follow_path(
