@@ -76,3 +76,25 @@ def test_commands_parse_and_refuse_in_one_sentence():
     ]:
         with pytest.raises(ValueError, match=words):
             WalkCommand.parse(bad)
+
+
+def test_a_command_range_is_parsed_checked_and_drawn_on_its_steps():
+    from hexagait.robot.command import CommandRange
+
+    spread = CommandRange.parse("heading=-90..90,turn=-0.2..0.2")
+    assert spread.heading_deg == (-90.0, 90.0) and spread.turn == (-0.2, 0.2)
+    assert CommandRange.parse("heading=30").heading_deg == (30.0, 30.0)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        command = spread.draw(rng)
+        assert -90.0 - 1e-9 <= command.heading_deg <= 90.0 + 1e-9
+        assert round(command.heading_deg / 15.0, 9).is_integer()
+        assert -0.2 - 1e-9 <= command.yaw <= 0.2 + 1e-9
+    for bad, words in [
+        ("heading=90..-90", "low <= high"),
+        ("turn=-2..0", "within"),
+        ("speed=1", "unknown command range"),
+        ("heading=a..b", "must be numbers"),
+    ]:
+        with pytest.raises(ValueError, match=words):
+            CommandRange.parse(bad)

@@ -141,7 +141,7 @@ class CommandRange:
     """Walking commands drawn per episode: a heading and a turn, each uniform in its range
     and rounded to its step (so that the footholds a run builds stay a few dozen tables).
 
-    ``CommandRange.parse("heading=-90:90,turn=-0.2:0.2")``; a single value is a range
+    ``CommandRange.parse("heading=-90..90,turn=-0.2..0.2")``; a single value is a range
     of one.
     """
 
@@ -153,7 +153,7 @@ class CommandRange:
     def __post_init__(self) -> None:
         for name, (low, high) in (("heading_deg", self.heading_deg), ("turn", self.turn)):
             if not (math.isfinite(low) and math.isfinite(high) and low <= high):
-                raise ValueError(f"command range {name} must be low <= high, got {low}:{high}")
+                raise ValueError(f"command range {name} must be low <= high, got {low}..{high}")
         if not -1.0 <= self.turn[0] <= self.turn[1] <= 1.0:
             raise ValueError(f"command range turn must be within [-1, 1], got {self.turn}")
         if not (self.heading_step_deg > 0 and self.turn_step > 0):
@@ -161,16 +161,16 @@ class CommandRange:
 
     @classmethod
     def parse(cls, text: str) -> CommandRange:
-        """A range from ``heading=LOW:HIGH[,turn=LOW:HIGH]`` (degrees; turn shares)."""
+        """A range from ``heading=LOW..HIGH[,turn=LOW..HIGH]`` (degrees; turn shares)."""
         given: dict[str, tuple[float, float]] = {}
         for item in filter(None, (part.strip() for part in text.split(","))):
             key, sep, value = item.partition("=")
             key = {"heading": "heading_deg"}.get(key.strip(), key.strip())
             if not sep or key not in ("heading_deg", "turn"):
                 raise ValueError(
-                    f"unknown command range {text!r}: give heading=LOW:HIGH[,turn=LOW:HIGH]"
+                    f"unknown command range {text!r}: give heading=LOW..HIGH[,turn=LOW..HIGH]"
                 )
-            low, _, high = value.partition(":")
+            low, _, high = value.partition("..")
             try:
                 given[key] = (float(low), float(high or low))
             except ValueError:
