@@ -78,9 +78,9 @@ def training_rates(robots: int, rounds: int) -> tuple[float, float]:
             calls: list[tuple[np.ndarray, np.ndarray]] = []
             original = sim._rollout
 
-            def recording(initial, controls, original=original, calls=calls):
+            def recording(models, initial, controls, reuse=False, original=original, calls=calls):
                 calls.append((initial.copy(), controls.copy()))
-                return original(initial, controls)
+                return original(models, initial, controls, reuse)
 
             sim._rollout = recording  # bench instrumentation only
             start = time.perf_counter()
@@ -111,9 +111,9 @@ def search_rates(space: str = "reduced") -> tuple[float, float]:
     calls: list[tuple[mujoco.MjModel, np.ndarray, np.ndarray, int]] = []
     original = TransitionSimulator._rollout
 
-    def recording(self, initial, controls):
+    def recording(self, models, initial, controls, reuse=False):
         calls.append((self.model, initial.copy(), controls.copy(), self._threads))
-        return original(self, initial, controls)
+        return original(self, models, initial, controls, reuse)
 
     TransitionSimulator._rollout = recording  # bench instrumentation only
     try:
