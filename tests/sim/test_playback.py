@@ -63,7 +63,7 @@ def test_a_playback_is_timed_by_its_commands_slowest_move():
     both = playback.config(Scenario(), commands=[WalkCommand.parse("left")])
     assert forward.move_s < both.move_s  # crabbing strokes the middle legs' knees further
     assert SimConfig().transition_s / forward.transition_s > 2.0
-    slower = Playback(servo_margin=0.4).move_s(Scenario())
+    slower = Playback(servo_margin=playback.servo_margin / 2).move_s(Scenario())
     assert slower == pytest.approx(2 * playback.move_s(Scenario()), rel=1e-12)
 
 

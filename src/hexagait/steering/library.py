@@ -37,6 +37,7 @@ from hexagait.learning.trainer import Trainer
 from hexagait.robot.command import COMMAND_NAMES, turn_radius_m
 from hexagait.sim.playback import Playback
 from hexagait.steering.follow import STANDING, follow_path, line_path, playback_env
+from hexagait.walk import share_text
 
 LIBRARY_FILE = "library.json"
 HELD_TRANSITIONS = 120
@@ -223,11 +224,10 @@ def describe_row(row: dict[str, Any], forward_speed_m_s: float) -> str:
         text += f"\n{'':<15} held: {_held_text(held, forward_speed_m_s)}"
     played = row.get("playback")
     if played:
-        efficiency = played["stride_efficiency"]
         text += (
             f"\n{'':<15} played back ({played['transition_s']:.3f} s a transition): "
             f"{played['speed_m_s']:.4f} m/s, {played['yaw_rate_deg_s']:+.2f} deg/s, stride "
-            f"efficiency {'-' if efficiency is None else f'{efficiency:.3f}'}, "
+            f"efficiency {share_text(played['stride_efficiency'])}, "
             f"max tilt {played['max_tilt_deg']:.2f} deg, falls {played['falls']}"
         )
         if "centre_moved_per_turn_m" in played:

@@ -24,9 +24,9 @@ from hexagait.steering.library import (
     library_tracks,
     load_library,
 )
-from hexagait.viz.figures import plot_gait_diagram
-from hexagait.viz.page import embedded_png, figure_html
+from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
 from hexagait.viz.steering import plot_library, walk_path
+from hexagait.walk import share_text
 
 COLUMNS = (
     "command",
@@ -54,10 +54,9 @@ def _held_cell(held: dict[str, Any] | None) -> str:
 def _played_cell(played: dict[str, Any] | None) -> str:
     if not played:
         return "-"
-    efficiency = played["stride_efficiency"]
     return (
         f"{played['transition_s']:.3f}, {played['speed_m_s']:.4f}, "
-        f"{played['yaw_rate_deg_s']:+.1f}, {'-' if efficiency is None else f'{efficiency:.3f}'}, "
+        f"{played['yaw_rate_deg_s']:+.1f}, {share_text(played['stride_efficiency'])}, "
         f"{played['max_tilt_deg']:.1f} deg"
     )
 
@@ -80,18 +79,12 @@ def _cells(row: dict[str, Any], forward_m_s: float) -> tuple[str, ...]:
 
 
 def _diagram(library: Path, row: dict[str, Any]) -> str:
-    evaluation = RunDir(library / row["command"]).load_evaluation()
-    walk = evaluation["learned"]["trajectory"]
-    data = embedded_png(
-        lambda path: plot_gait_diagram(
-            walk["sensed"][:24],
-            evaluation["transition_s"],
-            path,
-            title=f"{row['command']}: {row['cycle'] or 'no cycle'}",
-            slip_m=walk.get("foot_slip_m"),
-        )
+    return gait_diagram_html(
+        RunDir(library / row["command"]).load_evaluation(),
+        f"{row['command']}: {row['cycle'] or 'no cycle'}",
+        f"{row['command']}: gait diagram from s0 at the paper's pace",
+        transitions=24,
     )
-    return figure_html(data, f"{row['command']}: gait diagram from s0 at the paper's pace")
 
 
 def _path_html(name: str, walk: PathWalk, figure: Path) -> str:
@@ -126,33 +119,17 @@ def write_library_report(library_dir: str | Path, playback: Playback | None = No
         walk, written = walk_path(name, library / "follow" / name, gaits, playback=playback)
         paths += _path_html(name, walk, written[1])
     diagrams = "".join(_diagram(library, row) for row in rows)
-    page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>hexagait gait library</title>
-<style>
-body {{ font-family: system-ui, sans-serif; max-width: 1300px; margin: 2em auto; color: #222; }}
-table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.85em; }}
-th, td {{ text-align: left; padding: 0.25em 0.5em; border-bottom: 1px solid #ddd; }}
-figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
-figcaption {{ color: #555; font-size: 0.9em; }}
-</style>
-<script>
-window.addEventListener("load", () => {{
-  const ok = [...document.images].every(i => i.complete && i.naturalWidth > 0);
-  document.body.dataset.images = ok ? "loaded" : "broken";
-}});
-</script></head><body>
-<h1>hexagait gait library <code>{html.escape(library.name)}</code></h1>
+    page = f"""<h1>hexagait gait library <code>{html.escape(library.name)}</code></h1>
 <p>One learned gait per walking command, {len(rows)} in all; a mirror image or a
 reversal starts from the Q table of the gait it is a symmetry of. Each walked
 {HELD_TRANSITIONS} transitions: open loop from s0 at the paper's pace (0.4 s a
 transition), held on its heading by the path follower, and its cycle played back at
-servo speed from standing (largest joint at {playback.servo_margin:g} of the AX-12A's no-load
-speed, feet swung on arcs, no settle). Speeds in m/s along the command; a turn's
-progress is its arc at the farthest foot.</p>
+servo speed from standing (largest joint at {playback.servo_margin:g} of the AX-12A's
+no-load speed, feet swung on arcs, no settle). Speeds in m/s along the command; a
+turn's progress is its arc at the farthest foot.</p>
 <table><tr>{header}</tr>{body}</table>
 {tracks}
 <h2>Paths walked with the library at servo speed</h2>{paths}
-<h2>Gait diagrams</h2>{diagrams}
-</body></html>
-"""
+<h2>Gait diagrams</h2>{diagrams}"""
+    page = html_page(f"hexagait gait library {library.name}", page, width_px=1300)
     return atomic_write_text(library / REPORT_FILE, page)

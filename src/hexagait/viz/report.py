@@ -25,7 +25,7 @@ from hexagait.viz.figures import (
     plot_trajectory,
     tripod_label,
 )
-from hexagait.viz.page import key_table
+from hexagait.viz.page import html_page, key_table
 from hexagait.viz.reward_surface import plot_reward_surface
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
@@ -271,25 +271,7 @@ def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
         if name in pngs
     )
     cycle = " &rarr; ".join(html.escape(s) for s in learned["cycle"]) or "no cycle"
-    page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>hexagait run {html.escape(run.path.name)}</title>
-<style>
-body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
-table {{ border-collapse: collapse; margin: 1em 0; }}
-th, td {{ text-align: left; padding: 0.25em 0.8em; border-bottom: 1px solid #ddd; }}
-figure {{ margin: 2em 0; }} img {{ max-width: 100%; }}
-figcaption {{ color: #555; font-size: 0.9em; }}
-code, pre {{ background: #f4f4f4; padding: 0.2em 0.4em; }}
-.cycle {{ font-family: monospace; font-size: 1.2em; }}
-</style>
-<script>
-// Marks whether every figure decoded: read by the tests through headless Chromium.
-window.addEventListener("load", () => {{
-  const ok = [...document.images].every(i => i.complete && i.naturalWidth > 0);
-  document.body.dataset.images = ok ? "loaded" : "broken";
-}});
-</script></head><body>
-<h1>hexagait run <code>{html.escape(run.path.name)}</code></h1>
+    body = f"""<h1>hexagait run <code>{html.escape(run.path.name)}</code></h1>
 <p>A six-legged robot learned to walk by tabular Q-learning with a fuzzy reward
 (the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
 each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
@@ -303,7 +285,7 @@ on the floor).{html.escape(_fault_sentence(faults))}</p>
 arcs, each transition as fast as its slowest leg move allows, no pause to settle.</p>{playback}
 <h2>On a real PhantomX</h2>{export}
 <h2>Figures</h2>{figures_html}
-<h2>What was run</h2><pre>{html.escape(config_text)}</pre>
-</body></html>
-"""
+<h2>What was run</h2><pre>{html.escape(config_text)}</pre>"""
+    style = ".cycle { font-family: monospace; font-size: 1.2em; } code { background: #f4f4f4; }"
+    page = html_page(f"hexagait run {run.path.name}", body, width_px=1100, style=style)
     return atomic_write_text(run.report_path, page)

@@ -19,8 +19,7 @@ from hexagait.atomic import atomic_write_text
 from hexagait.experiments.sweep import SUMMARY_COLUMNS, groups, read_rows, summary_rows
 from hexagait.experiments.sweep import summary_table as markdown_table
 from hexagait.learning.rundir import REPORT_FILE, RunDir
-from hexagait.viz.figures import plot_gait_diagram
-from hexagait.viz.page import embedded_png, figure_html
+from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
 from hexagait.viz.style import plt, save_figure
 
 SWEEP_REPORT_FILE = REPORT_FILE  # a sweep's page is named as a run's
@@ -49,17 +48,7 @@ def _plot_learning_curves(sweep: Path, by_configuration: dict[str, list[dict]], 
 
 def _gait_diagram(sweep: Path, name: str, row: dict) -> str:
     evaluation = RunDir(sweep / str(row["name"])).load_evaluation()
-    walk = evaluation["learned"]["trajectory"]
-    data = embedded_png(
-        lambda path: plot_gait_diagram(
-            walk["sensed"][:32],
-            evaluation["transition_s"],
-            path,
-            title=f"{name}, seed {row['seed']}",
-            slip_m=walk.get("foot_slip_m"),
-        )
-    )
-    return figure_html(data, f"{name}: gait diagram")
+    return gait_diagram_html(evaluation, f"{name}, seed {row['seed']}", f"{name}: gait diagram")
 
 
 def _search_best(sweep: Path, name: str) -> str:
@@ -101,30 +90,13 @@ def write_sweep_report(sweep_dir: str | Path) -> Path:
         embedded_png(lambda path: _plot_learning_curves(sweep, by_configuration, path)),
         "Greedy gait speed against iterations, mean over seeds, per configuration",
     )
-    page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>hexagait sweep {html.escape(sweep.name)}</title>
-<style>
-body {{ font-family: system-ui, sans-serif; max-width: 1200px; margin: 2em auto; color: #222; }}
-table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
-th, td {{ text-align: left; padding: 0.25em 0.6em; border-bottom: 1px solid #ddd; }}
-figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
-figcaption {{ color: #555; font-size: 0.9em; }}
-pre {{ background: #f4f4f4; padding: 0.6em; overflow-x: auto; }}
-</style>
-<script>
-window.addEventListener("load", () => {{
-  const ok = [...document.images].every(i => i.complete && i.naturalWidth > 0);
-  document.body.dataset.images = ok ? "loaded" : "broken";
-}});
-</script></head><body>
-<h1>hexagait sweep <code>{html.escape(sweep.name)}</code></h1>
+    body = f"""<h1>hexagait sweep <code>{html.escape(sweep.name)}</code></h1>
 <p>{len(rows)} runs in {len(by_configuration)} configurations{failed_text}.
 Mean (min to max) over the seeds; speed against the healthy robot's scripted
 tripod, from s0, 120 transitions.</p>
 <table><tr>{header}</tr>{body}</table>
 <h2>Learning curves</h2>{curves}
 <h2>Gait diagrams (first seed of each configuration)</h2>{diagrams}
-<h2>The table as markdown (docs/results.md)</h2><pre>{html.escape(markdown_table(rows))}</pre>
-</body></html>
-"""
+<h2>The table as markdown (docs/results.md)</h2><pre>{html.escape(markdown_table(rows))}</pre>"""
+    page = html_page(f"hexagait sweep {sweep.name}", body)
     return atomic_write_text(sweep / SWEEP_REPORT_FILE, page)
