@@ -490,6 +490,9 @@ def sweep(
     fault: Annotated[list[str] | None, opt("none, or LEG:KIND[,LEG:KIND] (repeatable).")] = None,
     reward: Annotated[list[str] | None, opt("A reward (repeatable).")] = None,
     space: Annotated[list[str] | None, opt("A space (repeatable); default the preset's.")] = None,
+    epsilon: Annotated[
+        list[float] | None, opt("An exploration rate (repeatable); default the preset's.")
+    ] = None,
     iterations: Annotated[int | None, opt("Iteration budget of every run.")] = None,
     robots: Annotated[int | None, opt("Robots of every run.")] = None,
     backend: Annotated[str, opt("local (process pool) or ray.")] = "local",
@@ -500,10 +503,10 @@ def sweep(
     from hexagait.experiments import sweep as sw
     from hexagait.viz.sweep import plot_sweep
 
-    with user_errors("seeds", "fault"):
+    with user_errors("seeds", "fault", "epsilon"):
         overrides = {"iterations": iterations, "robots": robots}
         grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
-        spec = sw.SweepSpec.from_text(seeds, *grid, overrides=overrides)
+        spec = sw.SweepSpec.from_text(seeds, *grid, overrides=overrides, epsilons=epsilon or [None])
         spec.tasks()  # check the whole grid before anything runs
         with console.status("sweeping"):
             rows, ran = sw.run_sweep(spec, out, backend, workers, address)

@@ -144,3 +144,23 @@ def test_the_sweep_report_lists_every_configuration(local_sweep):
         assert f"{configuration}: gait diagram" in page
     assert page.count("data:image/png;base64,") == 1 + 2  # the curves, a diagram each
     assert "| configuration | seeds |" in page  # the markdown table for docs/results.md
+
+
+def test_an_epsilon_axis_names_its_runs_and_sets_a_constant_rate_where_the_preset_has_one():
+    spec = SweepSpec.from_text("0", presets=["paper", "default"], epsilons=[None, 0.05, 0.4])
+    tasks = dict(spec.tasks())
+    paper = tasks["paper-fuzzy-full-healthy-eps0.05-seed0"]
+    assert paper.epsilon_start == paper.epsilon_end == 0.05  # the paper's is constant
+    default = tasks["default-fuzzy-reduced-healthy-eps0.4-seed0"]
+    assert default.epsilon_start == 0.4 and default.epsilon_end == 0.0  # still decays
+    assert "paper-fuzzy-full-healthy-seed0" in tasks  # the preset's own rate: today's name
+    assert len(tasks) == 6
+    with pytest.raises(ValueError, match="exploration rate is in"):
+        SweepSpec.from_text("0", epsilons=[1.5])
+
+
+def test_rows_count_the_explored_pairs(local_sweep):
+    _, rows, _ = local_sweep
+    for row in rows:
+        assert 0 < int(row["explored_pairs"]) <= 729 * 729
+        assert row["epsilon"] == 0.2

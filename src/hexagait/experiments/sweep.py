@@ -1,4 +1,5 @@
-"""Sweeps: a grid of seeds x presets x faults x rewards x spaces, one training run a task.
+"""Sweeps: a grid of seeds x presets x faults x rewards x spaces x exploration rates, one
+training run a task.
 
 Each task trains into its own run directory under the sweep's folder and
 evaluates the result; a task is finished when its ``evaluation.json`` exists,
@@ -12,6 +13,7 @@ never dropped.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import itertools
 import os
@@ -24,10 +26,11 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from hexagait.atomic import atomic_write_text
-from hexagait.learning.config import PRESETS, TrainConfig, preset_config
+from hexagait.learning.config import PRESETS, TrainConfig, epsilon_settings, preset_config
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import Scenario
 
+_DEFAULT_EPSILON = TrainConfig.__dataclass_fields__["epsilon_start"].default
 SWEEP_FILE = "sweep.csv"
 SWEEP_FIGURE = "sweep.png"
 ROW_FIELDS = (
@@ -47,6 +50,8 @@ ROW_FIELDS = (
     "heading_drift_deg",
     "falls",
     "gait_class",
+    "epsilon",
+    "explored_pairs",
     "wall_s",
     "error",
 )
@@ -55,7 +60,8 @@ ROW_FIELDS = (
 @dataclass(frozen=True)
 class SweepSpec:
     """The grid. ``faults`` holds fault sets (each a list of ``LEG:KIND``, [] for healthy);
-    ``spaces`` may hold ``None`` for each preset's own space; ``overrides`` apply to every run."""
+    ``spaces`` may hold ``None`` for each preset's own space, ``epsilons`` ``None`` for its
+    own exploration rate; ``overrides`` apply to every run."""
 
     seeds: Sequence[int]
     presets: Sequence[str] = ("default",)
@@ -63,6 +69,7 @@ class SweepSpec:
     rewards: Sequence[str] = ("fuzzy",)
     spaces: Sequence[str | None] = (None,)
     overrides: dict[str, object] = field(default_factory=dict)
+    epsilons: Sequence[float | None] = (None,)
 
     @classmethod
     def from_text(
@@ -73,23 +80,34 @@ class SweepSpec:
         rewards: Sequence[str] = ("fuzzy",),
         spaces: Sequence[str | None] = (None,),
         overrides: dict[str, object] | None = None,
+        epsilons: Sequence[float | None] = (None,),
     ) -> SweepSpec:
         """A grid from command-line text.
 
         ``seeds`` like ``0,1,2``; each fault set ``none`` or ``L2:missing,R2:missing``.
         """
+        for epsilon in epsilons:
+            if epsilon is not None and not 0.0 <= epsilon <= 1.0:
+                raise ValueError(f"an exploration rate is in [0, 1], got {epsilon:g}")
         try:
             seed_list = [int(s) for s in _items(seeds, "seeds")]
         except ValueError as exc:
             raise ValueError(f"seeds takes integers separated by commas ({exc})") from None
         fault_sets = [[] if f.strip() == "none" else _items(f, "fault") for f in faults]
         given = {k: v for k, v in (overrides or {}).items() if v is not None}
-        return cls(seed_list, presets, fault_sets, rewards, spaces, given)
+        return cls(seed_list, presets, fault_sets, rewards, spaces, given, epsilons)
 
     def tasks(self) -> list[tuple[str, TrainConfig]]:
         """Every (run name, configuration) of the grid, checked; a name is its
         configuration's label (:func:`configuration_label`) and ``-seedN``."""
-        if not (self.seeds and self.presets and self.faults and self.rewards and self.spaces):
+        if not (
+            self.seeds
+            and self.presets
+            and self.faults
+            and self.rewards
+            and self.spaces
+            and self.epsilons
+        ):
             raise ValueError(
                 "the sweep grid is empty: give at least one seed, preset, fault set, "
                 "reward and space"
@@ -98,14 +116,16 @@ class SweepSpec:
             if preset not in PRESETS:
                 raise ValueError(f"unknown preset {preset!r}; one of {', '.join(PRESETS)}")
         out = []
-        for preset, reward, space, faults, seed in itertools.product(
-            self.presets, self.rewards, self.spaces, self.faults, self.seeds
+        for preset, reward, space, epsilon, faults, seed in itertools.product(
+            self.presets, self.rewards, self.spaces, self.epsilons, self.faults, self.seeds
         ):
             scenario = Scenario.build(list(faults))
             settings = {**self.overrides, "seed": int(seed), "reward": reward, "scenario": scenario}
             if space is not None:
                 settings["space"] = space
             config = preset_config(preset, **settings)
+            if epsilon is not None:
+                config = dataclasses.replace(config, **epsilon_settings(config, epsilon))
             out.append((f"{configuration_label(config)}-seed{seed}", config))
         return out
 
@@ -118,9 +138,13 @@ def _items(text: str, parameter: str) -> list[str]:
 
 
 def configuration_label(config: TrainConfig) -> str:
-    """What a run is, but for its seed: ``preset-reward-space-faults``."""
+    """What a run is, but for its seed: ``preset-reward-space-faults``, and ``-epsE``
+    where its exploration rate is not its preset's."""
     faults = "+".join(f.replace(":", "-") for f in config.scenario.fault_strings) or "healthy"
-    return f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
+    label = f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
+    if config.epsilon_start != PRESETS[config.preset].get("epsilon_start", _DEFAULT_EPSILON):
+        label += f"-eps{config.epsilon_start:g}"
+    return label
 
 
 def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
@@ -155,6 +179,8 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "heading_drift_deg": learned["heading_drift_deg"],
         "falls": learned["falls"],
         "gait_class": learned.get("gait", {}).get("gait_class", "-"),
+        "epsilon": config.epsilon_start,
+        "explored_pairs": int((trainer.agent.visits > 0).sum()),
         "wall_s": round(time.perf_counter() - started, 1),
         "error": "",
     }
@@ -249,6 +275,7 @@ SUMMARY_COLUMNS = (
     "heading drift deg",
     "falls",
     "gait class",
+    "explored pairs",
 )
 
 
@@ -282,6 +309,10 @@ def summary_rows(rows: list[dict[str, object]]) -> list[tuple[str, ...]]:
                 _spread([float(r["heading_drift_deg"]) for r in group], "+.1f"),
                 str(sum(int(r["falls"]) for r in group)),
                 "; ".join(sorted({str(r["gait_class"]) for r in group})),
+                # Rows written before the column have none.
+                _spread(
+                    [float(r["explored_pairs"]) for r in group if r.get("explored_pairs")], ",.0f"
+                ),
             )
         )
     return out

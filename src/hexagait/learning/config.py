@@ -205,9 +205,7 @@ class TrainConfig:
         chosen = {k: v for k, v in overrides.items() if v is not None}
         epsilon = chosen.pop("epsilon", None)
         if epsilon is not None:
-            chosen["epsilon_start"] = epsilon
-            if base.epsilon_decay_iterations == 0:
-                chosen["epsilon_end"] = epsilon
+            chosen.update(epsilon_settings(base, float(epsilon)))  # type: ignore[arg-type]
         if sim:
             chosen["sim"] = SimConfig(**{**dataclasses.asdict(base.sim), **sim})
         scenario = base.scenario
@@ -220,6 +218,15 @@ class TrainConfig:
         if scenario != base.scenario:
             chosen["scenario"] = scenario
         return dataclasses.replace(base, **chosen)
+
+
+def epsilon_settings(base: TrainConfig, epsilon: float) -> dict[str, float]:
+    """The settings that make ``epsilon`` a configuration's exploration rate: the start
+    rate, and the end rate too where the configuration does not decay it."""
+    settings = {"epsilon_start": epsilon}
+    if base.epsilon_decay_iterations == 0:
+        settings["epsilon_end"] = epsilon
+    return settings
 
 
 def _read_toml(path: str | Path) -> dict[str, object]:

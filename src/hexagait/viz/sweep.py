@@ -17,14 +17,15 @@ def plot_sweep(rows: list[dict[str, object]], path: str | Path) -> Path:
         if row["status"] == "done":
             groups[str(row["configuration"])].append(row)
     labels = list(groups)
-    figure, axes = plt.subplots(1, 2, figsize=(max(8, 2.2 * len(labels)), 4.2))
+    figure, axes = plt.subplots(1, 3, figsize=(max(11, 3.0 * len(labels)), 4.2))
     for panel, key, ylabel in (
         (axes[0], "speed_ratio", "learned / healthy tripod speed"),
         (axes[1], "converged_at", "iterations to converge"),
+        (axes[2], "explored_pairs", "state-action pairs explored"),
     ):
         means, lows, highs = [], [], []
         for label in labels:
-            values = np.array([float(r[key]) for r in groups[label] if r[key] != ""])
+            values = np.array([float(r[key]) for r in groups[label] if r.get(key, "") != ""])
             mean = values.mean() if len(values) else np.nan
             means.append(mean)
             lows.append(mean - values.min() if len(values) else 0.0)
