@@ -1,5 +1,6 @@
 import dataclasses
 
+import numpy as np
 import pytest
 
 from hexagait.robot.geometry import DEFAULT_GEOMETRY
@@ -15,6 +16,8 @@ from hexagait.scenario import LegFault, Scenario
         (["L2:weak:2"], r"must be in \(0, 1\]"),
         (["L2:missing", "L2:stuck"], "two faults"),
         (["L2:missing:0.5"], "only a weak fault takes a fraction"),
+        (["L2:stuck:X"], "a stuck leg's state is L, F or B"),
+        (["L2:weak:F"], "torque fraction must be a number"),
     ],
 )
 def test_bad_fault_specifications(spec, message):
@@ -27,6 +30,23 @@ def test_fault_strings_round_trip():
     assert scenario.fault_strings == ("L2:missing", "R3:weak:0.5")
     assert Scenario.build(scenario.fault_strings) == scenario
     assert Scenario.from_dict(scenario.to_dict()) == scenario
+
+
+def test_a_leg_stuck_in_a_state_round_trips_and_pins_that_leg():
+    from hexagait import states as st
+    from hexagait.robot.legs import LegState
+
+    scenario = Scenario.build(["L1:stuck:F", "R3:stuck:b"])
+    assert scenario.fault_strings == ("L1:stuck:F", "R3:stuck:B")
+    assert Scenario.from_dict(scenario.to_dict()) == scenario
+    assert scenario.pinned_legs == {0: LegState.FRONT, 5: LegState.BACK}
+    pinned = scenario.pin(np.array([st.parse_state("LBLBLB"), st.parse_state("BFBFBF")]))
+    assert [st.state_string(s) for s in pinned] == ["FBLBLB", "FFBFBB"]
+    assert Scenario.build(["L1:stuck"]).pinned_legs == {}
+    with pytest.raises(ValueError, match="only a stuck fault takes a leg state"):
+        LegFault("L1", "weak", state=LegState.FRONT)
+    assert Scenario.build(["L1:stuck:F", "R1:stuck:F"]).left_right_symmetric
+    assert not Scenario.build(["L1:stuck:F", "R1:stuck:B"]).left_right_symmetric
 
 
 def test_left_right_symmetry_needs_each_fault_on_its_partner_too():

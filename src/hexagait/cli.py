@@ -23,7 +23,10 @@ app = typer.Typer(
     rich_markup_mode=None,  # help texts show [train] and [[rules]] as written
     help="Learn and analyse six-legged walking gaits: MuJoCo physics, Q-learning, fuzzy rewards.",
 )
-FaultOption = Annotated[list[str] | None, opt("A broken leg: LEG:stuck|weak[:F]|missing.")]
+FaultOption = Annotated[
+    list[str] | None,
+    opt("A broken leg: LEG:stuck[:L|F|B] (where found, or in that state), weak[:F], missing."),
+]
 PhysicsOption = Annotated[
     str | None, opt("Physics: friction=F,mass=M,strength=S,latency_s=L,sensor_noise_n=N.")
 ]

@@ -12,7 +12,9 @@ by whichever layer they concern.
 
 Faults:
 
-- ``stuck``: the leg's joints hold where they are, whatever is commanded.
+- ``stuck``: the leg's joints hold where they are, whatever is commanded;
+  ``stuck:L``, ``stuck:F`` and ``stuck:B`` hold it in that leg state's pose
+  (lifted, on the ground ahead, behind) from the start.
 - ``weak``: its servos give only a fraction of their torque (default 0.2).
 - ``missing``: its foot never touches the ground (the leg stays attached, its
   mass too, but it carries nothing).
@@ -26,21 +28,26 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hexagait.robot.codec import DIGIT_WEIGHTS, state_legs_table
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
-from hexagait.robot.legs import LEGS
+from hexagait.robot.legs import LEGS, LegState
 
 FAULT_KINDS = ("stuck", "weak", "missing")
 DEFAULT_WEAK_FRACTION = 0.2
+STUCK_STATES = {"L": LegState.LIFTED, "F": LegState.FRONT, "B": LegState.BACK}
+"""The leg states a leg can be stuck in, by letter."""
 
 
 @dataclass(frozen=True)
 class LegFault:
-    """One broken leg; ``fraction`` is a weak leg's share of its servos' torque."""
+    """One broken leg; ``fraction`` is a weak leg's share of its servos' torque, ``state``
+    the leg state a stuck leg holds (None: where the fault finds it)."""
 
     leg: str
     kind: str
     fraction: float = DEFAULT_WEAK_FRACTION
+    state: LegState | None = None
 
     def __post_init__(self) -> None:
         if self.leg not in LEGS:
@@ -51,11 +58,23 @@ class LegFault:
             raise ValueError(f"a weak leg's torque fraction must be in (0, 1], got {self.fraction}")
         if self.kind != "weak" and self.fraction != DEFAULT_WEAK_FRACTION:
             raise ValueError(f"only a weak fault takes a fraction, got {self.leg}:{self.kind}")
+        if self.state is not None:
+            if self.kind != "stuck":
+                raise ValueError(
+                    f"only a stuck fault takes a leg state, got {self.leg}:{self.kind}"
+                )
+            object.__setattr__(self, "state", LegState(self.state))
 
     @classmethod
     def parse(cls, leg: str, kind: str) -> LegFault:
-        """A fault from its leg and ``KIND`` or ``weak:FRACTION`` text."""
+        """A fault from its leg and ``KIND``, ``weak:FRACTION`` or ``stuck:L|F|B`` text."""
         kind_name, _, fraction = kind.strip().partition(":")
+        if kind_name == "stuck" and fraction:
+            if fraction.strip().upper() not in STUCK_STATES:
+                raise ValueError(
+                    f"a stuck leg's state is L, F or B (lifted, front, back), got {leg}:{kind}"
+                )
+            return cls(leg.strip(), kind_name, state=STUCK_STATES[fraction.strip().upper()])
         if fraction and kind_name != "weak":
             raise ValueError(f"only a weak fault takes a fraction, got {leg}:{kind}")
         try:
@@ -72,6 +91,8 @@ class LegFault:
             if self.kind == "weak" and self.fraction != DEFAULT_WEAK_FRACTION
             else ""
         )
+        if self.state is not None:
+            suffix = f":{'LFB'[self.state]}"
         return f"{self.leg}:{self.kind}{suffix}"
 
 
@@ -288,6 +309,25 @@ class Scenario:
         return tuple(f.leg for f in self.faults if f.kind == kind)
 
     @property
+    def pinned_legs(self) -> dict[int, LegState]:
+        """Legs stuck in a given leg state: leg index -> the state it holds."""
+        return {
+            LEGS.index(f.leg): f.state
+            for f in self.faults
+            if f.kind == "stuck" and f.state is not None
+        }
+
+    def pin(self, states: np.ndarray) -> np.ndarray:
+        """Robot states (indices) as the stuck legs make them: each pinned leg in its state."""
+        pins = self.pinned_legs
+        if not pins:
+            return states
+        legs = state_legs_table()[states].copy()
+        for leg, state in pins.items():
+            legs[..., leg] = state
+        return legs @ DIGIT_WEIGHTS
+
+    @property
     def fault_strings(self) -> tuple[str, ...]:
         """The faults as ``LEG:KIND`` strings (for files and labels)."""
         return tuple(str(f) for f in self.faults)
@@ -299,8 +339,8 @@ class Scenario:
         Only then, and with a command that is its own mirror image (no sideways
         or turning part), does a transition's left-right mirror image happen as well.
         """
-        mirrored = {(_mirror_leg(f.leg), f.kind, f.fraction) for f in self.faults}
-        same_faults = mirrored == {(f.leg, f.kind, f.fraction) for f in self.faults}
+        mirrored = {(_mirror_leg(f.leg), f.kind, f.fraction, f.state) for f in self.faults}
+        same_faults = mirrored == {(f.leg, f.kind, f.fraction, f.state) for f in self.faults}
         return same_faults and self.command.mirrored() == self.command
 
     def healthy(self) -> Scenario:

@@ -48,6 +48,22 @@ def test_a_stuck_leg_is_sensed_where_it_is_stuck_whatever_it_is_told():
         assert st.state_string(int(m.sensed_state[0]))[3] == "B", command
 
 
+def test_a_leg_stuck_in_a_state_holds_that_pose_from_the_start_whatever_is_commanded():
+    from hexagait.robot.footholds import leg_state_angles_rad
+
+    for letter, state in (("F", st.LegState.FRONT), ("B", st.LegState.BACK), ("L", 0)):
+        sim = TransitionSimulator(1, scenario=Scenario.build({"L1": f"stuck:{letter}"}))
+        pose = leg_state_angles_rad(sim.geometry)[0, state]
+        sim.reset(np.array([0]), np.array([st.parse_state("LBLBLB")]))
+        assert st.state_string(int(sim.commanded[0]))[0] == letter
+        steps = walk(sim, "FBFBFB", cycles=2)
+        np.testing.assert_allclose(sim.physics[0, 8:11], pose, atol=0.05)
+        assert sim.commanded[0] == sim.scenario.pin(np.array([TRIPOD[-1]]))[0]
+        if letter != "L":  # a foot held on the ground is sensed there; a lifted one may
+            # touch down as the body sags onto that corner
+            assert all(st.state_string(int(m.sensed_state[0]))[0] == letter for m in steps[1:])
+
+
 def test_a_weak_leg_has_a_fraction_of_the_torque():
     sim = TransitionSimulator(1, scenario=Scenario.build({"L1": "weak:0.3"}))
     forces = sim.model.actuator_forcerange[:, 1]

@@ -2,7 +2,9 @@
 
 - ``weak``: the leg's servo force limits are scaled by the fault's fraction.
 - ``missing``: the foot's collisions are switched off, so it carries nothing.
-- ``stuck``: acts through the controls: its joints' targets hold where they are.
+- ``stuck``: acts through the controls: its joints' targets hold where they are;
+  a leg stuck in a given state is driven to that state's pose whatever is
+  commanded (``Scenario.pin``, applied by the simulator).
 """
 
 from __future__ import annotations
@@ -29,8 +31,15 @@ def apply_faults(model: mujoco.MjModel, scenario: Scenario) -> None:
 
 
 def stuck_columns(scenario: Scenario) -> np.ndarray:
-    """Control columns (of the 18) of the stuck legs' joints."""
+    """Control columns (of the 18) of the joints stuck where the fault finds them (legs
+    stuck in a given state are pinned instead)."""
+    pinned = scenario.pinned_legs
     return np.array(
-        [3 * LEGS.index(leg) + j for leg in scenario.legs_with("stuck") for j in range(3)],
+        [
+            3 * LEGS.index(leg) + j
+            for leg in scenario.legs_with("stuck")
+            if LEGS.index(leg) not in pinned
+            for j in range(3)
+        ],
         dtype=np.int64,
     )

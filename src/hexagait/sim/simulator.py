@@ -371,6 +371,7 @@ class TransitionSimulator:
         states = np.asarray(states, dtype=np.int64)
         if np.any((states < 0) | (states >= N_STATES)):
             raise ValueError(f"reset states must be in 0..{N_STATES - 1}")
+        states = self.scenario.pin(states)  # a leg stuck in a state rests there
         commands = [self.command_of[r] for r in robots.tolist()]
         physics, sensed = self.rest_states(
             states, [self.physics_of[r] for r in robots.tolist()], commands
@@ -431,10 +432,11 @@ class TransitionSimulator:
         if np.any((actions < 0) | (actions >= N_STATES)):
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
+        driven = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
         footings = (
             None if self._uniform else list(zip(self._footing_of, self.command_of, strict=True))
         )
-        controls = self.controls(self.commanded, actions, footings)
+        controls = self.controls(self.commanded, driven, footings)
         for robot in np.flatnonzero(self._latency):  # commands arrive late
             held = ik_table(self.geometry, self._footing_of[robot])[self.commanded[robot]]
             controls[robot] = delay(controls[robot], held, int(self._latency[robot]))
@@ -461,7 +463,7 @@ class TransitionSimulator:
         )
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.physics = trajectory[:, -1].copy()
-        self.commanded = actions.copy()
+        self.commanded = driven.copy()
         if not self._uniform:  # the legs now stand on their commands' footholds
             self._footing_of = list(self.command_of)
             self._update_uniform()
