@@ -201,6 +201,9 @@ def train(
     randomize_physics: Annotated[
         bool | None, opt("Draw each robot's physics anew every episode.", "--randomize-physics")
     ] = None,
+    kalman: Annotated[
+        bool | None, opt("Kalman-filtered Q-learning: a gain a pair instead of alpha.", "--kalman")
+    ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
 ) -> None:
@@ -213,7 +216,7 @@ def train(
     ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            if any(v is not None for v in [*given, physics, command, randomize_physics]):
+            if any(v is not None for v in [*given, physics, command, randomize_physics, kalman]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
         elif out is None:
@@ -221,7 +224,7 @@ def train(
         else:
             settings = {"iterations": iterations, "robots": robots, "space": space}
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
-            settings |= {"seed": seed, "randomize_physics": randomize_physics}
+            settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
             chosen = TrainConfig.resolve(preset, config, fault, physics, command, **settings)
             trainer = Trainer.create(chosen, out, replace=force)
     _run_training(trainer)
@@ -498,6 +501,7 @@ def sweep(
     ] = None,
     iterations: Annotated[int | None, opt("Iteration budget of every run.")] = None,
     robots: Annotated[int | None, opt("Robots of every run.")] = None,
+    kalman: Annotated[bool, opt("Every run Kalman-filtered (train --kalman).")] = False,
     backend: Annotated[str, opt("local (process pool) or ray.")] = "local",
     address: Annotated[str | None, opt("Ray cluster address (ray backend).")] = None,
     workers: Annotated[int | None, opt("Local processes; default half the cores.")] = None,
@@ -507,7 +511,7 @@ def sweep(
     from hexagait.viz.sweep import plot_sweep
 
     with user_errors("seeds", "fault", "epsilon"):
-        overrides = {"iterations": iterations, "robots": robots}
+        overrides = {"iterations": iterations, "robots": robots, "kalman": kalman or None}
         grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
         spec = sw.SweepSpec.from_text(seeds, *grid, overrides=overrides, epsilons=epsilon or [None])
         spec.tasks()  # check the whole grid before anything runs

@@ -138,12 +138,14 @@ def _items(text: str, parameter: str) -> list[str]:
 
 
 def configuration_label(config: TrainConfig) -> str:
-    """What a run is, but for its seed: ``preset-reward-space-faults``, and ``-epsE``
-    where its exploration rate is not its preset's."""
+    """What a run is, but for its seed: ``preset-reward-space-faults``, ``-epsE`` where
+    its exploration rate is not its preset's, ``-kalman`` where it is Kalman-filtered."""
     faults = "+".join(f.replace(":", "-") for f in config.scenario.fault_strings) or "healthy"
     label = f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
     if config.epsilon_start != PRESETS[config.preset].get("epsilon_start", _DEFAULT_EPSILON):
         label += f"-eps{config.epsilon_start:g}"
+    if config.kalman:
+        label += "-kalman"
     return label
 
 

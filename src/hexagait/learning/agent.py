@@ -24,6 +24,16 @@ Optional levers, all off in the ``paper`` preset:
   modelled pair at once, this many times (alpha 1: the model is the estimate).
 - ``initial_q``: optimistic initial values make the greedy policy try every
   allowed action of the states it visits.
+- ``kalman``: Kalman-filtered Q-learning (the paper's reference [5]; Kalman
+  temporal differences with a diagonal covariance, which for a table is one
+  scalar filter a pair). Each Q(s, a) carries a variance P: a step first
+  adds the drift variance (values move as the policy learns), then takes the
+  target as a measurement of Q(s, a) with the noise variance,
+  ``K = P / (P + noise)``, ``Q += K (target - Q)``, ``P = (1 - K) P``. A
+  pair's first outcomes are thus averaged (K about 1, 1/2, 1/3, ... from a
+  large prior) instead of trusting the last one, and its gain settles where
+  drift and noise balance (0.095 with the defaults, near the paper's alpha of
+  0.1), in place of Eq. 4's fixed alpha.
 """
 
 from __future__ import annotations
@@ -54,6 +64,29 @@ def mirror_states() -> np.ndarray:
     out = (mirrored.astype(np.int64) @ DIGIT_WEIGHTS).astype(np.int64)
     out.setflags(write=False)
     return out
+
+
+@dataclass(frozen=True)
+class KalmanSettings:
+    """Variances of the per-pair Kalman filter (``kalman``, module docstring)."""
+
+    noise_var: float = 1.0
+    """Of a target as a measurement of Q(s, a): rewards are in [-1, 1]."""
+    drift_var: float = 0.01
+    """Added a step: how far a pair's true value may move between its updates."""
+    prior_var: float = 10.0
+    """Of a pair never updated (values span about 1 / (1 - gamma))."""
+
+    def __post_init__(self) -> None:
+        for name in ("noise_var", "drift_var", "prior_var"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"kalman {name} must be positive, got {getattr(self, name)}")
+
+    def step(self, value: float, variance: float, target: float) -> tuple[float, float]:
+        """One filter step of a pair: its new value and variance."""
+        predicted = variance + self.drift_var
+        gain = predicted / (predicted + self.noise_var)
+        return value + gain * (target - value), (1.0 - gain) * predicted
 
 
 @dataclass
@@ -96,8 +129,9 @@ class QAgent:
         Exploration schedule.
     seed:
         Seeds the generator that draws exploration and breaks greedy ties.
-    initial_q, mirror, planning_sweeps:
-        Optional levers (module docstring).
+    initial_q, mirror, planning_sweeps, kalman:
+        Optional levers (module docstring); ``kalman`` (None: off) replaces
+        ``alpha`` by each pair's Kalman gain.
     """
 
     def __init__(
@@ -110,6 +144,7 @@ class QAgent:
         initial_q: float = 0.0,
         mirror: bool = False,
         planning_sweeps: int = 0,
+        kalman: KalmanSettings | None = None,
     ) -> None:
         if not 0.0 < alpha <= 1.0:
             raise ValueError(f"alpha must be in (0, 1], got {alpha}")
@@ -125,6 +160,9 @@ class QAgent:
         self.initial_q = initial_q
         self.mirror, self.planning_sweeps = mirror, planning_sweeps
         self.q = np.where(self.mask, initial_q, -np.inf)
+        self.kalman = kalman
+        # Kalman: each pair's variance (only then: a plain run's checkpoint is unchanged).
+        self.variance = None if kalman is None else np.full((N_STATES, N_STATES), kalman.prior_var)
         self.visits = np.zeros((N_STATES, N_STATES), dtype=np.int64)
         self.iteration = 0
         self.rng = np.random.Generator(np.random.PCG64(seed))
@@ -187,13 +225,19 @@ class QAgent:
         old = self.q[s, a]
         flat = s * N_STATES + a
         unique, first, counts = np.unique(flat, return_index=True, return_counts=True)
-        new = self.alpha * targets + (1.0 - self.alpha) * old  # Eq. 4
-        self.q[s, a] = new  # pairs that occur once
+        before = None if self.variance is None else self.variance[s, a].copy()
+        if before is None:
+            self.q[s, a] = self.alpha * targets + (1.0 - self.alpha) * old  # Eq. 4
+        else:
+            self._kalman_update(s, a, old, before, targets)
         for pair in unique[counts > 1]:  # the same pair twice: one after another, in order
-            value = old[np.flatnonzero(flat == pair)[0]]
-            for i in np.flatnonzero(flat == pair):
-                value = self.alpha * targets[i] + (1.0 - self.alpha) * value
-            self.q[pair // N_STATES, pair % N_STATES] = value
+            first_seen = np.flatnonzero(flat == pair)[0]
+            self._sequential(
+                pair,
+                old[first_seen],
+                None if before is None else float(before[first_seen]),
+                targets[flat == pair],
+            )
         largest = float(np.abs(self.q[s, a] - old).max(initial=0.0))
         fresh = first[self.model_count[s[first], a[first]] == 0]
         fresh.sort()
@@ -214,6 +258,32 @@ class QAgent:
         if self.planning_sweeps:
             largest = max(largest, self.plan(self.planning_sweeps))
         return largest
+
+    def _kalman_update(
+        self, s: np.ndarray, a: np.ndarray, old: np.ndarray, before: np.ndarray, targets: np.ndarray
+    ) -> None:
+        """One Kalman step of each pair (a pair twice in a batch: see :meth:`_sequential`)."""
+        assert self.kalman is not None and self.variance is not None
+        predicted = before + self.kalman.drift_var
+        gain = predicted / (predicted + self.kalman.noise_var)
+        self.q[s, a] = old + gain * (targets - old)
+        self.variance[s, a] = (1.0 - gain) * predicted
+
+    def _sequential(
+        self, pair: int, value: float, variance: float | None, targets: np.ndarray
+    ) -> None:
+        """A pair updated more than once in a batch: one update after another, in order,
+        from its value (and variance) before the batch."""
+        s, a = pair // N_STATES, pair % N_STATES
+        if variance is None:
+            for target in targets:
+                value = self.alpha * target + (1.0 - self.alpha) * value
+        else:
+            assert self.kalman is not None and self.variance is not None
+            for target in targets:
+                value, variance = self.kalman.step(value, variance, float(target))
+            self.variance[s, a] = variance
+        self.q[s, a] = value
 
     def plan(self, sweeps: int) -> float:
         """Dyna-Q sweeps of Eq. 4 (alpha 1) over every modelled pair; return the largest change."""
@@ -244,7 +314,7 @@ class QAgent:
             "model_count": self.model_count,
             "model_next": self.model_next,
             "model_terminal": self.model_terminal,
-        }
+        } | ({} if self.variance is None else {"q_variance": self.variance})
 
     def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
         """Take the state saved by :meth:`state_arrays`, checking it first.
@@ -266,6 +336,8 @@ class QAgent:
         self.rng.bit_generator.state = generator_state
         for name in ("model_reward_sum", "model_count", "model_next", "model_terminal"):
             setattr(self, name, arrays[name].copy())
+        if self.variance is not None:
+            self.variance = arrays["q_variance"].copy()
         pairs = np.argwhere(self.model_count > 0)
         self._modelled[: len(pairs)] = pairs
         self._n_modelled = len(pairs)
@@ -289,6 +361,13 @@ def make_agent(config: TrainConfig) -> QAgent:
         initial_q=config.initial_q,
         mirror=config.mirror and config.scenario.left_right_symmetric,
         planning_sweeps=config.planning_sweeps,
+        kalman=(
+            KalmanSettings(
+                config.kalman_noise_var, config.kalman_drift_var, config.kalman_prior_var
+            )
+            if config.kalman
+            else None
+        ),
     )
 
 

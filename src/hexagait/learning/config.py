@@ -10,6 +10,7 @@ from pathlib import Path
 import tomli_w
 
 from hexagait.atomic import atomic_write_text
+from hexagait.learning.agent import KalmanSettings
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
 from hexagait.robot.command import WalkCommand
@@ -51,6 +52,9 @@ class TrainConfig:
         faults leave the robot left-right symmetric).
     planning_sweeps:
         Dyna-Q sweeps over the learned model after each step (0: plain Q-learning).
+    kalman, kalman_noise_var, kalman_drift_var, kalman_prior_var:
+        Kalman-filtered Q-learning in place of Eq. 4's fixed alpha, and its
+        variances (``hexagait.learning.agent.KalmanSettings``).
     horizon:
         Transitions after which a robot is reset to s0 (0: only on a fall or divergence).
     randomize_physics:
@@ -89,6 +93,10 @@ class TrainConfig:
     initial_q: float = 0.0
     mirror: bool = False
     planning_sweeps: int = 0
+    kalman: bool = False
+    kalman_noise_var: float = KalmanSettings.noise_var
+    kalman_drift_var: float = KalmanSettings.drift_var
+    kalman_prior_var: float = KalmanSettings.prior_var
     horizon: int = 0
     randomize_physics: bool = False
     eval_every: int = 2048
@@ -127,6 +135,10 @@ class TrainConfig:
             (0.0 < self.alpha <= 1.0, f"alpha must be in (0, 1], got {self.alpha}"),
             (0.0 <= self.gamma < 1.0, f"gamma must be in [0, 1), got {self.gamma}"),
             (self.planning_sweeps >= 0, "planning sweeps must be non-negative"),
+            (
+                min(self.kalman_noise_var, self.kalman_drift_var, self.kalman_prior_var) > 0,
+                "the kalman variances must be positive",
+            ),
             (self.horizon >= 0, "horizon must be non-negative"),
             (self.eval_every >= 1, "eval_every must be at least 1"),
             (
