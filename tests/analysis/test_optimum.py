@@ -128,3 +128,42 @@ def test_the_graph_is_the_same_bit_for_bit_in_any_batch_size(five_legs) -> None:
     again = opt.transition_graph("reduced", "fuzzy", L2_MISSING, fault_aware=True, batch_size=333)
     for field in ("source", "action", "target", "forward_m", "turn_deg", "reward", "safe"):
         assert np.array_equal(getattr(again, field), getattr(five_legs, field)), field
+
+
+def test_a_walk_that_agrees_with_its_prediction_ends_the_search_at_once(five_legs) -> None:
+    query = opt.SearchQuery(scenario=L2_MISSING, fault_aware=True, repeats=5)
+    found = opt.refined_best(five_legs, query, "reward")
+    assert found is not None and found.rounds == 1 and found.agrees
+    assert found.walked.speed_m_s == pytest.approx(found.cycle.speed_m_s, rel=opt.AGREEMENT)
+
+
+def test_re_measured_edges_take_the_outcomes_the_walk_meets(five_legs) -> None:
+    cycle = opt.best_cycle(five_legs, "reward")
+    outcomes = opt.walked_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
+    assert set(outcomes) == set(opt._OUTCOMES)
+    assert all(len(v) == len(cycle.states) for v in outcomes.values())
+    graph = opt.remeasured(five_legs, cycle, outcomes)
+    for i, (s, a) in enumerate(zip(cycle.states, cycle.actions, strict=True)):
+        edge = np.flatnonzero((graph.source == s) & (graph.action == a))[0]
+        assert graph.forward_m[edge] == pytest.approx(outcomes["forward_m"][i])
+        assert graph.target[edge] == outcomes["target"][i]
+    untouched = ~np.isin(
+        np.arange(graph.edges),
+        [
+            np.flatnonzero((five_legs.source == s) & (five_legs.action == a))[0]
+            for s, a in zip(cycle.states, cycle.actions, strict=True)
+        ],
+    )
+    np.testing.assert_array_equal(graph.forward_m[untouched], five_legs.forward_m[untouched])
+
+
+def test_agreement_is_a_tenth_of_the_speed() -> None:
+    from hexagait.walk import WalkSummary
+
+    cycle = opt.OptimalCycle("forward", (0,), (0,), (0.040,), (0.0,), (0.0,), (0.0,), 0.4)
+
+    def walked(speed):
+        return WalkSummary(1, 0, speed, 0, 0, 0, "forward", 0, 0, 0, 0, 0, ())
+
+    assert opt.agrees(cycle, walked(0.095)) and opt.agrees(cycle, walked(0.105))
+    assert not opt.agrees(cycle, walked(0.085)) and not opt.agrees(cycle, walked(0.12))

@@ -8,10 +8,19 @@ weight is the fastest (or most rewarded) gait of the space, a ceiling for what
 Q-learning can find there. The learner sees each transition from wherever the
 walk left the robot rather than from rest, so the cycle is then walked on the
 dynamic model to measure what it really does.
+
+Where the walk's speed and the prediction differ by more than 10% (a cycle
+that tilts or slides starts its transitions from poses unlike rest), the
+cycle's transitions are measured again from the poses the walk visits (its
+steady repeats, each position's outcomes averaged), those edges of the graph
+take the measured outcomes, and the search runs again; a few rounds at most
+(``REFINE_ROUNDS``). Each reported cycle says whether its walk and its
+prediction agree.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from collections.abc import Callable
@@ -36,6 +45,11 @@ from hexagait.walk import WalkSummary, summarize, walk_policy
 
 WEIGHTS = ("forward", "reward")
 """What a cycle maximises per transition: forward progress (m) or the reward."""
+
+AGREEMENT = 0.10
+"""A walk agrees with its cycle's prediction when their speeds differ by at most this share."""
+REFINE_ROUNDS = 20
+"""Searches at most for a cycle whose walk agrees with its prediction (each costs a walk)."""
 
 
 @dataclass(frozen=True)
@@ -285,6 +299,126 @@ def walk_cycle(
     return walk_sequence(cycle.actions, cycle.states[0], scenario, config, repeats)
 
 
+def walked_outcomes(
+    cycle: OptimalCycle,
+    reward: str,
+    scenario: Scenario | None = None,
+    config: SimConfig | None = None,
+    repeats: int = 20,
+) -> dict[str, np.ndarray]:
+    """Each cycle position's outcome as the walk meets it: the cycle commanded open loop
+    from rest in its first state, the first repeat (leaving rest) left out, the others
+    averaged (the sensed target: the one reached most often; safe: every time).
+
+    Returns arrays of shape (L,) keyed as :class:`TransitionGraph`'s fields.
+    """
+    scenario = scenario or Scenario()
+    rewarder = resolve_reward(reward, scenario.geometry)
+    simulator = TransitionSimulator(1, config, scenario)
+    simulator.reset(np.array([0]), np.array([cycle.states[0]]))
+    length = len(cycle.actions)
+    rows: dict[str, list[list[float]]] = {k: [[] for _ in range(length)] for k in _OUTCOMES}
+    try:
+        for repeat in range(max(repeats, 2)):
+            for i, action in enumerate(cycle.actions):
+                m = simulator.step(np.array([action]))
+                if repeat == 0:
+                    continue
+                values = {
+                    "target": m.sensed_state[0],
+                    "forward_m": m.forward[0],
+                    "turn_deg": m.turn_deg[0],
+                    "tilt_deg": m.tilt_deg[0],
+                    "reward": total_reward(rewarder(m))[0],
+                    "safe": not (m.fallen[0] or m.unstable[0] or m.body_contact[0]),
+                }
+                for key, value in values.items():
+                    rows[key][i].append(float(value))
+    finally:
+        simulator.close()
+    out = {
+        key: np.array([np.mean(v) for v in rows[key]])
+        for key in ("forward_m", "turn_deg", "tilt_deg", "reward")
+    }
+    out["target"] = np.array(
+        [np.bincount(np.array(v, dtype=np.int64)).argmax() for v in rows["target"]]
+    )
+    out["safe"] = np.array([all(v) for v in rows["safe"]])
+    return out
+
+
+_OUTCOMES = ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
+
+
+def remeasured(
+    graph: TransitionGraph, cycle: OptimalCycle, outcomes: dict[str, np.ndarray]
+) -> TransitionGraph:
+    """The graph with the cycle's edges taking the outcomes measured along its walk."""
+    edges = np.array(
+        [
+            int(np.flatnonzero((graph.source == s) & (graph.action == a))[0])
+            for s, a in zip(cycle.states, cycle.actions, strict=True)
+        ]
+    )
+    changed = {}
+    for key in _OUTCOMES:
+        column = getattr(graph, key).copy()
+        column[edges] = outcomes[key].astype(column.dtype)
+        changed[key] = column
+    return dataclasses.replace(graph, **changed)
+
+
+def agrees(cycle: OptimalCycle, walked: WalkSummary) -> bool:
+    """Whether a walk's speed is within ``AGREEMENT`` of its cycle's prediction."""
+    scale = max(abs(walked.speed_m_s), abs(cycle.speed_m_s), 1e-9)
+    return abs(walked.speed_m_s - cycle.speed_m_s) <= AGREEMENT * scale
+
+
+@dataclass(frozen=True)
+class Found:
+    """A weight's best cycle, its walk, and how the search got there."""
+
+    cycle: OptimalCycle
+    walked: WalkSummary
+    rounds: int
+    """Searches run: 1 when the first cycle's walk agreed with its prediction."""
+    agrees: bool
+
+
+def refined_best(
+    graph: TransitionGraph,
+    query: SearchQuery,
+    weight: str,
+    config: SimConfig | None = None,
+    rounds: int = REFINE_ROUNDS,
+) -> Found | None:
+    """The best cycle by ``weight``, searched again with its edges re-measured along its
+    walk until the walk agrees with the prediction (at most ``rounds`` searches).
+
+    When no search agrees, the cycle that walked best by ``weight`` (its walked
+    speed, or the mean reward its walk met) is returned, marked as disagreeing.
+    """
+    tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
+    transition_s = (config or SimConfig()).transition_s
+    tried: list[tuple[float, Found]] = []
+    for round_ in range(1, rounds + 1):
+        cycle = best_cycle(graph, weight, tilt, transition_s)
+        if cycle is None:
+            break
+        walked = walk_cycle(cycle, query.scenario, config, query.repeats)
+        found = Found(cycle, walked, round_, agrees(cycle, walked))
+        if found.agrees:
+            return found
+        outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
+        walked_value = walked.speed_m_s if weight == "forward" else float(outcomes["reward"].mean())
+        tried.append((walked_value, found))
+        graph = remeasured(graph, cycle, outcomes)
+    if not tried:
+        return None
+    _, best = max(tried, key=lambda item: item[0])
+    return dataclasses.replace(best, rounds=len(tried))
+
+
 def healthy_tripod(
     scenario: Scenario | None = None, config: SimConfig | None = None, repeats: int = 20
 ) -> WalkSummary:
@@ -293,9 +427,12 @@ def healthy_tripod(
     return walk_sequence(tripod, tripod[-1], (scenario or Scenario()).healthy(), config, repeats)
 
 
-def cycle_record(cycle: OptimalCycle, walked: WalkSummary, tripod: WalkSummary) -> dict:
+def cycle_record(found: Found, tripod: WalkSummary) -> dict:
     """A cycle, its walk on the dynamic model and its speed against the tripod, for JSON."""
+    cycle, walked = found.cycle, found.walked
     return {
+        "rounds": found.rounds,
+        "walk_agrees_with_prediction": found.agrees,
         "weight": cycle.weight,
         "cycle": [state_string(s) for s in cycle.states],
         "actions": [state_string(a) for a in cycle.actions],
@@ -357,7 +494,7 @@ class SearchResult:
     start_states: int
     graph_s: float
     tripod: WalkSummary
-    best: dict[str, tuple[OptimalCycle, WalkSummary] | None]
+    best: dict[str, Found | None]
 
     def as_dict(self) -> dict[str, object]:
         """Plain values, for JSON."""
@@ -372,7 +509,7 @@ class SearchResult:
             "healthy_tripod_speed_m_s": self.tripod.speed_m_s,
         }
         for weight, found in self.best.items():
-            out[weight] = None if found is None else cycle_record(*found, self.tripod)
+            out[weight] = None if found is None else cycle_record(found, self.tripod)
         return out
 
     def describe(self) -> list[str]:
@@ -385,15 +522,23 @@ class SearchResult:
             if found is None:
                 lines.append(f"{weight}: no safe cycle")
                 continue
-            cycle, walked = found
+            cycle, walked = found.cycle, found.walked
+            basis = "from rest" if found.rounds == 1 else f"after {found.rounds} searches"
+            verdict = (
+                "agrees with"
+                if found.agrees
+                else f"does NOT agree with (more than {AGREEMENT:.0%} off)"
+            )
             lines.append(
                 f"best by {weight} ({len(cycle.states)} transitions): "
                 f"{'>'.join(state_string(s) for s in cycle.states)}\n"
-                f"  from rest {cycle.speed_m_s:.4f} m/s, mean reward {cycle.mean_reward:+.3f}; "
-                f"walked {self.query.repeats} cycles: {walked.speed_m_s:.4f} m/s = "
+                f"  predicted ({basis}) {cycle.speed_m_s:.4f} m/s, mean reward "
+                f"{cycle.mean_reward:+.3f}; walked {self.query.repeats} cycles: "
+                f"{walked.speed_m_s:.4f} m/s = "
                 f"{walked.speed_m_s / self.tripod.speed_m_s:.3f} of the healthy tripod, "
                 f"heading drift {walked.heading_drift_deg:+.2f} deg, "
-                f"max tilt {walked.max_tilt_deg:.1f} deg, falls {walked.falls}"
+                f"max tilt {walked.max_tilt_deg:.1f} deg, falls {walked.falls}; "
+                f"the walk {verdict} the prediction"
             )
         return lines
 
@@ -419,14 +564,5 @@ def search(
     )
     graph_s = time.perf_counter() - began
     tripod = healthy_tripod(query.scenario, config, query.repeats)
-    tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
-    transition_s = (config or SimConfig()).transition_s
-    best: dict[str, tuple[OptimalCycle, WalkSummary] | None] = {}
-    for weight in WEIGHTS:
-        cycle = best_cycle(graph, weight, tilt, transition_s)
-        best[weight] = (
-            None
-            if cycle is None
-            else (cycle, walk_cycle(cycle, query.scenario, config, query.repeats))
-        )
+    best = {weight: refined_best(graph, query, weight, config) for weight in WEIGHTS}
     return SearchResult(query, graph.edges, len(graph.nodes), graph_s, tripod, best)
