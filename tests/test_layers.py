@@ -16,7 +16,7 @@ LAYERS = (
     ("hexagait.env",),
     ("hexagait.walk", "hexagait.sb3"),
     ("hexagait.learning",),
-    ("hexagait.analysis", "hexagait.hardware", "hexagait.steering"),
+    ("hexagait.analysis", "hexagait.hardware", "hexagait.steering", "hexagait.recovery"),
     ("hexagait.experiments",),
     ("hexagait.viz",),
     ("hexagait.cli", "hexagait.cli_io", "hexagait.__main__"),

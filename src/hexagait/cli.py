@@ -464,6 +464,44 @@ def follow(
 
 
 @app.command()
+def adapt(
+    run: RunArgument,
+    fault: Annotated[list[str], opt("The leg that fails: LEG:KIND (repeatable).")],
+    seeds: Annotated[str, opt("Comma-separated seeds of the unknown physics.")] = "0",
+    budget: Annotated[int, opt("Transitions the damaged robot may walk.")] = 300,
+    out: Annotated[Path, opt("Folder for a JSON a fault and seed, adapt.json, adapt.png.")] = Path(
+        "adapt"
+    ),
+) -> None:
+    """A healthy run's robot loses a leg: it diagnoses the fault on its onboard model, plans
+    a gait there and walks it, within a budget; beside it, learning from scratch."""
+    import json
+
+    from hexagait.atomic import atomic_write_text
+    from hexagait.recovery.adapt import adaptation_study, describe_adaptation
+    from hexagait.viz.adapt import plot_adaptation
+
+    with user_errors("budget", "seeds"):
+        try:
+            seed_list = [int(s) for s in seeds.split(",") if s.strip()]
+        except ValueError:
+            raise ValueError(f"seeds takes integers separated by commas, got {seeds!r}") from None
+        Scenario.build(fault)  # every fault checked before anything runs
+        out.mkdir(parents=True, exist_ok=True)
+        rows = adaptation_study(
+            run,
+            fault,
+            seed_list,
+            budget,
+            out,
+            on_result=lambda a, s: say("\n".join(describe_adaptation(a, s))),
+        )
+        atomic_write_text(out / "adapt.json", json.dumps(rows, indent=1))
+        plot_adaptation(rows, out / "adapt.png")
+    say(f"wrote {out / 'adapt.json'} and {out / 'adapt.png'}")
+
+
+@app.command()
 def optimum(
     space: Annotated[str, opt("full, stable or reduced.")] = "reduced",
     reward: RewardOption = "fuzzy",

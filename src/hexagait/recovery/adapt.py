@@ -1,0 +1,375 @@
+"""Adaptation after a leg fails: diagnose on an onboard model, plan there, walk the plan.
+
+One damaged robot (a single simulator instance, as a real robot is one) runs
+with physics its onboard model does not know: friction, body mass and servo
+strength each drawn uniformly in 0.7 to 1.3 of nominal (``UNKNOWN_SPAN``).
+
+What the robot assumes, and nothing more:
+
+- its onboard model is itself as built: geometry, servos, nominal physics;
+- at most one leg is broken, in one of the ways ``hypotheses`` lists:
+  missing, stuck in a leg state (lifted, front or back) or weak (a fifth of
+  its torque);
+- it may run the onboard model as often as it likes: that is compute, not
+  robot time.
+
+Robot time (transitions) is spent on the damaged robot only:
+
+1. **Diagnosis.** It walks the healthy run's greedy gait from s0 and, after
+   each transition, replays the same commands on the onboard model under
+   every hypothesis. The belief is the hypothesis that reproduces the most
+   sensed states so far (ties: the smaller error in forward progress).
+2. **Planning.** The search (``hexagait.analysis.optimum``) runs on the
+   onboard model with the believed fault. Its most rewarded cycle whose walk
+   agrees with its prediction is the plan. No robot time is spent; it takes
+   about half a minute of compute here.
+3. **Walking.** The robot commands the plan's states until the budget is
+   spent.
+
+The robot does not Q-learn on the damaged body here. The run's knowledge
+enters through the diagnosis walk (its gait) and the plan replaces it.
+Beside this, :func:`from_scratch` learns on one robot with the same budget.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+import math
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexagait.analysis.optimum import (
+    Found,
+    SearchQuery,
+    healthy_tripod,
+    refined_best,
+    transition_graph,
+)
+from hexagait.atomic import atomic_write_text
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import scripted_policy
+from hexagait.learning.agent import greedy_policy
+from hexagait.learning.config import TrainConfig
+from hexagait.learning.rundir import RunDir
+from hexagait.learning.trainer import Trainer
+from hexagait.robot.legs import LEGS
+from hexagait.scenario import Physics, Scenario
+from hexagait.sim.config import SimConfig
+from hexagait.sim.simulator import TransitionSimulator
+from hexagait.states import state_string
+
+UNKNOWN_SPAN = (0.7, 1.3)
+"""The damaged robot's friction, mass and servo strength, as shares of nominal."""
+DIAGNOSIS_TRANSITIONS = 12
+"""Transitions of the healthy gait the diagnosis watches."""
+SPEED_WINDOW = 40
+"""Transitions over which the walking speed is measured."""
+
+
+def unknown_physics(seed: int) -> Physics:
+    """The damaged robot's physics, unknown to its onboard model (drawn from ``seed``)."""
+    rng = np.random.Generator(np.random.Philox(key=seed, counter=[0, 0, 0, 7]))
+    low, high = UNKNOWN_SPAN
+    return Physics(
+        friction=float(rng.uniform(low, high)),
+        mass=float(rng.uniform(low, high)),
+        strength=float(rng.uniform(low, high)),
+    )
+
+
+def hypotheses() -> list[Scenario]:
+    """What the robot considers: healthy, or one leg missing, stuck (L, F, B) or weak."""
+    kinds = ("missing", "stuck:L", "stuck:F", "stuck:B", "weak")
+    return [Scenario(), *(Scenario.build([f"{leg}:{kind}"]) for leg in LEGS for kind in kinds)]
+
+
+def _label(scenario: Scenario) -> str:
+    return " ".join(scenario.fault_strings) or "healthy"
+
+
+@dataclass(frozen=True)
+class Step:
+    """One transition of the damaged robot."""
+
+    transition: int
+    phase: str
+    """``diagnose`` or ``walk``."""
+    belief: str
+    agreement: float
+    """Share of the sensed states so far the belief reproduces."""
+    commanded: str
+    sensed: str
+    x: float
+    y: float
+    yaw_deg: float
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """How one damaged robot went from its fault to walking again."""
+
+    fault: str
+    physics: str
+    seed: int
+    budget: int
+    believed: str
+    indistinguishable: tuple[str, ...]
+    """Other hypotheses that reproduce the sensed states as well as the belief."""
+    plan: tuple[str, ...]
+    plan_predicted_m_s: float
+    plan_agrees: bool
+    steps: tuple[Step, ...]
+    transition_s: float
+    healthy_tripod_m_s: float
+
+    def speed_m_s(self, end: int | None = None, window: int = SPEED_WINDOW) -> float:
+        """Speed along +x over the ``window`` transitions before ``end`` (default: the last)."""
+        end = len(self.steps) if end is None else end
+        begin = max(0, end - window)
+        x0 = 0.0 if begin == 0 else self.steps[begin - 1].x
+        return (self.steps[end - 1].x - x0) / ((end - begin) * self.transition_s)
+
+    def speeds(self, window: int = SPEED_WINDOW) -> tuple[np.ndarray, np.ndarray]:
+        """Transitions after the fault and the speed over the window before each."""
+        ends = np.arange(1, len(self.steps) + 1)
+        return ends, np.array([self.speed_m_s(int(e), window) for e in ends])
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain values for JSON."""
+        return {
+            **{k: v for k, v in dataclasses.asdict(self).items() if k != "steps"},
+            "final_speed_m_s": self.speed_m_s(),
+            "final_of_healthy_tripod": self.speed_m_s() / self.healthy_tripod_m_s,
+            "steps": [dataclasses.asdict(step) for step in self.steps],
+        }
+
+
+def _replay(
+    scenario: Scenario, commanded: list[int], config: SimConfig
+) -> tuple[list[int], list[float]]:
+    """Sensed states and forward progress of ``commanded`` from s0 on the onboard model."""
+    simulator = TransitionSimulator(1, config, scenario)
+    sensed, forward = [], []
+    try:
+        for action in commanded:
+            m = simulator.step(np.array([action]))
+            sensed.append(int(m.sensed_state[0]))
+            forward.append(float(m.forward[0]))
+    finally:
+        simulator.close()
+    return sensed, forward
+
+
+def diagnose(
+    commanded: list[int], sensed: list[int], forward_m: list[float], config: SimConfig
+) -> list[tuple[str, float, Scenario, tuple[str, ...]]]:
+    """The belief after each transition: (label, agreement, scenario, the other hypotheses
+    that reproduce as many sensed states)."""
+    replays = {h: _replay(h, commanded, config) for h in hypotheses()}
+    beliefs = []
+    for t in range(1, len(commanded) + 1):
+
+        def score(h: Scenario, t: int = t) -> tuple[float, float]:
+            model_sensed, model_forward = replays[h]
+            same = np.mean(np.array(model_sensed[:t]) == np.array(sensed[:t]))
+            error = float(np.abs(np.array(model_forward[:t]) - np.array(forward_m[:t])).sum())
+            return float(same), -error
+
+        best = max(replays, key=score)
+        tied = tuple(_label(h) for h in replays if h != best and score(h)[0] == score(best)[0])
+        beliefs.append((_label(best), score(best)[0], best, tied))
+    return beliefs
+
+
+@functools.cache
+def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> Found | None:
+    """The onboard model's most rewarded cycle whose walk agrees (cached: the model is
+    nominal, so every robot with the same belief gets the same plan)."""
+    query = SearchQuery(space=space, reward=reward, scenario=onboard, repeats=5)
+    graph = transition_graph(query.space, query.reward, onboard, config)
+    return refined_best(graph, query, "reward", config)
+
+
+def adapt(
+    run_dir: str | Path,
+    fault: str,
+    budget: int = 300,
+    seed: int = 0,
+    diagnosis: int = DIAGNOSIS_TRANSITIONS,
+) -> Adaptation:
+    """A healthy run's robot losing ``fault`` (``LEG:KIND``): diagnose, plan, walk."""
+    if budget <= diagnosis:
+        raise ValueError(f"the budget ({budget}) must exceed the diagnosis ({diagnosis})")
+    agent, config = RunDir(run_dir).load_agent()
+    physics = unknown_physics(seed)
+    damaged = dataclasses.replace(
+        Scenario.build([fault], geometry=config.scenario.geometry), physics=physics
+    )
+    robot = HexapodGaitEnv(config.reward, config.sim, damaged)
+    steps: list[Step] = []
+    commanded: list[int] = []
+    sensed: list[int] = []
+    forward: list[float] = []
+    try:
+        state = int(robot.reset(options={"state": 0})[0])
+        gait = greedy_policy(agent, config.seed)
+        for t in range(diagnosis):  # 1. the healthy gait, watched
+            action = gait(state)
+            state, _, _, _, info = robot.step(action)
+            state = int(state)
+            commanded.append(action)
+            sensed.append(state)
+            forward.append(float(info["forward"]))
+            steps.append(_step(t, "diagnose", "?", 0.0, action, state, info))
+        beliefs = diagnose(commanded, sensed, forward, config.sim)
+        steps = [
+            dataclasses.replace(step, belief=belief, agreement=agreement)
+            for step, (belief, agreement, _, _) in zip(steps, beliefs, strict=True)
+        ]
+        believed, _, onboard, tied = beliefs[-1]
+        # 2. A plan on the onboard model, in the run's own space and reward.
+        found = _plan(onboard, config.space, config.reward, config.sim)
+        if found is None:
+            raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
+        cycle = found.cycle
+        plan = scripted_policy([*cycle.states[1:], cycle.states[0]], prefix=(cycle.states[0],))
+        for t in range(diagnosis, budget):  # 3. the plan, walked
+            action = plan(state)
+            state, _, _, _, info = robot.step(action)
+            state = int(state)
+            steps.append(_step(t, "walk", believed, beliefs[-1][1], action, state, info))
+    finally:
+        robot.close()
+    return Adaptation(
+        fault=fault,
+        physics=str(physics),
+        seed=seed,
+        budget=budget,
+        believed=believed,
+        indistinguishable=tied,
+        plan=tuple(state_string(s) for s in cycle.states),
+        plan_predicted_m_s=cycle.speed_m_s,
+        plan_agrees=found.agrees,
+        steps=tuple(steps),
+        transition_s=config.sim.transition_s,
+        healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
+    )
+
+
+def _step(
+    t: int, phase: str, belief: str, agreement: float, action: int, state: int, info: dict
+) -> Step:
+    return Step(
+        transition=t + 1,
+        phase=phase,
+        belief=belief,
+        agreement=agreement,
+        commanded=state_string(action),
+        sensed=state_string(state),
+        x=float(info["x"]),
+        y=float(info["y"]),
+        yaw_deg=float(info["yaw_deg"]),
+    )
+
+
+def from_scratch(
+    fault: str, budget: int = 300, seed: int = 0, every: int = 50
+) -> list[tuple[int, float]]:
+    """The default preset learning from scratch on one damaged robot (the same unknown
+    physics) for ``budget`` transitions: its greedy gait's speed every ``every``."""
+    config = TrainConfig.resolve(
+        "default",
+        faults=[fault],
+        seed=seed,
+        iterations=budget,
+        robots=1,
+        eval_every=every,
+        checkpoint_every=every * math.ceil(budget / every),
+        stop_on_convergence=False,
+    )
+    damaged = config.scenario.with_physics(unknown_physics(seed))
+    config = dataclasses.replace(config, scenario=damaged)
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = Trainer.create(config, Path(tmp) / "scratch")
+        trainer.run()
+        trainer.env.close()
+        metrics = trainer.run_dir.read_metrics(("iteration", "greedy_speed_m_s"))
+    return [
+        (int(t), float(v))
+        for t, v in zip(metrics["iteration"], metrics["greedy_speed_m_s"], strict=True)
+    ]
+
+
+def save_adaptation(
+    adaptation: Adaptation, scratch: list[tuple[int, float]], path: str | Path
+) -> Path:
+    """The adaptation and the from-scratch curve as JSON (written atomically)."""
+    data = adaptation.as_dict() | {
+        "from_scratch": [{"transitions": t, "speed_m_s": v} for t, v in scratch]
+    }
+    return atomic_write_text(path, json.dumps(data, indent=1))
+
+
+def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> list[str]:
+    """The adaptation in lines a person reads."""
+    a = adaptation
+    first_right = next(
+        (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == a.fault), None
+    )
+    return [
+        f"{a.fault} under unknown physics {a.physics}: believed {a.believed} after "
+        f"{sum(s.phase == 'diagnose' for s in a.steps)} transitions"
+        + ("" if first_right is None else f" (first at transition {first_right})")
+        + (f"; as likely: {', '.join(a.indistinguishable)}" if a.indistinguishable else ""),
+        f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s "
+        f"({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard walk)",
+        f"walking after {a.budget} transitions: {a.speed_m_s():.4f} m/s over the last "
+        f"{SPEED_WINDOW} = {a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod",
+        "from scratch on one robot, same budget: "
+        + ", ".join(f"{v:.4f} m/s at {t}" for t, v in scratch),
+    ]
+
+
+def adaptation_study(
+    run_dir: str | Path,
+    faults: list[str],
+    seeds: list[int],
+    budget: int = 300,
+    out: str | Path | None = None,
+    on_result: Callable[[Adaptation, list[tuple[int, float]]], None] | None = None,
+) -> list[dict[str, Any]]:
+    """:func:`adapt` and :func:`from_scratch` for every fault and seed; with ``out``, each
+    pair written to ``out/<fault>-seed<N>.json``. Returns one row a pair."""
+    rows = []
+    for fault in faults:
+        for seed in seeds:
+            adaptation = adapt(run_dir, fault, budget, seed)
+            scratch = from_scratch(fault, budget, seed)
+            if out is not None:
+                name = f"{fault.replace(':', '-')}-seed{seed}.json"
+                save_adaptation(adaptation, scratch, Path(out) / name)
+            if on_result is not None:
+                on_result(adaptation, scratch)
+            _, speeds = adaptation.speeds()
+            rows.append(
+                {
+                    "fault": fault,
+                    "seed": seed,
+                    "physics": adaptation.physics,
+                    "believed": adaptation.believed,
+                    "indistinguishable": list(adaptation.indistinguishable),
+                    "plan": ">".join(adaptation.plan),
+                    "final_speed_m_s": adaptation.speed_m_s(),
+                    "healthy_tripod_m_s": adaptation.healthy_tripod_m_s,
+                    "speeds_m_s": speeds.tolist(),
+                    "scratch": [[t, v] for t, v in scratch],
+                }
+            )
+    return rows
