@@ -1,0 +1,65 @@
+"""Adaptation after a leg fails: diagnosis on the onboard model, a plan, a walk; seeded."""
+
+import numpy as np
+import pytest
+
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.learning.config import preset_config
+from hexagait.learning.trainer import Trainer
+from hexagait.recovery import adapt as ad
+from hexagait.scenario import Scenario
+from hexagait.sim.config import SimConfig
+
+TRIPOD = cycle_states(GAITS["tripod"])
+
+
+@pytest.fixture(scope="module")
+def tripod_run(tmp_path_factory):
+    """A run whose greedy policy is the tripod from s0, built without training."""
+    run = tmp_path_factory.mktemp("adapt") / "run"
+    trainer = Trainer.create(preset_config("default", robots=2, iterations=2), run)
+    q = np.where(trainer.agent.mask, 0.0, -np.inf)
+    before = [0, TRIPOD[-1], *TRIPOD[:-1]]
+    for state, action in zip(before, [TRIPOD[-1], *TRIPOD], strict=True):
+        q[state, action] = 1.0
+    trainer.agent.q = q
+    trainer.checkpoint()
+    trainer.release()
+    return run
+
+
+def test_the_unknown_physics_is_seeded_and_within_its_span():
+    drawn = [ad.unknown_physics(seed) for seed in range(20)]
+    assert ad.unknown_physics(3) == drawn[3]
+    for physics in drawn:
+        for value in (physics.friction, physics.mass, physics.strength):
+            assert ad.UNKNOWN_SPAN[0] <= value <= ad.UNKNOWN_SPAN[1]
+    assert len({p.friction for p in drawn}) == 20
+
+
+def test_the_diagnosis_names_the_broken_leg_under_unknown_physics():
+    config = SimConfig()
+    commanded = [TRIPOD[-1], *TRIPOD, *TRIPOD][:9]
+    damaged = Scenario.build(["R1:missing"]).with_physics(ad.unknown_physics(1))
+    sensed, forward = ad._replay(damaged, commanded, config)
+    belief, agreement, onboard, _ = ad.diagnose(commanded, sensed, forward, config)[-1]
+    assert onboard.faults[0].leg == "R1"
+    assert belief in ("R1:missing", "R1:stuck:L") and agreement > 0.8
+    healthy_sensed, healthy_forward = ad._replay(Scenario(), commanded, config)
+    assert ad.diagnose(commanded, healthy_sensed, healthy_forward, config)[-1][0] == "healthy"
+    assert len(ad.hypotheses()) == 1 + 6 * 5
+
+
+def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(tripod_run):
+    first = ad.adapt(tripod_run, "L2:missing", budget=60, seed=0)
+    again = ad.adapt(tripod_run, "L2:missing", budget=60, seed=0)
+    assert first.steps == again.steps and first.plan == again.plan
+    assert first.believed in ("L2:missing", "L2:stuck:L")
+    assert [s.phase for s in first.steps].count("diagnose") == ad.DIAGNOSIS_TRANSITIONS
+    assert len(first.steps) == 60
+    # Walking the plan, the robot moves on: over its last 40 transitions at least a
+    # quarter of the healthy tripod's speed (the plan is the five-legged gait, 0.39).
+    assert first.speed_m_s() > 0.25 * first.healthy_tripod_m_s
+    assert all(s.sensed[1] == "L" for s in first.steps[-20:])  # L2 never carries
+    with pytest.raises(ValueError, match="must exceed the diagnosis"):
+        ad.adapt(tripod_run, "L2:missing", budget=10)
