@@ -486,7 +486,8 @@ def adapt(
             seed_list = [int(s) for s in seeds.split(",") if s.strip()]
         except ValueError:
             raise ValueError(f"seeds takes integers separated by commas, got {seeds!r}") from None
-        Scenario.build(fault)  # every fault checked before anything runs
+        for one in fault:  # every fault checked before anything runs
+            Scenario.build([one])
         out.mkdir(parents=True, exist_ok=True)
         rows = adaptation_study(
             run,
