@@ -302,3 +302,13 @@ def test_follow_plays_a_path_back_at_servo_speed(tmp_path):
     assert "goal reached" in result.output
     # At the paper's 0.4 s a transition the tripod takes 4 s for 0.3 m.
     assert json.loads((out / "path.json").read_text())["duration_s"] < 3.0
+
+
+def test_adapt_refuses_bad_faults_and_seeds_in_one_sentence(tmp_path):
+    for args, words in (
+        (["--fault", "L9:missing"], "unknown leg 'L9'"),
+        (["--fault", "L1:missing", "--seeds", "x"], "seeds takes integers"),
+    ):
+        result = runner.invoke(app, ["adapt", str(tmp_path), *args, "--out", str(tmp_path)])
+        assert result.exit_code == 2 and words in result.output
+        assert "Traceback" not in result.output
