@@ -24,7 +24,11 @@ Robot time (transitions) is spent on the damaged robot only:
    agrees with its prediction is the plan. No robot time is spent; it takes
    about half a minute of compute here.
 3. **Walking.** The robot commands the plan's states until the budget is
-   spent.
+   spent. Every cycle from the second on it checks the plan: when the last
+   two cycles walked less than half the speed the plan predicted, it drops
+   its belief, ranks the other hypotheses again on every transition so far
+   (all commands replayed on the onboard model), and plans anew (at most
+   ``MAX_REVISIONS`` times).
 
 The robot does not Q-learn on the damaged body here. The run's knowledge
 enters through the diagnosis walk (its gait) and the plan replaces it.
@@ -47,6 +51,7 @@ import numpy as np
 
 from hexagait.analysis.optimum import (
     Found,
+    OptimalCycle,
     SearchQuery,
     healthy_tripod,
     refined_best,
@@ -71,6 +76,10 @@ DIAGNOSIS_TRANSITIONS = 12
 """Transitions of the healthy gait the diagnosis watches."""
 SPEED_WINDOW = 40
 """Transitions over which the walking speed is measured."""
+REVISE_BELOW = 0.5
+"""A plan walking less than this share of its predicted speed drops the belief behind it."""
+MAX_REVISIONS = 3
+"""Beliefs the robot may drop."""
 
 
 def unknown_physics(seed: int) -> Physics:
@@ -121,6 +130,8 @@ class Adaptation:
     budget: int
     believed: str
     indistinguishable: tuple[str, ...]
+    rejected: tuple[str, ...]
+    """Beliefs dropped because their plan walked too slowly, in order."""
     """Other hypotheses that reproduce the sensed states as well as the belief."""
     plan: tuple[str, ...]
     plan_predicted_m_s: float
@@ -168,11 +179,15 @@ def _replay(
 
 
 def diagnose(
-    commanded: list[int], sensed: list[int], forward_m: list[float], config: SimConfig
+    commanded: list[int],
+    sensed: list[int],
+    forward_m: list[float],
+    config: SimConfig,
+    exclude: frozenset[str] = frozenset(),
 ) -> list[tuple[str, float, Scenario, tuple[str, ...]]]:
     """The belief after each transition: (label, agreement, scenario, the other hypotheses
-    that reproduce as many sensed states)."""
-    replays = {h: _replay(h, commanded, config) for h in hypotheses()}
+    that reproduce as many sensed states); hypotheses in ``exclude`` are not considered."""
+    replays = {h: _replay(h, commanded, config) for h in hypotheses() if _label(h) not in exclude}
     beliefs = []
     for t in range(1, len(commanded) + 1):
 
@@ -239,12 +254,32 @@ def adapt(
         if found is None:
             raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
         cycle = found.cycle
-        plan = scripted_policy([*cycle.states[1:], cycle.states[0]], prefix=(cycle.states[0],))
-        for t in range(diagnosis, budget):  # 3. the plan, walked
+        plan = _policy(cycle)
+        agreement, started, rejected = beliefs[-1][1], diagnosis, []
+        for t in range(diagnosis, budget):  # 3. the plan, walked and checked
             action = plan(state)
             state, _, _, _, info = robot.step(action)
             state = int(state)
-            steps.append(_step(t, "walk", believed, beliefs[-1][1], action, state, info))
+            commanded.append(action)
+            sensed.append(state)
+            forward.append(float(info["forward"]))
+            steps.append(_step(t, "walk", believed, agreement, action, state, info))
+            walked = t + 1 - started
+            span = 2 * len(cycle.states)
+            if (
+                walked >= span + 1
+                and walked % len(cycle.states) == 1
+                and len(rejected) < MAX_REVISIONS
+                and _speed(steps, span, config.sim.transition_s) < REVISE_BELOW * cycle.speed_m_s
+            ):
+                rejected.append(believed)
+                believed, agreement, onboard, tied = diagnose(
+                    commanded, sensed, forward, config.sim, frozenset(rejected)
+                )[-1]
+                found = _plan(onboard, config.space, config.reward, config.sim)
+                if found is None:
+                    raise ValueError(f"the onboard model with {believed} has no safe gait")
+                cycle, plan, started = found.cycle, _policy(found.cycle), t + 1
     finally:
         robot.close()
     return Adaptation(
@@ -254,6 +289,7 @@ def adapt(
         budget=budget,
         believed=believed,
         indistinguishable=tied,
+        rejected=tuple(rejected),
         plan=tuple(state_string(s) for s in cycle.states),
         plan_predicted_m_s=cycle.speed_m_s,
         plan_agrees=found.agrees,
@@ -261,6 +297,16 @@ def adapt(
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
     )
+
+
+def _policy(cycle: OptimalCycle) -> Callable[[int], int]:
+    """The cycle's states commanded in turn, from its first."""
+    return scripted_policy([*cycle.states[1:], cycle.states[0]], prefix=(cycle.states[0],))
+
+
+def _speed(steps: list[Step], span: int, transition_s: float) -> float:
+    """Speed along +x over the last ``span`` steps."""
+    return (steps[-1].x - steps[-1 - span].x) / (span * transition_s)
 
 
 def _step(
@@ -323,11 +369,18 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
     first_right = next(
         (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == a.fault), None
     )
+    diagnosed = next(s.belief for s in reversed(a.steps) if s.phase == "diagnose")
     return [
-        f"{a.fault} under unknown physics {a.physics}: believed {a.believed} after "
+        f"{a.fault} under unknown physics {a.physics}: diagnosed {diagnosed} after "
         f"{sum(s.phase == 'diagnose' for s in a.steps)} transitions"
         + ("" if first_right is None else f" (first at transition {first_right})")
-        + (f"; as likely: {', '.join(a.indistinguishable)}" if a.indistinguishable else ""),
+        + (f", as likely: {', '.join(a.indistinguishable)}" if a.indistinguishable else "")
+        + (
+            f"; dropped {', '.join(a.rejected)} (its plan walked too slowly), walking on "
+            f"{a.believed}"
+            if a.rejected
+            else ""
+        ),
         f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s "
         f"({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard walk)",
         f"walking after {a.budget} transitions: {a.speed_m_s():.4f} m/s over the last "
