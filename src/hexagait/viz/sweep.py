@@ -38,4 +38,5 @@ def plot_sweep(rows: list[dict[str, object]], path: str | Path) -> Path:
     axes[0].axhline(1.0, color="tab:orange", linestyle="--", linewidth=1)
     seeds = max((len(g) for g in groups.values()), default=0)
     figure.suptitle(f"Sweep: mean over up to {seeds} seeds, whiskers min to max")
+    figure.subplots_adjust(wspace=0.4, bottom=0.3)
     return save_figure(figure, path)
