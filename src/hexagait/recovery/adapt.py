@@ -237,11 +237,7 @@ def adapt(
         gait = greedy_policy(agent, config.seed)
         for t in range(diagnosis):  # 1. the healthy gait, watched
             action = gait(state)
-            state, _, _, _, info = robot.step(action)
-            state = int(state)
-            commanded.append(action)
-            sensed.append(state)
-            forward.append(float(info["forward"]))
+            state, info = _act(robot, action, commanded, sensed, forward)
             steps.append(_step(t, "diagnose", "?", 0.0, action, state, info))
         beliefs = diagnose(commanded, sensed, forward, config.sim)
         steps = [
@@ -258,11 +254,7 @@ def adapt(
         agreement, started, rejected = beliefs[-1][1], diagnosis, []
         for t in range(diagnosis, budget):  # 3. the plan, walked and checked
             action = plan(state)
-            state, _, _, _, info = robot.step(action)
-            state = int(state)
-            commanded.append(action)
-            sensed.append(state)
-            forward.append(float(info["forward"]))
+            state, info = _act(robot, action, commanded, sensed, forward)
             steps.append(_step(t, "walk", believed, agreement, action, state, info))
             walked = t + 1 - started
             span = 2 * len(cycle.states)
@@ -297,6 +289,21 @@ def adapt(
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
     )
+
+
+def _act(
+    robot: HexapodGaitEnv,
+    action: int,
+    commanded: list[int],
+    sensed: list[int],
+    forward: list[float],
+) -> tuple[int, dict[str, Any]]:
+    """One transition of the damaged robot, its command and outcome kept for the diagnosis."""
+    observation, _, _, _, info = robot.step(action)
+    commanded.append(action)
+    sensed.append(int(observation))
+    forward.append(float(info["forward"]))
+    return int(observation), info
 
 
 def _policy(cycle: OptimalCycle) -> Callable[[int], int]:
