@@ -391,7 +391,7 @@ class HexapodGaitVectorEnv(VectorEnv):
             else (self.episode_steps >= self.max_episode_steps) & ~terminated
         )
         values = {f: getattr(m, f) for f in m.__dataclass_fields__} | parts
-        values["command_twist"] = np.array([_twist(c) for c in self.simulator.command_of])
+        values["command_twist"] = self.simulator.command_twists
         info = _with_masks(values, np.ones(self.num_envs, dtype=bool))
         observations = m.sensed_state.copy()
         done = terminated | truncated

@@ -166,6 +166,7 @@ class TransitionSimulator:
         self.command_of: list[WalkCommand] = [scenario.command] * n_robots
         self._footing_of: list[WalkCommand] = [scenario.command] * n_robots
         self._uniform = True
+        self._twists: np.ndarray | None = None
         self._nstate = mujoco.mj_stateSize(self.model, _FULL)
         self._threads = config.thread_count(n_robots)
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
@@ -237,6 +238,16 @@ class TransitionSimulator:
             if standing:
                 self._footing_of[robot] = command
         self._update_uniform()
+        self._twists = None  # computed again when asked for
+
+    @property
+    def command_twists(self) -> np.ndarray:
+        """Each robot's walking command as ``(vx, vy, yaw)``, shape (N, 3), read-only."""
+        if self._twists is None:
+            twists = np.array([[c.vx, c.vy, c.yaw] for c in self.command_of])
+            twists.setflags(write=False)
+            self._twists = twists
+        return self._twists
 
     def _update_uniform(self) -> None:
         """Whether every robot walks the scenario's command on its footholds (the fast path)."""
