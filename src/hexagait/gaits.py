@@ -37,6 +37,12 @@ def cycle_states(gait: tuple[str, ...], reverse: bool = False) -> list[int]:
     return states
 
 
+def cycle_actions(visited: Sequence[int]) -> list[int]:
+    """A walked cycle (its states in visiting order, the first where it starts) as the
+    actions that command it, ending where it starts (as :func:`cycle_states` gives them)."""
+    return [*visited[1:], visited[0]]
+
+
 def strokes_per_cycle(states: Sequence[int]) -> int:
     """Transitions of a cycle of state indices (ending where it starts, as
     :func:`cycle_states` gives them) in which some foot on the ground moves FRONT -> BACK."""

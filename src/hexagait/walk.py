@@ -288,7 +288,7 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
         summary=summary,
         body_lengths_per_cycle=summary.distance_m / cycles / env.scenario.geometry.body_length_m,
         # A reversed cycle's strokes are the forward cycle's, run backwards.
-        stride_efficiency=stride_efficiency(walk, cycle_states(GAITS[name])),
+        stride_efficiency=stride_efficiency(walk, cycle_states(GAITS[name]), summary.distance_m),
     )
 
 
@@ -297,11 +297,11 @@ def share_text(value: float | None) -> str:
     return "-" if value is None else f"{value:.3f}"
 
 
-def stride_efficiency(walk: Walk, cycle: Sequence[int]) -> float | None:
-    """Distance along the command over the strokes a walk of ``cycle`` (state indices,
-    ending where it starts) commands: 1.0 when every stroke carries the body its length;
-    None for a cycle without a stroke."""
+def stride_efficiency(walk: Walk, cycle: Sequence[int], distance_m: float) -> float | None:
+    """The walk's ``distance_m`` along the command (its summary's) over the strokes a walk
+    of ``cycle`` (state indices, ending where it starts) commands: 1.0 when every stroke
+    carries the body its length; None for a cycle without a stroke."""
     geometry = walk.geometry
     stroke_m = stroke_scale(geometry, walk.command) * geometry.stroke_m
     strokes = walk.transitions / len(cycle) * strokes_per_cycle(cycle)
-    return summarize(walk).distance_m / (strokes * stroke_m) if strokes else None
+    return distance_m / (strokes * stroke_m) if strokes else None

@@ -17,7 +17,7 @@ import numpy as np
 
 from hexagait.analysis.gait import analyse_cycle, foot_slip, stride
 from hexagait.env import HexapodGaitEnv
-from hexagait.gaits import GAITS, cycle_states, scripted_policy, tripod_from_s0
+from hexagait.gaits import GAITS, cycle_actions, cycle_states, scripted_policy, tripod_from_s0
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
@@ -86,7 +86,7 @@ def play_cycle(
     walk = walk_policy(env, scripted_policy(actions), transitions, start_state=actions[-1])
     env.close()
     entry = describe_walk(walk, scenario.geometry.body_length_m)
-    entry["stride_efficiency"] = stride_efficiency(walk, actions)
+    entry["stride_efficiency"] = stride_efficiency(walk, actions, float(entry["distance_m"]))
     return entry
 
 
@@ -95,7 +95,7 @@ def evaluate_playback(
 ) -> dict[str, Any]:
     """The learned cycle and the healthy robot's tripod played back at servo speed."""
     timed = playback.config(config.scenario, config.sim)
-    learned = play_cycle([*cycle[1:], cycle[0]], config, playback, transitions)
+    learned = play_cycle(cycle_actions(cycle), config, playback, transitions)
     tripod = play_cycle(
         cycle_states(GAITS["tripod"]), config, playback, transitions, config.scenario.healthy()
     )

@@ -59,7 +59,7 @@ from hexagait.analysis.optimum import (
 )
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
-from hexagait.gaits import scripted_policy
+from hexagait.gaits import cycle_actions, scripted_policy
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
@@ -308,7 +308,7 @@ def _act(
 
 def _policy(cycle: OptimalCycle) -> Callable[[int], int]:
     """The cycle's states commanded in turn, from its first."""
-    return scripted_policy([*cycle.states[1:], cycle.states[0]], prefix=(cycle.states[0],))
+    return scripted_policy(cycle_actions(cycle.states), prefix=(cycle.states[0],))
 
 
 def _speed(steps: list[Step], span: int, transition_s: float) -> float:

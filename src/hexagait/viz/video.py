@@ -10,7 +10,7 @@ from PIL import Image, ImageDraw
 
 from hexagait.atomic import atomic_write
 from hexagait.env import HexapodGaitEnv
-from hexagait.gaits import scripted_policy
+from hexagait.gaits import cycle_actions, scripted_policy
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.rundir import RunDir
 from hexagait.sim.playback import Playback
@@ -140,7 +140,7 @@ def render_run(
         cycle = [parse_state(s) for s in run.load_evaluation()["learned"]["cycle"]]
         if not cycle:
             raise ValueError(f"{run_dir}: the learned policy settles into no cycle to play back")
-        actions = [*cycle[1:], cycle[0]]
+        actions = cycle_actions(cycle)
         env = HexapodGaitEnv(
             config.reward,
             playback.config(config.scenario, config.sim),
