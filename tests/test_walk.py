@@ -35,3 +35,23 @@ def test_one_summary_serves_the_scripted_gaits_too():
     assert np.isclose(
         walked.stride_efficiency, again.distance_m / (4 * env.scenario.geometry.stroke_m)
     )
+
+
+def test_cost_of_transport_is_the_positive_work_per_weight_and_distance():
+    from hexagait.scenario import Physics, Scenario
+    from hexagait.walk import GRAVITY_M_S2, cost_of_transport
+
+    env = HexapodGaitEnv()
+    walk = walk_policy(env, scripted_policy(TRIPOD), 8, TRIPOD[-1])
+    summary = summarize(walk)
+    assert summary.positive_work_j == walk.positive_work_j.sum() > 0.0
+    assert summary.positive_work_j >= summary.actuator_work_j > 0.0
+    assert summary.friction_work_j == walk.friction_work_j.sum() > 0.0
+    weight_n = env.scenario.geometry.total_mass_kg * GRAVITY_M_S2
+    assert np.isclose(summary.cost_of_transport, summary.positive_work_j / weight_n / walk.x[-1])
+    held = summarize(walk_policy(env, scripted_policy([TRIPOD[-1]]), 2, TRIPOD[-1]))
+    assert held.cost_of_transport is None  # it went nowhere
+    assert cost_of_transport(10.0, 2.0, 0.005) is None
+    payload = Scenario().with_physics(Physics(mass=1.5))
+    geometry = env.scenario.geometry
+    assert payload.total_mass_kg == geometry.total_mass_kg + 0.5 * geometry.body_mass_kg

@@ -343,6 +343,12 @@ class Scenario:
         same_faults = mirrored == {(f.leg, f.kind, f.fraction, f.state) for f in self.faults}
         return same_faults and self.command.mirrored() == self.command
 
+    @property
+    def total_mass_kg(self) -> float:
+        """The robot's mass with its physics variation (a payload scales the body's)."""
+        g = self.geometry
+        return g.total_mass_kg + g.body_mass_kg * (self.physics.mass - 1.0)
+
     def healthy(self) -> Scenario:
         """The same robot and world with no broken leg."""
         return dataclasses.replace(self, faults=())

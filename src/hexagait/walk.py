@@ -9,7 +9,7 @@ walk is summarised, and written to JSON, by :class:`WalkSummary`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -21,6 +21,9 @@ from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import stroke_scale
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.states import state_string
+
+GRAVITY_M_S2 = 9.81
+"""Standard gravity: MuJoCo's default, which the scene keeps."""
 
 Policy = Callable[[int], int]
 """A policy maps the sensed state to the commanded one."""
@@ -36,6 +39,9 @@ _MEASURED = (
     "fallen",
     "unstable",
     "foot_slip_m",
+    "actuator_work_j",
+    "positive_work_j",
+    "friction_work_j",
 )
 """``info`` keys a walk keeps from each transition."""
 
@@ -75,9 +81,14 @@ class Walk:
     unstable: np.ndarray
     foot_slip_m: np.ndarray
     """Per transition and leg (T, 6): ground distance moved while loaded."""
+    actuator_work_j: np.ndarray
+    positive_work_j: np.ndarray
+    friction_work_j: np.ndarray
+    """Per transition: the servos' net and positive work, and the feet's friction losses."""
     transition_s: float
     command: WalkCommand = FORWARD
     geometry: HexapodGeometry = DEFAULT_GEOMETRY
+    mass_kg: float = DEFAULT_GEOMETRY.total_mass_kg
 
     @property
     def transitions(self) -> int:
@@ -142,6 +153,7 @@ def walk_policy(
         transition_s=env.config.transition_s,
         command=env.scenario.command,
         geometry=env.scenario.geometry,
+        mass_kg=env.scenario.total_mass_kg,
     )
 
 
@@ -201,6 +213,15 @@ class WalkSummary:
     body_contacts_after_standing: int
     sensed_mismatches: int
     cycle: tuple[int, ...]
+    positive_work_j: float
+    """What the servos put in over the walk, joint by joint (braking not given back)."""
+    actuator_work_j: float
+    """Their net work."""
+    friction_work_j: float
+    """Lost to sliding at the feet."""
+    cost_of_transport: float | None
+    """Positive work / (m g distance): dimensionless, comparable across robots and
+    speeds; None where the walk went nowhere (under 1 cm along its command)."""
 
     def as_dict(self) -> dict[str, object]:
         """Plain values for JSON, the cycle as leg letters."""
@@ -215,9 +236,10 @@ def summarize(walk: Walk) -> WalkSummary:
     along_m, across_m = walk.along_across_m()
     duration_s = walk.transitions * walk.transition_s
     yaw_rate = walk.yaw_rate_deg_s()
+    distance_m = float(np.sum(walk.progress)) if walk.command.yaw else along_m
     return WalkSummary(
         transitions=walk.transitions,
-        distance_m=float(np.sum(walk.progress)) if walk.command.yaw else along_m,
+        distance_m=distance_m,
         speed_m_s=walk.speed_m_s(),
         # A turning command's heading change runs past 180 degrees: unwrapped.
         heading_drift_deg=(
@@ -234,7 +256,30 @@ def summarize(walk: Walk) -> WalkSummary:
         body_contacts_after_standing=int(after.sum()),
         sensed_mismatches=int((walk.sensed != walk.commanded).sum()),
         cycle=gait_cycle(walk.sensed, walk.start),
+        **walk_energy(walk, distance_m),
     )
+
+
+MIN_TRANSPORT_M = 0.01
+"""Distance under which a walk has no cost of transport (it went nowhere)."""
+
+
+def cost_of_transport(work_j: float, mass_kg: float, distance_m: float) -> float | None:
+    """Energy per weight and distance: ``work / (m g d)``, None under ``MIN_TRANSPORT_M``."""
+    if distance_m < MIN_TRANSPORT_M:
+        return None
+    return work_j / (mass_kg * GRAVITY_M_S2 * distance_m)
+
+
+def walk_energy(walk: Walk, distance_m: float) -> dict[str, float | None]:
+    """A walk's work totals and its cost of transport over ``distance_m``."""
+    positive = float(walk.positive_work_j.sum())
+    return {
+        "positive_work_j": positive,
+        "actuator_work_j": float(walk.actuator_work_j.sum()),
+        "friction_work_j": float(walk.friction_work_j.sum()),
+        "cost_of_transport": cost_of_transport(positive, walk.mass_kg, distance_m),
+    }
 
 
 @dataclass(frozen=True)
@@ -259,7 +304,8 @@ class GaitWalk:
             f"{s.heading_drift_deg:+.2f} deg ({s.yaw_rate_deg_s:+.2f} deg/s), "
             f"sideways drift {s.sideways_drift_m:+.3f} m\n"
             f"  max tilt {s.max_tilt_deg:.2f} deg, falls {s.falls}, "
-            f"sensed != commanded {s.sensed_mismatches} times"
+            f"sensed != commanded {s.sensed_mismatches} times\n"
+            f"  {energy_text(s.as_dict())}"
         )
 
     def as_dict(self) -> dict[str, object]:
@@ -289,6 +335,16 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
         body_lengths_per_cycle=summary.distance_m / cycles / env.scenario.geometry.body_length_m,
         # A reversed cycle's strokes are the forward cycle's, run backwards.
         stride_efficiency=stride_efficiency(walk, cycle_states(GAITS[name]), summary.distance_m),
+    )
+
+
+def energy_text(summary: Mapping[str, Any]) -> str:
+    """A walk summary's (``WalkSummary.as_dict``) energy in one line a person reads."""
+    cot = summary["cost_of_transport"]
+    return (
+        f"cost of transport {'-' if cot is None else f'{cot:.2f}'} (servos' positive work "
+        f"{summary['positive_work_j']:.1f} J, lost to foot friction "
+        f"{summary['friction_work_j']:.1f} J)"
     )
 
 

@@ -40,7 +40,7 @@ def test_model_has_actuators_foot_sites_and_touch_sensors(model):
         assert model.sensor(names.foot_position(leg)).type[0] == mujoco.mjtSensor.mjSENS_FRAMEPOS
     assert model.sensor(names.BELLY_TOUCH).type[0] == mujoco.mjtSensor.mjSENS_TOUCH
     assert model.nsite == 7
-    assert model.nsensor == 13
+    assert model.nsensor == 13 + 2 * 18  # touch 7, foot positions 6; servo force and velocity
     assert sum(model.body_mass) == pytest.approx(G.total_mass_kg)
 
 

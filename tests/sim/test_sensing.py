@@ -61,7 +61,7 @@ def test_foot_slip_rotates_the_feet_as_mujoco_does():
     import mujoco
     import numpy as np
 
-    from hexagait.sim.sensing import foot_slip_m
+    from hexagait.sim.sensing import loaded_steps_m
 
     rng = np.random.default_rng(3)
     qpos = rng.normal(size=(2, 5, 7))
@@ -73,5 +73,57 @@ def test_foot_slip_rotates_the_feet_as_mujoco_does():
         mujoco.mju_rotVecQuat(world[n, k, leg], feet[n, k, leg], qpos[n, k, 3:7])
     world += qpos[:, :, None, :3]
     step = np.linalg.norm(np.diff(world[..., :2], axis=1), axis=-1)
-    expected = np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0).sum(axis=1)
-    np.testing.assert_allclose(foot_slip_m(qpos, feet, loaded), expected, rtol=1e-12, atol=1e-12)
+    expected = np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0)
+    np.testing.assert_allclose(loaded_steps_m(qpos, feet, loaded), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_holding_a_pose_does_no_work_and_a_dragged_foot_loses_some_to_friction():
+    import numpy as np
+
+    from hexagait import states as st
+    from hexagait.sim.simulator import TransitionSimulator
+
+    sim = TransitionSimulator(2)
+    sim.reset(np.arange(2), np.full(2, st.parse_state("FBFBFB")))
+    held = sim.step(np.full(2, st.parse_state("FBFBFB")))
+    for work in (held.actuator_work_j, held.positive_work_j, held.friction_work_j):
+        np.testing.assert_allclose(work, 0.0, atol=1e-3)
+    dragged = sim.step(np.array([st.parse_state("FFFBFB"), st.parse_state("FBFBFB")]))
+    assert dragged.friction_work_j[0] > 0.05  # L2 dragged BACK -> FRONT under load
+    assert dragged.positive_work_j[0] > dragged.friction_work_j[0]
+    assert dragged.positive_work_j[0] >= dragged.actuator_work_j[0] > 0.0
+    np.testing.assert_allclose(dragged.positive_work_j[1], 0.0, atol=1e-3)  # still holding
+
+
+def test_servo_work_standing_up_is_the_weight_raised_plus_the_losses():
+    """Lifting the robot off its belly onto six feet: the servos' net work is m g dh of
+    every body plus what the joints' damping and the feet's friction took, within 5%
+    (at a 1 ms physics step; the implicit integrator's damping error grows with the step,
+    to 7% at the default 5 ms)."""
+    import mujoco
+    import numpy as np
+
+    from hexagait import states as st
+    from hexagait.sim.config import SimConfig
+    from hexagait.sim.sensing import SensorLayout
+    from hexagait.sim.simulator import TransitionSimulator
+
+    sim = TransitionSimulator(1, SimConfig(timestep_s=0.001))
+    model, data = sim.model, mujoco.MjData(sim.model)
+
+    def potential_j(qpos: np.ndarray) -> float:
+        data.qpos[:] = qpos
+        mujoco.mj_kinematics(model, data)
+        return float(np.sum(model.body_mass * -model.opt.gravity[2] * data.xipos[:, 2]))
+
+    sim.reset(np.array([0]), np.array([0]))  # s0: on the belly, every leg lifted
+    before = sim.physics[0, 1 : 1 + model.nq].copy()
+    m = sim.step(np.array([st.parse_state("FFFFFF")]))
+    after = sim.last_trajectory[0, -1, 1 : 1 + model.nq]
+    raised_j = potential_j(after) - potential_j(before)
+    assert raised_j > 0.9  # the body rose about 5 cm: 2 kg g 0.05 m
+    velocity = sim.last_sensordata[0][:, SensorLayout.of(model).actuator_velocity]
+    damping = model.dof_damping[model.jnt_dofadr[model.actuator_trnid[:, 0]]]  # by actuator
+    damped_j = float(np.sum(damping * velocity**2) * model.opt.timestep)
+    expected_j = raised_j + damped_j + m.friction_work_j[0]
+    assert m.actuator_work_j[0] == pytest.approx(expected_j, rel=0.05)

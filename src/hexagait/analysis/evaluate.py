@@ -24,7 +24,14 @@ from hexagait.learning.rundir import RunDir
 from hexagait.scenario import Scenario
 from hexagait.sim.playback import Playback
 from hexagait.states import stability_margins, state_string
-from hexagait.walk import Walk, share_text, stride_efficiency, summarize, walk_policy
+from hexagait.walk import (
+    Walk,
+    energy_text,
+    share_text,
+    stride_efficiency,
+    summarize,
+    walk_policy,
+)
 
 MIN_TRANSITIONS = 8
 
@@ -187,6 +194,7 @@ def describe_evaluation(evaluation: dict[str, Any]) -> list[str]:
         f"{evaluation['learned_cycle_text'] or '-'}",
         f"tripod:  {tripod['speed_m_s']:.4f} m/s; "
         f"learned / tripod speed {evaluation['speed_ratio']:.3f}",
+        f"energy: learned {energy_text(learned)}; tripod {energy_text(tripod)}",
     ]
     played = evaluation.get("playback")
     if played:

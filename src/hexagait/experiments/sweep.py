@@ -48,6 +48,8 @@ ROW_FIELDS = (
     "tripod_speed_m_s",
     "speed_ratio",
     "heading_drift_deg",
+    "cost_of_transport",
+    "friction_work_j",
     "falls",
     "gait_class",
     "epsilon",
@@ -179,6 +181,10 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "tripod_speed_m_s": evaluation["tripod"]["speed_m_s"],
         "speed_ratio": evaluation["speed_ratio"],
         "heading_drift_deg": learned["heading_drift_deg"],
+        "cost_of_transport": (
+            "" if learned["cost_of_transport"] is None else learned["cost_of_transport"]
+        ),
+        "friction_work_j": learned["friction_work_j"],
         "falls": learned["falls"],
         "gait_class": learned.get("gait", {}).get("gait_class", "-"),
         "epsilon": config.epsilon_start,
@@ -275,6 +281,7 @@ SUMMARY_COLUMNS = (
     "iterations to converge",
     "learned / healthy tripod",
     "heading drift deg",
+    "cost of transport",
     "falls",
     "gait class",
     "explored pairs",
@@ -309,6 +316,11 @@ def summary_rows(rows: list[dict[str, object]]) -> list[tuple[str, ...]]:
                 f"{_spread(converged, ',.0f')} ({len(converged)} of {len(group)} converged)",
                 _spread([float(r["speed_ratio"]) for r in group], ".3f"),
                 _spread([float(r["heading_drift_deg"]) for r in group], "+.1f"),
+                # Rows written before the column have none; a walk that went nowhere has none.
+                _spread(
+                    [float(r["cost_of_transport"]) for r in group if r.get("cost_of_transport")],
+                    ".2f",
+                ),
                 str(sum(int(r["falls"]) for r in group)),
                 "; ".join(sorted({str(r["gait_class"]) for r in group})),
                 # Rows written before the column have none.

@@ -33,7 +33,9 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
     ``forward`` (metres of progress along the walking command: straight ahead,
     along the start heading; turning in place, the arc turned at the turn
     radius), ``lateral`` (metres of translation off the command), ``turn``
-    (|degrees| of heading change off the command), ``tilt`` (degrees),
+    (|degrees| of heading change off the command), ``heading`` (|degrees| of
+    heading gathered since the robot was set down, under a command that holds
+    its heading: ``Measurements.heading_error_deg``), ``tilt`` (degrees),
     ``height`` (metres), and the flags ``fallen``, ``unstable``,
     ``body_contact``, ``body_on_floor`` as 0.0 / 1.0. Straight ahead, the
     first three are the body's forward, |sideways| and |turn|.
@@ -42,6 +44,7 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
         "forward": m.progress,
         "lateral": m.drift,
         "turn": np.abs(m.turn_error_deg),
+        "heading": np.abs(m.heading_error_deg),
         "tilt": m.tilt_deg,
         "height": m.min_height,
         "fallen": m.fallen.astype(float),

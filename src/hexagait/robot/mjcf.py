@@ -151,7 +151,8 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
         for part in names.LEG_PARTS:
             joint = names.joint(leg, part)
             ET.SubElement(actuator, "position", {"class": part}, name=joint, joint=joint)
-    # Sensor order is read by hexagait.sim.sensing: foot touch, belly touch, foot positions.
+    # Sensors are read by name (hexagait.sim.sensing): foot touch, belly touch, foot
+    # positions, then each servo's force and velocity (for the work it does).
     sensor = ET.SubElement(root, "sensor")
     for leg in LEGS:
         ET.SubElement(sensor, "touch", name=names.foot_touch(leg), site=names.foot_site(leg))
@@ -166,6 +167,9 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
             reftype="body",
             refname=names.TORSO,
         )
+    for joint in names.JOINTS:
+        ET.SubElement(sensor, "actuatorfrc", name=names.actuator_force(joint), actuator=joint)
+        ET.SubElement(sensor, "actuatorvel", name=names.actuator_velocity(joint), actuator=joint)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
 

@@ -46,3 +46,13 @@ def foot_position(leg: str) -> str:
 
 JOINTS: tuple[str, ...] = tuple(joint(leg, part) for leg in LEGS for part in LEG_PARTS)
 """The 18 leg joints, leg-major: the order of actuators, IK table columns and controls."""
+
+
+def actuator_force(joint_name: str) -> str:
+    """Sensor of the force (torque, N m) a joint's servo applies."""
+    return f"{joint_name}_force"
+
+
+def actuator_velocity(joint_name: str) -> str:
+    """Sensor of a joint servo's velocity (rad/s)."""
+    return f"{joint_name}_velocity"

@@ -28,6 +28,8 @@ class SensorLayout:
     foot_touch: np.ndarray  # (6,)
     belly_touch: int
     foot_position: np.ndarray  # (6, 3), torso frame
+    actuator_force: np.ndarray  # (18,), N m, in the order of hexagait.robot.names.JOINTS
+    actuator_velocity: np.ndarray  # (18,), rad/s
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> SensorLayout:
@@ -40,6 +42,8 @@ class SensorLayout:
             foot_touch=np.array([adr(names.foot_touch(leg)) for leg in LEGS]),
             belly_touch=adr(names.BELLY_TOUCH),
             foot_position=np.array([adr(names.foot_position(leg)) + np.arange(3) for leg in LEGS]),
+            actuator_force=np.array([adr(names.actuator_force(j)) for j in names.JOINTS]),
+            actuator_velocity=np.array([adr(names.actuator_velocity(j)) for j in names.JOINTS]),
         )
 
 
@@ -68,6 +72,11 @@ class Measurements:
         the centre's motion when turning in place).
     turn_error_deg:
         Heading change off the command (``turn_deg`` for a pure translation).
+    heading_error_deg:
+        The heading at the end off the one the robot was set down with (every
+        reset faces +x), under a command that holds its heading (a
+        translation); 0 under one that turns. What one transition's turn
+        cannot show: the yaw a walk has gathered since it started.
     tilt_deg:
         Largest tilt of the body from upright during the transition.
     height, min_height:
@@ -91,6 +100,17 @@ class Measurements:
         sensor above the contact threshold at both ends of a physics step),
         summed over the transition, shape (N, 6). A planted foot barely moves;
         a foot dragged on the ground moves by up to a stroke.
+    actuator_work_j:
+        Net work the 18 servos did on the robot (J): their force times their
+        joint's velocity, summed over joints and physics steps.
+    positive_work_j:
+        Positive work only, joint by joint (J): what a servo cannot get back
+        by braking, the usual numerator of a cost of transport.
+    friction_work_j:
+        Work lost to sliding friction at the feet (J): Coulomb's ``mu N``
+        (the touch sensor's normal force, the foot-floor friction) times the
+        distance a loaded foot moved, summed over feet and physics steps. A
+        foot held by static friction barely moves and loses almost nothing.
     """
 
     x: np.ndarray
@@ -104,6 +124,7 @@ class Measurements:
     progress: np.ndarray
     drift: np.ndarray
     turn_error_deg: np.ndarray
+    heading_error_deg: np.ndarray
     tilt_deg: np.ndarray
     height: np.ndarray
     min_height: np.ndarray
@@ -115,6 +136,9 @@ class Measurements:
     unstable: np.ndarray
     foot_force_n: np.ndarray
     foot_slip_m: np.ndarray
+    actuator_work_j: np.ndarray
+    positive_work_j: np.ndarray
+    friction_work_j: np.ndarray
 
     def robot(self, i: int) -> dict[str, float | int | bool | np.ndarray]:
         """Measurements of robot ``i`` (for an ``info`` dict): plain Python scalars, and the
@@ -198,8 +222,8 @@ def _planar_rotation_rows(quat: np.ndarray) -> np.ndarray:
     )
 
 
-def foot_slip_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) -> np.ndarray:
-    """Ground distance each foot moves while loaded, summed over a trajectory, (N, 6).
+def loaded_steps_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) -> np.ndarray:
+    """Ground distance each foot moves in each physics step while loaded, (N, K-1, 6).
 
     ``qpos`` (N, K, nq) gives the torso's world pose, ``foot_torso_m``
     (N, K, 6, 3) the feet in the torso frame, ``loaded`` (N, K, 6) whether
@@ -209,7 +233,20 @@ def foot_slip_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarray) 
     ground = qpos[:, :, None, :2] + foot_torso_m @ rows.swapaxes(-1, -2)  # (N, K, 6, 2)
     moved = np.diff(ground, axis=1)
     step = np.sqrt(moved[..., 0] ** 2 + moved[..., 1] ** 2)  # (N, K-1, 6)
-    return np.sum(np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0), axis=1)
+    return np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0)
+
+
+def servo_work_j(sensordata: np.ndarray, layout: SensorLayout, timestep_s: float) -> tuple:
+    """Net and positive work of the servos over trajectories (N, K, nsensordata): (N,) each.
+
+    Power is each servo's force times its velocity after each physics step,
+    taken as held over the step.
+    """
+    power = sensordata[:, :, layout.actuator_force] * sensordata[:, :, layout.actuator_velocity]
+    return (
+        power.sum(axis=(1, 2)) * timestep_s,
+        np.maximum(power, 0.0).sum(axis=(1, 2)) * timestep_s,
+    )
 
 
 def sense_states(
@@ -237,6 +274,8 @@ def measure(
     contact_force_threshold_n: float,
     body_contact_threshold_n: float,
     fall_tilt_deg: float,
+    timestep_s: float,
+    foot_friction: np.ndarray,
 ) -> Measurements:
     """Measurements of N transitions from their simulated trajectories.
 
@@ -250,6 +289,9 @@ def measure(
         Commanded target states, (N,).
     completed:
         False where the physics diverged, (N,).
+    timestep_s, foot_friction:
+        The physics step, and each robot's sliding friction between foot and
+        floor, (N,): for the work done and lost.
     """
     end_qpos = qpos[:, -1]
     yaw0 = yaw_rad_from_quat(start_qpos[:, 3:7])
@@ -265,6 +307,11 @@ def measure(
     foot_force = end_sensors[:, layout.foot_touch]
     foot_xy = end_sensors[:, layout.foot_position[:, :2]]
     sensed = sense_states(foot_force, foot_xy, frame, contact_force_threshold_n)
+    foot_touch_n = sensordata[:, :, layout.foot_touch]
+    slid = loaded_steps_m(
+        qpos, sensordata[:, :, layout.foot_position], foot_touch_n > contact_force_threshold_n
+    )
+    net_work, positive_work = servo_work_j(sensordata, layout, timestep_s)
     belly_touch = sensordata[:, :, layout.belly_touch] > body_contact_threshold_n
     belly = belly_touch.any(axis=1)
     on_floor = belly_touch[:, -1] | (belly & ~belly_touch[:, 0])
@@ -276,6 +323,8 @@ def measure(
     # Residuals: the turn's is kept in degrees so that a pure translation's is turn_deg itself.
     drift = np.hypot(forward - progress * cx, sideways - progress * cy)
     turn_error_deg = turn_deg - np.degrees(progress * c_turn / frame.turn_radius_m)
+    holds_heading = completed & (c_turn == 0.0)
+    heading_error_deg = np.where(holds_heading, wrap_deg(np.degrees(yaw1)), 0.0)
     return Measurements(
         x=end_qpos[:, 0].copy(),
         y=end_qpos[:, 1].copy(),
@@ -288,6 +337,7 @@ def measure(
         progress=progress,
         drift=drift,
         turn_error_deg=turn_error_deg,
+        heading_error_deg=heading_error_deg,
         tilt_deg=tilt_deg,
         height=end_qpos[:, 2].copy(),
         min_height=qpos[:, :, 2].min(axis=1),
@@ -298,9 +348,9 @@ def measure(
         fallen=completed & (tilt_deg > fall_tilt_deg),
         unstable=~completed,
         foot_force_n=foot_force,
-        foot_slip_m=foot_slip_m(
-            qpos,
-            sensordata[:, :, layout.foot_position],
-            sensordata[:, :, layout.foot_touch] > contact_force_threshold_n,
-        ),
+        foot_slip_m=slid.sum(axis=1),
+        actuator_work_j=net_work,
+        positive_work_j=positive_work,
+        friction_work_j=np.asarray(foot_friction)
+        * np.sum(np.maximum(foot_touch_n[:, 1:], 0.0) * slid, axis=(1, 2)),
     )

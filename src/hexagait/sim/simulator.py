@@ -38,7 +38,13 @@ from hexagait.sim.sensing import (
     sense_states,
     stroke_frame,
 )
-from hexagait.sim.variations import delay, latency_steps, set_physics, varied_copy
+from hexagait.sim.variations import (
+    delay,
+    foot_friction,
+    latency_steps,
+    set_physics,
+    varied_copy,
+)
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
@@ -152,6 +158,7 @@ class TransitionSimulator:
         self._models = [self.model] * n_robots
         self._latency = np.full(n_robots, latency_steps(scenario.physics, config.timestep_s))
         self._noise_n = np.full(n_robots, scenario.physics.sensor_noise_n)
+        self._foot_friction = np.full(n_robots, foot_friction(self.model))
         self._stuck = stuck_columns(scenario)
         self.substeps_per_transition = config.substeps_per_transition
         self._layout = SensorLayout.of(self.model)
@@ -175,6 +182,7 @@ class TransitionSimulator:
         self._rest: dict[tuple[int, Physics, WalkCommand], tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
+        self.last_sensordata = np.zeros((n_robots, 0, self.model.nsensordata))
         self.commanded = np.zeros(n_robots, dtype=np.int64)
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
@@ -225,6 +233,7 @@ class TransitionSimulator:
                 set_physics(self._models[robot], self._built, physics)
             self._latency[robot] = latency_steps(physics, self.config.timestep_s)
             self._noise_n[robot] = physics.sensor_noise_n
+            self._foot_friction[robot] = foot_friction(self._models[robot])
 
     # Walking command of each robot ------------------------------------------------
 
@@ -471,8 +480,11 @@ class TransitionSimulator:
             self.config.contact_force_threshold_n,
             self.config.body_contact_threshold_n,
             self.config.fall_tilt_deg,
+            self.config.timestep_s,
+            self._foot_friction,
         )
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
+        self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
         self.physics = trajectory[:, -1].copy()
         self.commanded = driven.copy()
         if not self._uniform:  # the legs now stand on their commands' footholds

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from hexagait.robot import names
+from hexagait.robot.legs import LEGS
 from hexagait.scenario import Physics
 
 
@@ -34,6 +35,13 @@ def varied_copy(built: mujoco.MjModel, physics: Physics) -> mujoco.MjModel:
     model = copy.deepcopy(built)
     set_physics(model, built, physics)
     return model
+
+
+def foot_friction(model: mujoco.MjModel) -> float:
+    """Sliding friction between a foot and the floor: MuJoCo takes the larger of the two."""
+    foot = model.geom(names.foot_geom(LEGS[0])).id
+    floor = model.geom(names.FLOOR).id
+    return float(max(model.geom_friction[foot, 0], model.geom_friction[floor, 0]))
 
 
 def latency_steps(physics: Physics, timestep_s: float) -> int:

@@ -27,6 +27,7 @@ from hexagait.viz.figures import (
 )
 from hexagait.viz.page import html_page, key_table
 from hexagait.viz.reward_surface import plot_reward_surface
+from hexagait.walk import energy_text
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
 FIGURES = (
@@ -225,6 +226,8 @@ def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
         ("iterations run", f"{evaluation['iterations']:,}"),
         ("converged at", "not converged" if converged is None else f"{converged:,}"),
         ("gait class", gait.get("gait_class", "-")),
+        ("energy, learned gait", energy_text(learned)),
+        ("energy, scripted tripod", energy_text(tripod)),
         ("heading drift", f"{learned['heading_drift_deg']:+.2f} deg"),
         ("sideways drift", f"{learned['sideways_drift_m']:+.3f} m"),
         ("max tilt", f"{learned['max_tilt_deg']:.2f} deg"),
