@@ -127,3 +127,26 @@ def test_servo_work_standing_up_is_the_weight_raised_plus_the_losses():
     damped_j = float(np.sum(damping * velocity**2) * model.opt.timestep)
     expected_j = raised_j + damped_j + m.friction_work_j[0]
     assert m.actuator_work_j[0] == pytest.approx(expected_j, rel=0.05)
+
+
+def test_the_heading_gathered_counts_from_the_reset_and_only_where_the_command_holds_it():
+    import numpy as np
+
+    from hexagait import states as st
+    from hexagait.gaits import GAITS, cycle_states
+    from hexagait.robot.command import WalkCommand
+    from hexagait.scenario import Scenario
+    from hexagait.sim.simulator import TransitionSimulator
+
+    tripod = cycle_states(GAITS["tripod"])
+    for command, holds in (
+        (WalkCommand.parse("forward"), True),
+        (WalkCommand.parse("turn-left"), False),
+    ):
+        sim = TransitionSimulator(1, scenario=Scenario().with_command(command))
+        sim.reset(np.array([0]), np.array([st.parse_state("FBFBFB")]))
+        for action in tripod * 2:
+            m = sim.step(np.array([action]))
+            expected = wrap_deg(m.yaw_deg) if holds else np.zeros(1)
+            np.testing.assert_allclose(m.heading_error_deg, expected)
+        assert holds or abs(m.yaw_deg[0]) > 5.0  # it did turn, and no heading error was counted
