@@ -49,7 +49,9 @@ RunArgument = Annotated[Path, typer.Argument(help="A training run directory.")]
 RunOrSweep = Annotated[
     Path, typer.Argument(help="A training run, a sweep's folder or a gait library.")
 ]
-RewardOption = Annotated[str, typer.Option(help="fuzzy, straight, crisp, forward or a rule file.")]
+RewardOption = Annotated[
+    str, typer.Option(help="fuzzy, straight, efficient, crisp, forward or a rule file.")
+]
 RulesOption = Annotated[
     str, opt("Rule file (.toml), or fuzzy (default), straight or crisp.", "--rules")
 ]

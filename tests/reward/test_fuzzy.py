@@ -7,7 +7,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from skfuzzy_oracle import skfuzzy_simulation
 
-from hexagait.reward import DEFAULT_RULES, STRAIGHT_RULES, FuzzyReward, RuleBaseError, load_rules
+from hexagait.reward import (
+    DEFAULT_RULES,
+    EFFICIENT_RULES,
+    STRAIGHT_RULES,
+    FuzzyReward,
+    RuleBaseError,
+    load_rules,
+)
 
 HERE = Path(__file__).parent
 GAUSSIAN = HERE / "gaussian.toml"
@@ -48,7 +55,13 @@ def _output_names(path):
 
 @pytest.mark.parametrize(
     ("path", "n"),
-    [(DEFAULT_RULES, 10_000), (STRAIGHT_RULES, 2_000), (GAUSSIAN, 10_000), (GAPPY, 1_000)],
+    [
+        (DEFAULT_RULES, 10_000),
+        (STRAIGHT_RULES, 2_000),
+        (EFFICIENT_RULES, 2_000),
+        (GAUSSIAN, 10_000),
+        (GAPPY, 1_000),
+    ],
 )
 def test_engine_agrees_with_skfuzzy(path, n):
     reward = FuzzyReward.from_toml(path)
@@ -119,6 +132,17 @@ def test_straight_rules_only_punish_turning_sooner():
         assert straight.evaluate(case)[0] == pytest.approx(DEFAULT.evaluate(case)[0], abs=1e-12)
     half_degree = {**walk, "turn": 0.5}
     assert straight.evaluate(half_degree)[0] < DEFAULT.evaluate(half_degree)[0] - 0.1
+
+
+def test_efficient_rules_rank_a_dragging_transition_below_a_stroking_one():
+    efficient = load_rules("efficient")
+    stroke = {"forward": 0.06, "lateral": 0.0, "turn": 0.0, "tilt": 0.5}
+    for slip_m in (0.0, 0.023, 0.042):  # still, the tripod's stroke, the wave's five feet
+        case = {**stroke, "slip": slip_m}
+        assert efficient.evaluate(case)[0] == pytest.approx(DEFAULT.evaluate(stroke)[0], abs=1e-12)
+    dragging = efficient.evaluate({**stroke, "slip": 0.063})[0]  # the sliding gait's worst
+    assert dragging < DEFAULT.evaluate(stroke)[0] - 0.1
+    assert dragging > efficient.evaluate({**stroke, "forward": 0.0, "slip": 0.063})[0]
 
 
 def test_default_rules_rank_the_motions_as_the_paper_does():

@@ -4,6 +4,7 @@ from hexagait.reward.base import RewardFunction, total
 from hexagait.reward.choice import (
     DEFAULT_CRISP,
     DEFAULT_RULES,
+    EFFICIENT_RULES,
     REWARD_KINDS,
     RULE_FILES,
     STRAIGHT_RULES,
@@ -18,6 +19,7 @@ from hexagait.reward.rule_reward import MeasuredReward, measured_inputs
 __all__ = [
     "DEFAULT_CRISP",
     "DEFAULT_RULES",
+    "EFFICIENT_RULES",
     "REWARD_KINDS",
     "RULE_FILES",
     "STRAIGHT_RULES",

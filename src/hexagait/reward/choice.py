@@ -16,7 +16,13 @@ RULES_DIR = Path(__file__).parent / "rules"
 DEFAULT_RULES = RULES_DIR / "walking.toml"
 DEFAULT_CRISP = RULES_DIR / "crisp.toml"
 STRAIGHT_RULES = RULES_DIR / "straight.toml"
-RULE_FILES = {"fuzzy": DEFAULT_RULES, "crisp": DEFAULT_CRISP, "straight": STRAIGHT_RULES}
+EFFICIENT_RULES = RULES_DIR / "efficient.toml"
+RULE_FILES = {
+    "fuzzy": DEFAULT_RULES,
+    "crisp": DEFAULT_CRISP,
+    "straight": STRAIGHT_RULES,
+    "efficient": EFFICIENT_RULES,
+}
 """The reward kinds that are rule files, and their files."""
 REWARD_KINDS = (*RULE_FILES, "forward")
 """Every reward kind by name: the rule files', and plain forward progress."""

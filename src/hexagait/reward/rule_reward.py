@@ -36,7 +36,9 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
     (|degrees| of heading change off the command), ``heading`` (|degrees| of
     heading gathered since the robot was set down, under a command that holds
     its heading: ``Measurements.heading_error_deg``), ``tilt`` (degrees),
-    ``height`` (metres), and the flags ``fallen``, ``unstable``,
+    ``height`` (metres), ``slip`` (metres the loaded feet moved over the
+    ground, summed over the feet: a dragged foot's), ``work`` (joules of the
+    servos' positive work), and the flags ``fallen``, ``unstable``,
     ``body_contact``, ``body_on_floor`` as 0.0 / 1.0. Straight ahead, the
     first three are the body's forward, |sideways| and |turn|.
     """
@@ -47,6 +49,8 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
         "heading": np.abs(m.heading_error_deg),
         "tilt": m.tilt_deg,
         "height": m.min_height,
+        "slip": m.foot_slip_m.sum(axis=1),
+        "work": m.positive_work_j,
         "fallen": m.fallen.astype(float),
         "unstable": m.unstable.astype(float),
         "body_contact": m.body_contact.astype(float),
