@@ -124,6 +124,7 @@ def test_model_writes_the_files(tmp_path):
         (["train", "--out", "/tmp/hexagait-x", "--alpha", "0"], "alpha must be in (0, 1]"),
         (["train", "--out", "/tmp/hexagait-x", "--space", "tiny"], "unknown space 'tiny'"),
         (["train", "--out", "/tmp/hexagait-x", "--preset", "fast"], "unknown preset 'fast'"),
+        (["train", "--out", "/tmp/hexagait-x", "--planner", "oracle"], "unknown planner 'oracle'"),
         (["train", "--out", "/proc/hexagait-run"], "cannot use"),
         (["train"], "give --out DIR"),
         (

@@ -206,6 +206,9 @@ def train(
     kalman: Annotated[
         bool | None, opt("Kalman-filtered Q-learning: a gain a pair instead of alpha.", "--kalman")
     ] = None,
+    planner: Annotated[
+        str | None, opt("search: once learned, adopt the search's gait where it walks better.")
+    ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
 ) -> None:
@@ -218,7 +221,8 @@ def train(
     ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            if any(v is not None for v in [*given, physics, command, randomize_physics, kalman]):
+            extra = [physics, command, randomize_physics, kalman, planner]
+            if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
         elif out is None:
@@ -227,12 +231,14 @@ def train(
             settings = {"iterations": iterations, "robots": robots, "space": space}
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
             settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
+            settings |= {"planner": planner}
             chosen = TrainConfig.resolve(preset, config, fault, physics, command, **settings)
             trainer = Trainer.create(chosen, out, replace=force)
     _run_training(trainer)
 
 
 def _run_training(trainer: Trainer) -> None:
+    from hexagait.analysis.planner import plan_run, plan_text
     from hexagait.learning.trainer import TrainingStoppedError
     from hexagait.viz.progress import training_bar
 
@@ -246,6 +252,10 @@ def _run_training(trainer: Trainer) -> None:
             say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {run_dir}")
             raise typer.Exit(128 + stopped.signum) from None
     say(result.describe())
+    with user_errors(), console.status("planning: searching the space"):
+        planned = plan_run(run_dir)
+    if planned is not None:
+        say(plan_text(planned))
     say(f"run: {run_dir}; against the scripted tripod: hexagait evaluate {run_dir}")
 
 
@@ -543,6 +553,7 @@ def sweep(
     iterations: Annotated[int | None, opt("Iteration budget of every run.")] = None,
     robots: Annotated[int | None, opt("Robots of every run.")] = None,
     kalman: Annotated[bool, opt("Every run Kalman-filtered (train --kalman).")] = False,
+    planner: Annotated[str | None, opt("Every run planned (train --planner).")] = None,
     backend: Annotated[str, opt("local (process pool) or ray.")] = "local",
     address: Annotated[str | None, opt("Ray cluster address (ray backend).")] = None,
     workers: Annotated[int | None, opt("Local processes; default half the cores.")] = None,
@@ -553,6 +564,7 @@ def sweep(
 
     with user_errors("seeds", "fault", "epsilon"):
         overrides = {"iterations": iterations, "robots": robots, "kalman": kalman or None}
+        overrides |= {"planner": planner}
         grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
         spec = sw.SweepSpec.from_text(seeds, *grid, overrides=overrides, epsilons=epsilon or [None])
         spec.tasks()  # check the whole grid before anything runs

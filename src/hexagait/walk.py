@@ -69,6 +69,8 @@ class Walk:
     start_yaw_deg: float
     commanded: np.ndarray
     sensed: np.ndarray
+    reward: np.ndarray
+    """Per transition: the environment's reward (its own reward function's)."""
     x: np.ndarray
     y: np.ndarray
     yaw_deg: np.ndarray
@@ -135,15 +137,16 @@ def walk_policy(
     observation, info = env.reset(options={"state": start_state})
     sensed = int(observation)
     start = (float(info["x"]), float(info["y"]), float(info["yaw_deg"]))
-    rows: dict[str, list[Any]] = {k: [] for k in ("commanded", "sensed", *_MEASURED)}
+    rows: dict[str, list[Any]] = {k: [] for k in ("commanded", "sensed", "reward", *_MEASURED)}
     for _ in range(transitions):
         action = int(policy(sensed))
-        observation, _, _, _, info = env.step(action)
+        observation, reward, _, _, info = env.step(action)
         if on_step is not None:
             on_step(sensed, action)
         sensed = int(observation)
         rows["commanded"].append(action)
         rows["sensed"].append(sensed)
+        rows["reward"].append(reward)
         for key in _MEASURED:
             rows[key].append(info[key])
     return Walk(

@@ -43,6 +43,7 @@ ROW_FIELDS = (
     "seed",
     "status",
     "iterations",
+    "planning_transitions",
     "converged_at",
     "learned_speed_m_s",
     "tripod_speed_m_s",
@@ -141,19 +142,23 @@ def _items(text: str, parameter: str) -> list[str]:
 
 def configuration_label(config: TrainConfig) -> str:
     """What a run is, but for its seed: ``preset-reward-space-faults``, ``-epsE`` where
-    its exploration rate is not its preset's, ``-kalman`` where it is Kalman-filtered."""
+    its exploration rate is not its preset's, ``-kalman`` where it is Kalman-filtered,
+    ``-search`` where a planner follows the learning."""
     faults = "+".join(f.replace(":", "-") for f in config.scenario.fault_strings) or "healthy"
     label = f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
     if config.epsilon_start != PRESETS[config.preset].get("epsilon_start", _DEFAULT_EPSILON):
         label += f"-eps{config.epsilon_start:g}"
     if config.kalman:
         label += "-kalman"
+    if config.planner != "none":
+        label += f"-{config.planner}"
     return label
 
 
 def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     """Train and evaluate one task in ``sweep_dir/name``; return its row (raises on failure)."""
     from hexagait.analysis.evaluate import evaluate_run
+    from hexagait.analysis.planner import plan_run
     from hexagait.learning.trainer import Trainer
 
     run = RunDir(Path(sweep_dir) / name)
@@ -164,6 +169,7 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     else:
         trainer = Trainer.create(config, run.path, replace=True)  # anything else starts over
     result = trainer.run()
+    planned = plan_run(run.path)
     evaluation = evaluate_run(run.path)
     learned = evaluation["learned"]
     return {
@@ -176,6 +182,7 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "seed": config.seed,
         "status": "done",
         "iterations": result.iterations,
+        "planning_transitions": 0 if planned is None else planned["planning_transitions"],
         "converged_at": "" if result.converged_at is None else result.converged_at,
         "learned_speed_m_s": learned["speed_m_s"],
         "tripod_speed_m_s": evaluation["tripod"]["speed_m_s"],

@@ -55,6 +55,10 @@ if TYPE_CHECKING:
     from hexagait.learning.config import TrainConfig
 
 
+IMPRINT_MARGIN = 1.0
+"""How far an imprinted action's value is set above its state's best (``QAgent.imprint``)."""
+
+
 @functools.cache
 def mirror_states() -> np.ndarray:
     """Index of each state's left-right mirror image, shape (729,)."""
@@ -299,6 +303,19 @@ class QAgent:
             largest = max(largest, float(np.abs(target - self.q[s, a]).max()))
             self.q[s, a] = target
         return largest
+
+    def imprint(self, policy: Mapping[int, int]) -> None:
+        """Make ``policy`` (state -> action) the greedy choice in its states.
+
+        Each chosen pair's value is raised above its state's best by
+        ``IMPRINT_MARGIN``: a plan the learner adopts in place of what its
+        values chose (``hexagait.analysis.planner``). Its values there stop
+        being estimates of return; elsewhere they are unchanged.
+        """
+        for state, action in policy.items():
+            if not self.mask[state, action]:
+                raise ValueError(f"state {state} -> {action} is not in this agent's space")
+            self.q[state, action] = self.q[state].max() + IMPRINT_MARGIN
 
     # Checkpoints --------------------------------------------------------------
 

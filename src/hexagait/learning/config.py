@@ -18,6 +18,9 @@ from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.tomlfile import read_toml_file
 
+PLANNERS = ("none", "search")
+"""What a finished run does after learning (``hexagait.analysis.planner``)."""
+
 MAX_ROBOTS = 4096
 """Robots one run simulates together, at most (about 300 MB of trajectories a step)."""
 
@@ -55,6 +58,10 @@ class TrainConfig:
     kalman, kalman_noise_var, kalman_drift_var, kalman_prior_var:
         Kalman-filtered Q-learning in place of Eq. 4's fixed alpha, and its
         variances (``hexagait.learning.agent.KalmanSettings``).
+    planner:
+        ``search``: once learned, the run also searches its space and keeps
+        the search's gait where it walks straighter or better rewarded
+        (``hexagait.analysis.planner``); ``none``: the learned gait as it is.
     horizon:
         Transitions after which a robot is reset to s0 (0: only on a fall or divergence).
     randomize_physics:
@@ -97,6 +104,7 @@ class TrainConfig:
     kalman_noise_var: float = KalmanSettings.noise_var
     kalman_drift_var: float = KalmanSettings.drift_var
     kalman_prior_var: float = KalmanSettings.prior_var
+    planner: str = "none"
     horizon: int = 0
     randomize_physics: bool = False
     eval_every: int = 2048
@@ -138,6 +146,10 @@ class TrainConfig:
             (
                 min(self.kalman_noise_var, self.kalman_drift_var, self.kalman_prior_var) > 0,
                 "the kalman variances must be positive",
+            ),
+            (
+                self.planner in PLANNERS,
+                f"unknown planner {self.planner!r}; one of {', '.join(PLANNERS)}",
             ),
             (self.horizon >= 0, "horizon must be non-negative"),
             (self.eval_every >= 1, "eval_every must be at least 1"),

@@ -8,6 +8,7 @@
     RUN/report.html       the self-contained report
     RUN/walk.mp4          the video of the learned gait (``hexagait render``)
     RUN/sweep-row.json    the row of a sweep task that finished
+    RUN/plan.json         what the planner weighed and chose (``planner = "search"``)
     RUN/export/           servo trajectories for a real robot (``hexagait export``)
     RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
                           name holds the first 16 hex digits of its sha256)
@@ -48,6 +49,7 @@ PLAYBACK_VIDEO_FILE = "playback.mp4"
 FIGURES_DIR = "figures"
 EXPORT_DIR = "export"
 SWEEP_ROW_FILE = "sweep-row.json"
+PLAN_FILE = "plan.json"
 LOCK_FILE = ".lock"
 RULES_PREFIX = "rules-"
 _FIGURE_SUFFIXES = (".png", ".svg")
@@ -167,6 +169,11 @@ class RunDir:
         """``sweep-row.json``."""
         return self.path / SWEEP_ROW_FILE
 
+    @property
+    def plan_path(self) -> Path:
+        """``plan.json``: the planner's candidates and its choice."""
+        return self.path / PLAN_FILE
+
     # Life cycle ----------------------------------------------------------------
 
     def lock(self) -> RunLock:
@@ -209,6 +216,7 @@ class RunDir:
             self.video_path,
             self.playback_video_path,
             self.sweep_row_path,
+            self.plan_path,
             *self.path.glob(f"{RULES_PREFIX}*.toml"),
         ):
             path.unlink(missing_ok=True)
@@ -316,6 +324,16 @@ class RunDir:
     def save_evaluation(self, evaluation: dict[str, Any]) -> Path:
         """Write ``evaluation.json`` atomically."""
         return atomic_write_text(self.evaluation_path, json.dumps(evaluation, indent=2) + "\n")
+
+    def save_plan(self, plan: dict[str, Any]) -> Path:
+        """Write ``plan.json`` atomically."""
+        return atomic_write_text(self.plan_path, json.dumps(plan, indent=2) + "\n")
+
+    def load_plan(self) -> dict[str, Any] | None:
+        """The planner's record, None where the run was not planned."""
+        if not self.plan_path.is_file():
+            return None
+        return json.loads(self.plan_path.read_text(encoding="utf-8"))
 
     def load_sweep_row(self) -> dict[str, Any] | None:
         """The sweep row of a finished task (its evaluation written), else None."""

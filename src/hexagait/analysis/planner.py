@@ -1,0 +1,216 @@
+"""The search as the learner's planner: a run adopts the search's gait where it walks better.
+
+Tabular Q-learning over the sensed states meets each transition from wherever
+exploration left the robot, and the sensed state does not hold the whole pose:
+with a rear leg missing, the learner's mean outcome of a pair of the best
+cycle is -0.33, the cycle walked over and over meets -0.09 there
+(docs/results.md). Averaging, count bonuses and exploring starts do not undo
+that (measured there too). The search does: it measures every pair from rest
+and then re-measures its cycle as the walk meets it
+(``hexagait.analysis.optimum.refined_best``).
+
+With ``TrainConfig.planner == "search"`` a finished run therefore also
+searches its own space, reward and robot, and takes a candidate gait from
+each of the search's weights (most rewarded, fastest): its cycle, and from
+every state the graph leads to it, the first transition of a shortest way
+there (reverse breadth-first over the graph). Each candidate, and the learned
+greedy policy as it is, walks ``EVALUATION_TRANSITIONS`` from s0 on the
+dynamic model; the learner keeps the best by
+
+1. a straight walk without a fall (a turning radius of ``STRAIGHT_RADIUS_M``
+   or more: metres walked along the way a radian of heading changed; the
+   cycle-level turn term a per-transition reward cannot give, since a
+   spiral's turn of a few tenths of a degree a transition stays under the
+   rule base's turn penalty), then
+2. the mean reward it met over the walk's second half (the learner's own
+   objective, measured on the robot, not predicted).
+
+The chosen plan is imprinted into the Q table (``QAgent.imprint``), so every
+consumer of a run (evaluate, render, export) walks it. What the search
+simulated is added to the run's iteration count, and ``plan.json`` records
+every candidate.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hexagait.analysis.optimum import (
+    WEIGHTS,
+    OptimalCycle,
+    SearchQuery,
+    TransitionGraph,
+    refined_best,
+    transition_graph,
+)
+from hexagait.env import HexapodGaitEnv
+from hexagait.learning.agent import QAgent, greedy_policy
+from hexagait.learning.config import PLANNERS, TrainConfig
+from hexagait.learning.rundir import RunDir
+from hexagait.states import state_string
+from hexagait.walk import Walk, summarize, walk_policy
+
+__all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
+
+EVALUATION_TRANSITIONS = 120
+"""Walked from s0 by every candidate: the evaluation's length."""
+STRAIGHT_RADIUS_M = 5.0
+"""Turning radius from which a walk counts as straight: a crawl that goes nowhere
+turns a tight circle, however few degrees it turns."""
+
+
+def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
+    """A policy onto ``cycle``: its own actions on its states and, from every state the
+    graph leads to it, the first action of a shortest way there.
+
+    The way uses edges without a fall or the belly on the floor, and those
+    out of s0 (standing up from the belly always touches it).
+    """
+    policy = dict(zip(cycle.states, cycle.actions, strict=True))
+    usable = graph.safe | (graph.source == 0)
+    into: dict[int, list[tuple[int, int]]] = {}
+    for source, action, target in zip(
+        graph.source[usable].tolist(),
+        graph.action[usable].tolist(),
+        graph.target[usable].tolist(),
+        strict=True,
+    ):
+        into.setdefault(target, []).append((source, action))
+    frontier = deque(cycle.states)
+    while frontier:
+        state = frontier.popleft()
+        for source, action in into.get(state, []):
+            if source not in policy:
+                policy[source] = action
+                frontier.append(source)
+    return policy
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A gait the planner weighs: its name, its walk from s0, and what it imprints."""
+
+    name: str
+    walk: Walk
+    policy: Mapping[int, int]
+    """State -> action imprinted into the table (empty: the learned values as they are)."""
+
+    @property
+    def turning_radius_m(self) -> float:
+        """Metres walked (the path's length) a radian of heading change."""
+        summary = summarize(self.walk)
+        path_m = float(np.sum(np.hypot(np.diff(self.walk.x), np.diff(self.walk.y))))
+        turned = abs(np.radians(summary.heading_drift_deg))
+        return np.inf if turned == 0.0 else path_m / turned
+
+    @property
+    def straight(self) -> bool:
+        """A straight walk (a wide enough turning radius) without a fall."""
+        return self.turning_radius_m >= STRAIGHT_RADIUS_M and summarize(self.walk).falls == 0
+
+    @property
+    def steady_reward(self) -> float:
+        """Mean reward over the walk's second half."""
+        return float(np.mean(self.walk.reward[len(self.walk.reward) // 2 :]))
+
+    def record(self) -> dict[str, Any]:
+        """Plain values, for ``plan.json``."""
+        summary = summarize(self.walk)
+        return {
+            "name": self.name,
+            "straight": self.straight,
+            "steady_reward": self.steady_reward,
+            "speed_m_s": summary.speed_m_s,
+            "heading_drift_deg": summary.heading_drift_deg,
+            # JSON has no infinity: a walk that never turned has no radius.
+            "turning_radius_m": None if np.isinf(r := self.turning_radius_m) else r,
+            "falls": summary.falls,
+            "cycle": [state_string(s) for s in summary.cycle],
+            "states_imprinted": len(self.policy),
+        }
+
+
+def _walk(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> Walk:
+    """The agent's greedy walk from s0 with ``policy`` imprinted (on a copy)."""
+    planned = QAgent(agent.mask, agent.alpha, agent.gamma, agent.epsilon, config.seed)
+    planned.q = agent.q.copy()
+    planned.imprint(policy)
+    env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
+    try:
+        return walk_policy(env, greedy_policy(planned, config.seed), EVALUATION_TRANSITIONS)
+    finally:
+        env.close()
+
+
+def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate], int]:
+    """The chosen candidate, every candidate, and the transitions the planning simulated."""
+    graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
+    query = SearchQuery(config.space, config.reward, config.scenario)
+    simulated = graph.edges
+    candidates = [Candidate("learned", _walk(agent, config, {}), {})]
+    for weight in WEIGHTS:
+        found = refined_best(graph, query, weight, config.sim)
+        if found is None:
+            continue
+        # Each search walked its cycle (and, where it disagreed, walked it again to measure).
+        simulated += found.rounds * 2 * query.repeats * len(found.cycle.states)
+        policy = toward_cycle(graph, found.cycle)
+        candidates.append(Candidate(f"search, most {weight}", _walk(agent, config, policy), policy))
+    simulated += EVALUATION_TRANSITIONS * len(candidates)
+    return choose(candidates), candidates, simulated
+
+
+def choose(candidates: list[Candidate]) -> Candidate:
+    """The straight walk without a fall that met the most reward; where none is straight,
+    the one that met the most reward (the first of equals: the learned gait)."""
+    return max(candidates, key=lambda c: (c.straight, c.steady_reward))
+
+
+def plan_text(record: Mapping[str, Any]) -> str:
+    """What the planner chose, in lines a person reads."""
+    lines = [
+        f"planner ({record['planning_transitions']:,} transitions simulated): "
+        f"kept {record['chosen']}"
+    ]
+    for c in record["candidates"]:
+        lines.append(
+            f"  {c['name']}: {c['speed_m_s']:.4f} m/s, heading drift "
+            f"{c['heading_drift_deg']:+.1f} deg, falls {c['falls']}, steady reward "
+            f"{c['steady_reward']:+.3f}{'' if c['straight'] else ' (not straight)'}"
+        )
+    return "\n".join(lines)
+
+
+def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
+    """Plan a finished run whose configuration asks for it: imprint the chosen gait into
+    its checkpoint and write ``plan.json``. None where the run has no planner; a run
+    planned already keeps its plan (its checkpoint holds it)."""
+    run = RunDir(run_dir)
+    config = run.load_config()
+    if config.planner == "none":
+        return None
+    if (done := run.load_plan()) is not None:
+        return done
+    with run.lock():
+        agent, _ = run.load_agent()
+        chosen, candidates, simulated = plan(agent, config)
+        arrays = run.load_checkpoint()
+        agent.imprint(chosen.policy)
+        arrays["q"] = agent.q
+        arrays["iteration"] = np.array(agent.iteration + simulated)
+        run.save_checkpoint(arrays)
+        record = {
+            "planner": config.planner,
+            "chosen": chosen.name,
+            "learned_iterations": agent.iteration,
+            "planning_transitions": simulated,
+            "candidates": [c.record() for c in candidates],
+        }
+        run.save_plan(record)
+    return record

@@ -1,0 +1,106 @@
+import dataclasses
+
+import numpy as np
+import pytest
+
+from hexagait.analysis.optimum import OptimalCycle, TransitionGraph
+from hexagait.analysis.planner import Candidate, choose, toward_cycle
+from hexagait.learning.agent import QAgent
+from hexagait.states import N_STATES
+from hexagait.walk import Walk
+
+
+def _graph(edges: list[tuple[int, int, int, bool]]) -> TransitionGraph:
+    source, action, target, safe = (np.array(column) for column in zip(*edges, strict=True))
+    zeros = np.zeros(len(edges))
+    return TransitionGraph(
+        source, action, target, zeros, zeros, zeros, zeros, safe.astype(bool), np.unique(source)
+    )
+
+
+def _cycle(states: tuple[int, ...], actions: tuple[int, ...]) -> OptimalCycle:
+    zeros = (0.0,) * len(states)
+    return OptimalCycle("reward", states, actions, zeros, zeros, zeros, zeros, 0.4)
+
+
+def test_the_way_onto_a_cycle_is_its_actions_there_and_shortest_ways_elsewhere():
+    # Cycle 10 -> 11 -> 10. 0 (s0) stands up to 5 (the belly touches: unsafe, kept),
+    # 5 reaches 10 in one step or via 6; 7 reaches 10 only through an unsafe edge.
+    graph = _graph(
+        [
+            (10, 111, 11, True),
+            (11, 110, 10, True),
+            (0, 105, 5, False),
+            (5, 106, 6, True),
+            (5, 110, 10, True),
+            (6, 110, 10, True),
+            (7, 110, 10, False),
+        ]
+    )
+    policy = toward_cycle(graph, _cycle((10, 11), (111, 110)))
+    assert policy == {10: 111, 11: 110, 5: 110, 6: 110, 0: 105}
+
+
+def test_an_imprinted_plan_is_the_greedy_choice_and_nothing_else_changes():
+    mask = np.ones((N_STATES, N_STATES), dtype=bool)
+    mask[3, 4] = False
+    agent = QAgent(mask, initial_q=2.0)
+    agent.q[1, 7] = 5.0
+    before = agent.q.copy()
+    agent.imprint({1: 2, 9: 9})
+    assert agent.greedy(np.array([1, 9])).tolist() == [2, 9]
+    changed = np.argwhere(agent.q != before).tolist()
+    assert changed == [[1, 2], [9, 9]]
+    with pytest.raises(ValueError, match="not in this agent's space"):
+        agent.imprint({3: 4})
+
+
+def _walk(x_m: np.ndarray, y_m: np.ndarray, yaw_deg: np.ndarray, reward: float) -> Walk:
+    t = len(x_m)
+    zeros = np.zeros(t)
+    return Walk(
+        start=0,
+        start_x=0.0,
+        start_y=0.0,
+        start_yaw_deg=0.0,
+        commanded=np.zeros(t, dtype=int),
+        sensed=np.zeros(t, dtype=int),
+        reward=np.full(t, reward),
+        x=x_m,
+        y=y_m,
+        yaw_deg=yaw_deg,
+        tilt_deg=zeros,
+        min_height=zeros,
+        progress=np.diff(x_m, prepend=0.0),
+        body_contact=np.zeros(t, dtype=bool),
+        fallen=np.zeros(t, dtype=bool),
+        unstable=np.zeros(t, dtype=bool),
+        foot_slip_m=np.zeros((t, 6)),
+        actuator_work_j=zeros,
+        positive_work_j=zeros,
+        friction_work_j=zeros,
+        transition_s=0.4,
+    )
+
+
+def test_the_planner_keeps_the_straight_walk_over_a_better_rewarded_spiral_or_crawl():
+    steps = np.arange(1, 121)
+    straight = _walk(0.03 * steps, 0.0 * steps, 0.01 * steps, reward=-0.05)
+    # A spiral: 1 deg a transition, 3 cm a transition (0.29 m radius)...
+    heading = np.radians(steps)
+    spiral = _walk(
+        np.cumsum(0.03 * np.cos(heading)), np.cumsum(0.03 * np.sin(heading)), steps * 1.0, -0.03
+    )
+    # ...and a crawl that turns 3 deg going 6 cm (1.1 m radius).
+    crawl = _walk(0.0005 * steps, 0.0 * steps, 0.025 * steps, reward=-0.04)
+    candidates = [
+        Candidate("spiral", spiral, {}),
+        Candidate("crawl", crawl, {}),
+        Candidate("straight", straight, {1: 2}),
+    ]
+    assert [c.straight for c in candidates] == [False, False, True]
+    assert choose(candidates).name == "straight"
+    # Where nothing walks straight, the learner's own objective decides.
+    assert choose(candidates[:2]).name == "spiral"
+    fallen = dataclasses.replace(straight, fallen=np.r_[True, np.zeros(119, dtype=bool)])
+    assert not Candidate("fell", fallen, {}).straight
