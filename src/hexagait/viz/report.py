@@ -209,6 +209,16 @@ def write_report(run_dir: str | Path, embed_video: bool = False) -> Path:
         return _write_page(run, make_figures(run.path), embed_video)
 
 
+def _plan_text(plan: dict | None) -> str:
+    """What the planner kept (``plan.json``), or that the run was not planned."""
+    if plan is None:
+        return "none"
+    return (
+        f"kept {plan['chosen']} ({plan['planning_transitions']:,} transitions simulated "
+        f"after {plan['learned_iterations']:,} learned)"
+    )
+
+
 def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
     evaluation = run.load_evaluation()
     video = _video_html(run, embed_video)
@@ -224,6 +234,7 @@ def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
         ("learned speed", f"{learned['speed_m_s']:.4f} m/s"),
         ("scripted tripod speed", f"{tripod['speed_m_s']:.4f} m/s"),
         ("iterations run", f"{evaluation['iterations']:,}"),
+        ("planner", _plan_text(run.load_plan())),
         ("converged at", "not converged" if converged is None else f"{converged:,}"),
         ("gait class", gait.get("gait_class", "-")),
         ("energy, learned gait", energy_text(learned)),
