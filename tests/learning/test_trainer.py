@@ -132,3 +132,20 @@ def test_mirror_images_are_learned_only_while_the_robot_is_symmetric(faults, mir
     config = preset_config("default", scenario=Scenario.build(faults))
     assert config.mirror
     assert make_agent(config).mirror is mirrored
+
+
+def test_a_planned_run_refuses_more_learning(tmp_path):
+    import json
+
+    import numpy as np
+
+    from hexagait.learning.rundir import PLAN_KEY, RunDir
+
+    Trainer.create(small(iterations=256), tmp_path / "run").run()
+    run = RunDir(tmp_path / "run")
+    arrays = run.load_checkpoint()
+    arrays[PLAN_KEY] = np.array(json.dumps({"chosen": "learned"}))
+    run.save_checkpoint(arrays)
+    assert run.planned()
+    with pytest.raises(ValueError, match="was planned"):
+        Trainer.resume(run.path, iterations=512)

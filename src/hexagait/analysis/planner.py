@@ -33,6 +33,7 @@ every candidate.
 
 from __future__ import annotations
 
+import json
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -52,7 +53,7 @@ from hexagait.analysis.optimum import (
 from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import PLANNERS, TrainConfig
-from hexagait.learning.rundir import RunDir
+from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.states import state_string
 from hexagait.walk import Walk, summarize, walk_policy
 
@@ -107,12 +108,12 @@ class Candidate:
         summary = summarize(self.walk)
         path_m = float(np.sum(np.hypot(np.diff(self.walk.x), np.diff(self.walk.y))))
         turned = abs(np.radians(summary.heading_drift_deg))
-        return np.inf if turned == 0.0 else path_m / turned
+        return float(np.inf if turned == 0.0 else path_m / turned)
 
     @property
     def straight(self) -> bool:
         """A straight walk (a wide enough turning radius) without a fall."""
-        return self.turning_radius_m >= STRAIGHT_RADIUS_M and summarize(self.walk).falls == 0
+        return bool(self.turning_radius_m >= STRAIGHT_RADIUS_M and summarize(self.walk).falls == 0)
 
     @property
     def steady_reward(self) -> float:
@@ -189,28 +190,31 @@ def plan_text(record: Mapping[str, Any]) -> str:
 
 def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
     """Plan a finished run whose configuration asks for it: imprint the chosen gait into
-    its checkpoint and write ``plan.json``. None where the run has no planner; a run
-    planned already keeps its plan (its checkpoint holds it)."""
+    its checkpoint, with the record (``PLAN_KEY``) in the same atomic write, and write
+    ``plan.json``. None where the run has no planner; a run planned already keeps its
+    plan."""
     run = RunDir(run_dir)
     config = run.load_config()
     if config.planner == "none":
         return None
-    if (done := run.load_plan()) is not None:
-        return done
     with run.lock():
-        agent, _ = run.load_agent()
-        chosen, candidates, simulated = plan(agent, config)
         arrays = run.load_checkpoint()
-        agent.imprint(chosen.policy)
-        arrays["q"] = agent.q
-        arrays["iteration"] = np.array(agent.iteration + simulated)
-        run.save_checkpoint(arrays)
-        record = {
-            "planner": config.planner,
-            "chosen": chosen.name,
-            "learned_iterations": agent.iteration,
-            "planning_transitions": simulated,
-            "candidates": [c.record() for c in candidates],
-        }
+        if PLAN_KEY in arrays:
+            record = json.loads(str(arrays[PLAN_KEY]))
+        else:
+            agent, _ = run.load_agent()
+            chosen, candidates, simulated = plan(agent, config)
+            record = {
+                "planner": config.planner,
+                "chosen": chosen.name,
+                "learned_iterations": agent.iteration,
+                "planning_transitions": simulated,
+                "candidates": [c.record() for c in candidates],
+            }
+            agent.imprint(chosen.policy)
+            arrays["q"] = agent.q
+            arrays["iteration"] = np.array(agent.iteration + simulated)
+            arrays[PLAN_KEY] = np.array(json.dumps(record))
+            run.save_checkpoint(arrays)
         run.save_plan(record)
     return record

@@ -164,12 +164,16 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     run = RunDir(Path(sweep_dir) / name)
     config = TrainConfig.loads(config_toml, source=name)
     started = time.perf_counter()
-    if run.agent_path.is_file() and run.load_config() == config:
-        trainer = Trainer.resume(run.path)  # stopped (Ctrl-C, SIGTERM) with a checkpoint
+    if run.agent_path.is_file() and run.load_config() == config and run.planned():
+        planned = plan_run(run.path)  # learned and planned, stopped before its evaluation
     else:
-        trainer = Trainer.create(config, run.path, replace=True)  # anything else starts over
-    result = trainer.run()
-    planned = plan_run(run.path)
+        if run.agent_path.is_file() and run.load_config() == config:
+            trainer = Trainer.resume(run.path)  # stopped (Ctrl-C, SIGTERM) with a checkpoint
+        else:
+            trainer = Trainer.create(config, run.path, replace=True)  # anything else anew
+        trainer.run()
+        planned = plan_run(run.path)
+    agent, _ = run.load_agent()
     evaluation = evaluate_run(run.path)
     learned = evaluation["learned"]
     return {
@@ -181,9 +185,9 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "faults": " ".join(config.scenario.fault_strings) or "-",
         "seed": config.seed,
         "status": "done",
-        "iterations": result.iterations,
+        "iterations": agent.iteration if planned is None else planned["learned_iterations"],
         "planning_transitions": 0 if planned is None else planned["planning_transitions"],
-        "converged_at": "" if result.converged_at is None else result.converged_at,
+        "converged_at": "" if (converged := run.converged_at()) is None else converged,
         "learned_speed_m_s": learned["speed_m_s"],
         "tripod_speed_m_s": evaluation["tripod"]["speed_m_s"],
         "speed_ratio": evaluation["speed_ratio"],
@@ -195,7 +199,7 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "falls": learned["falls"],
         "gait_class": learned.get("gait", {}).get("gait_class", "-"),
         "epsilon": config.epsilon_start,
-        "explored_pairs": int((trainer.agent.visits > 0).sum()),
+        "explored_pairs": int((agent.visits > 0).sum()),
         "wall_s": round(time.perf_counter() - started, 1),
         "error": "",
     }

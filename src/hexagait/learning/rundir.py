@@ -50,6 +50,8 @@ FIGURES_DIR = "figures"
 EXPORT_DIR = "export"
 SWEEP_ROW_FILE = "sweep-row.json"
 PLAN_FILE = "plan.json"
+PLAN_KEY = "plan"
+"""The checkpoint array holding a planned run's record (``hexagait.analysis.planner``)."""
 LOCK_FILE = ".lock"
 RULES_PREFIX = "rules-"
 _FIGURE_SUFFIXES = (".png", ".svg")
@@ -267,6 +269,10 @@ class RunDir:
         agent = make_agent(config)
         agent.load_state(self.load_checkpoint(), str(self.agent_path))
         return agent, config
+
+    def planned(self) -> bool:
+        """Whether the checkpoint holds a plan (``hexagait.analysis.planner``)."""
+        return PLAN_KEY in self.load_checkpoint()
 
     def converged_at(self) -> int | None:
         """The iteration the run converged at, from its checkpoint (None: not converged)."""

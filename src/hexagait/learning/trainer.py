@@ -32,7 +32,7 @@ from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
-from hexagait.learning.rundir import RunDir, RunLock
+from hexagait.learning.rundir import PLAN_KEY, RunDir, RunLock
 from hexagait.memory import fix_mmap_threshold
 from hexagait.states import state_string
 from hexagait.walk import gait_cycle, walk_policy
@@ -216,7 +216,13 @@ class Trainer:
                 config = dataclasses.replace(config, iterations=iterations)
             trainer = cls(config, run.path)
             if run.agent_path.exists():
-                trainer.load_state(run.load_checkpoint(), str(run.agent_path))
+                arrays = run.load_checkpoint()
+                if PLAN_KEY in arrays:
+                    raise ValueError(
+                        f"{run.path} was planned (plan.json): its table holds the search's "
+                        "gait, which more learning would overwrite; train a new run instead"
+                    )
+                trainer.load_state(arrays, str(run.agent_path))
             if iterations is not None:
                 run.save_config(config)
             last = run.truncate_metrics(trainer.agent.iteration, METRICS_FIELDS)
