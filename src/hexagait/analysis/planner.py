@@ -37,6 +37,7 @@ import json
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -51,11 +52,11 @@ from hexagait.analysis.optimum import (
     transition_graph,
 )
 from hexagait.env import HexapodGaitEnv
-from hexagait.learning.agent import QAgent, greedy_policy
+from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import PLANNERS, TrainConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.states import state_string
-from hexagait.walk import Walk, summarize, walk_policy
+from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
 __all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
 
@@ -102,18 +103,22 @@ class Candidate:
     policy: Mapping[int, int]
     """State -> action imprinted into the table (empty: the learned values as they are)."""
 
+    @cached_property
+    def summary(self) -> WalkSummary:
+        """The walk's summary (computed once)."""
+        return summarize(self.walk)
+
     @property
     def turning_radius_m(self) -> float:
         """Metres walked (the path's length) a radian of heading change."""
-        summary = summarize(self.walk)
         path_m = float(np.sum(np.hypot(np.diff(self.walk.x), np.diff(self.walk.y))))
-        turned = abs(np.radians(summary.heading_drift_deg))
+        turned = abs(np.radians(self.summary.heading_drift_deg))
         return float(np.inf if turned == 0.0 else path_m / turned)
 
     @property
     def straight(self) -> bool:
         """A straight walk (a wide enough turning radius) without a fall."""
-        return bool(self.turning_radius_m >= STRAIGHT_RADIUS_M and summarize(self.walk).falls == 0)
+        return bool(self.turning_radius_m >= STRAIGHT_RADIUS_M and self.summary.falls == 0)
 
     @property
     def steady_reward(self) -> float:
@@ -122,7 +127,7 @@ class Candidate:
 
     def record(self) -> dict[str, Any]:
         """Plain values, for ``plan.json``."""
-        summary = summarize(self.walk)
+        summary = self.summary
         return {
             "name": self.name,
             "straight": self.straight,
@@ -159,7 +164,8 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
         found = refined_best(graph, query, weight, config.sim)
         if found is None:
             continue
-        # Each search walked its cycle (and, where it disagreed, walked it again to measure).
+        # An estimate: each search round walked its cycle `repeats` times and, where it
+        # disagreed, again to measure it; the final cycle's length stands for every round's.
         simulated += found.rounds * 2 * query.repeats * len(found.cycle.states)
         policy = toward_cycle(graph, found.cycle)
         candidates.append(Candidate(f"search, most {weight}", _walk(agent, config, policy), policy))
@@ -202,7 +208,8 @@ def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
         if PLAN_KEY in arrays:
             record = json.loads(str(arrays[PLAN_KEY]))
         else:
-            agent, _ = run.load_agent()
+            agent = make_agent(config)
+            agent.load_state(arrays, str(run.agent_path))
             chosen, candidates, simulated = plan(agent, config)
             record = {
                 "planner": config.planner,
