@@ -164,15 +164,14 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     run = RunDir(Path(sweep_dir) / name)
     config = TrainConfig.loads(config_toml, source=name)
     started = time.perf_counter()
-    if run.agent_path.is_file() and run.load_config() == config and run.planned():
-        planned = plan_run(run.path)  # learned and planned, stopped before its evaluation
-    else:
-        if run.agent_path.is_file() and run.load_config() == config:
+    ours = run.agent_path.is_file() and run.load_config() == config
+    if not (ours and run.planned()):  # a planned run stopped before its evaluation is learned
+        if ours:
             trainer = Trainer.resume(run.path)  # stopped (Ctrl-C, SIGTERM) with a checkpoint
         else:
             trainer = Trainer.create(config, run.path, replace=True)  # anything else anew
         trainer.run()
-        planned = plan_run(run.path)
+    planned = plan_run(run.path)
     agent, _ = run.load_agent()
     evaluation = evaluate_run(run.path)
     learned = evaluation["learned"]

@@ -236,7 +236,9 @@ def loaded_steps_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarra
     return np.where(loaded[:, 1:] & loaded[:, :-1], step, 0.0)
 
 
-def servo_work_j(sensordata: np.ndarray, layout: SensorLayout, timestep_s: float) -> tuple:
+def servo_work_j(
+    sensordata: np.ndarray, layout: SensorLayout, timestep_s: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Net and positive work of the servos over trajectories (N, K, nsensordata): (N,) each.
 
     Power is each servo's force times its velocity after each physics step,
