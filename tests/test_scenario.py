@@ -72,5 +72,7 @@ def test_a_changed_geometry_survives_config_toml():
     assert Scenario.from_dict(scenario.to_dict()) == scenario
     with pytest.raises(ValueError, match=r"unknown setting scenario\.geometry\.wheels"):
         Scenario.from_dict({"geometry": {"wheels": 4}})
-    with pytest.raises(ValueError, match=r"unknown setting scenario\.terrain"):
+    with pytest.raises(ValueError, match=r"unknown setting scenario\.weather"):
+        Scenario.from_dict({"weather": "rain"})
+    with pytest.raises(ValueError, match=r"scenario\.terrain is a table"):
         Scenario.from_dict({"terrain": "rough"})

@@ -30,6 +30,14 @@ FaultOption = Annotated[
 PhysicsOption = Annotated[
     str | None, opt("Physics: friction=F,mass=M,strength=S,latency_s=L,sensor_noise_n=N.")
 ]
+TerrainOption = Annotated[
+    str | None,
+    opt(
+        "Ground: flat, or KIND:DIFFICULTY[:SEED] with KIND rough, steps, slope, obstacles, "
+        "gaps or stones and DIFFICULTY in [0, 1].",
+        "--terrain",
+    ),
+]
 CommandOption = Annotated[
     str | None,
     opt(
@@ -119,6 +127,7 @@ def gait(
     fault: FaultOption = None,
     physics: PhysicsOption = None,
     command: CommandOption = None,
+    terrain: TerrainOption = None,
     playback: PlaybackOption = False,
     servo_margin: MarginOption = None,
 ) -> None:
@@ -129,10 +138,10 @@ def gait(
     from hexagait.walk import walk_gait
 
     with (
-        user_errors("cycles", "physics", "command", "servo_margin"),
+        user_errors("cycles", "physics", "command", "terrain", "servo_margin"),
         console.status(f"walking {cycles} {name} cycles"),
     ):
-        scenario = Scenario.build(fault, physics=physics, command=command)
+        scenario = Scenario.build(fault, physics=physics, command=command, terrain=terrain)
         if playback:
             played = _playback(servo_margin)
             env = HexapodGaitEnv(config=played.config(scenario), scenario=played.scenario(scenario))
@@ -200,6 +209,7 @@ def train(
     fault: FaultOption = None,
     physics: PhysicsOption = None,
     command: CommandOption = None,
+    terrain: TerrainOption = None,
     randomize_physics: Annotated[
         bool | None, opt("Draw each robot's physics anew every episode.", "--randomize-physics")
     ] = None,
@@ -217,11 +227,11 @@ def train(
     from hexagait.learning.trainer import Trainer
 
     with user_errors(
-        "seed", "robots", "iterations", "alpha", "gamma", "epsilon", "physics", "command"
+        "seed", "robots", "iterations", "alpha", "gamma", "epsilon", "physics", "command", "terrain"
     ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            extra = [physics, command, randomize_physics, kalman, planner]
+            extra = [physics, command, terrain, randomize_physics, kalman, planner]
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
@@ -232,7 +242,9 @@ def train(
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
             settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
             settings |= {"planner": planner}
-            chosen = TrainConfig.resolve(preset, config, fault, physics, command, **settings)
+            chosen = TrainConfig.resolve(
+                preset, config, fault, physics, command, terrain=terrain, **settings
+            )
             trainer = Trainer.create(chosen, out, replace=force)
     _run_training(trainer)
 

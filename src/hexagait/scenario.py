@@ -6,9 +6,9 @@ simulator, the environments, the agent, the search and the sweeps. It is the
 one place that parses a fault: nothing else reads a ``LEG:KIND`` string.
 
 It holds the robot's geometry, its leg faults, its physics variations and
-its walking command (``robot.command``: which way "forward" is). New
-descriptions of the robot and its world (terrain) are new fields here, read
-by whichever layer they concern.
+its walking command (``robot.command``: which way "forward" is) and the
+ground it walks on (``hexagait.terrain``). New descriptions of the robot and
+its world are new fields here, read by whichever layer they concern.
 
 Faults:
 
@@ -32,6 +32,7 @@ from hexagait.robot.codec import DIGIT_WEIGHTS, state_legs_table
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
 from hexagait.robot.legs import LEGS, LegState
+from hexagait.terrain import Terrain
 
 FAULT_KINDS = ("stuck", "weak", "missing")
 DEFAULT_WEAK_FRACTION = 0.2
@@ -259,12 +260,15 @@ class Scenario:
     command:
         The way to walk: it shapes the footholds (each leg strokes along it)
         and the reward's progress is measured along it.
+    terrain:
+        The ground: flat, or a heightfield of a kind, difficulty and seed.
     """
 
     geometry: HexapodGeometry = DEFAULT_GEOMETRY
     faults: tuple[LegFault, ...] = field(default=())
     physics: Physics = field(default_factory=Physics)
     command: WalkCommand = FORWARD
+    terrain: Terrain = field(default_factory=Terrain)
 
     def __post_init__(self) -> None:
         faults = tuple(self.faults)
@@ -283,19 +287,24 @@ class Scenario:
         geometry: HexapodGeometry = DEFAULT_GEOMETRY,
         physics: Physics | str | None = None,
         command: WalkCommand | str | None = None,
+        terrain: Terrain | str | None = None,
     ) -> Scenario:
         """A scenario from fault strings (``["L2:missing"]``) or ``{"L2": "missing"}``,
-        physics as a :class:`Physics` or ``"friction=0.7,mass=1.2"``, and a command as a
-        :class:`WalkCommand` or its text (``"turn-left"``, ``"heading=45"``)."""
+        physics as a :class:`Physics` or ``"friction=0.7,mass=1.2"``, a command as a
+        :class:`WalkCommand` or its text (``"turn-left"``, ``"heading=45"``), and a
+        terrain as a :class:`Terrain` or its text (``"rough:0.4:3"``)."""
         if isinstance(physics, str):
             physics = Physics.parse(physics)
         if isinstance(command, str):
             command = WalkCommand.parse(command)
+        if isinstance(terrain, str):
+            terrain = Terrain.parse(terrain)
         return cls(
             geometry=geometry,
             faults=_parse_faults(faults),
             physics=physics or Physics(),
             command=command or FORWARD,
+            terrain=terrain or Terrain(),
         )
 
     # What the faults mean ------------------------------------------------------
@@ -361,21 +370,28 @@ class Scenario:
         """The same robot walking another way."""
         return dataclasses.replace(self, command=command)
 
+    def with_terrain(self, terrain: Terrain) -> Scenario:
+        """The same robot on other ground."""
+        return dataclasses.replace(self, terrain=terrain)
+
     # config.toml ---------------------------------------------------------------
 
     def to_dict(self) -> dict[str, object]:
-        """Plain tables for ``config.toml``."""
-        return {
+        """Plain tables for ``config.toml`` (flat ground, as before terrains, says nothing)."""
+        tables: dict[str, object] = {
             "faults": list(self.fault_strings),
             "geometry": dataclasses.asdict(self.geometry),
             "physics": dataclasses.asdict(self.physics),
             "command": dataclasses.asdict(self.command),
         }
+        if not self.terrain.flat:
+            tables["terrain"] = dataclasses.asdict(self.terrain)
+        return tables
 
     @classmethod
     def from_dict(cls, data: Mapping[str, object], source: str = "config") -> Scenario:
         """Read the tables :meth:`to_dict` writes, naming any unknown key."""
-        unknown = set(data) - {"faults", "geometry", "physics", "command"}
+        unknown = set(data) - {"faults", "geometry", "physics", "command", "terrain"}
         if unknown:
             raise ValueError(f"{source}: unknown setting scenario.{', '.join(sorted(unknown))}")
         faults = data.get("faults", [])
@@ -390,9 +406,16 @@ class Scenario:
         command = data.get("command", {})  # absent in runs made before commands
         if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw"}:
             raise ValueError(f"{source}: scenario.command is a table of vx, vy, yaw")
+        terrain = data.get("terrain", {})  # absent on flat ground
+        if not isinstance(terrain, Mapping) or set(terrain) - {"kind", "difficulty", "seed"}:
+            raise ValueError(f"{source}: scenario.terrain is a table of kind, difficulty, seed")
         try:
             return cls.build(
-                faults, geometry, Physics(**physics), WalkCommand(**command) if command else None
+                faults,
+                geometry,
+                Physics(**physics),
+                WalkCommand(**command) if command else None,
+                Terrain(**terrain) if terrain else None,
             )
         except ValueError as exc:
             raise ValueError(f"{source}: scenario.{exc}") from None

@@ -16,6 +16,7 @@ from hexagait.reward.choice import check_reward
 from hexagait.robot.command import WalkCommand
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.terrain import Terrain
 from hexagait.tomlfile import read_toml_file
 
 PLANNERS = ("none", "search")
@@ -207,6 +208,7 @@ class TrainConfig:
         faults: list[str] | None = None,
         physics: str | None = None,
         command: str | None = None,
+        terrain: str | None = None,
         **overrides: object,
     ) -> TrainConfig:
         """A run's configuration: a preset, then the keys a file gives, then the flags.
@@ -214,7 +216,8 @@ class TrainConfig:
         The preset is ``preset``, else the one the file names, else ``default``.
         ``faults`` replace the scenario's broken legs and ``physics``
         (``"friction=0.7,mass=1.2"``) its physics, ``command`` (``"turn-left"``,
-        ``"heading=45"``) its walking command; its geometry stays.
+        ``"heading=45"``) its walking command, ``terrain`` (``"rough:0.4"``) its
+        ground; its geometry stays.
         ``overrides`` of None are not given; ``epsilon`` sets the starting
         exploration rate, and the end rate too where the preset does not decay it.
         """
@@ -239,6 +242,8 @@ class TrainConfig:
             scenario = scenario.with_physics(Physics.parse(physics))
         if command is not None:
             scenario = scenario.with_command(WalkCommand.parse(command))
+        if terrain is not None:
+            scenario = scenario.with_terrain(Terrain.parse(terrain))
         if scenario != base.scenario:
             chosen["scenario"] = scenario
         return dataclasses.replace(base, **chosen)

@@ -52,10 +52,14 @@ def leg_fk(geometry: HexapodGeometry, leg: int | str, angles_rad: np.ndarray) ->
     return joint_positions_m(geometry, leg, angles_rad)[..., -1, :]
 
 
-def leg_ik(geometry: HexapodGeometry, leg: int | str, foot_m: np.ndarray) -> np.ndarray:
+def leg_ik(
+    geometry: HexapodGeometry, leg: int | str, foot_m: np.ndarray, clip: bool = False
+) -> np.ndarray:
     """Joint angles ``(coxa, femur, tibia)`` that put the foot centre at ``foot_m``.
 
-    Takes the knee-up solution. Raises
+    Takes the knee-up solution. With ``clip``, a target out of reach gets the
+    leg stretched toward it and each angle held within its joint's range,
+    instead of an error. Raises
     ------
     ValueError
         Naming the leg and the first target that is out of the leg's reach or
@@ -70,7 +74,7 @@ def leg_ik(geometry: HexapodGeometry, leg: int | str, foot_m: np.ndarray) -> np.
     reach_sq = planar**2 + local[..., 2] ** 2
     cos_knee = (reach_sq - lf**2 - lt**2) / (2.0 * lf * lt)
     reachable = (np.abs(cos_knee) <= 1.0 + _REACH_TOLERANCE_M) & (radial > 1e-9)
-    if not np.all(reachable):
+    if not clip and not np.all(reachable):
         _raise_unreachable(i, targets, ~reachable, "outside the leg's reach")
     knee = -np.arccos(np.clip(cos_knee, -1.0, 1.0))
     femur = np.arctan2(local[..., 2], planar) - np.arctan2(
@@ -79,6 +83,8 @@ def leg_ik(geometry: HexapodGeometry, leg: int | str, foot_m: np.ndarray) -> np.
     coxa = np.arctan2(local[..., 1], local[..., 0])
     angles = np.stack([coxa, femur, knee], axis=-1)
     ranges = joint_ranges_rad(geometry)
+    if clip:
+        return np.clip(angles, ranges[:, 0], ranges[:, 1])
     within = np.all((angles >= ranges[:, 0]) & (angles <= ranges[:, 1]), axis=-1)
     if not np.all(within):
         _raise_unreachable(i, targets, ~within, "beyond the joint ranges")

@@ -20,6 +20,7 @@ from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS
 from hexagait.robot.tables import ik_table
+from hexagait.terrain import CELL_M, HALF_WIDTH_M, X_RANGE_M, Terrain
 
 ROBOT_FILE = "hexapod.xml"
 SCENE_FILE = "scene.xml"
@@ -33,6 +34,7 @@ _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _FLOOR_CONTYPE, _FLOOR_CONAFFINITY = 1, 2
 _TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius: holds the contact points
 _BELLY_SITE_MARGIN_M = 0.005  # the belly's touch site is the torso box grown by this
+_FLOOR_BELOW_TERRAIN_M = 0.01  # the plane under a heightfield, clear of its lowest cells
 
 
 def _fmt(*values: float) -> str:
@@ -178,8 +180,16 @@ def scene_xml(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     timestep_s: float = DEFAULT_TIMESTEP_S,
     robot_file: str = ROBOT_FILE,
+    terrain: Terrain | None = None,
 ) -> str:
-    """MJCF of the scene: includes the robot; floor, light, options, ``home`` keyframe."""
+    """MJCF of the scene: includes the robot; floor, light, options, ``home`` keyframe.
+
+    A terrain other than flat is a heightfield (its elevations written into the
+    file, so that the scene stands alone) over the floor plane, which drops to
+    the heightfield's lowest point (a little below, so that the two never
+    show through each other).
+    """
+    terrain = terrain or Terrain()
     root = ET.Element("mujoco", model="hexagait_scene")
     ET.SubElement(root, "include", file=robot_file)
     ET.SubElement(root, "option", timestep=_fmt(timestep_s), integrator="implicitfast")
@@ -201,6 +211,12 @@ def scene_xml(
     ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="10 10")
     world = ET.SubElement(root, "worldbody")
     ET.SubElement(world, "light", pos="0 0 3", dir="0 0 -1", directional="true")
+    floor = {
+        "contype": str(_FLOOR_CONTYPE),
+        "conaffinity": str(_FLOOR_CONAFFINITY),
+    }
+    floor_z = 0.0 if terrain.flat else _add_heightfield(asset, world, terrain, geometry, floor)
+    floor_z -= 0.0 if terrain.flat else _FLOOR_BELOW_TERRAIN_M
     ET.SubElement(
         world,
         "geom",
@@ -208,8 +224,8 @@ def scene_xml(
         type="plane",
         size="0 0 0.05",
         material="grid",
-        contype=str(_FLOOR_CONTYPE),
-        conaffinity=str(_FLOOR_CONAFFINITY),
+        **({} if terrain.flat else {"pos": _fmt(0.0, 0.0, floor_z)}),
+        **floor,
     )
     home = ik_table(geometry)[HOME_STATE]
     qpos = np.concatenate([[0.0, 0.0, geometry.body_height_m, 1.0, 0.0, 0.0, 0.0], home])
@@ -219,18 +235,58 @@ def scene_xml(
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
+def _add_heightfield(
+    asset: ET.Element,
+    world: ET.Element,
+    terrain: Terrain,
+    geometry: HexapodGeometry,
+    floor: dict[str, str],
+) -> float:
+    """Add the terrain's heightfield asset and geom; return the height of its lowest point."""
+    heights = terrain.heights_m(geometry)
+    low, high = float(heights.min()), float(heights.max())
+    span = max(high - low, 1e-6)
+    rows, cols = heights.shape
+    ET.SubElement(
+        asset,
+        "hfield",
+        name=names.TERRAIN,
+        nrow=str(rows),
+        ncol=str(cols),
+        # MuJoCo's size: x and y half extents, the elevation's range, the base's depth.
+        size=_fmt((cols - 1) * CELL_M / 2, HALF_WIDTH_M, span, 0.05),
+        elevation=" ".join(f"{v:.5f}" for v in ((heights - low) / span).ravel()),
+    )
+    ET.SubElement(asset, "material", name=names.TERRAIN, rgba="0.55 0.5 0.42 1")
+    ET.SubElement(
+        world,
+        "geom",
+        name=names.TERRAIN,
+        type="hfield",
+        hfield=names.TERRAIN,
+        pos=_fmt(X_RANGE_M[0] + (cols - 1) * CELL_M / 2, 0.0, low),
+        material=names.TERRAIN,
+        **floor,
+    )
+    return low
+
+
 def load_model(
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY, timestep_s: float = DEFAULT_TIMESTEP_S
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    timestep_s: float = DEFAULT_TIMESTEP_S,
+    terrain: Terrain | None = None,
 ) -> mujoco.MjModel:
     """Compile the scene with the robot in memory, no files written."""
     assets = {ROBOT_FILE: robot_xml(geometry).encode()}
-    return mujoco.MjModel.from_xml_string(scene_xml(geometry, timestep_s), assets)
+    scene = scene_xml(geometry, timestep_s, terrain=terrain)
+    return mujoco.MjModel.from_xml_string(scene, assets)
 
 
 def write_model(
     out_dir: str | os.PathLike[str],
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     timestep_s: float = DEFAULT_TIMESTEP_S,
+    terrain: Terrain | None = None,
 ) -> Path:
     """Write ``hexapod.xml``, ``scene.xml`` and ``hexapod.urdf`` into ``out_dir``; return the
     scene's path.
@@ -244,7 +300,7 @@ def write_model(
 
     for name, text in (
         (ROBOT_FILE, robot_xml(geometry)),
-        (SCENE_FILE, scene_xml(geometry, timestep_s)),
+        (SCENE_FILE, scene_xml(geometry, timestep_s, terrain=terrain)),
         (URDF_FILE, urdf_xml(geometry)),
     ):
         atomic_write_text(out / name, text)

@@ -7,6 +7,8 @@ from hexagait.robot.legs import LEGS
 TORSO = "torso"
 ROOT_JOINT = "root"
 FLOOR = "floor"
+TERRAIN = "terrain"
+"""The heightfield of a terrain other than flat (asset, material and geom)."""
 TRACK_CAMERA = "track"
 HOME_KEYFRAME = "home"
 BELLY_SITE = "belly"

@@ -15,6 +15,8 @@ _INTEGRATORS = {
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
 }
+REFLEXES = ("auto", "on", "off")
+"""When feet find the floor (``hexagait.sim.reflex``): auto, on ground other than flat."""
 _CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 
 
@@ -66,6 +68,7 @@ class SimConfig:
     reset_settle_s: float = 0.6
     threads: int | None = None
     playback: bool = False
+    reflex: str = "auto"
 
     def __post_init__(self) -> None:
         for name in ("move_s", "timestep_s", "reset_settle_s"):
@@ -79,6 +82,8 @@ class SimConfig:
             )
         if self.cone not in _CONES:
             raise ValueError(f"unknown cone {self.cone!r}; one of {sorted(_CONES)}")
+        if self.reflex not in REFLEXES:
+            raise ValueError(f"unknown reflex {self.reflex!r}; one of {', '.join(REFLEXES)}")
         if self.threads is not None and self.threads < 1:
             raise ValueError(f"threads must be at least 1, got {self.threads}")
 
@@ -101,6 +106,10 @@ class SimConfig:
     def transition_s(self) -> float:
         """Simulated duration of one transition."""
         return self.substeps_per_transition * self.timestep_s
+
+    def reflex_on(self, flat_ground: bool) -> bool:
+        """Whether landing feet find the floor, on flat ground or not."""
+        return self.reflex == "on" or (self.reflex == "auto" and not flat_ground)
 
     def thread_count(self, robots: int) -> int:
         """Threads to use for ``robots`` robots."""

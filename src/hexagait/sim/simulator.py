@@ -24,12 +24,14 @@ from hexagait.checkpoint import check_arrays
 from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import HexapodGeometry
+from hexagait.robot.kinematics import leg_fk
 from hexagait.robot.legs import N_LEGS
-from hexagait.robot.mjcf import load_model
+from hexagait.robot.mjcf import HOME_STATE, load_model
 from hexagait.robot.tables import ARC_WAYPOINTS, ik_table, transition_table
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.faults import apply_faults, stuck_columns
+from hexagait.sim.reflex import Chunking, FootReflex
 from hexagait.sim.sensing import (
     Measurements,
     SensorLayout,
@@ -38,6 +40,7 @@ from hexagait.sim.sensing import (
     sense_states,
     stroke_frame,
 )
+from hexagait.sim.timing import interpolation_matrix, servo_timing
 from hexagait.sim.variations import (
     delay,
     foot_friction,
@@ -48,37 +51,6 @@ from hexagait.sim.variations import (
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
-
-
-def interpolation_matrix(
-    n_waypoints: int, n_substeps: int, reached: np.ndarray | None = None
-) -> np.ndarray:
-    """Weights (K, W) that spread W waypoints over K substeps, ending on the last: evenly,
-    or waypoint ``w`` at the share ``reached[w]`` of the move's time (0 first, 1 last)."""
-    if reached is None:
-        position = np.arange(1, n_substeps + 1) / n_substeps * (n_waypoints - 1)
-    else:
-        shares = np.arange(1, n_substeps + 1) / n_substeps
-        position = np.interp(shares, reached, np.arange(n_waypoints, dtype=float))
-    lower = np.minimum(np.floor(position).astype(int), n_waypoints - 2)
-    upper_weight = position - lower
-    weights = np.zeros((n_substeps, n_waypoints))
-    weights[np.arange(n_substeps), lower] = 1.0 - upper_weight
-    weights[np.arange(n_substeps), lower + 1] = upper_weight
-    return weights
-
-
-def servo_timing(waypoints_rad: np.ndarray) -> np.ndarray:
-    """Share of a move's time at which each waypoint is reached, (..., W), so that the
-    largest joint of every segment runs at one speed (evenly where nothing moves).
-
-    ``waypoints_rad`` has shape (..., W, J).
-    """
-    segment = np.abs(np.diff(waypoints_rad, axis=-2)).max(axis=-1)  # (..., W-1)
-    elapsed = np.concatenate([np.zeros((*segment.shape[:-1], 1)), np.cumsum(segment, -1)], -1)
-    total = elapsed[..., -1:]
-    even = np.broadcast_to(np.linspace(0.0, 1.0, waypoints_rad.shape[-2]), elapsed.shape)
-    return np.where(total > 0, elapsed / np.where(total > 0, total, 1.0), even)
 
 
 @functools.cache
@@ -148,7 +120,8 @@ class TransitionSimulator:
         self.n_robots = n_robots
         self.config = config
         self.scenario = scenario
-        self._built = load_model(geometry, config.timestep_s)  # options and faults, nominal physics
+        # options, faults and terrain, nominal physics
+        self._built = load_model(geometry, config.timestep_s, scenario.terrain)
         config.apply(self._built)
         apply_faults(self._built, scenario)
         self.model = varied_copy(self._built, scenario.physics)
@@ -185,6 +158,9 @@ class TransitionSimulator:
         self.last_sensordata = np.zeros((n_robots, 0, self.model.nsensordata))
         self.commanded = np.zeros(n_robots, dtype=np.int64)
         self.sensed = np.zeros(n_robots, dtype=np.int64)
+        self.reflex: FootReflex | None = None
+        if config.reflex_on(scenario.terrain.flat):
+            self.reflex = FootReflex(geometry, n_robots, self._standing_press_m(), config.playback)
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
 
     @property
@@ -196,12 +172,15 @@ class TransitionSimulator:
 
     def state_arrays(self) -> dict[str, np.ndarray]:
         """The robots' state, for a checkpoint."""
-        return {
+        arrays = {
             "robot_physics": self.physics,
             "robot_commanded": self.commanded,
             "robot_sensed": self.sensed,
             "simulator_steps": np.array(self.steps, dtype=np.int64),
         }
+        if self.reflex is not None:
+            arrays |= self.reflex.state_arrays()
+        return arrays
 
     def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
         """Take the robots' state saved by :meth:`state_arrays`, checking it first."""
@@ -218,6 +197,8 @@ class TransitionSimulator:
         self.commanded = arrays["robot_commanded"].copy()
         self.sensed = arrays["robot_sensed"].copy()
         self.steps = int(arrays.get("simulator_steps", 0))
+        if self.reflex is not None:
+            self.reflex.load_state(arrays)
 
     # Physics of each robot ------------------------------------------------------
 
@@ -340,6 +321,18 @@ class TransitionSimulator:
         mujoco.mj_getState(self.model, data, out, _FULL)
         return out
 
+    def _standing_press_m(self) -> float:
+        """How far below its foot a standing leg's target lies: the robot at rest with every
+        foot down (the ``home`` state), its feet against their targets, in the mean."""
+        rest, _ = self.rest_states(np.array([HOME_STATE]))
+        angles = rest[0, 1 + 7 : 1 + self.model.nq]
+        targets = ik_table(self.geometry, self.scenario.command)[HOME_STATE]
+        feet = [leg_fk(self.geometry, leg, angles[3 * leg : 3 * leg + 3]) for leg in range(N_LEGS)]
+        aimed = [
+            leg_fk(self.geometry, leg, targets[3 * leg : 3 * leg + 3]) for leg in range(N_LEGS)
+        ]
+        return float(np.mean([f[2] - a[2] for f, a in zip(feet, aimed, strict=True)]))
+
     def rest_states(
         self,
         states: np.ndarray,
@@ -399,6 +392,8 @@ class TransitionSimulator:
         for robot, command in zip(robots.tolist(), commands, strict=True):
             self._footing_of[robot] = command
         self._update_uniform()
+        if self.reflex is not None:
+            self.reflex.reset(robots, state_legs_table()[states], commands)
         self.physics[robots] = physics
         self.commanded[robots] = states
         self.sensed[robots] = sensed
@@ -440,6 +435,44 @@ class TransitionSimulator:
             )
         return per_leg.transpose(0, 2, 1, 3).reshape(len(from_states), -1, 3 * N_LEGS)
 
+    def _as_carried_out(self, controls: np.ndarray) -> np.ndarray:
+        """Controls (N, K, 18) as the servos carry them out: late where commands arrive late,
+        and stuck joints holding where they are, whatever is commanded."""
+        for robot in np.flatnonzero(self._latency):
+            held = ik_table(self.geometry, self._footing_of[robot])[self.commanded[robot]]
+            controls[robot] = delay(controls[robot], held, int(self._latency[robot]))
+        if len(self._stuck):
+            controls[:, :, self._stuck] = self.physics[:, None, 1 + 7 + self._stuck]
+        return controls
+
+    def _reflex_step(self, driven: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One transition in chunks, the landing feet finding the floor between them."""
+        assert self.reflex is not None
+        legs = state_legs_table()
+        state = self.physics
+        carried: list[np.ndarray] = []
+
+        def run(controls: np.ndarray, part: slice) -> tuple[np.ndarray, np.ndarray]:
+            nonlocal state
+            if not carried or part.start == 0:
+                carried[:] = [self._as_carried_out(controls.copy())]
+            else:  # the reflex changed what comes next: late and stuck as the rest
+                carried[0][:, part.start :] = self._as_carried_out(controls.copy())[:, part.start :]
+            trajectory, sensordata = self._rollout(self._models, state, carried[0][:, part])
+            state = trajectory[:, -1]
+            return trajectory, sensordata
+
+        return self.reflex.transition(
+            legs[self.commanded],
+            legs[driven],
+            list(self.command_of),
+            Chunking(self.config.move_substeps, self.config.settle_substeps),
+            run,
+            self._layout.foot_touch,
+            self._layout.foot_position,
+            self.config.contact_force_threshold_n,
+        )
+
     def step(self, actions: np.ndarray) -> Measurements:
         """Carry out one transition per robot to the commanded ``actions`` (state indices).
 
@@ -453,16 +486,14 @@ class TransitionSimulator:
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
         driven = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
-        footings = (
-            None if self._uniform else list(zip(self._footing_of, self.command_of, strict=True))
-        )
-        controls = self.controls(self.commanded, driven, footings)
-        for robot in np.flatnonzero(self._latency):  # commands arrive late
-            held = ik_table(self.geometry, self._footing_of[robot])[self.commanded[robot]]
-            controls[robot] = delay(controls[robot], held, int(self._latency[robot]))
-        if len(self._stuck):  # stuck joints hold where they are, whatever is commanded
-            controls[:, :, self._stuck] = start[:, None, 1 + 7 + self._stuck]
-        trajectory, sensordata = self._rollout(self._models, start, controls, reuse=True)
+        if self.reflex is None:
+            footings = (
+                None if self._uniform else list(zip(self._footing_of, self.command_of, strict=True))
+            )
+            controls = self._as_carried_out(self.controls(self.commanded, driven, footings))
+            trajectory, sensordata = self._rollout(self._models, start, controls, reuse=True)
+        else:
+            trajectory, sensordata = self._reflex_step(driven)
         self._add_sensor_noise(sensordata)
         self.steps += 1
         end_time = start[:, 0] + self.substeps_per_transition * self.config.timestep_s

@@ -1,0 +1,263 @@
+"""Feet that find the floor: the landing reflex of a walking robot on uneven ground.
+
+A landing leg (LIFTED to FRONT or BACK) swings up, across and straight down
+(the swing arc of ``robot.tables``) and aims at the nominal ground. If its
+foot touches earlier (a bump, a step up, an obstacle's top), it stops
+there, held as far into the contact as a foot standing on flat ground is
+(``press_m``, what a standing robot shows), so that it carries its load but
+neither drives into the bump nor lifts the body on it. If it reaches the
+nominal ground without a touch (a hollow, a step down, a gap), it keeps
+lowering, ``LOWER_STEP_M`` a chunk of the settle, until it touches (and is
+then held as pressed) or reaches the end of its reach. Each leg on the
+ground keeps the height it found, and the body follows the ground: each
+transition re-centres its height on the mean of the supporting feet's
+heights. The leg states keep the paper's meaning and are sensed as on flat
+ground.
+
+The reflex needs touch feedback inside a transition, so a transition runs
+as ``MOVE_CHUNKS + SETTLE_CHUNKS`` batched rollouts instead of one (no
+per-robot stepping in Python); docs/performance.md measures the cost. The
+foot paths are solved by IK as the heights change: the reflex is the one
+place that solves kinematics while walking, because the heights it finds
+cannot be tabulated.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from hexagait.robot.command import WalkCommand
+from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.geometry import HexapodGeometry
+from hexagait.robot.kinematics import leg_ik
+from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
+from hexagait.robot.tables import ARC_WAYPOINTS, _path_shares
+from hexagait.sim.timing import interpolation_matrix, servo_timing
+
+MOVE_CHUNKS = 4
+"""Rollouts a move is split into; a landing foot that touches in one stops in the next."""
+SETTLE_CHUNKS = 4
+"""Rollouts the settle is split into; a landing foot still in the air lowers in each."""
+LOWER_STEP_M = 0.015
+"""How far a foot still in the air lowers each settle chunk."""
+
+
+@functools.cache
+def depth_range_m(geometry: HexapodGeometry, command: WalkCommand) -> tuple[float, float]:
+    """How far below (positive) or above (negative) the nominal ground every leg's FRONT
+    and BACK footholds stay within reach and joint range, in 1 mm steps."""
+    targets = foot_targets_m(geometry, command)
+    ground = targets[:, [LegState.FRONT, LegState.BACK]]  # (6, 2, 3)
+
+    def reachable(depth_m: float) -> bool:
+        moved = ground - np.array([0.0, 0.0, depth_m])
+        try:
+            for leg in range(N_LEGS):
+                leg_ik(geometry, leg, moved[leg])
+        except ValueError:
+            return False
+        return True
+
+    steps = np.arange(0.0, 0.2, 0.001)
+    deepest = max(d for d in steps if reachable(d))
+    highest = max(d for d in steps if reachable(-d))
+    return -highest, deepest
+
+
+@functools.cache
+def _shares(swing: str, n_waypoints: int) -> np.ndarray:
+    """Share of each leg move done at each waypoint, (3, 3, W, 3): ``[from, to, w, xyz]``."""
+    fraction = np.linspace(0.0, 1.0, n_waypoints)
+    table = np.empty((N_LEG_STATES, N_LEG_STATES, n_waypoints, 3))
+    for src in range(N_LEG_STATES):
+        for dst in range(N_LEG_STATES):
+            table[src, dst] = _path_shares(src, dst, fraction, swing)
+    table.setflags(write=False)
+    return table
+
+
+def leg_angles(geometry: HexapodGeometry, feet_m: np.ndarray) -> np.ndarray:
+    """Joint angles of feet at ``feet_m`` (..., 6, 3) in the body frame, (..., 18); a foot
+    out of reach gets the nearest angles the leg has (a reflex never stops the robot)."""
+    angles = np.stack(
+        [leg_ik(geometry, leg, feet_m[..., leg, :], clip=True) for leg in range(N_LEGS)], axis=-2
+    )
+    return angles.reshape(*feet_m.shape[:-2], 3 * N_LEGS)
+
+
+@dataclass(frozen=True)
+class Chunking:
+    """How a transition's substeps are cut: the move's chunks, then the settle's."""
+
+    move_substeps: int
+    settle_substeps: int
+
+    @property
+    def bounds(self) -> list[tuple[int, int]]:
+        """(first, end) substeps of each chunk, empty chunks left out."""
+        move = np.linspace(0, self.move_substeps, MOVE_CHUNKS + 1).round().astype(int)
+        settle = self.move_substeps + np.linspace(
+            0, self.settle_substeps, SETTLE_CHUNKS + 1
+        ).round().astype(int)
+        edges = np.unique(np.concatenate([move, settle]))
+        return list(zip(edges[:-1].tolist(), edges[1:].tolist(), strict=True))
+
+
+class FootReflex:
+    """Each robot's commanded feet, and transitions that carry the reflex out.
+
+    Parameters
+    ----------
+    geometry:
+        The robot.
+    n_robots:
+        Robots it commands.
+    press_m:
+        How far below its foot a standing leg's target lies on flat ground.
+    playback:
+        Time each leg's move so that its largest joint keeps one speed, as a
+        playback at servo speed does (``SimConfig.playback``); evenly otherwise.
+    """
+
+    def __init__(
+        self, geometry: HexapodGeometry, n_robots: int, press_m: float, playback: bool = False
+    ) -> None:
+        self.geometry = geometry
+        self.press_m = press_m
+        self.playback = playback
+        self.swing = "arc"
+        self.n_waypoints = ARC_WAYPOINTS
+        self.feet_m = np.zeros((n_robots, N_LEGS, 3))
+        """Where each foot was last commanded, body frame."""
+        self.support = np.zeros((n_robots, N_LEGS), dtype=bool)
+        """Feet commanded to the ground that touched it at the end of the last transition."""
+
+    # Checkpoints ---------------------------------------------------------------
+
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        """The commanded feet and their support, for a checkpoint."""
+        return {"reflex_feet_m": self.feet_m, "reflex_support": self.support}
+
+    def load_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Take what :meth:`state_arrays` saved (checked by the simulator)."""
+        self.feet_m = arrays["reflex_feet_m"].copy()
+        self.support = arrays["reflex_support"].copy()
+
+    def reset(self, robots: np.ndarray, legs: np.ndarray, commands: list[WalkCommand]) -> None:
+        """Feet of ``robots`` at their leg states' footholds (``legs``: (M, 6))."""
+        for robot, leg_states, command in zip(robots.tolist(), legs, commands, strict=True):
+            self.feet_m[robot] = foot_targets_m(self.geometry, command)[
+                np.arange(N_LEGS), leg_states
+            ]
+        self.support[robots] = legs != LegState.LIFTED
+
+    # One transition --------------------------------------------------------------
+
+    def _aims(
+        self, src: np.ndarray, dst: np.ndarray, commands: list[WalkCommand]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where each foot aims (N, 6, 3); the nominal ground's height (N, 1) and the
+        reachable depths below it (N, 2), for each robot's command; the landing legs (N, 6).
+
+        A leg staying on the ground keeps the height it found, less the body's
+        re-centring (the supporting feet's mean height); a landing leg aims at
+        the nominal ground; any other at its state's pose.
+        """
+        targets = np.stack([foot_targets_m(self.geometry, c) for c in commands])  # (N, 6, 3, 3)
+        n = len(dst)
+        aim = targets[np.arange(n)[:, None], np.arange(N_LEGS)[None, :], dst].copy()
+        ground_z = targets[:, :1, LegState.FRONT, 2]  # every foothold of a command is level
+        depths = np.array([depth_range_m(self.geometry, c) for c in commands])
+        depth = ground_z - self.feet_m[:, :, 2]  # below the nominal ground: positive
+        counted = np.maximum(self.support.sum(axis=1), 1)
+        centre = np.where(self.support, depth, 0.0).sum(axis=1) / counted
+        kept = np.clip(depth - centre[:, None], depths[:, :1], depths[:, 1:])
+        stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
+        aim[..., 2] -= np.where(stance, kept, 0.0)
+        landing = (src == LegState.LIFTED) & (dst != LegState.LIFTED)
+        return aim, ground_z, depths, landing
+
+    def _move(
+        self, aim: np.ndarray, src: np.ndarray, dst: np.ndarray, chunking: Chunking
+    ) -> np.ndarray:
+        """Servo targets from the commanded feet to ``aim``, then held: (N, K, 18)."""
+        shares = _shares(self.swing, self.n_waypoints)[src, dst]  # (N, 6, W, 3)
+        start = self.feet_m[:, :, None, :]
+        path = start + shares * (aim[:, :, None, :] - start)  # (N, 6, W, 3)
+        angles = leg_angles(self.geometry, path.transpose(0, 2, 1, 3))  # (N, W, 18)
+        k = chunking.move_substeps
+        if self.playback:  # each leg's largest joint at one speed, as the table does
+            per_leg = angles.reshape(len(aim), self.n_waypoints, N_LEGS, 3).transpose(0, 2, 1, 3)
+            reached = servo_timing(per_leg)  # (N, 6, W)
+            moved = np.empty((len(aim), N_LEGS, k, 3))
+            for index in np.ndindex(*reached.shape[:2]):
+                weights = interpolation_matrix(self.n_waypoints, k, reached[index])
+                moved[index] = weights @ per_leg[index]
+            move = moved.transpose(0, 2, 1, 3).reshape(len(aim), k, 3 * N_LEGS)
+        else:
+            move = np.einsum("kw,nwj->nkj", interpolation_matrix(self.n_waypoints, k), angles)
+        hold = np.repeat(move[:, -1:], chunking.settle_substeps, axis=1)
+        return np.concatenate([move, hold], axis=1)
+
+    def transition(
+        self,
+        src: np.ndarray,
+        dst: np.ndarray,
+        commands: list[WalkCommand],
+        chunking: Chunking,
+        run: Callable[[np.ndarray, slice], tuple[np.ndarray, np.ndarray]],
+        touch: np.ndarray,
+        foot_position: np.ndarray,
+        support_threshold_n: float,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Carry out one transition of every robot, leg states ``src`` -> ``dst`` (N, 6).
+
+        ``run(controls, substeps)`` rolls the robots on through ``substeps`` of
+        the ``controls`` (N, K, 18), which it may change in place (stuck
+        joints, late commands), and returns that chunk's trajectories and
+        sensor data; ``touch`` and ``foot_position`` are the sensor data's
+        columns for the feet. Returns the whole transition's trajectories and
+        sensor data.
+        """
+        aim, ground_z, depths, landing = self._aims(src, dst, commands)
+        controls = self._move(aim, src, dst, chunking)
+        found = ~landing  # a landing foot is found once it touches
+        states, sensors = [], []
+        bounds = chunking.bounds
+        for number, (first, end) in enumerate(bounds):
+            trajectory, sensordata = run(controls, slice(first, end))
+            states.append(trajectory)
+            sensors.append(sensordata)
+            if number == len(bounds) - 1:
+                break
+            # A landing foot that touched stops where it is, pressed as a standing one.
+            touched = landing & ~found & (sensordata[:, :, touch].max(axis=1) > 0.0)
+            feet = sensordata[:, -1, foot_position]  # (N, 6, 3), body frame
+            aim = np.where(touched[..., None], feet - [0.0, 0.0, self.press_m], aim)
+            found = found | touched
+            changed = touched.copy()
+            if end >= chunking.move_substeps:  # the move is done: lower what is in the air
+                lower = landing & ~found
+                aim[..., 2] -= np.where(lower, LOWER_STEP_M, 0.0)
+                changed |= lower
+            if changed.any():
+                aim = _within_reach(aim, ground_z, depths)
+                held = leg_angles(self.geometry, aim)  # (N, 18)
+                columns = np.repeat(changed, 3, axis=1)[:, None, :]  # (N, 1, 18)
+                controls[:, end:] = np.where(columns, held[:, None, :], controls[:, end:])
+        self.feet_m = aim
+        last = sensors[-1][:, -1]
+        self.support = (dst != LegState.LIFTED) & (last[:, touch] > support_threshold_n)
+        return np.concatenate(states, axis=1), np.concatenate(sensors, axis=1)
+
+
+def _within_reach(aim: np.ndarray, ground_z: np.ndarray, depths: np.ndarray) -> np.ndarray:
+    """Feet (N, 6, 3) with their depth below the nominal ground within reach."""
+    out = aim.copy()
+    depth = np.clip(ground_z - aim[..., 2], depths[:, :1], depths[:, 1:])
+    out[..., 2] = ground_z - depth
+    return out
