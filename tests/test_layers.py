@@ -8,7 +8,14 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "hexagait"
 
 LAYERS = (
-    ("hexagait", "hexagait.atomic", "hexagait.checkpoint", "hexagait.tomlfile", "hexagait.memory"),
+    (
+        "hexagait",
+        "hexagait.atomic",
+        "hexagait.checkpoint",
+        "hexagait.tomlfile",
+        "hexagait.memory",
+        "hexagait.terrain",
+    ),
     ("hexagait.robot",),
     ("hexagait.states", "hexagait.scenario", "hexagait.gaits"),
     ("hexagait.sim",),
@@ -82,7 +89,8 @@ def test_the_run_layout_is_named_in_one_module():
 
 
 def test_fault_strings_are_parsed_in_one_module():
-    # A fault string is split at its colons: only the scenario does that.
+    # A fault string is split at its colons: only the scenario does that (the terrain's
+    # own text, KIND:DIFFICULTY:SEED, only its module).
     splitting = set()
     for path in SOURCES:
         for node in ast.walk(ast.parse(path.read_text())):
@@ -93,4 +101,4 @@ def test_fault_strings_are_parsed_in_one_module():
                 and any(isinstance(a, ast.Constant) and a.value == ":" for a in node.args)
             ):
                 splitting.add(module_name(path))
-    assert splitting == {"hexagait.scenario"}
+    assert splitting == {"hexagait.scenario", "hexagait.terrain"}

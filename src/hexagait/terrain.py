@@ -11,16 +11,17 @@ whose base stands ``LEGGED_GYM_BASE_HEIGHT_M`` high, scaled to this robot by
 the ratio of standing body heights: every length of a legged_gym level
 times ``scale = body_height_m / 0.5`` (0.16 for the PhantomX); angles are
 kept. :func:`level_figures` states each kind's figures at a difficulty.
+The module knows nothing of the robot but its standing height, so that the
+robot's model (``robot.mjcf``) can build the ground from it.
 """
 
 from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-
-from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 
 TERRAIN_KINDS = ("flat", "rough", "steps", "slope", "obstacles", "gaps", "stones")
 """Kinds of ground, in order of the tables."""
@@ -79,20 +80,19 @@ class Terrain:
         """Today's plane: no heightfield at all."""
         return self.kind == "flat"
 
-    def heights_m(self, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> np.ndarray:
-        """Ground height of every cell, shape (rows along y, columns along x), read-only;
-        cell ``[r, c]`` is at :func:`cell_centres_m`."""
-        return _heights(self, geometry)
+    def heights_m(self, body_height_m: float) -> np.ndarray:
+        """Ground height of every cell for a robot standing ``body_height_m`` high, shape
+        (rows along y, columns along x), read-only; cell ``[r, c]`` is at
+        :func:`cell_centres_m`."""
+        return _heights(self, body_height_m)
 
 
-def scale(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> float:
-    """Lengths of a legged_gym level times this are this robot's."""
-    return geometry.body_height_m / LEGGED_GYM_BASE_HEIGHT_M
+def scale(body_height_m: float) -> float:
+    """Lengths of a legged_gym level times this are those of a robot standing this high."""
+    return body_height_m / LEGGED_GYM_BASE_HEIGHT_M
 
 
-def level_figures(
-    kind: str, difficulty: float, geometry: HexapodGeometry = DEFAULT_GEOMETRY
-) -> dict:
+def level_figures(kind: str, difficulty: float, body_height_m: float) -> dict[str, Any]:
     """What a difficulty means for a kind of ground: legged_gym's figures, scaled.
 
     rough: bumps of ``amplitude_m`` either way (legged_gym's rough slopes hold
@@ -103,7 +103,7 @@ def level_figures(
     m wide across the way. stones: ``1.5 (1.05 - d)`` m stones, 0.05 m apart
     at level 0 and 0.1 m above, over a pit.
     """
-    s = scale(geometry)
+    s = scale(body_height_m)
     d = difficulty
     figures = {
         "flat": {},
@@ -129,11 +129,11 @@ def cell_centres_m() -> tuple[np.ndarray, np.ndarray]:
 
 
 @functools.cache
-def _heights(terrain: Terrain, geometry: HexapodGeometry) -> np.ndarray:
+def _heights(terrain: Terrain, body_height_m: float) -> np.ndarray:
     x, y = cell_centres_m()
     xx, yy = np.meshgrid(x, y)
     rng = np.random.default_rng([terrain.seed, TERRAIN_KINDS.index(terrain.kind)])
-    f = level_figures(terrain.kind, terrain.difficulty, geometry)
+    f = level_figures(terrain.kind, terrain.difficulty, body_height_m)
     ahead = xx - PLATFORM_HALF_M  # distance past the platform's front edge
     if terrain.kind == "flat":
         z = np.zeros_like(xx)

@@ -243,7 +243,7 @@ def _add_heightfield(
     floor: dict[str, str],
 ) -> float:
     """Add the terrain's heightfield asset and geom; return the height of its lowest point."""
-    heights = terrain.heights_m(geometry)
+    heights = terrain.heights_m(geometry.body_height_m)
     low, high = float(heights.min()), float(heights.max())
     span = max(high - low, 1e-6)
     rows, cols = heights.shape
@@ -255,7 +255,8 @@ def _add_heightfield(
         ncol=str(cols),
         # MuJoCo's size: x and y half extents, the elevation's range, the base's depth.
         size=_fmt((cols - 1) * CELL_M / 2, HALF_WIDTH_M, span, 0.05),
-        elevation=" ".join(f"{v:.5f}" for v in ((heights - low) / span).ravel()),
+        # The attribute's first row is the field's +y edge (as an image's top row is).
+        elevation=" ".join(f"{v:.5f}" for v in ((heights[::-1] - low) / span).ravel()),
     )
     ET.SubElement(asset, "material", name=names.TERRAIN, rgba="0.55 0.5 0.42 1")
     ET.SubElement(

@@ -7,16 +7,17 @@ there, held as far into the contact as a foot standing on flat ground is
 (``press_m``, what a standing robot shows), so that it carries its load but
 neither drives into the bump nor lifts the body on it. If it reaches the
 nominal ground without a touch (a hollow, a step down, a gap), it keeps
-lowering, ``LOWER_STEP_M`` a chunk of the settle, until it touches (and is
+lowering at ``LOWER_M_S`` through the settle, until it touches (and is
 then held as pressed) or reaches the end of its reach. Each leg on the
 ground keeps the height it found, and the body follows the ground: each
 transition re-centres its height on the mean of the supporting feet's
-heights. The leg states keep the paper's meaning and are sensed as on flat
+heights (:func:`ground_plane`: their plane, so that the body also turns with
+a slope). The leg states keep the paper's meaning and are sensed as on flat
 ground.
 
 The reflex needs touch feedback inside a transition, so a transition runs
-as ``MOVE_CHUNKS + SETTLE_CHUNKS`` batched rollouts instead of one (no
-per-robot stepping in Python); docs/performance.md measures the cost. The
+as a few batched rollouts instead of one, each about ``REFLEX_S`` long
+where a landing foot comes down (no per-robot stepping in Python); docs/performance.md measures the cost. The
 foot paths are solved by IK as the heights change: the reflex is the one
 place that solves kinematics while walking, because the heights it finds
 cannot be tabulated.
@@ -38,12 +39,12 @@ from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
 from hexagait.robot.tables import ARC_WAYPOINTS, _path_shares
 from hexagait.sim.timing import interpolation_matrix, servo_timing
 
-MOVE_CHUNKS = 4
-"""Rollouts a move is split into; a landing foot that touches in one stops in the next."""
-SETTLE_CHUNKS = 4
-"""Rollouts the settle is split into; a landing foot still in the air lowers in each."""
-LOWER_STEP_M = 0.015
-"""How far a foot still in the air lowers each settle chunk."""
+REFLEX_S = 0.01
+"""How soon the reflex answers a touch, or its absence: the rollouts of a move's second
+half (where a landing foot comes down) and of the settle last about this long."""
+LOWER_M_S = 0.4
+"""How fast a foot still in the air lowers after its move (the AX-12A's no-load speed
+turns the femur about 1 m/s at the foot)."""
 
 
 @functools.cache
@@ -96,15 +97,18 @@ class Chunking:
     move_substeps: int
     settle_substeps: int
 
+    timestep_s: float
+
     @property
     def bounds(self) -> list[tuple[int, int]]:
-        """(first, end) substeps of each chunk, empty chunks left out."""
-        move = np.linspace(0, self.move_substeps, MOVE_CHUNKS + 1).round().astype(int)
-        settle = self.move_substeps + np.linspace(
-            0, self.settle_substeps, SETTLE_CHUNKS + 1
-        ).round().astype(int)
-        edges = np.unique(np.concatenate([move, settle]))
-        return list(zip(edges[:-1].tolist(), edges[1:].tolist(), strict=True))
+        """(first, end) substeps of each chunk: the move's first half in one (a landing
+        foot is high), then ``REFLEX_S`` apiece, one ending where the move does."""
+        step = max(1, round(REFLEX_S / self.timestep_s))
+        half, move = self.move_substeps // 2, self.move_substeps
+        total = move + self.settle_substeps
+        edges = {0, move, total, *range(half, move, step), *range(move, total, step)}
+        ordered = sorted(edges)
+        return list(zip(ordered[:-1], ordered[1:], strict=True))
 
 
 class FootReflex:
@@ -173,9 +177,8 @@ class FootReflex:
         ground_z = targets[:, :1, LegState.FRONT, 2]  # every foothold of a command is level
         depths = np.array([depth_range_m(self.geometry, c) for c in commands])
         depth = ground_z - self.feet_m[:, :, 2]  # below the nominal ground: positive
-        counted = np.maximum(self.support.sum(axis=1), 1)
-        centre = np.where(self.support, depth, 0.0).sum(axis=1) / counted
-        kept = np.clip(depth - centre[:, None], depths[:, :1], depths[:, 1:])
+        ground = ground_plane(self.feet_m[..., :2], depth, self.support)
+        kept = np.clip(depth - ground, depths[:, :1], depths[:, 1:])
         stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
         aim[..., 2] -= np.where(stance, kept, 0.0)
         landing = (src == LegState.LIFTED) & (dst != LegState.LIFTED)
@@ -242,7 +245,9 @@ class FootReflex:
             changed = touched.copy()
             if end >= chunking.move_substeps:  # the move is done: lower what is in the air
                 lower = landing & ~found
-                aim[..., 2] -= np.where(lower, LOWER_STEP_M, 0.0)
+                # A step below where the foot is: the command leads the foot by one step.
+                step_m = LOWER_M_S * (end - first) * chunking.timestep_s
+                aim[..., 2] = np.where(lower, feet[..., 2] - step_m, aim[..., 2])
                 changed |= lower
             if changed.any():
                 aim = _within_reach(aim, ground_z, depths)
@@ -253,6 +258,29 @@ class FootReflex:
         last = sensors[-1][:, -1]
         self.support = (dst != LegState.LIFTED) & (last[:, touch] > support_threshold_n)
         return np.concatenate(states, axis=1), np.concatenate(sensors, axis=1)
+
+
+def ground_plane(feet_xy_m: np.ndarray, depth_m: np.ndarray, support: np.ndarray) -> np.ndarray:
+    """The plane through the supporting feet's depths, least squares, at every foot (N, 6).
+
+    Feet (N, 6, 2) in the body frame; with fewer than three supporting feet
+    (or all in a line) the plane is level at their mean depth. Taking it out
+    of every foot's height turns and lifts the body onto the ground's plane,
+    so that the legs keep their reach on a slope or a stair.
+    """
+    n = len(depth_m)
+    design = np.concatenate([np.ones((n, depth_m.shape[1], 1)), feet_xy_m], axis=2)  # (N, 6, 3)
+    weights = support.astype(float)[..., None]
+    normal = np.einsum("nli,nlj->nij", design * weights, design)  # (N, 3, 3)
+    right = np.einsum("nli,nl->ni", design * weights, depth_m)
+    plane = np.zeros((n, 3))
+    solvable = np.linalg.cond(normal) < 1e8
+    if solvable.any():
+        plane[solvable] = np.linalg.solve(normal[solvable], right[solvable][..., None])[..., 0]
+    counted = np.maximum(support.sum(axis=1), 1)
+    level = np.where(support, depth_m, 0.0).sum(axis=1) / counted
+    plane[~solvable] = np.stack([level[~solvable], *np.zeros((2, (~solvable).sum()))], axis=1)
+    return np.einsum("nlj,nj->nl", design, plane)
 
 
 def _within_reach(aim: np.ndarray, ground_z: np.ndarray, depths: np.ndarray) -> np.ndarray:

@@ -466,7 +466,9 @@ class TransitionSimulator:
             legs[self.commanded],
             legs[driven],
             list(self.command_of),
-            Chunking(self.config.move_substeps, self.config.settle_substeps),
+            Chunking(
+                self.config.move_substeps, self.config.settle_substeps, self.config.timestep_s
+            ),
             run,
             self._layout.foot_touch,
             self._layout.foot_position,

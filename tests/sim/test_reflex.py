@@ -1,0 +1,102 @@
+import numpy as np
+import pytest
+
+import hexagait.terrain as terrain_module
+from hexagait import states as st
+from hexagait.gaits import GAITS, cycle_states
+from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
+from hexagait.robot.legs import LegState
+from hexagait.scenario import Scenario
+from hexagait.sim.config import SimConfig
+from hexagait.sim.reflex import Chunking, depth_range_m
+from hexagait.sim.simulator import TransitionSimulator
+
+L1_LIFTED, STAND = st.parse_state("LBFBFB"), st.parse_state("FBFBFB")
+L1_FRONT = foot_targets_m(G)[0, LegState.FRONT]  # where L1 lands, from the origin
+
+
+def crafted_ground(monkeypatch, *blocks):
+    """A scenario whose heightfield is flat but for ``(x0, x1, y0, y1, z)`` blocks."""
+
+    def heights(terrain, body_height_m):
+        x, y = terrain_module.cell_centres_m()
+        xx, yy = np.meshgrid(x, y)
+        z = np.zeros_like(xx)
+        for x0, x1, y0, y1, height in blocks:
+            z[(xx >= x0) & (xx <= x1) & (yy >= y0) & (yy <= y1)] = height
+        return z
+
+    monkeypatch.setattr(terrain_module, "_heights", heights)
+    return Scenario.build(terrain="rough:0.5")  # any kind but flat: the heights are crafted
+
+
+def around_l1_front(z):
+    x, y = L1_FRONT[:2]
+    return (x - 0.025, x + 0.025, y - 0.025, y + 0.025, z)
+
+
+def land_l1(scenario, reflex):
+    sim = TransitionSimulator(1, SimConfig(reflex=reflex), scenario)
+    sim.reset(np.array([0]), np.array([L1_LIFTED]))
+    m = sim.step(np.array([STAND]))
+    return sim, m
+
+
+def depth_below_ground_m(sim, leg=0):
+    ground_z = foot_targets_m(G)[leg, LegState.FRONT, 2]
+    return ground_z - sim.reflex.feet_m[0, leg, 2]
+
+
+def test_a_foot_over_a_hollow_lowers_until_it_touches(monkeypatch):
+    scenario = crafted_ground(monkeypatch, around_l1_front(-0.03))
+    sim, m = land_l1(scenario, "on")
+    assert st.state_string(m.sensed_state[0])[0] == "F"  # L1 found the hollow's floor
+    assert depth_below_ground_m(sim) == pytest.approx(0.03, abs=0.005)
+    _, without = land_l1(scenario, "off")
+    assert st.state_string(without.sensed_state[0])[0] == "L"  # in the air over it
+
+
+def test_a_foot_over_a_bump_stops_on_it_instead_of_driving_into_it(monkeypatch):
+    scenario = crafted_ground(monkeypatch, around_l1_front(0.02))
+    sim, m = land_l1(scenario, "on")
+    assert st.state_string(m.sensed_state[0]) == "FBFBFB"
+    assert depth_below_ground_m(sim) == pytest.approx(-0.02, abs=0.006)
+    _, without = land_l1(scenario, "off")
+    assert m.tilt_deg[0] < 1.0 < without.tilt_deg[0]  # without, the body is levered up
+
+
+def test_on_flat_ground_the_reflex_changes_little_and_off_changes_nothing():
+    tripod = cycle_states(GAITS["tripod"])
+    runs = {}
+    for reflex in ("off", "on"):
+        sim = TransitionSimulator(1, SimConfig(reflex=reflex))
+        sim.reset(np.array([0]), np.array([tripod[-1]]))
+        forward = [sim.step(np.array([a])).forward[0] for a in tripod * 3]
+        runs[reflex] = np.sum(forward)
+    assert TransitionSimulator(1).reflex is None  # flat ground, auto: no reflex at all
+    assert runs["on"] == pytest.approx(runs["off"], rel=0.05)
+
+
+def test_the_chunks_cover_the_transition_and_the_depths_are_within_reach():
+    bounds = Chunking(60, 20, 0.005).bounds
+    assert bounds[0][0] == 0 and bounds[-1][1] == 80
+    assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:], strict=False))
+    assert any(end == 60 for _, end in bounds)  # the move ends at a chunk's end
+    highest, deepest = depth_range_m(G, Scenario().command)
+    assert highest < -0.02 and deepest > 0.04
+
+
+def test_a_reflex_run_resumes_from_its_checkpoint_bit_for_bit():
+    scenario = Scenario.build(terrain="rough:0.8:2")
+    tripod = cycle_states(GAITS["tripod"])
+    one = TransitionSimulator(2, None, scenario)
+    for a in tripod:
+        one.step(np.array([a, a]))
+    saved = {k: v.copy() for k, v in one.state_arrays().items()}
+    first = one.step(np.array([tripod[0]] * 2))
+    two = TransitionSimulator(2, None, scenario)
+    two.load_state(saved)
+    second = two.step(np.array([tripod[0]] * 2))
+    np.testing.assert_array_equal(first.forward, second.forward)
+    np.testing.assert_array_equal(one.physics, two.physics)
