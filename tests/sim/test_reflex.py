@@ -1,3 +1,5 @@
+import itertools
+
 import numpy as np
 import pytest
 
@@ -81,7 +83,7 @@ def test_on_flat_ground_the_reflex_changes_little_and_off_changes_nothing():
 def test_the_chunks_cover_the_transition_and_the_depths_are_within_reach():
     bounds = Chunking(60, 20, 0.005).bounds
     assert bounds[0][0] == 0 and bounds[-1][1] == 80
-    assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:], strict=False))
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(bounds))
     assert any(end == 60 for _, end in bounds)  # the move ends at a chunk's end
     highest, deepest = depth_range_m(G, Scenario().command)
     assert highest < -0.02 and deepest > 0.04

@@ -17,8 +17,8 @@ ground.
 
 The reflex needs touch feedback inside a transition, so a transition runs
 as a few batched rollouts instead of one, each about ``REFLEX_S`` long
-where a landing foot comes down (no per-robot stepping in Python); docs/performance.md measures the cost. The
-foot paths are solved by IK as the heights change: the reflex is the one
+where a landing foot comes down (no per-robot stepping in Python);
+docs/performance.md measures the cost. The foot paths are solved by IK as the heights change: the reflex is the one
 place that solves kinematics while walking, because the heights it finds
 cannot be tabulated.
 """
@@ -26,6 +26,7 @@ cannot be tabulated.
 from __future__ import annotations
 
 import functools
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -108,7 +109,7 @@ class Chunking:
         total = move + self.settle_substeps
         edges = {0, move, total, *range(half, move, step), *range(move, total, step)}
         ordered = sorted(edges)
-        return list(zip(ordered[:-1], ordered[1:], strict=True))
+        return list(itertools.pairwise(ordered))
 
 
 class FootReflex:
