@@ -18,9 +18,9 @@ ground.
 The reflex needs touch feedback inside a transition, so a transition runs
 as a few batched rollouts instead of one, each about ``REFLEX_S`` long
 where a landing foot comes down (no per-robot stepping in Python);
-docs/performance.md measures the cost. The foot paths are solved by IK as the heights change: the reflex is the one
-place that solves kinematics while walking, because the heights it finds
-cannot be tabulated.
+docs/performance.md measures the cost. The foot paths are solved by IK as
+the heights change: the reflex is the one place that solves kinematics
+while walking, because the heights it finds cannot be tabulated.
 """
 
 from __future__ import annotations

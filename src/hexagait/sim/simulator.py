@@ -448,7 +448,6 @@ class TransitionSimulator:
     def _reflex_step(self, driven: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One transition in chunks, the landing feet finding the floor between them."""
         assert self.reflex is not None
-        config = self.config
         legs = state_legs_table()
         state = self.physics
         carried: list[np.ndarray] = []
