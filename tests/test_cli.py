@@ -41,6 +41,11 @@ def test_states_all_csv_is_the_whole_table():
         (["train", "--out", "/tmp/x", "--command", "vx=0"], "needs a direction"),
         (["follow", "circle"], "unknown path"),
         (["library", "--command", "moonwalk"], "unknown library command"),
+        (["gait", "tripod", "--terrain", "lava:1"], "unknown terrain"),
+        (["train", "--out", "/tmp/x", "--terrain", "rough:3"], "difficulty must be in"),
+        (["terrain", "--levels", "easy"], "levels must be numbers"),
+        (["terrain", "--kind", "flat"], "flat is always walked"),
+        (["terrain", "--gait", "gallop"], "unknown gait"),
     ],
 )
 def test_bad_input_exits_2_with_one_sentence(args, message):

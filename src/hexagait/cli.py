@@ -414,7 +414,7 @@ def robustness(
     with user_errors("variations", "transitions"), console.status("walking the variations"):
         if transitions < 1:
             raise ValueError(f"transitions must be at least 1, got {transitions}")
-        gaits = [rb.scripted_tripod(), *(rb.gait_of_run(run) for run in runs or [])]
+        gaits = [rb.scripted_gait(), *(rb.gait_of_run(run) for run in runs or [])]
         result = rb.robustness(gaits, variations, seed, transitions)
         out.mkdir(parents=True, exist_ok=True)
         rb.save_robustness(result, out / "robustness.json")
@@ -422,6 +422,54 @@ def robustness(
     for line in rb.describe_robustness(result):
         say(line)
     say(f"wrote {out / 'robustness.json'} and {out / 'robustness.png'}")
+
+
+@app.command()
+def terrain(
+    runs: Annotated[list[Path] | None, typer.Argument(help="Runs whose gaits to walk.")] = None,
+    gait: Annotated[
+        list[str] | None, opt("Scripted gaits to walk beside them (default: tripod, wave).")
+    ] = None,
+    kind: Annotated[
+        list[str] | None, opt("Kinds of ground (default: every kind but flat).")
+    ] = None,
+    levels: Annotated[str, opt("Comma-separated difficulties in [0, 1].")] = "0.2,0.4,0.6,0.8,1",
+    seeds: Annotated[int, opt("Draws of each kind at each level.")] = 20,
+    transitions: Annotated[int, opt("Transitions of each walk from s0.")] = 120,
+    out: Annotated[Path, opt("Folder for terrain.json, terrain.md and terrain.png.")] = Path(
+        "terrain"
+    ),
+) -> None:
+    """Walk scripted gaits and each run's gait over every kind of ground, level by level."""
+    from hexagait.analysis import robustness as rb
+    from hexagait.analysis import terrain as tr
+    from hexagait.atomic import atomic_write_text
+    from hexagait.terrain import TERRAIN_KINDS
+    from hexagait.viz.progress import counting_bar
+    from hexagait.viz.terrain import plot_terrain_table
+
+    with user_errors("seeds", "transitions", "levels"):
+        if transitions < 1:
+            raise ValueError(f"transitions must be at least 1, got {transitions}")
+        kinds = tuple(kind or [k for k in TERRAIN_KINDS if k != "flat"])
+        unknown = [k for k in kinds if k not in TERRAIN_KINDS or k == "flat"]
+        if unknown:
+            raise ValueError(f"unknown kind of ground {unknown[0]!r}; flat is always walked")
+        try:
+            difficulties = tuple(float(v) for v in levels.split(","))
+        except ValueError:
+            raise ValueError(f"levels must be numbers in [0, 1], got {levels!r}") from None
+        gaits = [rb.scripted_gait(g) for g in gait or ["tripod", "wave"]]
+        gaits += [rb.gait_of_run(run) for run in runs or []]
+        with counting_bar(console, "walking the terrains") as progress:
+            result = tr.terrain_table(gaits, kinds, difficulties, seeds, transitions, progress)
+        out.mkdir(parents=True, exist_ok=True)
+        tr.save_terrain_table(result, out / "terrain.json")
+        table = "\n".join(tr.describe_terrain_table(result)) + "\n"
+        atomic_write_text(out / "terrain.md", table)
+        plot_terrain_table(result, out / "terrain.png")
+    say(table)
+    say(f"wrote {out / 'terrain.json'}, {out / 'terrain.md'} and {out / 'terrain.png'}")
 
 
 @app.command()

@@ -67,7 +67,12 @@ def scripted_policy(actions: Sequence[int], prefix: Sequence[int] = ()) -> Calla
     return policy
 
 
+def gait_from_s0(name: str) -> Callable[[int], int]:
+    """A scripted gait as a policy from s0: stand up in its start state, then cycle."""
+    cycle = cycle_states(GAITS[name])
+    return scripted_policy(cycle, prefix=(cycle[-1],))
+
+
 def tripod_from_s0() -> Callable[[int], int]:
     """The scripted tripod as a policy from s0: stand up in FBFBFB, then cycle."""
-    cycle = cycle_states(GAITS["tripod"])
-    return scripted_policy(cycle, prefix=(cycle[-1],))
+    return gait_from_s0("tripod")

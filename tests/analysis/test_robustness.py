@@ -8,7 +8,7 @@ from hexagait.analysis.robustness import (
     breaking_factor,
     draw_variations,
     robustness,
-    scripted_tripod,
+    scripted_gait,
     walk_variations,
 )
 from hexagait.cli import app
@@ -20,7 +20,7 @@ def test_the_nominal_robot_walks_as_the_single_env_does():
     from hexagait.gaits import tripod_from_s0
     from hexagait.walk import walk_policy
 
-    walked = walk_variations(scripted_tripod(), [Physics(friction=0.6)], transitions=9)
+    walked = walk_variations(scripted_gait(), [Physics(friction=0.6)], transitions=9)
     walk = walk_policy(HexapodGaitEnv("forward"), tripod_from_s0(), 9)
     assert walked["speed_m_s"][0] == pytest.approx(walk.speed_m_s(), abs=1e-12)
     assert walked["speed_m_s"][1] != walked["speed_m_s"][0]
@@ -28,9 +28,9 @@ def test_the_nominal_robot_walks_as_the_single_env_does():
 
 def test_a_robot_too_weak_to_stand_fails():
     weak = Physics(strength=0.05)
-    result = robustness([scripted_tripod()], count=2, seed=0, transitions=9)
+    result = robustness([scripted_gait()], count=2, seed=0, transitions=9)
     assert result["gaits"][0]["success_rate"] == 1.0  # realistic draws: the tripod walks
-    walked = walk_variations(scripted_tripod(), [weak], transitions=9)
+    walked = walk_variations(scripted_gait(), [weak], transitions=9)
     assert walked["speed_m_s"][1] < 0.8 * walked["speed_m_s"][0]
 
 

@@ -49,3 +49,15 @@ def test_the_cycle_pairs_are_the_commands_given_in_each_cycle_state():
         (parse_state("BLBLBL"), parse_state("FBFBFB")),
         (parse_state("FBFBFB"), parse_state("BLBLBL")),
     ]
+
+
+def test_the_terrain_figure_has_a_column_a_kind(tmp_path):
+    from hexagait.analysis.robustness import scripted_gait
+    from hexagait.analysis.terrain import terrain_table
+    from hexagait.viz.terrain import plot_terrain_table
+
+    result = terrain_table(
+        [scripted_gait("tripod")], kinds=("gaps", "rough"), levels=(0.4,), seeds=1, transitions=6
+    )
+    path = plot_terrain_table(result, tmp_path / "terrain.png")
+    assert path.stat().st_size > 10_000

@@ -21,7 +21,7 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
-from hexagait.gaits import tripod_from_s0
+from hexagait.gaits import GAITS, gait_from_s0
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
@@ -46,18 +46,20 @@ class GaitUnderTest:
     sim: SimConfig = field(default_factory=SimConfig)
 
 
-def scripted_tripod(scenario: Scenario | None = None) -> GaitUnderTest:
-    """The scripted tripod from s0, open loop (``gaits.tripod_from_s0``), on every robot."""
+def scripted_gait(name: str = "tripod", scenario: Scenario | None = None) -> GaitUnderTest:
+    """A scripted gait from s0, open loop (``gaits.gait_from_s0``), on every robot."""
+    if name not in GAITS:
+        raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
 
     def make() -> Controller:
-        script = tripod_from_s0()
+        script = gait_from_s0(name)
 
         def act(step: int, sensed: np.ndarray) -> np.ndarray:
             return np.full(len(sensed), script(int(sensed[0])), dtype=np.int64)
 
         return act
 
-    return GaitUnderTest("scripted tripod", scenario or Scenario(), make)
+    return GaitUnderTest(f"scripted {name}", scenario or Scenario(), make)
 
 
 def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:

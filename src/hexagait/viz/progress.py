@@ -50,11 +50,16 @@ def training_bar(console: Console, trainer: Trainer) -> Iterator[Callable[[Train
         bar.update(task, completed=trainer.agent.iteration)
 
 
+@contextmanager
+def counting_bar(console: Console, what: str) -> Iterator[Callable[[int, int], None]]:
+    """A bar over ``what`` (``progress(done, total)`` moves it): the long loops' bar."""
+    columns = (f"[bold]{what}", BarColumn(), MofNCompleteColumn())
+    with Progress(*columns, TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task(what, total=None)
+        yield lambda done, total: bar.update(task, completed=done, total=total)
+
+
 def run_search(console: Console, query: SearchQuery) -> SearchResult:
     """:func:`hexagait.analysis.optimum.search` with a bar over the transitions simulated."""
-    columns = ("[bold]simulating transitions", BarColumn(), MofNCompleteColumn())
-    with Progress(*columns, TimeElapsedColumn(), console=console) as bar:
-        task = bar.add_task("graph", total=None)
-        return search(
-            query, progress=lambda done, total: bar.update(task, completed=done, total=total)
-        )
+    with counting_bar(console, "simulating transitions") as progress:
+        return search(query, progress=progress)

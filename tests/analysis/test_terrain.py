@@ -1,0 +1,42 @@
+import numpy as np
+import pytest
+
+import hexagait.terrain as terrain_module
+from hexagait.analysis.robustness import scripted_gait
+from hexagait.analysis.terrain import (
+    describe_terrain_table,
+    terrain_table,
+    walk_terrain,
+)
+from hexagait.terrain import Terrain
+
+
+def test_a_step_higher_than_a_leg_lifts_stops_the_robot_without_a_fall(monkeypatch):
+    wall_x_m = 0.45
+
+    def heights(terrain, body_height_m):
+        x, y = terrain_module.cell_centres_m()
+        xx, _ = np.meshgrid(x, y)
+        return np.where(xx >= wall_x_m, 0.10, 0.0)  # higher than the 0.07 m lift
+
+    monkeypatch.setattr(terrain_module, "_heights", heights)
+    (outcome,) = walk_terrain(Terrain("steps", 1.0), [scripted_gait("tripod")], transitions=60)
+    assert not outcome["success"]
+    assert outcome["reason"] in ("blocked", "stuck on its belly")  # stopped, not fallen
+    assert outcome["x_m"] < wall_x_m
+
+
+def test_the_table_walks_flat_ground_once_and_every_kind_at_every_level():
+    result = terrain_table(
+        [scripted_gait("tripod")], kinds=("rough",), levels=(0.2,), seeds=1, transitions=80
+    )
+    cells = [(r["kind"], r["difficulty"]) for r in result["rows"]]
+    assert cells == [("flat", 0.0), ("rough", 0.2)]
+    flat = result["rows"][0]
+    assert flat["success_rate"] == 1.0 and flat["walks"][0]["transitions_to_goal"] <= 80
+    assert "| rough | 0.2 | 100%" in "\n".join(describe_terrain_table(result))
+
+
+def test_bad_levels_are_refused_before_anything_is_walked():
+    with pytest.raises(ValueError, match="difficulty must be in"):
+        terrain_table([scripted_gait("tripod")], kinds=("rough",), levels=(1.5,), seeds=1)
