@@ -20,7 +20,14 @@ from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS
 from hexagait.robot.tables import ik_table
-from hexagait.terrain import CELL_M, HALF_WIDTH_M, X_RANGE_M, Terrain
+from hexagait.terrain import (
+    CELL_M,
+    HALF_WIDTH_M,
+    PLATFORM_HALF_M,
+    X_RANGE_M,
+    Terrain,
+    cell_centres_m,
+)
 
 ROBOT_FILE = "hexapod.xml"
 SCENE_FILE = "scene.xml"
@@ -35,6 +42,7 @@ _FLOOR_CONTYPE, _FLOOR_CONAFFINITY = 1, 2
 _TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius: holds the contact points
 _BELLY_SITE_MARGIN_M = 0.005  # the belly's touch site is the torso box grown by this
 _FLOOR_BELOW_TERRAIN_M = 0.01  # the plane under a heightfield, clear of its lowest cells
+_PLATFORM_RECESS_M = 0.01  # the heightfield under the start platform, below its top
 
 
 def _fmt(*values: float) -> str:
@@ -242,8 +250,29 @@ def _add_heightfield(
     geometry: HexapodGeometry,
     floor: dict[str, str],
 ) -> float:
-    """Add the terrain's heightfield asset and geom; return the height of its lowest point."""
-    heights = terrain.heights_m(geometry.body_height_m)
+    """Add the terrain's heightfield asset and geom, and the start platform; return the
+    height of the heightfield's lowest point.
+
+    The platform is a box whose top is the ground at the start, with the
+    heightfield a little below it there: a robot at rest on its belly sinks
+    about 2 mm deeper into a heightfield than into a plane or a box (MuJoCo's
+    heightfield contacts), enough for a lifted foot to touch, so every
+    terrain would start the robot in another sensed state than flat ground.
+    """
+    x, y = cell_centres_m()
+    under = np.ix_(np.abs(y) < PLATFORM_HALF_M, np.abs(x) < PLATFORM_HALF_M)
+    heights = terrain.heights_m(geometry.body_height_m).copy()
+    heights[under] -= _PLATFORM_RECESS_M
+    ET.SubElement(
+        world,
+        "geom",
+        name=names.PLATFORM,
+        type="box",
+        size=_fmt(PLATFORM_HALF_M, PLATFORM_HALF_M, _PLATFORM_RECESS_M),
+        pos=_fmt(0.0, 0.0, -_PLATFORM_RECESS_M),
+        material="grid",
+        **floor,
+    )
     low, high = float(heights.min()), float(heights.max())
     span = max(high - low, 1e-6)
     rows, cols = heights.shape

@@ -8,7 +8,11 @@ there, held as far into the contact as a foot standing on flat ground is
 neither drives into the bump nor lifts the body on it. If it reaches the
 nominal ground without a touch (a hollow, a step down, a gap), it keeps
 lowering at ``LOWER_M_S`` through the settle, until it touches (and is
-then held as pressed) or reaches the end of its reach. Each leg on the
+then held as pressed) or reaches the end of its reach. Feet that stand the
+robot up from its belly (no leg staying on the ground) go all the way down
+first: they lift the body. A leg told to hold its state on the ground that
+touched nothing at the end of the last transition (it hangs over a hollow a
+step left under it) lowers in the settle the same way. Each leg on the
 ground keeps the height it found, and the body follows the ground: each
 transition re-centres its height on the mean of the supporting feet's
 heights (:func:`ground_plane`: their plane, so that the body also turns with
@@ -140,17 +144,24 @@ class FootReflex:
         """Where each foot was last commanded, body frame."""
         self.support = np.zeros((n_robots, N_LEGS), dtype=bool)
         """Feet commanded to the ground that touched it at the end of the last transition."""
+        self.in_contact = np.zeros((n_robots, N_LEGS), dtype=bool)
+        """Feet commanded to the ground that touched it at all then."""
 
     # Checkpoints ---------------------------------------------------------------
 
     def state_arrays(self) -> dict[str, np.ndarray]:
         """The commanded feet and their support, for a checkpoint."""
-        return {"reflex_feet_m": self.feet_m, "reflex_support": self.support}
+        return {
+            "reflex_feet_m": self.feet_m,
+            "reflex_support": self.support,
+            "reflex_in_contact": self.in_contact,
+        }
 
     def load_state(self, arrays: dict[str, np.ndarray]) -> None:
         """Take what :meth:`state_arrays` saved (checked by the simulator)."""
         self.feet_m = arrays["reflex_feet_m"].copy()
         self.support = arrays["reflex_support"].copy()
+        self.in_contact = arrays["reflex_in_contact"].copy()
 
     def reset(self, robots: np.ndarray, legs: np.ndarray, commands: list[WalkCommand]) -> None:
         """Feet of ``robots`` at their leg states' footholds (``legs``: (M, 6))."""
@@ -159,14 +170,15 @@ class FootReflex:
                 np.arange(N_LEGS), leg_states
             ]
         self.support[robots] = legs != LegState.LIFTED
+        self.in_contact[robots] = legs != LegState.LIFTED
 
     # One transition --------------------------------------------------------------
 
     def _aims(
         self, src: np.ndarray, dst: np.ndarray, commands: list[WalkCommand]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Where each foot aims (N, 6, 3); the nominal ground's height (N, 1) and the
-        reachable depths below it (N, 2), for each robot's command; the landing legs (N, 6).
+        reachable depths below it (N, 2), for each robot's command.
 
         A leg staying on the ground keeps the height it found, less the body's
         re-centring (the supporting feet's mean height); a landing leg aims at
@@ -182,8 +194,8 @@ class FootReflex:
         kept = np.clip(depth - ground, depths[:, :1], depths[:, 1:])
         stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
         aim[..., 2] -= np.where(stance, kept, 0.0)
-        landing = (src == LegState.LIFTED) & (dst != LegState.LIFTED)
-        return aim, ground_z, depths, landing
+        # A foot commanded down that carried nothing last time searches for the floor too.
+        return aim, ground_z, depths
 
     def _move(
         self, aim: np.ndarray, src: np.ndarray, dst: np.ndarray, chunking: Chunking
@@ -227,9 +239,15 @@ class FootReflex:
         columns for the feet. Returns the whole transition's trajectories and
         sensor data.
         """
-        aim, ground_z, depths, landing = self._aims(src, dst, commands)
+        aim, ground_z, depths = self._aims(src, dst, commands)
+        # A leg told to stay down where it is, but touching nothing, lowers to find the floor.
+        holding = (src == dst) & (dst != LegState.LIFTED) & ~self.in_contact
+        landing = ((src == LegState.LIFTED) & (dst != LegState.LIFTED)) | holding
         controls = self._move(aim, src, dst, chunking)
         found = ~landing  # a landing foot is found once it touches
+        # With no leg staying on the ground (standing up from the belly), the landing
+        # feet lift the body: they touch the floor early and must go on down.
+        carried = ((src != LegState.LIFTED) & (dst != LegState.LIFTED)).any(axis=1)
         states, sensors = [], []
         bounds = chunking.bounds
         for number, (first, end) in enumerate(bounds):
@@ -239,7 +257,12 @@ class FootReflex:
             if number == len(bounds) - 1:
                 break
             # A landing foot that touched stops where it is, pressed as a standing one.
-            touched = landing & ~found & (sensordata[:, :, touch].max(axis=1) > 0.0)
+            force = sensordata[:, :, touch].max(axis=1)
+            # Found: a landing foot once it carries load, a holding one at its first contact.
+            loaded = force > np.where(holding, 0.0, support_threshold_n)
+            touched = landing & ~found & loaded
+            if end < chunking.move_substeps:
+                touched &= carried[:, None]
             feet = sensordata[:, -1, foot_position]  # (N, 6, 3), body frame
             aim = np.where(touched[..., None], feet - [0.0, 0.0, self.press_m], aim)
             found = found | touched
@@ -258,6 +281,7 @@ class FootReflex:
         self.feet_m = aim
         last = sensors[-1][:, -1]
         self.support = (dst != LegState.LIFTED) & (last[:, touch] > support_threshold_n)
+        self.in_contact = (dst != LegState.LIFTED) & (last[:, touch] > 0.0)
         return np.concatenate(states, axis=1), np.concatenate(sensors, axis=1)
 
 
