@@ -6,6 +6,7 @@ import pytest
 import hexagait.terrain as terrain_module
 from hexagait import states as st
 from hexagait.gaits import GAITS, cycle_states
+from hexagait.robot import mjcf
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.legs import LegState
@@ -30,6 +31,7 @@ def crafted_ground(monkeypatch, *blocks):
         return z
 
     monkeypatch.setattr(terrain_module, "_heights", heights)
+    monkeypatch.setattr(mjcf, "PLATFORM_HALF_M", 0.01)  # the feet stand on the crafted field
     return Scenario.build(terrain="rough:0.5")  # any kind but flat: the heights are crafted
 
 
