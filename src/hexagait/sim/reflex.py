@@ -11,12 +11,12 @@ lowering at ``LOWER_M_S`` through the settle, until it touches (and is
 then held as pressed) or reaches the end of its reach. Feet that stand the
 robot up from its belly (no leg staying on the ground) go all the way down
 first: they lift the body. A leg told to hold its state on the ground that
-touched nothing at the end of the last transition (it hangs over a hollow a
-step left under it) lowers in the settle the same way. Each leg on the
-ground keeps the height it found, and the body follows the ground: each
-transition re-centres its height on the mean of the supporting feet's
-heights (:func:`ground_plane`: their plane, so that the body also turns with
-a slope). The leg states keep the paper's meaning and are sensed as on flat
+touched nothing at the end of the last transition (the body moved it over a
+hollow) lowers in the settle the same way. Each leg on the ground keeps
+the height it found, and the body follows the ground: each transition takes
+the plane of the supporting feet's heights (:func:`ground_plane`) out of
+every foot's, so that the body rises, sinks and turns with the ground and
+the legs keep their reach. The leg states keep the paper's meaning and are sensed as on flat
 ground.
 
 The reflex needs touch feedback inside a transition, so a transition runs
