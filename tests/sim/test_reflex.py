@@ -104,3 +104,21 @@ def test_a_reflex_run_resumes_from_its_checkpoint_bit_for_bit():
     second = two.step(np.array([tripod[0]] * 2))
     np.testing.assert_array_equal(first.forward, second.forward)
     np.testing.assert_array_equal(one.physics, two.physics)
+
+
+def test_on_a_slope_the_tilt_the_reward_sees_is_the_tilt_beyond_the_ground():
+    tripod = cycle_states(GAITS["tripod"])
+    flat = TransitionSimulator(1)
+    sloped = TransitionSimulator(1, None, Scenario.build(terrain="slope:1:0"))
+    tilts, beyond = [], []
+    for sim in (flat, sloped):
+        sim.reset(np.array([0]), np.array([tripod[-1]]))
+    for step in range(40):
+        action = np.array([tripod[step % len(tripod)]])
+        m = flat.step(action)
+        np.testing.assert_array_equal(m.ground_tilt_deg, m.tilt_deg)  # flat: the same array
+        on_slope = sloped.step(action)
+        tilts.append(on_slope.tilt_deg[0])
+        beyond.append(on_slope.ground_tilt_deg[0])
+    assert max(tilts) > 15.0  # climbing a 23 deg slope leans the body
+    assert np.mean(beyond) < 0.5 * np.mean(tilts)

@@ -150,3 +150,24 @@ def test_the_heading_gathered_counts_from_the_reset_and_only_where_the_command_h
             expected = wrap_deg(m.yaw_deg) if holds else np.zeros(1)
             np.testing.assert_allclose(m.heading_error_deg, expected)
         assert holds or abs(m.yaw_deg[0]) > 5.0  # it did turn, and no heading error was counted
+
+
+def test_the_ground_slope_is_the_plane_through_the_loaded_feet():
+    from scipy.spatial.transform import Rotation
+
+    from hexagait.sim.sensing import ground_slope_deg, rotate_by_quat
+
+    turns = Rotation.random(4, random_state=1)
+    vectors = np.random.default_rng(0).normal(size=(4, 6, 3))
+    wxyz = np.roll(turns.as_quat(), 1, axis=1)
+    expected = np.stack([turns[i].apply(vectors[i]) for i in range(4)])
+    np.testing.assert_allclose(rotate_by_quat(wxyz, vectors), expected, atol=1e-12)
+    # Feet on a plane rising 10 deg along x; one foot off it and unloaded does not count.
+    xy = np.array([[0.2, 0.15], [0.0, 0.2], [-0.2, 0.15], [0.2, -0.15], [0.0, -0.2], [-0.2, -0.15]])
+    z = np.tan(np.radians(10.0)) * xy[:, 0] - 0.07
+    feet = np.concatenate([xy, z[:, None]], axis=1)[None].copy()
+    feet[0, 5, 2] += 0.05
+    loaded = np.array([[True] * 5 + [False]])
+    level = np.array([[0.0, 0.0, 0.08, 1.0, 0.0, 0.0, 0.0]])
+    assert ground_slope_deg(level, feet, loaded)[0] == pytest.approx(10.0, abs=1e-9)
+    assert ground_slope_deg(level, feet, np.zeros((1, 6), dtype=bool))[0] == 0.0

@@ -47,7 +47,7 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
         "lateral": m.drift,
         "turn": np.abs(m.turn_error_deg),
         "heading": np.abs(m.heading_error_deg),
-        "tilt": m.tilt_deg,
+        "tilt": m.ground_tilt_deg,
         "height": m.min_height,
         "slip": m.foot_slip_m.sum(axis=1),
         "work": m.positive_work_j,

@@ -42,6 +42,7 @@ from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
 from hexagait.robot.tables import ARC_WAYPOINTS, _path_shares
+from hexagait.sim.sensing import plane_fit
 from hexagait.sim.timing import interpolation_matrix, servo_timing
 
 REFLEX_S = 0.01
@@ -288,24 +289,12 @@ class FootReflex:
 def ground_plane(feet_xy_m: np.ndarray, depth_m: np.ndarray, support: np.ndarray) -> np.ndarray:
     """The plane through the supporting feet's depths, least squares, at every foot (N, 6).
 
-    Feet (N, 6, 2) in the body frame; with fewer than three supporting feet
-    (or all in a line) the plane is level at their mean depth. Taking it out
+    Feet (N, 6, 2) in the body frame (``sensing.plane_fit``). Taking it out
     of every foot's height turns and lifts the body onto the ground's plane,
     so that the legs keep their reach on a slope or a stair.
     """
-    n = len(depth_m)
-    design = np.concatenate([np.ones((n, depth_m.shape[1], 1)), feet_xy_m], axis=2)  # (N, 6, 3)
-    weights = support.astype(float)[..., None]
-    normal = np.einsum("nli,nlj->nij", design * weights, design)  # (N, 3, 3)
-    right = np.einsum("nli,nl->ni", design * weights, depth_m)
-    plane = np.zeros((n, 3))
-    solvable = np.linalg.cond(normal) < 1e8
-    if solvable.any():
-        plane[solvable] = np.linalg.solve(normal[solvable], right[solvable][..., None])[..., 0]
-    counted = np.maximum(support.sum(axis=1), 1)
-    level = np.where(support, depth_m, 0.0).sum(axis=1) / counted
-    plane[~solvable] = np.stack([level[~solvable], *np.zeros((2, (~solvable).sum()))], axis=1)
-    return np.einsum("nlj,nj->nl", design, plane)
+    plane = plane_fit(feet_xy_m, depth_m, support)
+    return plane[:, :1] + np.einsum("nlj,nj->nl", feet_xy_m, plane[:, 1:])
 
 
 def _within_reach(aim: np.ndarray, ground_z: np.ndarray, depths: np.ndarray) -> np.ndarray:

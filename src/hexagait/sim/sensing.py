@@ -79,6 +79,10 @@ class Measurements:
         cannot show: the yaw a walk has gathered since it started.
     tilt_deg:
         Largest tilt of the body from upright during the transition.
+    ground_tilt_deg:
+        The tilt beyond the slope of the ground under the loaded feet, where
+        the ground is not flat (the reward's ``tilt``: on a slope or a stair
+        the body has to lean); ``tilt_deg`` itself on flat ground.
     height, min_height:
         Body centre height at the end, and its minimum during the transition.
     body_contact:
@@ -126,6 +130,7 @@ class Measurements:
     turn_error_deg: np.ndarray
     heading_error_deg: np.ndarray
     tilt_deg: np.ndarray
+    ground_tilt_deg: np.ndarray
     height: np.ndarray
     min_height: np.ndarray
     body_contact: np.ndarray
@@ -154,6 +159,48 @@ def yaw_rad_from_quat(quat: np.ndarray) -> np.ndarray:
     """Heading (rotation about world z) from quaternion(s) ``(w, x, y, z)``."""
     w, x, y, z = (quat[..., i] for i in range(4))
     return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def plane_fit(xy_m: np.ndarray, z_m: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Least-squares planes ``z = a + b x + c y`` through weighted points, (N, 3).
+
+    Points (N, L, 2) and (N, L), weights (N, L) (booleans: which points
+    count). With fewer than three points that count, or all in a line, the
+    plane is level at their mean height.
+    """
+    n = len(z_m)
+    design = np.concatenate([np.ones((*z_m.shape, 1)), xy_m], axis=2)  # (N, L, 3)
+    weighted = design * np.asarray(weights, dtype=float)[..., None]
+    normal = np.einsum("nli,nlj->nij", weighted, design)
+    right = np.einsum("nli,nl->ni", weighted, z_m)
+    plane = np.zeros((n, 3))
+    solvable = np.linalg.cond(normal) < 1e8
+    if solvable.any():
+        plane[solvable] = np.linalg.solve(normal[solvable], right[solvable][..., None])[..., 0]
+    counted = np.maximum(np.sum(weights, axis=1), 1)
+    level = np.where(weights, z_m, 0.0).sum(axis=1) / counted
+    plane[~solvable, 0] = level[~solvable]
+    return plane
+
+
+def rotate_by_quat(quat: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Vectors (N, L, 3) in a body's frame turned into the world's by its quaternions
+    ``(w, x, y, z)``, (N, 4)."""
+    w, x, y, z = (quat[:, i, None] for i in range(4))
+    u = np.stack([x, y, z], axis=-1)  # (N, 1, 3)
+    t = 2.0 * np.cross(u, vectors)
+    return vectors + w[..., None] * t + np.cross(u, t)
+
+
+def ground_slope_deg(end_qpos: np.ndarray, feet_m: np.ndarray, loaded: np.ndarray) -> np.ndarray:
+    """Slope of the ground under the loaded feet at the end (N,): the plane through their
+    world positions against the horizontal (0 with fewer than three feet down).
+
+    ``feet_m`` (N, 6, 3) in the torso's frame, ``loaded`` (N, 6).
+    """
+    world = end_qpos[:, None, :3] + rotate_by_quat(end_qpos[:, 3:7], feet_m)
+    plane = plane_fit(world[..., :2], world[..., 2], loaded)
+    return np.degrees(np.arctan(np.hypot(plane[:, 1], plane[:, 2])))
 
 
 def wrap_deg(angle_deg: np.ndarray) -> np.ndarray:
@@ -278,6 +325,7 @@ def measure(
     fall_tilt_deg: float,
     timestep_s: float,
     foot_friction: np.ndarray,
+    uneven: bool = False,
 ) -> Measurements:
     """Measurements of N transitions from their simulated trajectories.
 
@@ -294,6 +342,8 @@ def measure(
     timestep_s, foot_friction:
         The physics step, and each robot's sliding friction between foot and
         floor, (N,): for the work done and lost.
+    uneven:
+        The ground is not flat: the tilt the reward sees is taken beyond its slope.
     """
     end_qpos = qpos[:, -1]
     yaw0 = yaw_rad_from_quat(start_qpos[:, 3:7])
@@ -341,6 +391,19 @@ def measure(
         turn_error_deg=turn_error_deg,
         heading_error_deg=heading_error_deg,
         tilt_deg=tilt_deg,
+        ground_tilt_deg=(
+            np.maximum(
+                tilt_deg
+                - ground_slope_deg(
+                    end_qpos,
+                    end_sensors[:, layout.foot_position],
+                    foot_force > contact_force_threshold_n,
+                ),
+                0.0,
+            )
+            if uneven
+            else tilt_deg
+        ),
         height=end_qpos[:, 2].copy(),
         min_height=qpos[:, :, 2].min(axis=1),
         body_contact=belly,

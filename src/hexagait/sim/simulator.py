@@ -523,6 +523,7 @@ class TransitionSimulator:
             self.config.fall_tilt_deg,
             self.config.timestep_s,
             self._foot_friction,
+            uneven=not self.scenario.terrain.flat,
         )
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
