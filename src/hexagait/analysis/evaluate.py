@@ -150,6 +150,7 @@ def evaluate_agent(
     healthy.close()
     return {
         "faults": list(config.scenario.fault_strings),
+        "terrain": str(config.scenario.terrain),
         "iterations": agent.iteration,
         "transition_s": config.sim.transition_s,
         "learned": learned,

@@ -230,6 +230,7 @@ def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
     faults = evaluation.get("faults") or []
     key_numbers = [
         ("broken legs", ", ".join(faults) or "none"),
+        ("ground", evaluation.get("terrain", "flat")),
         ("learned / tripod speed (from s0)", f"{evaluation['speed_ratio']:.4f}"),
         ("learned speed", f"{learned['speed_m_s']:.4f} m/s"),
         ("scripted tripod speed", f"{tripod['speed_m_s']:.4f} m/s"),
