@@ -73,12 +73,18 @@ def _playback(servo_margin: float | None) -> Playback:
 
 
 @app.command()
-def model(out: Annotated[Path, opt("Folder for hexapod.xml, scene.xml, hexapod.urdf.")]) -> None:
+def model(
+    out: Annotated[Path, opt("Folder for hexapod.xml, scene.xml, hexapod.urdf.")],
+    terrain: TerrainOption = None,
+) -> None:
     """Write the MuJoCo model (robot and scene) that stock MuJoCo opens, and a URDF for ROS."""
-    from hexagait.robot.mjcf import describe_model, write_model
+    from hexagait.robot.geometry import DEFAULT_GEOMETRY
+    from hexagait.robot.mjcf import DEFAULT_TIMESTEP_S, describe_model, write_model
+    from hexagait.terrain import Terrain
 
-    with user_errors():
-        scene = write_model(out)
+    with user_errors("terrain"):
+        ground = Terrain.parse(terrain) if terrain is not None else None
+        scene = write_model(out, DEFAULT_GEOMETRY, DEFAULT_TIMESTEP_S, ground)
     say(f"wrote {scene.parent / 'hexapod.xml'}, {scene}, {scene.parent / 'hexapod.urdf'}")
     say(describe_model())
     say(f"view it: python -m mujoco.viewer --mjcf={scene}")
