@@ -122,3 +122,15 @@ def test_on_a_slope_the_tilt_the_reward_sees_is_the_tilt_beyond_the_ground():
         beyond.append(on_slope.ground_tilt_deg[0])
     assert max(tilts) > 15.0  # climbing a 23 deg slope leans the body
     assert np.mean(beyond) < 0.5 * np.mean(tilts)
+
+
+def test_a_robots_walk_does_not_depend_on_the_gaits_beside_it():
+    tripod, wave = cycle_states(GAITS["tripod"]), cycle_states(GAITS["wave"])
+    walked = []
+    for other in (tripod, wave):
+        sim = TransitionSimulator(2, None, Scenario.build(terrain="steps:0.6:0"))
+        sim.reset(np.arange(2), np.array([tripod[-1], other[-1]]))
+        for k in range(12):
+            m = sim.step(np.array([tripod[k % 4], other[k % len(other)]]))
+        walked.append(sim.physics[0].copy())
+    np.testing.assert_array_equal(walked[0], walked[1])

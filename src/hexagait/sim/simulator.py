@@ -284,11 +284,8 @@ class TransitionSimulator:
         initial: np.ndarray,
         controls: np.ndarray,
         reuse: bool = False,
-        cold: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Roll out; with ``reuse``, into the same output arrays every call; with ``cold``,
-        each robot's constraint solver starting from zero instead of from whatever the
-        thread's last robot left (so that a robot's walk does not depend on its batch).
+        """Roll out; with ``reuse``, into the same output arrays every call.
 
         A transition's trajectories are megabytes; allocating them anew every
         step let glibc's heap grow in a long run (docs/performance.md, the soak).
@@ -297,10 +294,7 @@ class TransitionSimulator:
         if self._runner is None:
             self._runner = rollout.Rollout(nthread=self._threads)
         if not reuse:
-            warm = np.zeros((len(initial), self.model.nv)) if cold else None
-            return self._runner.rollout(
-                models, self._datas, initial, controls, initial_warmstart=warm
-            )
+            return self._runner.rollout(models, self._datas, initial, controls)
         shape = (len(initial), controls.shape[1])
         if self._outputs is None or self._outputs[0].shape[:2] != shape:
             self._outputs = (
@@ -464,9 +458,7 @@ class TransitionSimulator:
                 carried[:] = [self._as_carried_out(controls.copy())]
             else:  # the reflex changed what comes next: late and stuck as the rest
                 carried[0][:, part.start :] = self._as_carried_out(controls.copy())[:, part.start :]
-            trajectory, sensordata = self._rollout(
-                self._models, state, carried[0][:, part], cold=True
-            )
+            trajectory, sensordata = self._rollout(self._models, state, carried[0][:, part])
             state = trajectory[:, -1]
             return trajectory, sensordata
 
