@@ -131,6 +131,6 @@ def test_a_robots_walk_does_not_depend_on_the_gaits_beside_it():
         sim = TransitionSimulator(2, None, Scenario.build(terrain="steps:0.6:0"))
         sim.reset(np.arange(2), np.array([tripod[-1], other[-1]]))
         for k in range(12):
-            m = sim.step(np.array([tripod[k % 4], other[k % len(other)]]))
+            sim.step(np.array([tripod[k % 4], other[k % len(other)]]))
         walked.append(sim.physics[0].copy())
     np.testing.assert_array_equal(walked[0], walked[1])
