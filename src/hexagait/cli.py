@@ -616,6 +616,9 @@ def sweep(
     epsilon: Annotated[
         list[float] | None, opt("An exploration rate (repeatable); default the preset's.")
     ] = None,
+    terrain: Annotated[
+        list[str] | None, opt("Ground, flat or KIND:DIFFICULTY[:SEED] (repeatable).")
+    ] = None,
     iterations: Annotated[int | None, opt("Iteration budget of every run.")] = None,
     robots: Annotated[int | None, opt("Robots of every run.")] = None,
     kalman: Annotated[bool, opt("Every run Kalman-filtered (train --kalman).")] = False,
@@ -628,11 +631,17 @@ def sweep(
     from hexagait.experiments import sweep as sw
     from hexagait.viz.sweep import plot_sweep
 
-    with user_errors("seeds", "fault", "epsilon"):
+    with user_errors("seeds", "fault", "epsilon", "terrain"):
         overrides = {"iterations": iterations, "robots": robots, "kalman": kalman or None}
         overrides |= {"planner": planner}
         grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
-        spec = sw.SweepSpec.from_text(seeds, *grid, overrides=overrides, epsilons=epsilon or [None])
+        spec = sw.SweepSpec.from_text(
+            seeds,
+            *grid,
+            overrides=overrides,
+            epsilons=epsilon or [None],
+            terrains=terrain or ["flat"],
+        )
         spec.tasks()  # check the whole grid before anything runs
         with console.status("sweeping"):
             rows, ran = sw.run_sweep(spec, out, backend, workers, address)

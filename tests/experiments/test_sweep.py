@@ -164,3 +164,14 @@ def test_rows_count_the_explored_pairs(local_sweep):
     for row in rows:
         assert 0 < int(row["explored_pairs"]) <= 729 * 729
         assert row["epsilon"] == 0.2
+
+
+def test_a_terrain_axis_puts_each_run_on_its_ground_and_names_it():
+    spec = SweepSpec.from_text("0,1", terrains=["flat", "rough:0.6:100"])
+    tasks = dict(spec.tasks())
+    assert tasks["default-fuzzy-reduced-healthy-seed0"].scenario.terrain.flat  # today's name
+    rough = tasks["default-fuzzy-reduced-healthy-rough-0.6-100-seed1"]
+    assert str(rough.scenario.terrain) == "rough:0.6:100"
+    assert len(tasks) == 4
+    with pytest.raises(ValueError, match="unknown terrain"):
+        SweepSpec.from_text("0", terrains=["lava:1"])

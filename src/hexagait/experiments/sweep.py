@@ -29,6 +29,7 @@ from hexagait.atomic import atomic_write_text
 from hexagait.learning.config import PRESETS, TrainConfig, epsilon_settings, preset_config
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import Scenario
+from hexagait.terrain import Terrain
 
 _DEFAULT_EPSILON = TrainConfig.__dataclass_fields__["epsilon_start"].default
 SWEEP_FILE = "sweep.csv"
@@ -40,6 +41,7 @@ ROW_FIELDS = (
     "reward",
     "space",
     "faults",
+    "terrain",
     "seed",
     "status",
     "iterations",
@@ -73,6 +75,7 @@ class SweepSpec:
     spaces: Sequence[str | None] = (None,)
     overrides: dict[str, object] = field(default_factory=dict)
     epsilons: Sequence[float | None] = (None,)
+    terrains: Sequence[str] = ("flat",)
 
     @classmethod
     def from_text(
@@ -84,6 +87,7 @@ class SweepSpec:
         spaces: Sequence[str | None] = (None,),
         overrides: dict[str, object] | None = None,
         epsilons: Sequence[float | None] = (None,),
+        terrains: Sequence[str] = ("flat",),
     ) -> SweepSpec:
         """A grid from command-line text.
 
@@ -98,7 +102,9 @@ class SweepSpec:
             raise ValueError(f"seeds takes integers separated by commas ({exc})") from None
         fault_sets = [[] if f.strip() == "none" else _items(f, "fault") for f in faults]
         given = {k: v for k, v in (overrides or {}).items() if v is not None}
-        return cls(seed_list, presets, fault_sets, rewards, spaces, given, epsilons)
+        for terrain in terrains:
+            Terrain.parse(terrain)  # one sentence for a bad one, before anything runs
+        return cls(seed_list, presets, fault_sets, rewards, spaces, given, epsilons, terrains)
 
     def tasks(self) -> list[tuple[str, TrainConfig]]:
         """Every (run name, configuration) of the grid, checked; a name is its
@@ -110,6 +116,7 @@ class SweepSpec:
             and self.rewards
             and self.spaces
             and self.epsilons
+            and self.terrains
         ):
             raise ValueError(
                 "the sweep grid is empty: give at least one seed, preset, fault set, "
@@ -119,10 +126,16 @@ class SweepSpec:
             if preset not in PRESETS:
                 raise ValueError(f"unknown preset {preset!r}; one of {', '.join(PRESETS)}")
         out = []
-        for preset, reward, space, epsilon, faults, seed in itertools.product(
-            self.presets, self.rewards, self.spaces, self.epsilons, self.faults, self.seeds
+        for preset, reward, space, epsilon, terrain, faults, seed in itertools.product(
+            self.presets,
+            self.rewards,
+            self.spaces,
+            self.epsilons,
+            self.terrains,
+            self.faults,
+            self.seeds,
         ):
-            scenario = Scenario.build(list(faults))
+            scenario = Scenario.build(list(faults), terrain=terrain)
             settings = {**self.overrides, "seed": int(seed), "reward": reward, "scenario": scenario}
             if space is not None:
                 settings["space"] = space
@@ -141,11 +154,14 @@ def _items(text: str, parameter: str) -> list[str]:
 
 
 def configuration_label(config: TrainConfig) -> str:
-    """What a run is, but for its seed: ``preset-reward-space-faults``, ``-epsE`` where
-    its exploration rate is not its preset's, ``-kalman`` where it is Kalman-filtered,
-    ``-search`` where a planner follows the learning."""
+    """What a run is, but for its seed: ``preset-reward-space-faults``, ``-KIND-LEVEL-SEED``
+    on ground that is not flat, ``-epsE`` where its exploration rate is not its preset's,
+    ``-kalman`` where it is Kalman-filtered, ``-search`` where a planner follows the
+    learning."""
     faults = "+".join(f.replace(":", "-") for f in config.scenario.fault_strings) or "healthy"
     label = f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
+    if not config.scenario.terrain.flat:
+        label += "-" + str(config.scenario.terrain).replace(":", "-")
     if config.epsilon_start != PRESETS[config.preset].get("epsilon_start", _DEFAULT_EPSILON):
         label += f"-eps{config.epsilon_start:g}"
     if config.kalman:
@@ -182,6 +198,7 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "reward": config.reward,
         "space": config.space,
         "faults": " ".join(config.scenario.fault_strings) or "-",
+        "terrain": str(config.scenario.terrain),
         "seed": config.seed,
         "status": "done",
         "iterations": agent.iteration if planned is None else planned["learned_iterations"],
