@@ -226,18 +226,19 @@ class FootReflex:
         dst: np.ndarray,
         commands: list[WalkCommand],
         chunking: Chunking,
-        run: Callable[[np.ndarray, slice], tuple[np.ndarray, np.ndarray]],
+        run: Callable[[np.ndarray, slice, bool], tuple[np.ndarray, np.ndarray]],
         touch: np.ndarray,
         foot_position: np.ndarray,
         support_threshold_n: float,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Carry out one transition of every robot, leg states ``src`` -> ``dst`` (N, 6).
 
-        ``run(controls, substeps)`` rolls the robots on through ``substeps`` of
-        the ``controls`` (N, K, 18), which it may change in place (stuck
-        joints, late commands), and returns that chunk's trajectories and
-        sensor data; ``touch`` and ``foot_position`` are the sensor data's
-        columns for the feet. Returns the whole transition's trajectories and
+        ``run(controls, substeps, revised)`` rolls the robots on through
+        ``substeps`` of the ``controls`` (N, K, 18) as the servos carry them out
+        (stuck joints, late commands; ``revised``: the reflex changed them since
+        the last call), and returns that chunk's trajectories and sensor data;
+        ``touch`` and ``foot_position`` are the sensor data's columns for the
+        feet. Returns the whole transition's trajectories and
         sensor data.
         """
         aim, ground_z, depths = self._aims(src, dst, commands)
@@ -248,11 +249,12 @@ class FootReflex:
         found = ~landing  # a landing foot is found once it touches
         # With no leg staying on the ground (standing up from the belly), the landing
         # feet lift the body: they touch the floor early and must go on down.
-        carried = ((src != LegState.LIFTED) & (dst != LegState.LIFTED)).any(axis=1)
+        supported = ((src != LegState.LIFTED) & (dst != LegState.LIFTED)).any(axis=1)
         states, sensors = [], []
         bounds = chunking.bounds
+        revised = True
         for number, (first, end) in enumerate(bounds):
-            trajectory, sensordata = run(controls, slice(first, end))
+            trajectory, sensordata = run(controls, slice(first, end), revised)
             states.append(trajectory)
             sensors.append(sensordata)
             if number == len(bounds) - 1:
@@ -263,7 +265,7 @@ class FootReflex:
             loaded = force > np.where(holding, 0.0, support_threshold_n)
             touched = landing & ~found & loaded
             if end < chunking.move_substeps:
-                touched &= carried[:, None]
+                touched &= supported[:, None]
             feet = sensordata[:, -1, foot_position]  # (N, 6, 3), body frame
             aim = np.where(touched[..., None], feet - [0.0, 0.0, self.press_m], aim)
             found = found | touched
@@ -274,7 +276,8 @@ class FootReflex:
                 step_m = LOWER_M_S * (end - first) * chunking.timestep_s
                 aim[..., 2] = np.where(lower, feet[..., 2] - step_m, aim[..., 2])
                 changed |= lower
-            if changed.any():
+            revised = bool(changed.any())
+            if revised:
                 aim = _within_reach(aim, ground_z, depths)
                 held = leg_angles(self.geometry, aim)  # (N, 18)
                 columns = np.repeat(changed, 3, axis=1)[:, None, :]  # (N, 1, 18)
@@ -294,7 +297,8 @@ def ground_plane(feet_xy_m: np.ndarray, depth_m: np.ndarray, support: np.ndarray
     so that the legs keep their reach on a slope or a stair.
     """
     plane = plane_fit(feet_xy_m, depth_m, support)
-    return plane[:, :1] + np.einsum("nlj,nj->nl", feet_xy_m, plane[:, 1:])
+    design = np.concatenate([np.ones((*depth_m.shape, 1)), feet_xy_m], axis=2)  # (N, 6, 3)
+    return np.einsum("nlj,nj->nl", design, plane)
 
 
 def _within_reach(aim: np.ndarray, ground_z: np.ndarray, depths: np.ndarray) -> np.ndarray:
