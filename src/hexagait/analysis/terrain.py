@@ -81,12 +81,15 @@ def walk_terrain(
             m = simulator.step(actions)
             sensed = m.sensed_state
             alive &= ~(m.fallen | m.unstable)
+            if m.unstable.any():  # diverged physics is not stepped again: the walk is over
+                diverged = np.flatnonzero(m.unstable)
+                sensed[diverged] = simulator.reset(diverged, np.zeros(len(diverged), dtype=int))
             previous = x[step - 1] if step else np.zeros(n)
             x[step] = np.where(alive, m.x, previous)
             yaw = np.where(alive, m.yaw_deg, yaw)
             belly[step] = m.body_contact
             feet_z = _foot_world_z(
-                simulator.physics, simulator.last_sensordata[:, -1], simulator._layout.foot_position
+                simulator.physics, simulator.last_sensordata[:, -1], simulator.layout.foot_position
             )
             in_gap[step] = (feet_z < -PIT_DEPTH_M).any(axis=1)
     finally:

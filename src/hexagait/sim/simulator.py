@@ -164,6 +164,11 @@ class TransitionSimulator:
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
 
     @property
+    def layout(self) -> SensorLayout:
+        """Where each sensor's readings lie in the sensor data."""
+        return self._layout
+
+    @property
     def geometry(self) -> HexapodGeometry:
         """The robot's dimensions (the scenario's)."""
         return self.scenario.geometry
@@ -450,15 +455,13 @@ class TransitionSimulator:
         assert self.reflex is not None
         legs = state_legs_table()
         state = self.physics
-        carried: list[np.ndarray] = []
+        carried: np.ndarray | None = None
 
-        def run(controls: np.ndarray, part: slice) -> tuple[np.ndarray, np.ndarray]:
-            nonlocal state
-            if not carried or part.start == 0:
-                carried[:] = [self._as_carried_out(controls.copy())]
-            else:  # the reflex changed what comes next: late and stuck as the rest
-                carried[0][:, part.start :] = self._as_carried_out(controls.copy())[:, part.start :]
-            trajectory, sensordata = self._rollout(self._models, state, carried[0][:, part])
+        def run(controls: np.ndarray, part: slice, revised: bool) -> tuple[np.ndarray, np.ndarray]:
+            nonlocal state, carried
+            if carried is None or revised:  # late and stuck as the servos carry them out
+                carried = self._as_carried_out(controls.copy())
+            trajectory, sensordata = self._rollout(self._models, state, carried[:, part])
             state = trajectory[:, -1]
             return trajectory, sensordata
 
