@@ -225,6 +225,9 @@ def train(
     planner: Annotated[
         str | None, opt("search: once learned, adopt the search's gait where it walks better.")
     ] = None,
+    warm_start: Annotated[
+        Path | None, opt("Start from this run's Q table (flat ground first, then terrain).")
+    ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
 ) -> None:
@@ -237,7 +240,7 @@ def train(
     ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            extra = [physics, command, terrain, randomize_physics, kalman, planner]
+            extra = [physics, command, terrain, randomize_physics, kalman, planner, warm_start]
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
@@ -248,6 +251,7 @@ def train(
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
             settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
             settings |= {"planner": planner}
+            settings |= {"warm_start": None if warm_start is None else str(warm_start)}
             chosen = TrainConfig.resolve(
                 preset, config, fault, physics, command, terrain=terrain, **settings
             )

@@ -149,3 +149,25 @@ def test_a_planned_run_refuses_more_learning(tmp_path):
     assert run.planned()
     with pytest.raises(ValueError, match="was planned"):
         Trainer.resume(run.path, iterations=512)
+
+
+def test_a_warm_started_run_starts_from_its_sources_values_and_resumes_exactly(tmp_path):
+    import numpy as np
+
+    Trainer.create(small(seed=1), tmp_path / "flat").run()
+    source = load_checkpoint(tmp_path / "flat" / "agent.npz")["q"]
+    warm = small(seed=2, warm_start=str(tmp_path / "flat"))
+    started = Trainer.create(warm, tmp_path / "warm")
+    mask = started.agent.mask
+    np.testing.assert_array_equal(started.agent.q[mask], source[mask])
+    assert np.all(np.isneginf(started.agent.q[~mask]))
+    started.release()
+    Trainer.create(warm, tmp_path / "whole", replace=True).run()
+    Trainer.create(
+        small(seed=2, warm_start=str(tmp_path / "flat"), iterations=512), tmp_path / "split"
+    ).run()
+    Trainer.resume(tmp_path / "split", iterations=1024).run()
+    whole = (tmp_path / "whole" / "agent.npz").read_bytes()
+    assert whole == (tmp_path / "split" / "agent.npz").read_bytes()
+    with pytest.raises(ValueError, match="not a training run"):
+        Trainer.create(small(warm_start=str(tmp_path / "nowhere")), tmp_path / "bad")

@@ -317,6 +317,15 @@ class QAgent:
                 raise ValueError(f"state {state} -> {action} is not in this agent's space")
             self.q[state, action] = self.q[state].max() + IMPRINT_MARGIN
 
+    def start_from(self, q: np.ndarray, source: str = "the given table") -> None:
+        """Take another agent's values as this one's starting values: each pair of this
+        agent's space gets the other's (0 where the other's space left it out), pairs
+        outside this space stay at minus infinity. A curriculum step (``warm_start``)
+        and the gait library's symmetries start a run this way."""
+        if q.shape != self.q.shape:
+            raise ValueError(f"{source}: a Q table of shape {q.shape}, not {self.q.shape}")
+        self.q[:] = np.where(self.mask, np.where(np.isfinite(q), q, 0.0), -np.inf)
+
     # Checkpoints --------------------------------------------------------------
 
     def state_arrays(self) -> dict[str, np.ndarray]:

@@ -63,6 +63,10 @@ class TrainConfig:
         ``search``: once learned, the run also searches its space and keeps
         the search's gait where it walks straighter or better rewarded
         (``hexagait.analysis.planner``); ``none``: the learned gait as it is.
+    warm_start:
+        A run directory whose Q table this run starts from, read when the run
+        starts (a curriculum step: flat ground first, then terrain); empty:
+        the preset's initial values.
     horizon:
         Transitions after which a robot is reset to s0 (0: only on a fall or divergence).
     randomize_physics:
@@ -106,6 +110,7 @@ class TrainConfig:
     kalman_drift_var: float = KalmanSettings.drift_var
     kalman_prior_var: float = KalmanSettings.prior_var
     planner: str = "none"
+    warm_start: str = ""
     horizon: int = 0
     randomize_physics: bool = False
     eval_every: int = 2048

@@ -167,6 +167,9 @@ class Trainer:
         self.config = config
         self.run_dir = RunDir(run_dir)
         self.agent = make_agent(config)
+        if config.warm_start:  # a resumed run's checkpoint replaces these values
+            source = RunDir(config.warm_start)
+            self.agent.start_from(source.load_agent()[0].q, str(source.agent_path))
         self.env = HexapodGaitVectorEnv(
             num_envs=config.robots,
             reward=config.reward,

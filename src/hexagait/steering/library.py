@@ -193,8 +193,7 @@ def train_library(
         trainer = Trainer.create(config, run, replace=True)
         if source is not None and how is not None:
             given = reused_table(RunDir(learned[source]).load_agent()[0].q, how)
-            agent = trainer.agent
-            agent.q[:] = np.where(agent.mask, np.where(np.isfinite(given), given, 0.0), -np.inf)
+            trainer.agent.start_from(given, str(learned[source]))
         result = trainer.run()
         evaluate_run(run)
         learned[name] = run
