@@ -102,7 +102,6 @@ class Chunking:
 
     move_substeps: int
     settle_substeps: int
-
     timestep_s: float
 
     @property
@@ -181,9 +180,9 @@ class FootReflex:
         """Where each foot aims (N, 6, 3); the nominal ground's height (N, 1) and the
         reachable depths below it (N, 2), for each robot's command.
 
-        A leg staying on the ground keeps the height it found, less the body's
-        re-centring (the supporting feet's mean height); a landing leg aims at
-        the nominal ground; any other at its state's pose.
+        A leg staying on the ground keeps the height it found, less the ground's
+        plane under the supporting feet (:func:`ground_plane`); a landing leg
+        aims at the nominal ground; any other at its state's pose.
         """
         targets = np.stack([foot_targets_m(self.geometry, c) for c in commands])  # (N, 6, 3, 3)
         n = len(dst)
@@ -195,7 +194,6 @@ class FootReflex:
         kept = np.clip(depth - ground, depths[:, :1], depths[:, 1:])
         stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
         aim[..., 2] -= np.where(stance, kept, 0.0)
-        # A foot commanded down that carried nothing last time searches for the floor too.
         return aim, ground_z, depths
 
     def _move(
