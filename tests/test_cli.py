@@ -130,6 +130,10 @@ def test_model_writes_the_files(tmp_path):
         (["train", "--out", "/tmp/hexagait-x", "--space", "tiny"], "unknown space 'tiny'"),
         (["train", "--out", "/tmp/hexagait-x", "--preset", "fast"], "unknown preset 'fast'"),
         (["train", "--out", "/tmp/hexagait-x", "--planner", "oracle"], "unknown planner 'oracle'"),
+        (
+            ["train", "--out", "/tmp/hexagait-x", "--neighbour-optimism", "-1"],
+            "neighbour optimism must be non-negative",
+        ),
         (["train", "--out", "/proc/hexagait-run"], "cannot use"),
         (["train"], "give --out DIR"),
         (
@@ -154,9 +158,11 @@ def test_optimum_finds_and_walks_the_five_legged_ceiling(tmp_path):
     assert "of the healthy tripod" in result.output
     saved = json.loads(out.read_text())
     assert saved["faults"] == ["L2:missing"] and saved["transitions_simulated"] > 0
+    assert saved["reward"] == "fuzzy"
     for weight in ("forward", "reward"):
-        assert all(state[1] == "L" for state in saved[weight]["cycle"])
-        assert saved[weight]["walked"]["transitions"] == 3 * saved[weight]["length"]
+        best = saved["best_by"][weight]
+        assert all(state[1] == "L" for state in best["cycle"])
+        assert best["walked"]["transitions"] == 3 * best["length"]
 
 
 @pytest.mark.parametrize(

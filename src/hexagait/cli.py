@@ -222,6 +222,10 @@ def train(
     kalman: Annotated[
         bool | None, opt("Kalman-filtered Q-learning: a gain a pair instead of alpha.", "--kalman")
     ] = None,
+    neighbour_optimism: Annotated[
+        float | None,
+        opt("Raise untried pairs next to a good one this far above the initial value (0: off)."),
+    ] = None,
     planner: Annotated[
         str | None, opt("search: once learned, adopt the search's gait where it walks better.")
     ] = None,
@@ -241,6 +245,7 @@ def train(
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
             extra = [physics, command, terrain, randomize_physics, kalman, planner, warm_start]
+            extra.append(neighbour_optimism)
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
@@ -250,7 +255,7 @@ def train(
             settings = {"iterations": iterations, "robots": robots, "space": space}
             settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
             settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
-            settings |= {"planner": planner}
+            settings |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
             settings |= {"warm_start": None if warm_start is None else str(warm_start)}
             chosen = TrainConfig.resolve(
                 preset, config, fault, physics, command, terrain=terrain, **settings
@@ -626,6 +631,9 @@ def sweep(
     iterations: Annotated[int | None, opt("Iteration budget of every run.")] = None,
     robots: Annotated[int | None, opt("Robots of every run.")] = None,
     kalman: Annotated[bool, opt("Every run Kalman-filtered (train --kalman).")] = False,
+    neighbour_optimism: Annotated[
+        float | None, opt("Every run's neighbour optimism (train --neighbour-optimism).")
+    ] = None,
     planner: Annotated[str | None, opt("Every run planned (train --planner).")] = None,
     backend: Annotated[str, opt("local (process pool) or ray.")] = "local",
     address: Annotated[str | None, opt("Ray cluster address (ray backend).")] = None,
@@ -637,7 +645,7 @@ def sweep(
 
     with user_errors("seeds", "fault", "epsilon", "terrain"):
         overrides = {"iterations": iterations, "robots": robots, "kalman": kalman or None}
-        overrides |= {"planner": planner}
+        overrides |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
         grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
         spec = sw.SweepSpec.from_text(
             seeds,

@@ -175,3 +175,23 @@ def test_a_terrain_axis_puts_each_run_on_its_ground_and_names_it():
     assert len(tasks) == 4
     with pytest.raises(ValueError, match="unknown terrain"):
         SweepSpec.from_text("0", terrains=["lava:1"])
+
+
+def test_neighbour_optimism_is_set_on_every_run_and_named():
+    spec = SweepSpec.from_text("0", spaces=["full"], overrides={"neighbour_optimism": 0.5})
+    (name, config), *rest = spec.tasks()
+    assert not rest and config.neighbour_optimism == 0.5
+    assert name == "default-fuzzy-full-healthy-nb0.5-seed0"
+
+
+def test_the_sweep_report_reads_the_search_beside_a_configuration(tmp_path):
+    import json
+
+    from hexagait.viz.sweep_report import _search_best
+
+    walked = {"speed_ratio": 1.883, "walked": {"heading_drift_deg": 2.6}}
+    saved = {"reward": "fuzzy", "best_by": {"forward": None, "reward": walked}}
+    (tmp_path / "default-fuzzy-full-healthy.optimum.json").write_text(json.dumps(saved))
+    assert _search_best(tmp_path, "default-fuzzy-full-healthy") == "1.883 (+2.6 deg)"
+    (tmp_path / "old.optimum.json").write_text(json.dumps({"reward": walked}))  # before best_by
+    assert _search_best(tmp_path, "old") == "1.883 (+2.6 deg)"

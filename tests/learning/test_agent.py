@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from hexagait.learning.agent import EpsilonSchedule, QAgent, mirror_states
+from hexagait.learning.agent import EpsilonSchedule, QAgent, mirror_states, one_leg_neighbours
 from hexagait.learning.spaces import action_mask
-from hexagait.states import N_STATES, parse_state
+from hexagait.states import N_STATES, parse_state, state_legs_table
 
 FULL = action_mask("full")
 
@@ -110,8 +110,48 @@ def test_planning_propagates_a_learned_model():
     assert a.q[1, 2] == pytest.approx(2.0, abs=1e-9)
 
 
+def test_one_leg_neighbours_differ_in_exactly_one_leg_and_are_mutual():
+    near = one_leg_neighbours()
+    legs = state_legs_table()
+    assert near.shape == (N_STATES, 12)
+    for state in (0, 364, 728, parse_state("LFBBFB")):
+        assert len(set(near[state])) == 12
+        assert all(np.count_nonzero(legs[other] != legs[state]) == 1 for other in near[state])
+        assert all(state in near[other] for other in near[state])
+
+
+def step(a: QAgent, source: str, target: str, reward: float) -> None:
+    s, t = parse_state(source), parse_state(target)
+    a.update(np.array([s]), np.array([t]), np.array([reward]), np.array([t]), np.array([False]))
+
+
+def test_a_good_pair_raises_its_untried_neighbours_only():
+    a = agent(initial_q=2.0, neighbour_optimism=0.5)
+    source, target = parse_state("LFBBFB"), parse_state("FBFLBF")
+    tried_neighbour = one_leg_neighbours()[target][0]
+    a.update(*(np.array([x]) for x in (source, tried_neighbour, -0.4, tried_neighbour, False)))
+    before = a.q[source, tried_neighbour]
+    step(a, "LFBBFB", "FBFLBF", 0.25)  # good: above (1 - 0.9) * 2.0 = 0.2
+    near = one_leg_neighbours()
+    for other in near[target][1:]:
+        assert a.q[source, other] == (2.5 if FULL[source, other] else -np.inf)
+    for other in near[source]:
+        assert a.q[other, target] == (2.5 if FULL[other, target] else -np.inf)
+    assert a.q[source, tried_neighbour] == before  # tried: its value is learned, not raised
+    far = parse_state("BBBBBB")
+    assert a.q[source, far] == 2.0 and a.q[far, far] == 2.0
+
+
+def test_a_pair_below_the_optimism_threshold_raises_nothing():
+    a = agent(initial_q=2.0, neighbour_optimism=0.5)
+    step(a, "LFBBFB", "FBFLBF", 0.15)
+    assert np.all(a.q[FULL & (a.visits == 0)] == 2.0)
+
+
 def test_bad_parameters_are_refused():
     with pytest.raises(ValueError, match=r"alpha must be in \(0, 1\]"):
         agent(alpha=0.0)
     with pytest.raises(ValueError, match=r"gamma must be in \[0, 1\)"):
         agent(gamma=1.0)
+    with pytest.raises(ValueError, match="neighbour optimism must be non-negative"):
+        agent(neighbour_optimism=-0.1)

@@ -44,10 +44,11 @@ def learn(agent: QAgent, steps: int, noise: float = 0.0, seed: int = 0) -> np.nd
         {"alpha": 0.5},
         {"alpha": 0.5, "planning_sweeps": 1},
         {"alpha": 0.5, "initial_q": 2.0},
+        {"alpha": 0.5, "initial_q": 2.0, "planning_sweeps": 1, "neighbour_optimism": 0.5},
         {"kalman": KalmanSettings()},
         {"kalman": KalmanSettings(), "planning_sweeps": 1},
     ],
-    ids=["eq4", "dyna", "optimistic", "kalman", "kalman+dyna"],
+    ids=["eq4", "dyna", "optimistic", "neighbours", "kalman", "kalman+dyna"],
 )
 def test_every_learner_reaches_the_exact_optimum(options):
     q = learn(QAgent(mask(), gamma=GAMMA, **options), 3000)

@@ -508,8 +508,11 @@ class SearchResult:
             "transitions_simulated": self.transitions_simulated,
             "healthy_tripod_speed_m_s": self.tripod.speed_m_s,
         }
-        for weight, found in self.best.items():
-            out[weight] = None if found is None else cycle_record(found, self.tripod)
+        # Under their own key: a weight named "reward" would overwrite the reward's name.
+        out["best_by"] = {
+            weight: None if found is None else cycle_record(found, self.tripod)
+            for weight, found in self.best.items()
+        }
         return out
 
     def describe(self) -> list[str]:

@@ -24,6 +24,16 @@ Optional levers, all off in the ``paper`` preset:
   modelled pair at once, this many times (alpha 1: the model is the estimate).
 - ``initial_q``: optimistic initial values make the greedy policy try every
   allowed action of the states it visits.
+- ``neighbour_optimism``: exploration that follows what has been found. A pair
+  is *good* once its mean reward exceeds ``(1 - gamma) * initial_q``, the
+  reward a cycle needs to be worth more than an untried pair. Each untried
+  pair next to a good one (a start or a target state one leg away) has its
+  value raised to ``initial_q + neighbour_optimism``, so the greedy policy
+  tries it before the untried pairs elsewhere and before the good pairs it
+  knows. Good transitions cluster: in the full space half of the
+  target-neighbours of a pair rewarded 0.23 or more are as good, against 0.8%
+  of all pairs (docs/results.md). Never lowered again: a raised pair keeps
+  its value until it is tried.
 - ``kalman``: Kalman-filtered Q-learning (the paper's reference [5]; Kalman
   temporal differences with a diagonal covariance, which for a table is one
   scalar filter a pair). Each Q(s, a) carries a variance P: a step first
@@ -66,6 +76,19 @@ def mirror_states() -> np.ndarray:
     half = N_LEGS // 2
     mirrored = np.concatenate([legs[:, half:], legs[:, :half]], axis=1)
     out = (mirrored.astype(np.int64) @ DIGIT_WEIGHTS).astype(np.int64)
+    out.setflags(write=False)
+    return out
+
+
+@functools.cache
+def one_leg_neighbours() -> np.ndarray:
+    """The 12 states one leg's state away from each state, shape (729, 12)."""
+    legs = state_legs_table().astype(np.int64)
+    out = np.empty((N_STATES, N_LEGS * 2), dtype=np.int64)
+    for k, (leg, shift) in enumerate((leg, shift) for leg in range(N_LEGS) for shift in (1, 2)):
+        changed = legs.copy()
+        changed[:, leg] = (changed[:, leg] + shift) % 3
+        out[:, k] = changed @ DIGIT_WEIGHTS
     out.setflags(write=False)
     return out
 
@@ -133,9 +156,9 @@ class QAgent:
         Exploration schedule.
     seed:
         Seeds the generator that draws exploration and breaks greedy ties.
-    initial_q, mirror, planning_sweeps, kalman:
-        Optional levers (module docstring); ``kalman`` (None: off) replaces
-        ``alpha`` by each pair's Kalman gain.
+    initial_q, mirror, planning_sweeps, neighbour_optimism, kalman:
+        Optional levers (module docstring); ``neighbour_optimism`` 0 is off;
+        ``kalman`` (None: off) replaces ``alpha`` by each pair's Kalman gain.
     """
 
     def __init__(
@@ -149,6 +172,7 @@ class QAgent:
         mirror: bool = False,
         planning_sweeps: int = 0,
         kalman: KalmanSettings | None = None,
+        neighbour_optimism: float = 0.0,
     ) -> None:
         if not 0.0 < alpha <= 1.0:
             raise ValueError(f"alpha must be in (0, 1], got {alpha}")
@@ -156,6 +180,8 @@ class QAgent:
             raise ValueError(f"gamma must be in [0, 1), got {gamma}")
         if planning_sweeps < 0:
             raise ValueError(f"planning sweeps must be non-negative, got {planning_sweeps}")
+        if not neighbour_optimism >= 0.0:
+            raise ValueError(f"neighbour optimism must be non-negative, got {neighbour_optimism}")
         if mask.shape != (N_STATES, N_STATES) or not mask.any(axis=1).all():
             raise ValueError("the mask must be 729 x 729 with an allowed action in every state")
         self.mask = np.ascontiguousarray(mask, dtype=bool)
@@ -163,6 +189,7 @@ class QAgent:
         self.epsilon = epsilon or EpsilonSchedule()
         self.initial_q = initial_q
         self.mirror, self.planning_sweeps = mirror, planning_sweeps
+        self.neighbour_optimism = neighbour_optimism
         self.q = np.where(self.mask, initial_q, -np.inf)
         self.kalman = kalman
         # Kalman: each pair's variance (only then: a plain run's checkpoint is unchanged).
@@ -258,10 +285,28 @@ class QAgent:
         )  # last occurrence of each
         self.model_next[s[last], a[last]] = n[last]
         self.model_terminal[s[last], a[last]] = done[last]
+        if self.neighbour_optimism:
+            self._raise_neighbours(s[first], a[first])
         self.iteration += len(states)
         if self.planning_sweeps:
             largest = max(largest, self.plan(self.planning_sweeps))
         return largest
+
+    def _raise_neighbours(self, s: np.ndarray, a: np.ndarray) -> None:
+        """Raise the untried neighbours of the good pairs among (s, a) (``neighbour_optimism``)."""
+        mean = self.model_reward_sum[s, a] / self.model_count[s, a]
+        good = mean > (1.0 - self.gamma) * self.initial_q
+        if not good.any():
+            return
+        near = one_leg_neighbours()
+        s, a = s[good], a[good]
+        width = near.shape[1]
+        rows = np.concatenate([np.repeat(s, width), near[s].ravel()])
+        columns = np.concatenate([near[a].ravel(), np.repeat(a, width)])
+        untried = self.mask[rows, columns] & (self.model_count[rows, columns] == 0)
+        rows, columns = rows[untried], columns[untried]
+        raised = self.initial_q + self.neighbour_optimism
+        self.q[rows, columns] = np.maximum(self.q[rows, columns], raised)
 
     def _kalman_update(
         self, s: np.ndarray, a: np.ndarray, old: np.ndarray, before: np.ndarray, targets: np.ndarray
@@ -387,6 +432,7 @@ def make_agent(config: TrainConfig) -> QAgent:
         initial_q=config.initial_q,
         mirror=config.mirror and config.scenario.left_right_symmetric,
         planning_sweeps=config.planning_sweeps,
+        neighbour_optimism=config.neighbour_optimism,
         kalman=(
             KalmanSettings(
                 config.kalman_noise_var, config.kalman_drift_var, config.kalman_prior_var

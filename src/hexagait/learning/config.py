@@ -56,6 +56,10 @@ class TrainConfig:
         faults leave the robot left-right symmetric).
     planning_sweeps:
         Dyna-Q sweeps over the learned model after each step (0: plain Q-learning).
+    neighbour_optimism:
+        How far above ``initial_q`` an untried pair next to a good one is raised,
+        so that exploration follows what it found (0: off;
+        ``hexagait.learning.agent``).
     kalman, kalman_noise_var, kalman_drift_var, kalman_prior_var:
         Kalman-filtered Q-learning in place of Eq. 4's fixed alpha, and its
         variances (``hexagait.learning.agent.KalmanSettings``).
@@ -105,6 +109,7 @@ class TrainConfig:
     initial_q: float = 0.0
     mirror: bool = False
     planning_sweeps: int = 0
+    neighbour_optimism: float = 0.0
     kalman: bool = False
     kalman_noise_var: float = KalmanSettings.noise_var
     kalman_drift_var: float = KalmanSettings.drift_var
@@ -149,6 +154,10 @@ class TrainConfig:
             (0.0 < self.alpha <= 1.0, f"alpha must be in (0, 1], got {self.alpha}"),
             (0.0 <= self.gamma < 1.0, f"gamma must be in [0, 1), got {self.gamma}"),
             (self.planning_sweeps >= 0, "planning sweeps must be non-negative"),
+            (
+                self.neighbour_optimism >= 0.0,
+                f"neighbour optimism must be non-negative, got {self.neighbour_optimism}",
+            ),
             (
                 min(self.kalman_noise_var, self.kalman_drift_var, self.kalman_prior_var) > 0,
                 "the kalman variances must be positive",

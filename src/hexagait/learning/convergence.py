@@ -4,8 +4,13 @@ At every evaluation the greedy policy walks from s0 and its gait cycle is the
 loop of sensed states it settles into. The run has converged when, for
 ``patience`` evaluations in a row, that cycle is the same and the Q values of
 its pairs (each cycle state with its greedy action) moved by less than
-``tolerance`` since the evaluation before. The iteration reported is the
-first of that streak. (The largest |dQ| over the whole table does not settle
+``tolerance`` since the evaluation before, every one of those pairs having
+been tried at least once. The iteration reported is the first of that
+streak. (Untried pairs keep their initial value exactly: in the full space an
+optimistic learner's greedy walk can settle into a cycle of pairs it never
+tried, whose values hold still because nothing has learned them. Before this
+condition, 2 of 5 full-space runs "converged" that way at about 17,000
+iterations on gaits of 0.01 m/s.) (The largest |dQ| over the whole table does not settle
 under a constant exploration rate, which keeps giving first updates to
 never-tried pairs; the values the learned gait stands on do.)
 """
@@ -32,14 +37,20 @@ class ConvergenceMonitor:
         self.last_speed = 0.0
 
     def observe(
-        self, iteration: int, cycle: tuple[int, ...], values: np.ndarray, speed_m_s: float
+        self,
+        iteration: int,
+        cycle: tuple[int, ...],
+        values: np.ndarray,
+        speed_m_s: float,
+        tried: bool = True,
     ) -> None:
-        """Take one evaluation: the greedy cycle, its pairs' Q values and its speed."""
+        """Take one evaluation: the greedy cycle, its pairs' Q values, its speed, and
+        whether every pair of the cycle has been tried."""
         self.last_speed = speed_m_s
         same = cycle == self.streak_cycle and len(values) == len(self.cycle_values)
         moved = float(np.abs(values - self.cycle_values).max()) if same and cycle else np.inf
         self.cycle_values = values
-        steady = bool(cycle) and moved < self.tolerance
+        steady = bool(cycle) and tried and moved < self.tolerance
         if steady and self.streak > 0 and cycle == self.streak_cycle:
             self.streak += 1
         elif steady:

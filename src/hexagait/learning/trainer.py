@@ -264,14 +264,16 @@ class Trainer:
 
     # Learning -----------------------------------------------------------------
 
-    def evaluate_greedy(self) -> tuple[tuple[int, ...], float, np.ndarray]:
+    def evaluate_greedy(self) -> tuple[tuple[int, ...], float, np.ndarray, bool]:
         """The greedy policy's gait cycle from s0, its speed over the second half of the walk,
-        and the Q values of the cycle's (state, greedy action) pairs."""
+        the Q values of the cycle's (state, greedy action) pairs, and whether each of
+        those pairs has been tried."""
         policy = greedy_policy(self.agent, self.config.seed)
         walk = walk_policy(self.evaluator, policy, self.config.eval_transitions)
         cycle = gait_cycle(walk.sensed)
         values = np.array([self.agent.q[s, policy(s)] for s in cycle])
-        return cycle, walk.speed_m_s(skip=self.config.eval_transitions // 2), values
+        tried = all(self.agent.visits[s, policy(s)] > 0 for s in cycle)
+        return cycle, walk.speed_m_s(skip=self.config.eval_transitions // 2), values, tried
 
     def run(self, on_progress: Callable[[Progress], None] | None = None) -> TrainResult:
         """Train until the budget is spent (or convergence, if configured).
@@ -320,8 +322,8 @@ class Trainer:
             window.falls += int(terminated.sum())
             before = agent.iteration - len(states)
             if agent.iteration // config.eval_every > before // config.eval_every:
-                cycle, speed, values = self.evaluate_greedy()
-                monitor.observe(agent.iteration, cycle, values, speed)
+                cycle, speed, values, tried = self.evaluate_greedy()
+                monitor.observe(agent.iteration, cycle, values, speed, tried)
                 log(self._metrics_row(started))
                 if on_progress is not None:
                     on_progress(

@@ -55,7 +55,9 @@ def _search_best(sweep: Path, name: str) -> str:
     path = sweep / f"{name}.optimum.json"
     if not path.is_file():
         return "-"
-    best = json.loads(path.read_text(encoding="utf-8")).get("reward")
+    found = json.loads(path.read_text(encoding="utf-8"))
+    # Files written before the cycles moved under "best_by" held them at the top level.
+    best = found["best_by"]["reward"] if "best_by" in found else found.get("reward")
     if not best:
         return "no safe cycle"
     return f"{best['speed_ratio']:.3f} ({best['walked']['heading_drift_deg']:+.1f} deg)"
