@@ -10,7 +10,11 @@ streak. (Untried pairs keep their initial value exactly: in the full space an
 optimistic learner's greedy walk can settle into a cycle of pairs it never
 tried, whose values hold still because nothing has learned them. Before this
 condition, 2 of 5 full-space runs "converged" that way at about 17,000
-iterations on gaits of 0.01 m/s.) (The largest |dQ| over the whole table does not settle
+iterations on gaits of 0.01 m/s.) A cycle entered at another state is the
+same cycle, and so, for a learner that teaches every transition's mirror
+image (``mirror``), is its mirror image: such a learner's values are
+symmetric up to rounding, and its greedy walk from s0 takes one image or the
+other as they round. (The largest |dQ| over the whole table does not settle
 under a constant exploration rate, which keeps giving first updates to
 never-tried pairs; the values the learned gait stands on do.)
 """
@@ -27,8 +31,10 @@ from hexagait.checkpoint import check_arrays
 class ConvergenceMonitor:
     """The streak of evaluations with the same greedy cycle and steady values."""
 
-    def __init__(self, patience: int, tolerance: float) -> None:
+    def __init__(self, patience: int, tolerance: float, mirror: np.ndarray | None = None) -> None:
         self.patience, self.tolerance = patience, tolerance
+        self.mirror = mirror
+        """Each state's mirror image where mirror images are the same cycle, else None."""
         self.streak_cycle: tuple[int, ...] = ()
         self.cycle_values = np.zeros(0)
         self.streak = 0
@@ -47,11 +53,12 @@ class ConvergenceMonitor:
         """Take one evaluation: the greedy cycle, its pairs' Q values, its speed, and
         whether every pair of the cycle has been tried."""
         self.last_speed = speed_m_s
-        same = cycle == self.streak_cycle and len(values) == len(self.cycle_values)
-        moved = float(np.abs(values - self.cycle_values).max()) if same and cycle else np.inf
+        aligned = self._aligned(cycle, values)
+        same = aligned is not None
+        moved = float(np.abs(aligned - self.cycle_values).max()) if same and cycle else np.inf
         self.cycle_values = values
         steady = bool(cycle) and tried and moved < self.tolerance
-        if steady and self.streak > 0 and cycle == self.streak_cycle:
+        if steady and self.streak > 0 and same:
             self.streak += 1
         elif steady:
             self.streak, self.streak_start = 1, iteration
@@ -60,6 +67,21 @@ class ConvergenceMonitor:
         self.streak_cycle = cycle
         if self.converged_at is None and self.streak >= self.patience:
             self.converged_at = self.streak_start
+
+    def _aligned(self, cycle: tuple[int, ...], values: np.ndarray) -> np.ndarray | None:
+        """``values`` in the order of the streak's cycle where ``cycle`` is that cycle
+        (entered anywhere, or its mirror image where those count), else None."""
+        before = self.streak_cycle
+        if len(cycle) != len(before) or len(values) != len(self.cycle_values):
+            return None
+        images = [cycle] + (
+            [tuple(int(self.mirror[s]) for s in cycle)] if self.mirror is not None else []
+        )
+        for image in images:
+            for shift in range(len(image)):
+                if image[shift:] + image[:shift] == before:
+                    return np.roll(values, -shift)
+        return None
 
     def state_arrays(self) -> dict[str, np.ndarray]:
         """The streak, for a checkpoint."""

@@ -29,7 +29,7 @@ import numpy as np
 
 from hexagait.checkpoint import Checkpointed, check_arrays, gather
 from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
-from hexagait.learning.agent import QAgent, greedy_policy, make_agent
+from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
 from hexagait.learning.rundir import PLAN_KEY, RunDir, RunLock
@@ -180,7 +180,9 @@ class Trainer:
             randomize_physics=config.randomize_physics,
         )
         self.evaluator = HexapodGaitEnv(config.reward, config.sim, config.scenario)
-        self.monitor = ConvergenceMonitor(config.patience, config.convergence_tol)
+        self.monitor = ConvergenceMonitor(
+            config.patience, config.convergence_tol, mirror_states() if self.agent.mirror else None
+        )
         self.window = MetricsWindow()
         self.observations = self.env.reset(seed=config.seed)[0]
         self.wall_s = 0.0
