@@ -41,6 +41,7 @@ _MEASURED = (
     "foot_slip_m",
     "actuator_work_j",
     "positive_work_j",
+    "electrical_energy_j",
     "friction_work_j",
 )
 """``info`` keys a walk keeps from each transition."""
@@ -85,8 +86,10 @@ class Walk:
     """Per transition and leg (T, 6): ground distance moved while loaded."""
     actuator_work_j: np.ndarray
     positive_work_j: np.ndarray
+    electrical_energy_j: np.ndarray
     friction_work_j: np.ndarray
-    """Per transition: the servos' net and positive work, and the feet's friction losses."""
+    """Per transition: the servos' net and positive work, what they drew from the supply,
+    and the feet's friction losses."""
     transition_s: float
     command: WalkCommand = FORWARD
     geometry: HexapodGeometry = DEFAULT_GEOMETRY
@@ -225,6 +228,10 @@ class WalkSummary:
     cost_of_transport: float | None
     """Positive work / (m g distance): dimensionless, comparable across robots and
     speeds; None where the walk went nowhere (under 1 cm along its command)."""
+    electrical_energy_j: float
+    """What the servos drew from the supply (``HexapodGeometry.servo_electrical_power_w``)."""
+    electrical_cost_of_transport: float | None
+    """Electrical energy / (m g distance): what a battery pays, holding torques included."""
 
     def as_dict(self) -> dict[str, object]:
         """Plain values for JSON, the cycle as leg letters."""
@@ -277,11 +284,14 @@ def cost_of_transport(work_j: float, mass_kg: float, distance_m: float) -> float
 def walk_energy(walk: Walk, distance_m: float) -> dict[str, float | None]:
     """A walk's work totals and its cost of transport over ``distance_m``."""
     positive = float(walk.positive_work_j.sum())
+    electrical = float(walk.electrical_energy_j.sum())
     return {
         "positive_work_j": positive,
         "actuator_work_j": float(walk.actuator_work_j.sum()),
         "friction_work_j": float(walk.friction_work_j.sum()),
         "cost_of_transport": cost_of_transport(positive, walk.mass_kg, distance_m),
+        "electrical_energy_j": electrical,
+        "electrical_cost_of_transport": cost_of_transport(electrical, walk.mass_kg, distance_m),
     }
 
 
@@ -344,11 +354,18 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
 def energy_text(summary: Mapping[str, Any]) -> str:
     """A walk summary's (``WalkSummary.as_dict``) energy in one line a person reads."""
     cot = summary["cost_of_transport"]
-    return (
+    text = (
         f"cost of transport {'-' if cot is None else f'{cot:.2f}'} (servos' positive work "
         f"{summary['positive_work_j']:.1f} J, lost to foot friction "
         f"{summary['friction_work_j']:.1f} J)"
     )
+    if "electrical_energy_j" in summary:  # evaluations written before the motor model lack it
+        drawn = summary["electrical_cost_of_transport"]
+        text += (
+            f", electrical {summary['electrical_energy_j']:.1f} J (cost of transport "
+            f"{'-' if drawn is None else f'{drawn:.2f}'})"
+        )
+    return text
 
 
 def share_text(value: float | None) -> str:

@@ -163,7 +163,9 @@ def test_agreement_is_a_tenth_of_the_speed() -> None:
     cycle = opt.OptimalCycle("forward", (0,), (0,), (0.040,), (0.0,), (0.0,), (0.0,), 0.4)
 
     def walked(speed):
-        return WalkSummary(1, 0, speed, 0, 0, 0, "forward", 0, 0, 0, 0, 0, (), 0, 0, 0, None)
+        return WalkSummary(
+            1, 0, speed, 0, 0, 0, "forward", 0, 0, 0, 0, 0, (), 0, 0, 0, None, 0, None
+        )
 
     assert opt.agrees(cycle, walked(0.095)) and opt.agrees(cycle, walked(0.105))
     assert not opt.agrees(cycle, walked(0.085)) and not opt.agrees(cycle, walked(0.12))

@@ -78,6 +78,7 @@ def _walk(x_m: np.ndarray, y_m: np.ndarray, yaw_deg: np.ndarray, reward: float) 
         foot_slip_m=np.zeros((t, 6)),
         actuator_work_j=zeros,
         positive_work_j=zeros,
+        electrical_energy_j=zeros,
         friction_work_j=zeros,
         transition_s=0.4,
     )

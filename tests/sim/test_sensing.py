@@ -81,6 +81,7 @@ def test_holding_a_pose_does_no_work_and_a_dragged_foot_loses_some_to_friction()
     import numpy as np
 
     from hexagait import states as st
+    from hexagait.sim.sensing import SensorLayout
     from hexagait.sim.simulator import TransitionSimulator
 
     sim = TransitionSimulator(2)
@@ -88,6 +89,11 @@ def test_holding_a_pose_does_no_work_and_a_dragged_foot_loses_some_to_friction()
     held = sim.step(np.full(2, st.parse_state("FBFBFB")))
     for work in (held.actuator_work_j, held.positive_work_j, held.friction_work_j):
         np.testing.assert_allclose(work, 0.0, atol=1e-3)
+    # Holding is not free for a battery: every torque costs its copper loss, (tau / k)^2 R.
+    torque = sim.last_sensordata[0][:, SensorLayout.of(sim.model).actuator_force]
+    copper_j = float(np.sum(torque**2) * 8.0 * sim.model.opt.timestep)  # k = 1 N·m/A, R = 8 ohm
+    assert held.electrical_energy_j[0] == pytest.approx(copper_j, rel=0.02)
+    assert held.electrical_energy_j[0] > 1.0  # about 10 W for the 0.4 s transition
     dragged = sim.step(np.array([st.parse_state("FFFBFB"), st.parse_state("FBFBFB")]))
     assert dragged.friction_work_j[0] > 0.05  # L2 dragged BACK -> FRONT under load
     assert dragged.positive_work_j[0] > dragged.friction_work_j[0]
@@ -127,6 +133,7 @@ def test_servo_work_standing_up_is_the_weight_raised_plus_the_losses():
     damped_j = float(np.sum(damping * velocity**2) * model.opt.timestep)
     expected_j = raised_j + damped_j + m.friction_work_j[0]
     assert m.actuator_work_j[0] == pytest.approx(expected_j, rel=0.05)
+    assert m.electrical_energy_j[0] > m.positive_work_j[0]  # the work plus copper losses
 
 
 def test_the_heading_gathered_counts_from_the_reset_and_only_where_the_command_holds_it():

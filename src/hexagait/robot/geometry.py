@@ -75,6 +75,8 @@ class HexapodGeometry:
     tibia_range_deg: tuple[float, float] = (-150.0, 30.0)
     servo_stall_torque_nm: float = 1.5
     servo_no_load_speed_rad_s: float = 59.0 * 2.0 * math.pi / 60.0
+    servo_stall_current_a: float = 1.5
+    servo_supply_v: float = 12.0
     servo_kp_nm_per_rad: float = 100.0
     servo_armature_kg_m2: float = 0.004
     stroke_m: float = 0.06
@@ -85,7 +87,7 @@ class HexapodGeometry:
     def __post_init__(self) -> None:
         if len(self.mounts) != len(LEGS):
             raise ValueError(f"expected {len(LEGS)} leg mounts, got {len(self.mounts)}")
-        lengths = {
+        positive = {
             "body_length_m": self.body_length_m,
             "body_width_m": self.body_width_m,
             "body_thickness_m": self.body_thickness_m,
@@ -97,8 +99,10 @@ class HexapodGeometry:
             "lift_height_m": self.lift_height_m,
             "body_height_m": self.body_height_m,
             "foot_reach_m": self.foot_reach_m,
+            "servo_stall_current_a": self.servo_stall_current_a,
+            "servo_supply_v": self.servo_supply_v,
         }
-        for name, value in lengths.items():
+        for name, value in positive.items():
             if not value > 0.0:
                 raise ValueError(f"{name} must be positive, got {value}")
         if self.foot_reach_m <= self.coxa_length_m:
@@ -118,6 +122,36 @@ class HexapodGeometry:
     def servo_damping_nm_s_per_rad(self) -> float:
         """Joint damping that caps a servo at its no-load speed (a DC motor's back-EMF)."""
         return self.servo_stall_torque_nm / self.servo_no_load_speed_rad_s
+
+    @property
+    def servo_torque_constant_nm_per_a(self) -> float:
+        """Output torque a servo makes per ampere (stall torque / stall current, its
+        gearbox included)."""
+        return self.servo_stall_torque_nm / self.servo_stall_current_a
+
+    @property
+    def servo_winding_ohm(self) -> float:
+        """The motor's resistance: the supply over the stall current."""
+        return self.servo_supply_v / self.servo_stall_current_a
+
+    def servo_electrical_power_w(
+        self, torque_nm: np.ndarray, velocity_rad_s: np.ndarray
+    ) -> np.ndarray:
+        """What each servo draws from the supply (W), from its torque and joint velocity.
+
+        The servo model of this class as a DC motor at its output shaft: a torque
+        ``tau`` is the stall torque of a drive voltage ``V = R tau / k``, the
+        back-EMF is the joint damping's (``b w = k (ke / R) w``), so the current is
+        ``I = (tau - b w) / k`` and the power ``V I``: the copper loss ``I^2 R``
+        plus the electrical side of the mechanical power. The driver does not
+        recover energy: a servo braking draws nothing (power floored at 0). With
+        the AX-12A's figures (ROBOTIS e-Manual: 1.5 N·m stall at 12 V and 1.5 A),
+        ``k`` = 1.0 N·m/A and ``R`` = 8 ohm: a servo at stall draws 18 W, one at
+        its no-load speed 0 W, and holding 0.5 N·m costs 2 W (``(tau / k)^2 R``).
+        """
+        k, resistance = self.servo_torque_constant_nm_per_a, self.servo_winding_ohm
+        current_a = (torque_nm - self.servo_damping_nm_s_per_rad * velocity_rad_s) / k
+        return np.maximum(resistance * torque_nm / k * current_a, 0.0)
 
     def mount_positions_m(self) -> np.ndarray:
         """Coxa axis positions in the body frame, shape (6, 3), at the body's mid-plane."""

@@ -16,7 +16,7 @@ from hexagait.robot import names
 from hexagait.robot.codec import DIGIT_WEIGHTS
 from hexagait.robot.command import FORWARD, WalkCommand, turn_radius_m
 from hexagait.robot.footholds import foot_targets_m
-from hexagait.robot.geometry import HexapodGeometry
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS, LegState
 from hexagait.sim.hold import tilt_deg_from_quat
 
@@ -110,6 +110,10 @@ class Measurements:
     positive_work_j:
         Positive work only, joint by joint (J): what a servo cannot get back
         by braking, the usual numerator of a cost of transport.
+    electrical_energy_j:
+        What the 18 servos drew from the supply (J), by the geometry's motor
+        model (``HexapodGeometry.servo_electrical_power_w``): the work plus
+        the copper loss of every torque, holding still included.
     friction_work_j:
         Work lost to sliding friction at the feet (J): Coulomb's ``mu N``
         (the touch sensor's normal force, the foot-floor friction) times the
@@ -143,6 +147,7 @@ class Measurements:
     foot_slip_m: np.ndarray
     actuator_work_j: np.ndarray
     positive_work_j: np.ndarray
+    electrical_energy_j: np.ndarray
     friction_work_j: np.ndarray
 
     def robot(self, i: int) -> dict[str, float | int | bool | np.ndarray]:
@@ -284,17 +289,24 @@ def loaded_steps_m(qpos: np.ndarray, foot_torso_m: np.ndarray, loaded: np.ndarra
 
 
 def servo_work_j(
-    sensordata: np.ndarray, layout: SensorLayout, timestep_s: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Net and positive work of the servos over trajectories (N, K, nsensordata): (N,) each.
+    sensordata: np.ndarray,
+    layout: SensorLayout,
+    timestep_s: float,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Net and positive work of the servos over trajectories (N, K, nsensordata), and the
+    electrical energy they drew (``geometry``'s motor model): (N,) each.
 
     Power is each servo's force times its velocity after each physics step,
     taken as held over the step.
     """
-    power = sensordata[:, :, layout.actuator_force] * sensordata[:, :, layout.actuator_velocity]
+    force = sensordata[:, :, layout.actuator_force]
+    velocity = sensordata[:, :, layout.actuator_velocity]
+    power = force * velocity
     return (
         power.sum(axis=(1, 2)) * timestep_s,
         np.maximum(power, 0.0).sum(axis=(1, 2)) * timestep_s,
+        geometry.servo_electrical_power_w(force, velocity).sum(axis=(1, 2)) * timestep_s,
     )
 
 
@@ -326,6 +338,7 @@ def measure(
     timestep_s: float,
     foot_friction: np.ndarray,
     uneven: bool = False,
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
 ) -> Measurements:
     """Measurements of N transitions from their simulated trajectories.
 
@@ -344,6 +357,8 @@ def measure(
         floor, (N,): for the work done and lost.
     uneven:
         The ground is not flat: the tilt the reward sees is taken beyond its slope.
+    geometry:
+        The robot, whose servo figures give the electrical energy.
     """
     end_qpos = qpos[:, -1]
     yaw0 = yaw_rad_from_quat(start_qpos[:, 3:7])
@@ -363,7 +378,7 @@ def measure(
     slid = loaded_steps_m(
         qpos, sensordata[:, :, layout.foot_position], foot_touch_n > contact_force_threshold_n
     )
-    net_work, positive_work = servo_work_j(sensordata, layout, timestep_s)
+    net_work, positive_work, electrical = servo_work_j(sensordata, layout, timestep_s, geometry)
     belly_touch = sensordata[:, :, layout.belly_touch] > body_contact_threshold_n
     belly = belly_touch.any(axis=1)
     on_floor = belly_touch[:, -1] | (belly & ~belly_touch[:, 0])
@@ -416,6 +431,7 @@ def measure(
         foot_slip_m=slid.sum(axis=1),
         actuator_work_j=net_work,
         positive_work_j=positive_work,
+        electrical_energy_j=electrical,
         friction_work_j=np.asarray(foot_friction)
         * np.sum(np.maximum(foot_touch_n[:, 1:], 0.0) * slid, axis=(1, 2)),
     )

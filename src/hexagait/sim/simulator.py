@@ -519,6 +519,7 @@ class TransitionSimulator:
             self.config.timestep_s,
             self._foot_friction,
             uneven=not self.scenario.terrain.flat,
+            geometry=self.scenario.geometry,
         )
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
