@@ -93,7 +93,7 @@ def test_holding_a_pose_does_no_work_and_a_dragged_foot_loses_some_to_friction()
     torque = sim.last_sensordata[0][:, SensorLayout.of(sim.model).actuator_force]
     copper_j = float(np.sum(torque**2) * 8.0 * sim.model.opt.timestep)  # k = 1 N·m/A, R = 8 ohm
     assert held.electrical_energy_j[0] == pytest.approx(copper_j, rel=0.02)
-    assert held.electrical_energy_j[0] > 1.0  # about 10 W for the 0.4 s transition
+    assert held.electrical_energy_j[0] > 1.0  # 7.5 W standing on six feet: 3 J in 0.4 s
     dragged = sim.step(np.array([st.parse_state("FFFBFB"), st.parse_state("FBFBFB")]))
     assert dragged.friction_work_j[0] > 0.05  # L2 dragged BACK -> FRONT under load
     assert dragged.positive_work_j[0] > dragged.friction_work_j[0]

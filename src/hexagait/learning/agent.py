@@ -30,9 +30,9 @@ Optional levers, all off in the ``paper`` preset:
   pair next to a good one (a start or a target state one leg away) has its
   value raised to ``initial_q + neighbour_optimism``, so the greedy policy
   tries it before the untried pairs elsewhere and before the good pairs it
-  knows. Good transitions cluster: in the full space half of the
-  target-neighbours of a pair rewarded 0.23 or more are as good, against 0.8%
-  of all pairs (docs/results.md). Never lowered again: a raised pair keeps
+  knows. Good transitions cluster: in the full space 42% of the one-leg
+  neighbours of a pair rewarded 0.23 or more are as good, against 0.8% of
+  all pairs (docs/results.md). Never lowered again: a raised pair keeps
   its value until it is tried.
 - ``kalman``: Kalman-filtered Q-learning (the paper's reference [5]; Kalman
   temporal differences with a diagonal covariance, which for a table is one
