@@ -63,3 +63,23 @@ def test_cli_writes_json_and_figure(tmp_path):
     bad = CliRunner().invoke(app, ["robustness", "--variations", "0", "--out", str(out)])
     assert bad.exit_code == 2 and "--variations must be at least 1" in bad.output
     assert np.isfinite(saved["gaits"][0]["nominal_speed_m_s"])
+
+
+def test_a_run_is_named_by_what_differs_from_its_preset(tmp_path):
+    from hexagait.analysis.robustness import gait_of_run
+    from hexagait.learning.config import preset_config
+    from hexagait.learning.trainer import Trainer
+
+    small = {"robots": 2, "iterations": 2, "eval_every": 2, "checkpoint_every": 2}
+    names = {}
+    for label, settings in {
+        "plain": {},
+        "full": {"space": "full", "reward": "efficient", "randomize_physics": True},
+    }.items():
+        run = tmp_path / label
+        trainer = Trainer.create(preset_config("default", **small, **settings), run)
+        trainer.run()
+        names[label] = gait_of_run(run).name
+    assert names["plain"] == f"default preset ({tmp_path / 'plain'})"
+    full = "default preset, full space, efficient reward, domain-randomised"
+    assert names["full"] == f"{full} ({tmp_path / 'full'})"

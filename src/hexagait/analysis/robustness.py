@@ -23,6 +23,7 @@ from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
 from hexagait.gaits import GAITS, gait_from_s0
 from hexagait.learning.agent import greedy_policy
+from hexagait.learning.config import PRESETS
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
 from hexagait.sim.config import SimConfig
@@ -65,8 +66,11 @@ def scripted_gait(name: str = "tripod", scenario: Scenario | None = None) -> Gai
 def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     """A run's greedy policy, closed loop on each robot's sensed state."""
     agent, config = RunDir(run_dir).load_agent()
-    randomized = ", domain-randomised" if config.randomize_physics else ""
-    name = name or f"{config.preset} preset{randomized} ({run_dir})"
+    own_space = PRESETS.get(config.preset, {}).get("space", "reduced")
+    changed = [f"{config.space} space"] if config.space != own_space else []
+    changed += [f"{Path(config.reward).stem} reward"] if config.reward != "fuzzy" else []
+    changed += ["domain-randomised"] if config.randomize_physics else []
+    name = name or f"{', '.join([f'{config.preset} preset', *changed])} ({run_dir})"
 
     def make() -> Controller:
         policy = greedy_policy(agent, config.seed)
