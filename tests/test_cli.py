@@ -46,6 +46,7 @@ def test_states_all_csv_is_the_whole_table():
         (["terrain", "--levels", "easy"], "levels must be numbers"),
         (["terrain", "--kind", "flat"], "flat is always walked"),
         (["terrain", "--gait", "gallop"], "unknown gait"),
+        (["terrain", "--playback", "--servo-margin", "2"], "servo margin must be in"),
     ],
 )
 def test_bad_input_exits_2_with_one_sentence(args, message):

@@ -451,6 +451,10 @@ def terrain(
     levels: Annotated[str, opt("Comma-separated difficulties in [0, 1].")] = "0.2,0.4,0.6,0.8,1",
     seeds: Annotated[int, opt("Draws of each kind at each level.")] = 20,
     transitions: Annotated[int, opt("Transitions of each walk from s0.")] = 120,
+    playback: Annotated[
+        bool, opt("Also walk each scripted gait played back at servo speed.", "--playback")
+    ] = False,
+    servo_margin: MarginOption = None,
     out: Annotated[Path, opt("Folder for terrain.json, terrain.md and terrain.png.")] = Path(
         "terrain"
     ),
@@ -463,7 +467,7 @@ def terrain(
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.terrain import plot_terrain_table
 
-    with user_errors("seeds", "transitions", "levels"):
+    with user_errors("seeds", "transitions", "levels", "servo_margin"):
         if transitions < 1:
             raise ValueError(f"transitions must be at least 1, got {transitions}")
         kinds = tuple(kind or [k for k in TERRAIN_KINDS if k != "flat"])
@@ -475,6 +479,9 @@ def terrain(
         except ValueError:
             raise ValueError(f"levels must be numbers in [0, 1], got {levels!r}") from None
         gaits = [rb.scripted_gait(g) for g in gait or ["tripod", "wave"]]
+        if playback:
+            played = _playback(servo_margin)
+            gaits += [rb.played_gait(g, played) for g in gait or ["tripod", "wave"]]
         gaits += [rb.gait_of_run(run) for run in runs or []]
         with counting_bar(console, "walking the terrains") as progress:
             result = tr.terrain_table(gaits, kinds, difficulties, seeds, transitions, progress)

@@ -40,3 +40,17 @@ def test_the_table_walks_flat_ground_once_and_every_kind_at_every_level():
 def test_bad_levels_are_refused_before_anything_is_walked():
     with pytest.raises(ValueError, match="difficulty must be in"):
         terrain_table([scripted_gait("tripod")], kinds=("rough",), levels=(1.5,), seeds=1)
+
+
+def test_a_gait_played_back_walks_in_its_own_simulator_beside_the_others():
+    from hexagait.analysis.robustness import played_gait
+
+    ground = Terrain("rough", 0.2, 3)
+    played = played_gait("tripod")
+    assert played.sim.settle_s == 0.0 and played.start_state != 0  # standing, no settle
+    both = walk_terrain(ground, [scripted_gait("tripod"), played], transitions=30)
+    alone = walk_terrain(ground, [played], transitions=30)
+    assert both[1] == alone[0] and both[0]["gait"] == "scripted tripod"
+    # At servo speed a transition takes 0.18 s, not 0.4, and the playback starts standing.
+    assert both[1]["speed_m_s"] > 2.0 * both[0]["speed_m_s"]
+    assert both[1]["reason"] != "fell"

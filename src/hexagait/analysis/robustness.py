@@ -21,12 +21,13 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
-from hexagait.gaits import GAITS, gait_from_s0
+from hexagait.gaits import GAITS, cycle_states, gait_from_s0
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import PRESETS
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg, yaw_rad_from_quat
 
 SUCCESS_SPEED_RATIO = 0.8
@@ -45,6 +46,8 @@ class GaitUnderTest:
     controller: Callable[[], Controller]
     """Makes a fresh controller (a learned policy remembers its tie-breaks)."""
     sim: SimConfig = field(default_factory=SimConfig)
+    start_state: int = 0
+    """The state it starts in at rest (s0: on its belly)."""
 
 
 def scripted_gait(name: str = "tripod", scenario: Scenario | None = None) -> GaitUnderTest:
@@ -61,6 +64,29 @@ def scripted_gait(name: str = "tripod", scenario: Scenario | None = None) -> Gai
         return act
 
     return GaitUnderTest(f"scripted {name}", scenario or Scenario(), make)
+
+
+def played_gait(name: str = "tripod", playback: Playback | None = None) -> GaitUnderTest:
+    """A scripted gait's cycle played back at servo speed (``hexagait.sim.playback``): open
+    loop, from rest standing in its last state, on the healthy robot."""
+    if name not in GAITS:
+        raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
+    playback = playback or Playback()
+    cycle = cycle_states(GAITS[name])
+
+    def make() -> Controller:
+        def act(step: int, sensed: np.ndarray) -> np.ndarray:
+            return np.full(len(sensed), cycle[step % len(cycle)], dtype=np.int64)
+
+        return act
+
+    return GaitUnderTest(
+        f"scripted {name} at servo speed ({playback.servo_margin:g} of no-load)",
+        playback.scenario(Scenario()),
+        make,
+        playback.config(Scenario()),
+        start_state=cycle[-1],
+    )
 
 
 def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:

@@ -16,7 +16,10 @@ is put down to what stopped it, measured, in this order:
 
 It stalls when it gains less than ``STALL_M`` over the last
 ``STALL_TRANSITIONS``. The gaits walk side by side as the robots of one
-simulator on the same draw of ground, so a terrain is built once for all.
+simulator on the same draw of ground, so a terrain is built once for all;
+gaits carried out another way (a playback at servo speed: its own timing and
+swing height, from rest standing) walk beside them in a simulator of their
+own.
 """
 
 from __future__ import annotations
@@ -57,17 +60,33 @@ def _foot_world_z(physics: np.ndarray, sensordata: np.ndarray, columns: np.ndarr
 
 
 def walk_terrain(
+    terrain: Terrain, gaits: list[GaitUnderTest], transitions: int = TRANSITIONS
+) -> list[dict[str, Any]]:
+    """Walk every gait once on ``terrain``, side by side; one outcome a gait, in order."""
+    outcomes: dict[int, dict[str, Any]] = {}
+    by_way: dict[tuple[SimConfig, Scenario], list[int]] = {}
+    for i, gait in enumerate(gaits):  # one simulator for the gaits carried out alike
+        by_way.setdefault((gait.sim, gait.scenario), []).append(i)
+    for (sim, scenario), members in by_way.items():
+        walked = _walk_alike(terrain, [gaits[i] for i in members], transitions, sim, scenario)
+        outcomes.update(zip(members, walked, strict=True))
+    return [outcomes[i] for i in range(len(gaits))]
+
+
+def _walk_alike(
     terrain: Terrain,
     gaits: list[GaitUnderTest],
-    transitions: int = TRANSITIONS,
-    sim: SimConfig | None = None,
+    transitions: int,
+    sim: SimConfig,
+    scenario: Scenario,
 ) -> list[dict[str, Any]]:
-    """Walk every gait once on ``terrain``, side by side; one outcome a gait."""
-    scenario = Scenario().with_terrain(terrain)
-    simulator = TransitionSimulator(len(gaits), sim, scenario)
+    """Gaits carried out the same way, as the robots of one simulator, from rest in their
+    start states at the origin."""
+    simulator = TransitionSimulator(len(gaits), sim, scenario.with_terrain(terrain))
     controllers = [g.controller() for g in gaits]
     n = len(gaits)
-    sensed = simulator.sensed.copy()
+    robots = np.arange(n)
+    sensed = simulator.reset(robots, np.array([g.start_state for g in gaits]))
     x = np.zeros((transitions, n))
     alive = np.ones(n, dtype=bool)
     belly = np.zeros((transitions, n), dtype=bool)
@@ -140,8 +159,9 @@ def terrain_table(
     success rates, mean speed and heading drift, and what stopped the failures."""
     if seeds < 1:
         raise ValueError(f"seeds must be at least 1, got {seeds}")
-    for gait in gaits:
-        if gait.scenario.faults or gait.scenario.geometry != DEFAULT_GEOMETRY:
+    for gait in gaits:  # the levels are scaled to the default robot's standing height
+        default_body = gait.scenario.geometry.body_height_m == DEFAULT_GEOMETRY.body_height_m
+        if gait.scenario.faults or not default_body:
             raise ValueError(
                 f"{gait.name}: terrains are walked by the healthy robot of the default geometry"
             )
