@@ -54,3 +54,14 @@ def test_a_gait_played_back_walks_in_its_own_simulator_beside_the_others():
     # At servo speed a transition takes 0.18 s, not 0.4, and the playback starts standing.
     assert both[1]["speed_m_s"] > 2.0 * both[0]["speed_m_s"]
     assert both[1]["reason"] != "fell"
+
+
+def test_a_robot_of_another_standing_height_is_refused():
+    import dataclasses
+
+    from hexagait.scenario import Scenario
+
+    tall = Scenario(geometry=dataclasses.replace(Scenario().geometry, body_height_m=0.1))
+    gait = dataclasses.replace(scripted_gait("tripod"), scenario=tall)
+    with pytest.raises(ValueError, match="default standing height"):
+        terrain_table([gait], kinds=("rough",), levels=(0.2,), seeds=1)

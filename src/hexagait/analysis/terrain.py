@@ -19,7 +19,8 @@ It stalls when it gains less than ``STALL_M`` over the last
 simulator on the same draw of ground, so a terrain is built once for all;
 gaits carried out another way (a playback at servo speed: its own timing and
 swing height, from rest standing) walk beside them in a simulator of their
-own.
+own. Each gait walks its own robot and world (``GaitUnderTest.scenario``:
+a run's physics and walking command, say) with the ground replaced.
 """
 
 from __future__ import annotations
@@ -163,7 +164,8 @@ def terrain_table(
         default_body = gait.scenario.geometry.body_height_m == DEFAULT_GEOMETRY.body_height_m
         if gait.scenario.faults or not default_body:
             raise ValueError(
-                f"{gait.name}: terrains are walked by the healthy robot of the default geometry"
+                f"{gait.name}: terrains are walked by a healthy robot of the default standing "
+                f"height ({DEFAULT_GEOMETRY.body_height_m:g} m), which sets the levels' scale"
             )
     cells = [("flat", 0.0)] + [(k, d) for k in kinds for d in levels]
     for kind, difficulty in cells:  # every kind and level checked before any is walked
