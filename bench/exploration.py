@@ -43,7 +43,7 @@ class RankedAgent(QAgent):
         rng = rng or self.rng
         rows = self.q[np.asarray(states)]
         mean = self.model_reward_sum / np.maximum(self.model_count, 1)
-        good = (self.model_count > 0) & (mean > (1.0 - self.gamma) * self.initial_q)
+        good = (self.model_count > 0) & (mean > self.good_reward)
         near = good[np.asarray(states)][:, one_leg_neighbours()].any(axis=2)
         best = rows == rows.max(axis=1, keepdims=True)
         return np.where(best, near + rng.random(rows.shape), -1.0).argmax(axis=1)

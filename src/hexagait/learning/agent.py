@@ -292,10 +292,16 @@ class QAgent:
             largest = max(largest, self.plan(self.planning_sweeps))
         return largest
 
+    @property
+    def good_reward(self) -> float:
+        """The mean reward above which a pair is good: what a cycle needs a transition to be
+        worth more than an untried pair, ``(1 - gamma) * initial_q``."""
+        return (1.0 - self.gamma) * self.initial_q
+
     def _raise_neighbours(self, s: np.ndarray, a: np.ndarray) -> None:
         """Raise the untried neighbours of the good pairs among (s, a) (``neighbour_optimism``)."""
         mean = self.model_reward_sum[s, a] / self.model_count[s, a]
-        good = mean > (1.0 - self.gamma) * self.initial_q
+        good = mean > self.good_reward
         if not good.any():
             return
         near = one_leg_neighbours()
