@@ -244,8 +244,8 @@ def train(
     ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            extra = [physics, command, terrain, randomize_physics, kalman, planner, warm_start]
-            extra.append(neighbour_optimism)
+            extra = [physics, command, terrain, randomize_physics, kalman, planner]
+            extra += [warm_start, neighbour_optimism]
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
