@@ -8,7 +8,10 @@ transition in chunks, IK solved as the feet find the floor), and rough,
 stepped and gapped ground of the middle level with the reflex (heightfield
 contacts). Prints each setting's median speed as a ratio of today's, and
 each gait's walk ratio (the reflex against none) on flat and on the lowest
-rough level.
+rough level, and how often the state sensed after an exploring transition
+(random actions of the reduced space from s0, as a learner's first episodes
+are) is the state commanded, with the reflex and without, on flat ground:
+what the learner's experience is made of.
 
     python bench/terrain.py [--rounds 5]
 """
@@ -21,7 +24,9 @@ import time
 
 import numpy as np
 
+from hexagait.env import HexapodGaitVectorEnv
 from hexagait.gaits import GAITS, cycle_states
+from hexagait.learning.spaces import action_mask
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.simulator import TransitionSimulator
@@ -45,6 +50,22 @@ def tripod_speed_m_s(terrain: str, reflex: str, transitions: int = 60) -> float:
     for step in range(transitions):
         m = sim.step(np.array([tripod[step % len(tripod)]]))
     return float(m.x[0]) / (transitions * sim.config.transition_s)
+
+
+def sensed_as_commanded(reflex: str, transitions: int = 120) -> float:
+    """Share of exploring transitions on flat ground whose sensed state is the commanded one:
+    64 robots, random reduced-space actions, episodes of 40 from s0."""
+    mask = action_mask("reduced")
+    env = HexapodGaitVectorEnv(ROBOTS, config=SimConfig(reflex=reflex), max_episode_steps=40)
+    sensed, _ = env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    agree = []
+    for _ in range(transitions):
+        actions = np.array([rng.choice(np.flatnonzero(mask[s])) for s in sensed])
+        sensed, _, _, _, info = env.step(actions)
+        agree.append(info["sensed_state"] == actions)  # before any reset to s0
+    env.close()
+    return float(np.mean(agree))
 
 
 def main(rounds: int) -> None:
@@ -72,6 +93,8 @@ def main(rounds: int) -> None:
     for terrain in ("flat", "rough:0.2:0"):
         ratio = tripod_speed_m_s(terrain, "on") / tripod_speed_m_s(terrain, "off")
         print(f"tripod on {terrain}: walks {ratio:.3f} as fast with the reflex as without")
+    for reflex in ("off", "on"):
+        print(f"exploring, reflex {reflex}: sensed as commanded {sensed_as_commanded(reflex):.3f}")
 
 
 if __name__ == "__main__":

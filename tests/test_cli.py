@@ -135,6 +135,10 @@ def test_model_writes_the_files(tmp_path):
             ["train", "--out", "/tmp/hexagait-x", "--neighbour-optimism", "-1"],
             "neighbour optimism must be non-negative",
         ),
+        (
+            ["train", "--out", "/tmp/hexagait-x", "--terrain-curriculum", "rough,ice"],
+            "curriculum terrain 'ice' is not one of",
+        ),
         (["train", "--out", "/proc/hexagait-run"], "cannot use"),
         (["train"], "give --out DIR"),
         (

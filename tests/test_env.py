@@ -306,3 +306,30 @@ def test_the_vector_env_draws_commands_per_robot_and_episode_and_resumes_them():
     np.testing.assert_array_equal(a[1], b[1])
     env.close()
     resumed.close()
+
+
+def test_a_terrain_curriculum_gives_each_robot_a_tile_of_its_own_and_resumes_them():
+    from hexagait.terrain import TerrainCurriculum
+
+    curriculum = TerrainCurriculum(("rough", "gaps"))
+
+    def make():
+        return HexapodGaitVectorEnv(4, max_episode_steps=1, terrain_curriculum=curriculum)
+
+    env = make()
+    env.reset(seed=3)
+    first = list(env.simulator.terrain_of)
+    assert [t.kind for t in first] == ["rough", "gaps", "rough", "gaps"]
+    assert {t.difficulty for t in first} == {0.0}  # everyone starts at the bottom level
+    env.step(np.zeros(4, dtype=np.int64))  # lying still: every robot stays at level 0
+    second, arrays = list(env.simulator.terrain_of), env.state_arrays()
+    assert list(arrays["terrain_level"]) == [0, 0, 0, 0]
+    assert second != first  # a new episode, a new tile
+    env.close()
+    restored = make()
+    restored.reset(seed=3)
+    restored.load_state(arrays)
+    assert restored.simulator.terrain_of == second
+    restored.close()
+    with pytest.raises(ValueError, match="give the episodes a length"):
+        HexapodGaitVectorEnv(2, terrain_curriculum=curriculum)

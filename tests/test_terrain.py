@@ -69,3 +69,32 @@ def test_terrain_text_and_config_tables_round_trip():
         with pytest.raises(ValueError, match=says):
             Terrain.parse(bad)
     assert dataclasses.replace(scenario, terrain=Terrain()).terrain.flat
+
+
+def test_a_curriculum_moves_a_robot_up_at_the_success_pace_and_down_under_half():
+    from hexagait.terrain import SUCCESS_DISTANCE_M, SUCCESS_TRANSITIONS, TerrainCurriculum
+
+    curriculum = TerrainCurriculum(("rough",))
+    pace_m = SUCCESS_DISTANCE_M / SUCCESS_TRANSITIONS * 40  # 0.67 m in 40 transitions
+    rng = np.random.default_rng(0)
+    assert curriculum.next_level(2, pace_m, 40, rng) == 3
+    assert curriculum.next_level(2, pace_m * 0.6, 40, rng) == 2  # holds
+    assert curriculum.next_level(2, pace_m * 0.4, 40, rng) == 1
+    assert curriculum.next_level(0, 0.0, 40, rng) == 0
+    tops = {curriculum.next_level(5, pace_m, 40, rng) for _ in range(50)}
+    assert tops <= set(range(6)) and len(tops) > 2  # past the top: a level at random
+    assert curriculum.levels == (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+
+
+def test_curriculum_tiles_are_never_evaluation_draws_and_depend_on_the_run_seed():
+    from hexagait.terrain import TerrainCurriculum
+
+    curriculum = TerrainCurriculum.parse("rough, gaps")
+    assert [curriculum.kind_of(r) for r in range(4)] == ["rough", "gaps", "rough", "gaps"]
+    tiles = {curriculum.tile(r, 3, d, s) for r in range(2) for d in range(10) for s in range(3)}
+    assert len(tiles) == 2 * 10 * 3 and min(t.seed for t in tiles) >= 1000  # table: 0 to 19
+    assert {t.difficulty for t in tiles} == {0.6}
+    assert TerrainCurriculum.parse("all").kinds == tuple(DRAWN)
+    for bad, why in [("flat", "not one of"), ("", "at least one kind"), ("ice", "not one of")]:
+        with pytest.raises(ValueError, match=why):
+            TerrainCurriculum.parse(bad)

@@ -232,6 +232,13 @@ def train(
     warm_start: Annotated[
         Path | None, opt("Start from this run's Q table (flat ground first, then terrain).")
     ] = None,
+    terrain_curriculum: Annotated[
+        str | None,
+        opt(
+            "Kinds of ground (rough,gaps,... or all) each robot trains on, a tile and a "
+            "level of its own, moving up as it walks; --terrain is where it is evaluated."
+        ),
+    ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
 ) -> None:
@@ -245,7 +252,7 @@ def train(
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
             extra = [physics, command, terrain, randomize_physics, kalman, planner]
-            extra += [warm_start, neighbour_optimism]
+            extra += [warm_start, neighbour_optimism, terrain_curriculum]
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             trainer = Trainer.resume(resume, iterations)
@@ -257,6 +264,7 @@ def train(
             settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
             settings |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
             settings |= {"warm_start": None if warm_start is None else str(warm_start)}
+            settings |= {"terrain_curriculum": terrain_curriculum}
             chosen = TrainConfig.resolve(
                 preset, config, fault, physics, command, terrain=terrain, **settings
             )

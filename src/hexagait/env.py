@@ -21,6 +21,7 @@ from hexagait.sim.render import FrameRenderer, set_physics
 from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, parse_state
+from hexagait.terrain import TerrainCurriculum
 
 __all__ = ["DEFAULT_MAX_EPISODE_STEPS", "ENV_ID", "HexapodGaitEnv", "HexapodGaitVectorEnv"]
 
@@ -57,8 +58,9 @@ def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> N
     if len(diverged):
         own = [simulator.physics_of[r] for r in diverged.tolist()]
         commands = [simulator.command_of[r] for r in diverged.tolist()]
+        grounds = [simulator.terrain_of[r] for r in diverged.tolist()]
         physics, sensed = simulator.rest_states(
-            np.zeros(len(diverged), dtype=np.int64), own, commands
+            np.zeros(len(diverged), dtype=np.int64), own, commands, grounds
         )
         qpos = physics[:, 1:8]
         m.sensed_state[diverged] = sensed
@@ -303,6 +305,11 @@ class HexapodGaitVectorEnv(VectorEnv):
     at every episode start (from the seed, the robot and its episode count,
     so a restored checkpoint draws the same). ``info["command_twist"]`` (N, 3)
     holds each robot's ``(vx, vy, yaw)``.
+
+    Ground: the scenario's, unless ``terrain_curriculum`` gives each robot
+    tiles of its own, level by level (``hexagait.terrain.TerrainCurriculum``:
+    a robot's tile and level depend only on the seed, the robot, its episode
+    count and how far it walked); the episodes need ``max_episode_steps``.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012 (Gymnasium's convention)
@@ -320,10 +327,18 @@ class HexapodGaitVectorEnv(VectorEnv):
         max_episode_steps: int | None = None,
         randomize_physics: bool = False,
         command_range: CommandRange | None = None,
+        terrain_curriculum: TerrainCurriculum | None = None,
     ) -> None:
+        if terrain_curriculum is not None and not max_episode_steps:
+            raise ValueError(
+                "a terrain curriculum moves robots between levels at episode ends: "
+                "give the episodes a length (max_episode_steps, a horizon)"
+            )
         self.num_envs = num_envs
         self.randomize_physics = randomize_physics
         self.command_range = command_range
+        self.terrain_curriculum = terrain_curriculum
+        self.terrain_levels = np.zeros(num_envs, dtype=np.int64)
         self.episodes = np.zeros(num_envs, dtype=np.int64)
         self._physics_seed = 0
         self.scenario = scenario or Scenario()
@@ -331,7 +346,10 @@ class HexapodGaitVectorEnv(VectorEnv):
         self.reward_function = resolve_reward(reward, self.scenario.geometry)
         self.reset_state = _reset_state({"state": reset_state})
         self.max_episode_steps = max_episode_steps
-        self.simulator = TransitionSimulator(num_envs, self.config, self.scenario)
+        built_on = self.scenario
+        if terrain_curriculum is not None:  # heightfields all: the first kind's level 0
+            built_on = built_on.with_terrain(terrain_curriculum.tile(0, 0, 0, 0))
+        self.simulator = TransitionSimulator(num_envs, self.config, built_on)
         self.model = self.simulator.model
         self.substeps_per_transition = self.simulator.substeps_per_transition
         self.single_observation_space = spaces.Discrete(N_STATES)
@@ -367,6 +385,9 @@ class HexapodGaitVectorEnv(VectorEnv):
             self._draw_commands(robots)
         else:
             self.simulator.set_command(robots, [self.scenario.command] * self.num_envs)
+        if self.terrain_curriculum is not None:
+            self.terrain_levels[:] = 0
+            self._draw_terrain(robots)
         sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
         self.episode_steps[:] = 0
         return sensed.copy(), {"sensed_state": sensed.copy()}
@@ -401,8 +422,12 @@ class HexapodGaitVectorEnv(VectorEnv):
             info["_final_obs"] = done
             info["final_info"] = _with_masks({k: v.copy() for k, v in values.items()}, done)
             info["_final_info"] = done
+            if self.terrain_curriculum is not None:
+                self._move_levels(robots, m.x[robots])
             if self._draws:
                 self.episodes[robots] += 1
+            if self.terrain_curriculum is not None:
+                self._draw_terrain(robots)
             if self.randomize_physics:
                 self._draw_physics(robots)
             if self.command_range is not None:
@@ -416,31 +441,52 @@ class HexapodGaitVectorEnv(VectorEnv):
     @property
     def _draws(self) -> bool:
         """Whether robots draw something anew every episode (counted in ``episodes``)."""
-        return self.randomize_physics or self.command_range is not None
+        return (
+            self.randomize_physics
+            or self.command_range is not None
+            or self.terrain_curriculum is not None
+        )
+
+    def _generator(self, draw: int, robot: int) -> np.random.Generator:
+        """The generator of one draw (``draw`` names what is drawn) of a robot's episode."""
+        counter = [0, draw, self.episodes[robot], robot]
+        return np.random.Generator(np.random.Philox(key=self._physics_seed, counter=counter))
+
+    def _move_levels(self, robots: np.ndarray, walked_m: np.ndarray) -> None:
+        """Each finished robot's next curriculum level, from how far its episode got."""
+        assert self.terrain_curriculum is not None
+        for r, walked in zip(robots.tolist(), walked_m.tolist(), strict=True):
+            self.terrain_levels[r] = self.terrain_curriculum.next_level(
+                int(self.terrain_levels[r]),
+                walked,
+                int(self.episode_steps[r]),
+                self._generator(3, r),
+            )
+
+    def _draw_terrain(self, robots: np.ndarray) -> None:
+        """Each robot's tile for its current episode, at its curriculum level."""
+        curriculum = self.terrain_curriculum
+        assert curriculum is not None
+        tiles = [
+            curriculum.tile(
+                r,
+                int(self.terrain_levels[r]),
+                int(self._generator(2, r).integers(curriculum.draws)),
+                self._physics_seed,
+            )
+            for r in robots.tolist()
+        ]
+        self.simulator.set_terrain(robots, tiles)
 
     def _draw_commands(self, robots: np.ndarray, standing: bool = False) -> None:
         """Each robot's walking command for its current episode, from ``command_range``."""
         assert self.command_range is not None
-        draws = [
-            self.command_range.draw(
-                np.random.Generator(
-                    np.random.Philox(key=self._physics_seed, counter=[0, 1, self.episodes[r], r])
-                )
-            )
-            for r in robots.tolist()
-        ]
+        draws = [self.command_range.draw(self._generator(1, r)) for r in robots.tolist()]
         self.simulator.set_command(robots, draws, standing)
 
     def _draw_physics(self, robots: np.ndarray) -> None:
         """Each robot's physics for its current episode, from the documented ranges."""
-        draws = [
-            Physics.draw(
-                np.random.Generator(
-                    np.random.Philox(key=self._physics_seed, counter=[0, 0, self.episodes[r], r])
-                )
-            )
-            for r in robots.tolist()
-        ]
+        draws = [Physics.draw(self._generator(0, r)) for r in robots.tolist()]
         self.simulator.set_physics(robots, draws)
 
     def state_arrays(self) -> dict[str, np.ndarray]:
@@ -449,6 +495,7 @@ class HexapodGaitVectorEnv(VectorEnv):
             **self.simulator.state_arrays(),
             "episode_steps": self.episode_steps,
             "episode_count": self.episodes,
+            **({"terrain_level": self.terrain_levels} if self.terrain_curriculum else {}),
         }
 
     def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
@@ -460,6 +507,10 @@ class HexapodGaitVectorEnv(VectorEnv):
         check_arrays(arrays, shapes, source)
         self.episode_steps = arrays["episode_steps"].copy()
         self.episodes = arrays.get("episode_count", np.zeros_like(self.episodes)).copy()
+        if self.terrain_curriculum is not None:
+            check_arrays(arrays, {"terrain_level": self.terrain_levels.shape}, source)
+            self.terrain_levels = arrays["terrain_level"].copy()
+            self._draw_terrain(np.arange(self.num_envs))
         if self.randomize_physics:
             self._draw_physics(np.arange(self.num_envs))
         if self.command_range is not None:  # drawn again, as the episode counts say

@@ -209,3 +209,79 @@ def _stones(xx: np.ndarray, yy: np.ndarray, f: dict, rng) -> np.ndarray:
     along = (xx - X_RANGE_M[0] + offsets[row]) % pitch < f["size_m"]
     z[in_row & along] = 0.0
     return z
+
+
+LEVELS = (0.2, 0.4, 0.6, 0.8, 1.0)
+"""The difficulties the terrain table walks (level 0 of a kind is nearly flat)."""
+SUCCESS_DISTANCE_M = 2.0
+"""A walk over a terrain succeeds when the body's centre gets this far along +x ..."""
+SUCCESS_TRANSITIONS = 120
+"""... within this many transitions, without a fall: 0.56 of the tripod's flat speed."""
+
+
+@dataclass(frozen=True)
+class TerrainCurriculum:
+    """Training ground drawn robot by robot: legged_gym's terrain curriculum, scaled.
+
+    Robot ``r`` walks kind ``kinds[r % len(kinds)]`` (legged_gym's columns) at
+    its own level (its rows: difficulty 0 and :data:`LEVELS`), on one of
+    ``draws`` tiles of that kind and level, drawn anew every episode. It
+    starts at level 0. After each episode it moves up a level when it walked
+    at the pace a terrain success needs (:data:`SUCCESS_DISTANCE_M` in
+    :data:`SUCCESS_TRANSITIONS`), down when under half of that; one that
+    passes the top level goes to a level drawn at random, as in legged_gym,
+    so that the easy levels are not forgotten. Tile seeds start at
+    ``TILE_SEED`` (above the terrain table's draws, 0 to 19) and depend on the
+    run's seed, so a training tile is never an evaluation draw.
+    """
+
+    kinds: tuple[str, ...]
+    draws: int = 10
+
+    TILE_SEED = 1000
+
+    def __post_init__(self) -> None:
+        if not self.kinds:
+            raise ValueError("a terrain curriculum needs at least one kind of ground")
+        for kind in self.kinds:
+            if kind not in TERRAIN_KINDS or kind == "flat":
+                others = ", ".join(k for k in TERRAIN_KINDS if k != "flat")
+                raise ValueError(f"curriculum terrain {kind!r} is not one of {others}")
+        if self.draws < 1:
+            raise ValueError(f"a curriculum needs at least 1 tile a level, got {self.draws}")
+
+    @classmethod
+    def parse(cls, text: str) -> TerrainCurriculum:
+        """``KIND[,KIND...]`` or ``all``, as ``rough,gaps``."""
+        words = [w.strip().lower() for w in text.split(",") if w.strip()]
+        if words == ["all"]:
+            words = [k for k in TERRAIN_KINDS if k != "flat"]
+        return cls(tuple(words))
+
+    def __str__(self) -> str:
+        return ",".join(self.kinds)
+
+    @property
+    def levels(self) -> tuple[float, ...]:
+        """The difficulties, from the bottom level up."""
+        return (0.0, *LEVELS)
+
+    def kind_of(self, robot: int) -> str:
+        """The kind of ground robot ``robot`` trains on."""
+        return self.kinds[robot % len(self.kinds)]
+
+    def tile(self, robot: int, level: int, draw: int, run_seed: int) -> Terrain:
+        """Robot ``robot``'s ground at ``level`` on tile ``draw`` of a run seeded ``run_seed``."""
+        seed = self.TILE_SEED + self.draws * run_seed + draw
+        return Terrain(self.kind_of(robot), self.levels[level], seed)
+
+    def next_level(self, level: int, walked_m: float, transitions: int, rng) -> int:
+        """The level after an episode of ``transitions`` that got ``walked_m`` along +x."""
+        pace_m = SUCCESS_DISTANCE_M / SUCCESS_TRANSITIONS * transitions
+        if walked_m >= pace_m:
+            level += 1
+        elif walked_m < pace_m / 2:
+            level -= 1
+        if level >= len(self.levels):
+            return int(rng.integers(len(self.levels)))
+        return max(level, 0)

@@ -66,6 +66,20 @@ def test_resume_of_a_randomised_noisy_run_equals_an_uninterrupted_one(tmp_path):
     assert (plain / "agent.npz").read_bytes() != (whole / "agent.npz").read_bytes()
 
 
+def test_resume_of_a_terrain_curriculum_run_equals_an_uninterrupted_one(tmp_path):
+    # each robot's tile and level at a checkpoint come back with it
+    ground = {"terrain_curriculum": "rough,steps", "horizon": 4}
+    Trainer.create(small(seed=4, **ground), tmp_path / "whole").run()
+    Trainer.create(small(seed=4, iterations=512, **ground), tmp_path / "split").run()
+    Trainer.resume(tmp_path / "split", iterations=1024).run()
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    assert (whole / "agent.npz").read_bytes() == (split / "agent.npz").read_bytes()
+    assert load_checkpoint(whole / "agent.npz")["terrain_level"].shape == (8,)
+    assert TrainConfig.load(whole / "config.toml").curriculum.kinds == ("rough", "steps")
+    with pytest.raises(ValueError, match="give the run a horizon"):
+        small(terrain_curriculum="rough", horizon=0)
+
+
 def test_run_directory_files(tmp_path):
     result = Trainer.create(small(), tmp_path / "run").run()
     run = tmp_path / "run"

@@ -134,3 +134,22 @@ def test_a_robots_walk_does_not_depend_on_the_gaits_beside_it():
             sim.step(np.array([tripod[k % 4], other[k % len(other)]]))
         walked.append(sim.physics[0].copy())
     np.testing.assert_array_equal(walked[0], walked[1])
+
+
+def test_a_foot_landing_under_a_tilted_body_goes_on_to_its_foothold_whatever_its_batch():
+    # At rest in BFFFLL the body leans onto its lifted right legs: R3 touches the floor
+    # high in the body's frame. That is no bump (the standing feet are as low), so the
+    # landing feet go on down and carry load, as without the reflex; alone or beside
+    # other robots, the same outcome.
+    start, target = st.parse_state("BFFFLL"), st.parse_state("BFBFFF")
+    others = [st.parse_state(s) for s in ("BLBFLL", "FFLLBL")]
+    moves = [st.parse_state(s) for s in ("BBBFFF", "FFBFBL")]
+    outcomes = []
+    for batch in ([start], [start, *others]):
+        sim = TransitionSimulator(len(batch), SimConfig(reflex="on"))
+        sim.reset(np.arange(len(batch)), np.array(batch))
+        m = sim.step(np.array([target, *moves][: len(batch)]))
+        outcomes.append((int(m.sensed_state[0]), sim.physics[0].copy()))
+        sim.close()
+    assert outcomes[0][0] == outcomes[1][0] == target
+    np.testing.assert_array_equal(outcomes[0][1], outcomes[1][1])

@@ -130,3 +130,34 @@ def test_config_validates_and_derives_substeps():
         SimConfig(integrator="leapfrog")
     with pytest.raises(ValueError, match="timestep_s must be positive"):
         SimConfig(timestep_s=0.0)
+
+
+def _walk_x(sim, robot, transitions=6):
+    """The scripted tripod from s0 on every robot; robot ``robot``'s x after each step."""
+    from hexagait.gaits import gait_from_s0
+
+    script = gait_from_s0("tripod")
+    sim.reset(np.arange(sim.n_robots), np.zeros(sim.n_robots, dtype=int))
+    xs = []
+    for _ in range(transitions):
+        m = sim.step(np.full(sim.n_robots, script(0)))
+        xs.append(m.x[robot])
+    return np.array(xs)
+
+
+def test_a_robot_given_its_own_ground_walks_as_on_a_simulator_built_on_it():
+    from hexagait.scenario import Scenario
+    from hexagait.terrain import Terrain
+
+    base, own = Terrain("rough", 0.0, 1), Terrain("steps", 0.6, 2)
+    mixed = TransitionSimulator(2, scenario=Scenario().with_terrain(base))
+    mixed.set_terrain(np.array([1]), [own])
+    alone = TransitionSimulator(1, scenario=Scenario().with_terrain(own))
+    try:
+        np.testing.assert_array_equal(_walk_x(mixed, 1), _walk_x(alone, 0))
+        assert mixed.terrain_of == [base, own]
+        with pytest.raises(ValueError, match="all walk a heightfield or all the plane"):
+            mixed.set_terrain(np.array([0]), [Terrain()])
+    finally:
+        mixed.close()
+        alone.close()

@@ -39,11 +39,15 @@ from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.sensing import wrap_deg
 from hexagait.sim.simulator import TransitionSimulator
-from hexagait.terrain import TERRAIN_KINDS, Terrain, level_figures
+from hexagait.terrain import (
+    LEVELS,
+    SUCCESS_DISTANCE_M,
+    TERRAIN_KINDS,
+    Terrain,
+    level_figures,
+)
+from hexagait.terrain import SUCCESS_TRANSITIONS as TRANSITIONS
 
-TRANSITIONS = 120
-SUCCESS_DISTANCE_M = 2.0
-LEVELS = (0.2, 0.4, 0.6, 0.8, 1.0)
 STALL_TRANSITIONS = 30
 STALL_M = 0.05
 PIT_DEPTH_M = 0.06

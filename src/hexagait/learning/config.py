@@ -16,7 +16,7 @@ from hexagait.reward.choice import check_reward
 from hexagait.robot.command import WalkCommand
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
-from hexagait.terrain import Terrain
+from hexagait.terrain import Terrain, TerrainCurriculum
 from hexagait.tomlfile import read_toml_file
 
 PLANNERS = ("none", "search")
@@ -77,6 +77,12 @@ class TrainConfig:
         Domain randomisation: every robot's physics is drawn anew from the
         documented ranges (``hexagait.scenario.PHYSICS_RANGES``) at each
         episode start (see ``horizon``).
+    terrain_curriculum:
+        Kinds of ground (``rough,gaps``, or ``all``) each robot trains on, a
+        tile of its own at a level of its own, moving up as it walks
+        (``hexagait.terrain.TerrainCurriculum``; needs a ``horizon``); empty:
+        the scenario's ground for every robot. The greedy evaluations walk
+        the scenario's ground.
     eval_every:
         Iterations between greedy-gait evaluations and metrics rows.
     checkpoint_every:
@@ -118,6 +124,7 @@ class TrainConfig:
     warm_start: str = ""
     horizon: int = 0
     randomize_physics: bool = False
+    terrain_curriculum: str = ""
     eval_every: int = 2048
     checkpoint_every: int = 8192
     eval_transitions: int = 24
@@ -167,6 +174,11 @@ class TrainConfig:
                 f"unknown planner {self.planner!r}; one of {', '.join(PLANNERS)}",
             ),
             (self.horizon >= 0, "horizon must be non-negative"),
+            (
+                not self.terrain_curriculum or self.horizon > 0,
+                "a terrain curriculum moves robots between levels at episode ends: give the "
+                "run a horizon (the default preset's is 40; [train] horizon in a --config)",
+            ),
             (self.eval_every >= 1, "eval_every must be at least 1"),
             (
                 self.checkpoint_every >= self.eval_every
@@ -179,6 +191,8 @@ class TrainConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
+        if self.terrain_curriculum:
+            TerrainCurriculum.parse(self.terrain_curriculum)
         check_reward(self.reward)
         if not isinstance(self.scenario, Scenario):
             raise ValueError("scenario must be a hexagait.scenario.Scenario")
@@ -207,6 +221,11 @@ class TrainConfig:
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"{source}: cannot read the configuration ({exc})") from None
         return cls.from_dict(data, source=source)
+
+    @property
+    def curriculum(self) -> TerrainCurriculum | None:
+        """The terrain curriculum the robots train on, if any."""
+        return TerrainCurriculum.parse(self.terrain_curriculum) if self.terrain_curriculum else None
 
     @classmethod
     def from_dict(cls, data: dict[str, object], source: str = "config") -> TrainConfig:

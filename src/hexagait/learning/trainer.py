@@ -178,6 +178,7 @@ class Trainer:
             reset_state=0,
             max_episode_steps=config.horizon or None,
             randomize_physics=config.randomize_physics,
+            terrain_curriculum=config.curriculum,
         )
         self.evaluator = HexapodGaitEnv(config.reward, config.sim, config.scenario)
         self.monitor = ConvergenceMonitor(

@@ -2,10 +2,15 @@
 
 A landing leg (LIFTED to FRONT or BACK) swings up, across and straight down
 (the swing arc of ``robot.tables``) and aims at the nominal ground. If its
-foot touches earlier (a bump, a step up, an obstacle's top), it stops
-there, held as far into the contact as a foot standing on flat ground is
-(``press_m``, what a standing robot shows), so that it carries its load but
-neither drives into the bump nor lifts the body on it. If it reaches the
+foot touches ``BUMP_M`` higher than the ground its standing feet are on (a
+bump, a step up, an obstacle's top: judged against their plane in the
+body's frame, so that a body sagging or leaning onto that side is not taken
+for a bump), it stops there, held as far into the contact as a foot
+standing on flat ground is (``press_m``, what a standing robot shows), so
+that it carries its load but neither drives into the bump nor lifts the
+body on it; should the body rise off it, it heads for its target again.
+A touch on ordinary ground does not stop it: it goes on to its target
+and presses in as on flat ground. If it reaches the
 nominal ground without a touch (a hollow, a step down, a gap), it keeps
 lowering at ``LOWER_M_S`` through the settle, until it touches (and is
 then held as pressed) or reaches the end of its reach. Feet that stand the
@@ -48,6 +53,9 @@ from hexagait.sim.timing import interpolation_matrix, servo_timing
 REFLEX_S = 0.01
 """How soon the reflex answers a touch, or its absence: the rollouts of a move's second
 half (where a landing foot comes down) and of the settle last about this long."""
+BUMP_M = 0.01
+"""A landing foot's touch is a bump (where it stops) when it is this much higher than the
+plane of the standing feet: the foot's radius; lower touches are ordinary ground."""
 LOWER_M_S = 0.4
 """How fast a foot still in the air lowers after its move (the AX-12A's no-load speed
 turns the femur about 1 m/s at the foot)."""
@@ -244,10 +252,13 @@ class FootReflex:
         holding = (src == dst) & (dst != LegState.LIFTED) & ~self.in_contact
         landing = ((src == LegState.LIFTED) & (dst != LegState.LIFTED)) | holding
         controls = self._move(aim, src, dst, chunking)
+        nominal_aim = aim.copy()
         found = ~landing  # a landing foot is found once it touches
+        stopped = np.zeros_like(found)  # ... and stopped there, short of its target
+        stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
         # With no leg staying on the ground (standing up from the belly), the landing
         # feet lift the body: they touch the floor early and must go on down.
-        supported = ((src != LegState.LIFTED) & (dst != LegState.LIFTED)).any(axis=1)
+        supported = stance.any(axis=1)
         states, sensors = [], []
         bounds = chunking.bounds
         revised = True
@@ -265,14 +276,29 @@ class FootReflex:
             if end < chunking.move_substeps:
                 touched &= supported[:, None]
             feet = sensordata[:, -1, foot_position]  # (N, 6, 3), body frame
-            aim = np.where(touched[..., None], feet - [0.0, 0.0, self.press_m], aim)
-            found = found | touched
-            changed = touched.copy()
+            # A touch is a bump when it is higher than the ground the standing feet are on
+            # (their plane, in the body's frame, so a low or tilted body does not fool it).
+            # A landing foot stops on a bump; on ordinary ground it goes on to its target,
+            # pressed in as on flat ground. A holding foot stops where it finds the floor.
+            last_force = sensordata[:, -1, touch]
+            standing = stance & (last_force > support_threshold_n)
+            plane_z = ground_plane(feet[..., :2], feet[..., 2], standing)
+            early = touched & (holding | (feet[..., 2] > plane_z + BUMP_M))
+            # A foot stopped on a bump that has lost it (the body rose off it) heads for
+            # its target again.
+            lost = stopped & (last_force <= 0.0)
+            aim = np.where(lost[..., None], nominal_aim, aim)
+            aim = np.where(early[..., None], feet - [0.0, 0.0, self.press_m], aim)
+            found = (found & ~lost) | touched
+            stopped = (stopped & ~lost) | early
+            changed = early | lost
             if end >= chunking.move_substeps:  # the move is done: lower what is in the air
                 lower = landing & ~found
-                # A step below where the foot is: the command leads the foot by one step.
+                # A step below where the foot is: the command leads the foot by one step,
+                # and never pulls back a foot the servo has not yet brought to its aim.
                 step_m = LOWER_M_S * (end - first) * chunking.timestep_s
-                aim[..., 2] = np.where(lower, feet[..., 2] - step_m, aim[..., 2])
+                deeper = np.minimum(aim[..., 2], feet[..., 2] - step_m)
+                aim[..., 2] = np.where(lower, deeper, aim[..., 2])
                 changed |= lower
             revised = bool(changed.any())
             if revised:

@@ -48,6 +48,7 @@ from hexagait.sim.variations import (
     set_physics,
     varied_copy,
 )
+from hexagait.terrain import Terrain
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
@@ -128,7 +129,12 @@ class TransitionSimulator:
         self.seed = seed
         self.steps = 0
         self.physics_of: list[Physics] = [scenario.physics] * n_robots
+        self.terrain_of: list[Terrain] = [scenario.terrain] * n_robots
+        self._built_of: dict[Terrain, mujoco.MjModel] = {scenario.terrain: self._built}
+        self._shared_of: dict[Terrain, mujoco.MjModel] = {scenario.terrain: self.model}
         self._models = [self.model] * n_robots
+        self._private_of: list[Terrain | None] = [None] * n_robots
+        """The terrain of each robot's own model (physics of its own), or None: shared."""
         self._latency = np.full(n_robots, latency_steps(scenario.physics, config.timestep_s))
         self._noise_n = np.full(n_robots, scenario.physics.sensor_noise_n)
         self._foot_friction = np.full(n_robots, foot_friction(self.model))
@@ -152,7 +158,7 @@ class TransitionSimulator:
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
         self._runner: rollout.Rollout | None = None
         self._outputs: tuple[np.ndarray, np.ndarray] | None = None
-        self._rest: dict[tuple[int, Physics, WalkCommand], tuple[np.ndarray, int]] = {}
+        self._rest: dict[tuple[int, Physics, WalkCommand, Terrain], tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
         self.last_sensordata = np.zeros((n_robots, 0, self.model.nsensordata))
@@ -211,15 +217,53 @@ class TransitionSimulator:
         """Give ``robots`` physics of their own (from their next transition or reset on)."""
         for robot, physics in zip(np.asarray(robots).tolist(), variations, strict=True):
             self.physics_of[robot] = physics
-            if physics == self.scenario.physics:
-                self._models[robot] = self.model
-            elif self._models[robot] is self.model:
-                self._models[robot] = varied_copy(self._built, physics)
-            else:
-                set_physics(self._models[robot], self._built, physics)
             self._latency[robot] = latency_steps(physics, self.config.timestep_s)
             self._noise_n[robot] = physics.sensor_noise_n
-            self._foot_friction[robot] = foot_friction(self._models[robot])
+            self._assign_model(robot)
+
+    def set_terrain(self, robots: np.ndarray, terrains: list[Terrain]) -> None:
+        """Give ``robots`` ground of their own, from their next reset on (a terrain
+        curriculum's tiles). Every robot of one simulator walks a heightfield, or every
+        one the plane: their models must share one layout."""
+        for robot, terrain in zip(np.asarray(robots).tolist(), terrains, strict=True):
+            if terrain.flat != self.scenario.terrain.flat:
+                raise ValueError(
+                    f"terrain {terrain} for a simulator built on {self.scenario.terrain}: "
+                    "robots of one simulator all walk a heightfield or all the plane"
+                )
+            self.terrain_of[robot] = terrain
+            self._assign_model(robot)
+
+    def _built_for(self, terrain: Terrain) -> mujoco.MjModel:
+        """The scene on ``terrain`` with the options and faults, nominal physics (cached)."""
+        if terrain not in self._built_of:
+            built = load_model(self.geometry, self.config.timestep_s, terrain)
+            self.config.apply(built)
+            apply_faults(built, self.scenario)
+            self._built_of[terrain] = built
+        return self._built_of[terrain]
+
+    def _model_for(self, terrain: Terrain, physics: Physics) -> mujoco.MjModel:
+        """A model on ``terrain`` in ``physics``: shared when the physics is the scenario's."""
+        if physics != self.scenario.physics:
+            return varied_copy(self._built_for(terrain), physics)
+        if terrain not in self._shared_of:
+            self._shared_of[terrain] = varied_copy(self._built_for(terrain), physics)
+        return self._shared_of[terrain]
+
+    def _assign_model(self, robot: int) -> None:
+        """Point ``robot`` at the model of its terrain and physics; a robot with physics of
+        its own keeps its own copy, changed in place while its terrain stays."""
+        terrain, physics = self.terrain_of[robot], self.physics_of[robot]
+        if physics == self.scenario.physics:
+            self._models[robot] = self._model_for(terrain, physics)
+            self._private_of[robot] = None
+        elif self._private_of[robot] == terrain:
+            set_physics(self._models[robot], self._built_for(terrain), physics)
+        else:
+            self._models[robot] = self._model_for(terrain, physics)
+            self._private_of[robot] = terrain
+        self._foot_friction[robot] = foot_friction(self._models[robot])
 
     # Walking command of each robot ------------------------------------------------
 
@@ -343,28 +387,30 @@ class TransitionSimulator:
         states: np.ndarray,
         physics: list[Physics] | None = None,
         commands: list[WalkCommand] | None = None,
+        terrains: list[Terrain] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Physics states (M, nstate) at rest at the origin in each state's pose, and their sensing.
 
         Each is the pose held for ``reset_settle_s`` from just above the floor,
-        then moved to x = y = 0 and time 0, in the scenario's physics and
-        command or the given ``physics`` and ``commands`` (one per state);
-        computed once per triple and cached.
+        then moved to x = y = 0 and time 0, in the scenario's physics, command
+        and terrain or the given ``physics``, ``commands`` and ``terrains`` (one
+        per state); computed once per combination and cached.
         """
         states = np.asarray(states, dtype=np.int64)
         physics = physics or [self.scenario.physics] * len(states)
         commands = commands or [self.scenario.command] * len(states)
-        keys = [(int(s), p, c) for s, p, c in zip(states, physics, commands, strict=True)]
-        missing = sorted(set(keys) - self._rest.keys(), key=lambda k: (k[0], str(k[1]), str(k[2])))
+        terrains = terrains or [self.scenario.terrain] * len(states)
+        keys = [
+            (int(s), p, c, t)
+            for s, p, c, t in zip(states, physics, commands, terrains, strict=True)
+        ]
+        missing = sorted(set(keys) - self._rest.keys(), key=lambda k: (k[0], *map(str, k[1:])))
         if missing:
-            initial = np.stack([self._pose_state(s, c) for s, _, c in missing])
+            initial = np.stack([self._pose_state(s, c) for s, _, c, _ in missing])
             steps = round(self.config.reset_settle_s / self.config.timestep_s)
-            poses = np.stack([ik_table(self.geometry, c)[s] for s, _, c in missing])
+            poses = np.stack([ik_table(self.geometry, c)[s] for s, _, c, _ in missing])
             controls = np.repeat(poses[:, None, :], steps, axis=1)
-            models = [
-                self.model if p == self.scenario.physics else varied_copy(self._built, p)
-                for _, p, _ in missing
-            ]
+            models = [self._model_for(t, p) for _, p, _, t in missing]
             trajectory, sensordata = self._rollout(models, initial, controls)
             final = trajectory[:, -1].copy()
             final[:, 0] = 0.0  # time
@@ -373,7 +419,7 @@ class TransitionSimulator:
             sensed = sense_states(
                 end[:, self._layout.foot_touch],
                 end[:, self._layout.foot_position[:, :2]],
-                StrokeFrame.stack([stroke_frame(self.geometry, c) for _, _, c in missing]),
+                StrokeFrame.stack([stroke_frame(self.geometry, c) for _, _, c, _ in missing]),
                 self.config.contact_force_threshold_n,
             )
             for key, rest, seen in zip(missing, final, sensed, strict=True):
@@ -392,7 +438,10 @@ class TransitionSimulator:
         states = self.scenario.pin(states)  # a leg stuck in a state rests there
         commands = [self.command_of[r] for r in robots.tolist()]
         physics, sensed = self.rest_states(
-            states, [self.physics_of[r] for r in robots.tolist()], commands
+            states,
+            [self.physics_of[r] for r in robots.tolist()],
+            commands,
+            [self.terrain_of[r] for r in robots.tolist()],
         )
         for robot, command in zip(robots.tolist(), commands, strict=True):
             self._footing_of[robot] = command
