@@ -333,3 +333,19 @@ def test_a_terrain_curriculum_gives_each_robot_a_tile_of_its_own_and_resumes_the
     restored.close()
     with pytest.raises(ValueError, match="give the episodes a length"):
         HexapodGaitVectorEnv(2, terrain_curriculum=curriculum)
+
+
+def test_a_robot_that_walks_at_the_success_pace_moves_up_a_level():
+    from hexagait.gaits import gait_from_s0
+    from hexagait.terrain import TerrainCurriculum
+
+    env = HexapodGaitVectorEnv(
+        2, max_episode_steps=4, terrain_curriculum=TerrainCurriculum(("rough",))
+    )
+    env.reset(seed=0)
+    tripod = gait_from_s0("tripod")
+    for _ in range(4):  # robot 0 stands up and walks 3 transitions, robot 1 lies still
+        env.step(np.array([tripod(0), 0]))
+    assert list(env.terrain_levels) == [1, 0]
+    assert [t.difficulty for t in env.simulator.terrain_of] == [0.2, 0.0]
+    env.close()
