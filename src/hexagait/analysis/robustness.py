@@ -96,6 +96,8 @@ def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     changed = [f"{config.space} space"] if config.space != own_space else []
     changed += [f"{Path(config.reward).stem} reward"] if config.reward != "fuzzy" else []
     changed += ["domain-randomised"] if config.randomize_physics else []
+    changed += ["Kalman"] if config.kalman else []
+    changed += [f"{config.terrain_curriculum} curriculum"] if config.terrain_curriculum else []
     name = name or f"{', '.join([f'{config.preset} preset', *changed])} ({run_dir})"
 
     def make() -> Controller:
