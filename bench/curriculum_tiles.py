@@ -21,9 +21,9 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import gait_from_s0
 from hexagait.scenario import Scenario
 from hexagait.terrain import (
+    DRAWN_KINDS,
     SUCCESS_DISTANCE_M,
     SUCCESS_TRANSITIONS,
-    TERRAIN_KINDS,
     TerrainCurriculum,
 )
 
@@ -34,7 +34,7 @@ def main(tiles: int) -> None:
     curriculum = TerrainCurriculum.parse("all")
     pace_m = SUCCESS_DISTANCE_M / SUCCESS_TRANSITIONS * EPISODE
     print(f"a robot moves up after {pace_m:.2f} m in {EPISODE} transitions")
-    for robot, kind in enumerate(k for k in TERRAIN_KINDS if k != "flat"):
+    for robot, kind in enumerate(DRAWN_KINDS):
         for level in (0, 1):
             rewards, walked = [], []
             for draw in range(tiles):

@@ -471,15 +471,15 @@ def terrain(
     from hexagait.analysis import robustness as rb
     from hexagait.analysis import terrain as tr
     from hexagait.atomic import atomic_write_text
-    from hexagait.terrain import TERRAIN_KINDS
+    from hexagait.terrain import DRAWN_KINDS
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.terrain import plot_terrain_table
 
     with user_errors("seeds", "transitions", "levels", "servo_margin"):
         if transitions < 1:
             raise ValueError(f"transitions must be at least 1, got {transitions}")
-        kinds = tuple(kind or [k for k in TERRAIN_KINDS if k != "flat"])
-        unknown = [k for k in kinds if k not in TERRAIN_KINDS or k == "flat"]
+        kinds = tuple(kind or DRAWN_KINDS)
+        unknown = [k for k in kinds if k not in DRAWN_KINDS]
         if unknown:
             raise ValueError(f"unknown kind of ground {unknown[0]!r}; flat is always walked")
         try:

@@ -25,6 +25,8 @@ import numpy as np
 
 TERRAIN_KINDS = ("flat", "rough", "steps", "slope", "obstacles", "gaps", "stones")
 """Kinds of ground, in order of the tables."""
+DRAWN_KINDS = TERRAIN_KINDS[1:]
+"""The kinds drawn as heightfields at a difficulty: every kind but flat."""
 
 LEGGED_GYM_BASE_HEIGHT_M = 0.5
 """ANYmal C's nominal base height in legged_gym (``base_height_target``): the scale's unit."""
@@ -244,8 +246,8 @@ class TerrainCurriculum:
         if not self.kinds:
             raise ValueError("a terrain curriculum needs at least one kind of ground")
         for kind in self.kinds:
-            if kind not in TERRAIN_KINDS or kind == "flat":
-                others = ", ".join(k for k in TERRAIN_KINDS if k != "flat")
+            if kind not in DRAWN_KINDS:
+                others = ", ".join(DRAWN_KINDS)
                 raise ValueError(f"curriculum terrain {kind!r} is not one of {others}")
         if self.draws < 1:
             raise ValueError(f"a curriculum needs at least 1 tile a level, got {self.draws}")
@@ -255,7 +257,7 @@ class TerrainCurriculum:
         """``KIND[,KIND...]`` or ``all``, as ``rough,gaps``."""
         words = [w.strip().lower() for w in text.split(",") if w.strip()]
         if words == ["all"]:
-            words = [k for k in TERRAIN_KINDS if k != "flat"]
+            words = list(DRAWN_KINDS)
         return cls(tuple(words))
 
     def __str__(self) -> str:

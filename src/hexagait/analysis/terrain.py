@@ -40,9 +40,9 @@ from hexagait.sim.config import SimConfig
 from hexagait.sim.sensing import wrap_deg
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.terrain import (
+    DRAWN_KINDS,
     LEVELS,
     SUCCESS_DISTANCE_M,
-    TERRAIN_KINDS,
     Terrain,
     level_figures,
 )
@@ -154,7 +154,7 @@ def _walk_alike(
 
 def terrain_table(
     gaits: list[GaitUnderTest],
-    kinds: tuple[str, ...] = tuple(k for k in TERRAIN_KINDS if k != "flat"),
+    kinds: tuple[str, ...] = DRAWN_KINDS,
     levels: tuple[float, ...] = LEVELS,
     seeds: int = 20,
     transitions: int = TRANSITIONS,
