@@ -164,13 +164,7 @@ def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
     maximum (or minimum) mean cycle.
     """
     n = len(weights)
-    best = np.full((n + 1, n), -np.inf)  # best[k, v]: heaviest walk of k edges ending at v
-    best[0] = 0.0
-    parent = np.zeros((n + 1, n), dtype=np.int64)
-    for k in range(1, n + 1):
-        candidates = best[k - 1][:, None] + weights
-        parent[k] = candidates.argmax(axis=0)
-        best[k] = candidates.max(axis=0)
+    best, parent = _heaviest_walks(weights)
     reachable = np.isfinite(best[n])
     if not reachable.any():
         return [], -np.inf
@@ -195,6 +189,41 @@ def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
                 cycle, cycle_mean = loop, mean
         first_seen[node] = position
     return cycle, cycle_mean
+
+
+def _heaviest_walks(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Karp's table: ``best[k, v]``, the heaviest walk of k edges ending at v (from
+    anywhere), and ``parent[k, v]``, the node before v on it; ties go to the lowest.
+
+    A sparse graph (the reduced space: a few dozen edges a node) relaxes its
+    edges only, grouped by head so that a round is one ``reduceat``; a dense one
+    (the full space) relaxes the whole matrix, which is faster there.
+    """
+    n = len(weights)
+    best = np.full((n + 1, n), -np.inf)
+    best[0] = 0.0
+    parent = np.zeros((n + 1, n), dtype=np.int64)
+    head, tail = np.nonzero(np.isfinite(weights.T))
+    if 4 * len(head) > n * n:
+        for k in range(1, n + 1):
+            walks = best[k - 1][:, None] + weights
+            parent[k] = walks.argmax(axis=0)
+            best[k] = walks.max(axis=0)
+        return best, parent
+    if len(head) == 0:
+        return best, parent
+    weight = weights[tail, head]
+    heads, starts, counts = np.unique(head, return_index=True, return_counts=True)
+    position = np.arange(len(head))
+    for k in range(1, n + 1):
+        walks = best[k - 1][tail] + weight
+        heaviest = np.maximum.reduceat(walks, starts)
+        at_max = walks == np.repeat(heaviest, counts)
+        first = np.minimum.reduceat(np.where(at_max, position, len(head)), starts)
+        best[k, heads] = heaviest
+        reached = np.isfinite(heaviest)
+        parent[k, heads[reached]] = tail[first[reached]]
+    return best, parent
 
 
 def _cycle_edges(loop: list[int]) -> list[tuple[int, int]]:
