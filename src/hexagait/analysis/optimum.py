@@ -43,8 +43,18 @@ from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, state_legs_table, state_string
 from hexagait.walk import WalkSummary, summarize, walk_policy
 
-WEIGHTS = ("forward", "reward")
-"""What a cycle maximises per transition: forward progress (m) or the reward."""
+WEIGHTS = ("forward", "reward", "straight")
+"""What a cycle maximises per transition: forward progress (m), the reward, or forward
+progress among cycles that turn at most ``STRAIGHT_TURN_DEG`` a transition."""
+
+STRAIGHT_DRIFT_DEG = 5.0
+STRAIGHT_OVER_TRANSITIONS = 120
+"""A straight walk: at most this heading drift over this many transitions (issue 12)."""
+STRAIGHT_TURN_DEG = STRAIGHT_DRIFT_DEG / STRAIGHT_OVER_TRANSITIONS
+"""Mean turn a transition that a straight cycle allows."""
+TURN_PRICES_M_PER_DEG = np.geomspace(1e-4, 1e-1, 16)
+"""Prices of a degree of turn, each sign, in metres of progress (a transition advances
+about 0.03 m and turns a few tenths of a degree), for the straight search."""
 
 AGREEMENT = 0.10
 """A walk agrees with its cycle's prediction when their speeds differ by at most this share."""
@@ -255,6 +265,11 @@ class OptimalCycle:
         """Mean reward per transition."""
         return float(np.mean(self.reward))
 
+    @property
+    def mean_turn_deg(self) -> float:
+        """Mean heading change per transition (counter-clockwise positive)."""
+        return float(np.mean(self.turn_deg))
+
 
 def best_cycle(
     graph: TransitionGraph,
@@ -267,9 +282,67 @@ def best_cycle(
     Where several actions lead from one state to the same sensed state, the
     heaviest counts. None when the safe transitions hold no cycle.
     """
+    ranked = ranked_cycles(graph, weight, max_tilt_deg, transition_s)
+    return ranked[0] if ranked else None
+
+
+def ranked_cycles(
+    graph: TransitionGraph,
+    weight: str = "forward",
+    max_tilt_deg: float = np.inf,
+    transition_s: float = SimConfig().transition_s,
+) -> list[OptimalCycle]:
+    """The best cycles by ``weight``, best first: :func:`best_cycle` alone for
+    ``forward`` and ``reward``, and for ``straight`` every cycle the relaxation
+    finds (the straight ones fastest first, then the others least turning first)."""
     if weight not in WEIGHTS:
         raise ValueError(f"unknown weight {weight!r}; one of {', '.join(WEIGHTS)}")
+    if weight == "straight":
+        return _straight_cycles(graph, max_tilt_deg, transition_s)
     values = graph.forward_m if weight == "forward" else graph.reward
+    cycle = _heaviest_cycle(graph, values, weight, max_tilt_deg, transition_s)
+    return [] if cycle is None else [cycle]
+
+
+def _straight_cycles(
+    graph: TransitionGraph, max_tilt_deg: float, transition_s: float
+) -> list[OptimalCycle]:
+    """Cycles found turning at most ``STRAIGHT_TURN_DEG`` a transition, fastest first,
+    then the others, least turning first.
+
+    A constrained maximum mean cycle, by Lagrangian relaxation: for each price
+    of a degree of turn, either sign, the cycle of greatest mean progress less
+    its priced turn (each finds a cycle on the hull of mean turn against mean
+    progress, from the fastest to the most turning either way), and for each
+    price of a degree of turn in any one transition, the cycle of greatest
+    progress less that (cycles that turn little at every step). A straight
+    cycle that is neither can be missed: the search says what its walk did.
+    """
+    found: dict[tuple[int, ...], OptimalCycle] = {}
+    prices = np.concatenate([-TURN_PRICES_M_PER_DEG[::-1], [0.0], TURN_PRICES_M_PER_DEG])
+    priced_turns = [graph.forward_m - price * graph.turn_deg for price in prices] + [
+        graph.forward_m - price * np.abs(graph.turn_deg) for price in TURN_PRICES_M_PER_DEG
+    ]
+    for priced in priced_turns:
+        cycle = _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
+        if cycle is not None:
+            found.setdefault(cycle.states, cycle)
+    straight = [c for c in found.values() if abs(c.mean_turn_deg) <= STRAIGHT_TURN_DEG]
+    turning = [c for c in found.values() if abs(c.mean_turn_deg) > STRAIGHT_TURN_DEG]
+    return sorted(straight, key=lambda c: -c.speed_m_s) + sorted(
+        turning, key=lambda c: abs(c.mean_turn_deg)
+    )
+
+
+def _heaviest_cycle(
+    graph: TransitionGraph,
+    values: np.ndarray,
+    weight: str,
+    max_tilt_deg: float,
+    transition_s: float,
+) -> OptimalCycle | None:
+    """The safe cycle of greatest mean ``values`` (one per edge), tilting at most
+    ``max_tilt_deg``; each transition's outcome is the graph's, not ``values``."""
     node_of = np.full(N_STATES, -1)
     node_of[graph.nodes] = np.arange(len(graph.nodes))
     src, dst = node_of[graph.source], node_of[graph.target]
@@ -398,9 +471,17 @@ def remeasured(
 
 
 def agrees(cycle: OptimalCycle, walked: WalkSummary) -> bool:
-    """Whether a walk's speed is within ``AGREEMENT`` of its cycle's prediction."""
+    """Whether a walk's speed is within ``AGREEMENT`` of its cycle's prediction, and for
+    a straight cycle whether the walk is straight too."""
     scale = max(abs(walked.speed_m_s), abs(cycle.speed_m_s), 1e-9)
-    return abs(walked.speed_m_s - cycle.speed_m_s) <= AGREEMENT * scale
+    speed_agrees = abs(walked.speed_m_s - cycle.speed_m_s) <= AGREEMENT * scale
+    return speed_agrees and (cycle.weight != "straight" or walks_straight(walked))
+
+
+def walks_straight(walked: WalkSummary) -> bool:
+    """A walk without a fall whose heading drifts at most ``STRAIGHT_TURN_DEG`` a transition."""
+    drift_deg = abs(walked.heading_drift_deg) / max(walked.transitions, 1)
+    return walked.falls == 0 and drift_deg <= STRAIGHT_TURN_DEG
 
 
 @dataclass(frozen=True)
@@ -425,27 +506,48 @@ def refined_best(
     walk until the walk agrees with the prediction (at most ``rounds`` searches).
 
     When no search agrees, the cycle that walked best by ``weight`` (its walked
-    speed, or the mean reward its walk met) is returned, marked as disagreeing.
+    speed, the mean reward its walk met, or for ``straight`` the fastest straight
+    walk, else the least turning) is returned, marked as disagreeing. A search
+    round takes the best cycle not walked yet (a cycle walked has its edges
+    measured as walked already); the search stops when there is none.
     """
     tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
     transition_s = (config or SimConfig()).transition_s
-    tried: list[tuple[float, Found]] = []
+    tried: list[tuple[tuple[float, float], Found]] = []
     for round_ in range(1, rounds + 1):
-        cycle = best_cycle(graph, weight, tilt, transition_s)
-        if cycle is None:
+        walked_before = {f.cycle.states for _, f in tried}
+        untried = [
+            c
+            for c in ranked_cycles(graph, weight, tilt, transition_s)
+            if c.states not in walked_before
+        ]
+        if not untried:
             break
+        cycle = untried[0]
         walked = walk_cycle(cycle, query.scenario, config, query.repeats)
         found = Found(cycle, walked, round_, agrees(cycle, walked))
         if found.agrees:
             return found
         outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
-        walked_value = walked.speed_m_s if weight == "forward" else float(outcomes["reward"].mean())
-        tried.append((walked_value, found))
+        tried.append((_walked_value(weight, walked, outcomes), found))
         graph = remeasured(graph, cycle, outcomes)
     if not tried:
         return None
     _, best = max(tried, key=lambda item: item[0])
     return dataclasses.replace(best, rounds=len(tried))
+
+
+def _walked_value(
+    weight: str, walked: WalkSummary, outcomes: dict[str, np.ndarray]
+) -> tuple[float, float]:
+    """How well a disagreeing cycle walked by ``weight``, greatest best."""
+    if weight == "straight":
+        if walks_straight(walked):
+            return (1.0, walked.speed_m_s)
+        return (0.0, -abs(walked.heading_drift_deg) / max(walked.transitions, 1))
+    if weight == "forward":
+        return (1.0, walked.speed_m_s)
+    return (1.0, float(outcomes["reward"].mean()))
 
 
 def healthy_tripod(

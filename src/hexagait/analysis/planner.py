@@ -11,19 +11,20 @@ and then re-measures its cycle as the walk meets it
 
 With ``TrainConfig.planner == "search"`` a finished run therefore also
 searches its own space, reward and robot, and takes a candidate gait from
-each of the search's weights (most rewarded, fastest): its cycle, and from
-every state the graph leads to it, the first transition of a shortest way
-there (reverse breadth-first over the graph). Each candidate, and the learned
-greedy policy as it is, walks ``EVALUATION_TRANSITIONS`` from s0 on the
-dynamic model; the learner keeps the best by
+each of the search's weights (most rewarded, fastest, fastest straight): its
+cycle, and from every state the graph leads to it, the first transition of a
+shortest way there (reverse breadth-first over the graph). Each candidate,
+and the learned greedy policy as it is, walks ``EVALUATION_TRANSITIONS`` from
+s0 on the dynamic model; the learner keeps
 
-1. a straight walk without a fall (a turning radius of ``STRAIGHT_RADIUS_M``
-   or more: metres walked along the way a radian of heading changed; the
+1. among the straight walks without a fall (at most ``STRAIGHT_DRIFT_DEG`` of
+   heading drift and a turning radius of ``STRAIGHT_RADIUS_M`` or more: the
    cycle-level turn term a per-transition reward cannot give, since a
    spiral's turn of a few tenths of a degree a transition stays under the
-   rule base's turn penalty), then
-2. the mean reward it met over the walk's second half (the learner's own
-   objective, measured on the robot, not predicted).
+   rule base's turn penalty), the fastest: what the fault issue asks of a
+   broken robot's gait;
+2. where none is straight, the one that met the most reward over the walk's
+   second half (the learner's own objective, measured on the robot).
 
 The chosen plan is imprinted into the Q table (``QAgent.imprint``), so every
 consumer of a run (evaluate, render, export) walks it. What the search
@@ -44,6 +45,8 @@ from typing import Any
 import numpy as np
 
 from hexagait.analysis.optimum import (
+    STRAIGHT_DRIFT_DEG,
+    STRAIGHT_OVER_TRANSITIONS,
     WEIGHTS,
     OptimalCycle,
     SearchQuery,
@@ -60,8 +63,14 @@ from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
 __all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
 
-EVALUATION_TRANSITIONS = 120
+EVALUATION_TRANSITIONS = STRAIGHT_OVER_TRANSITIONS
 """Walked from s0 by every candidate: the evaluation's length."""
+CANDIDATE_NAMES = {
+    "forward": "search, most forward",
+    "reward": "search, most reward",
+    "straight": "search, fastest straight",
+}
+"""Each search weight's candidate, as ``plan.json`` names it."""
 STRAIGHT_RADIUS_M = 5.0
 """Turning radius from which a walk counts as straight: a crawl that goes nowhere
 turns a tight circle, however few degrees it turns."""
@@ -117,8 +126,14 @@ class Candidate:
 
     @property
     def straight(self) -> bool:
-        """A straight walk (a wide enough turning radius) without a fall."""
-        return bool(self.turning_radius_m >= STRAIGHT_RADIUS_M and self.summary.falls == 0)
+        """A straight walk without a fall: at most ``STRAIGHT_DRIFT_DEG`` of heading drift
+        over the walk, and a wide enough turning radius (a crawl turning a tight circle
+        may turn only a few degrees)."""
+        return bool(
+            abs(self.summary.heading_drift_deg) <= STRAIGHT_DRIFT_DEG
+            and self.turning_radius_m >= STRAIGHT_RADIUS_M
+            and self.summary.falls == 0
+        )
 
     @property
     def steady_reward(self) -> float:
@@ -168,15 +183,19 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
         # disagreed, again to measure it; the final cycle's length stands for every round's.
         simulated += found.rounds * 2 * query.repeats * len(found.cycle.states)
         policy = toward_cycle(graph, found.cycle)
-        candidates.append(Candidate(f"search, most {weight}", _walk(agent, config, policy), policy))
+        name = CANDIDATE_NAMES[weight]
+        candidates.append(Candidate(name, _walk(agent, config, policy), policy))
     simulated += EVALUATION_TRANSITIONS * len(candidates)
     return choose(candidates), candidates, simulated
 
 
 def choose(candidates: list[Candidate]) -> Candidate:
-    """The straight walk without a fall that met the most reward; where none is straight,
-    the one that met the most reward (the first of equals: the learned gait)."""
-    return max(candidates, key=lambda c: (c.straight, c.steady_reward))
+    """The fastest straight walk; where none is straight, the one that met the most
+    reward (the first of equals: the learned gait)."""
+    straight = [c for c in candidates if c.straight]
+    if straight:
+        return max(straight, key=lambda c: c.summary.speed_m_s)
+    return max(candidates, key=lambda c: c.steady_reward)
 
 
 def plan_text(record: Mapping[str, Any]) -> str:
