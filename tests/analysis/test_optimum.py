@@ -56,6 +56,33 @@ def test_max_mean_cycle_agrees_with_brute_force_on_random_graphs() -> None:
             assert np.mean(edges) == pytest.approx(mean, abs=1e-12)
 
 
+def test_max_mean_cycle_agrees_with_brute_force_on_sparse_graphs() -> None:
+    # Under a quarter of the pairs joined: the relaxation runs over the edges only.
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        n = int(rng.integers(4, 8))
+        w = np.where(rng.random((n, n)) < 0.2, rng.normal(size=(n, n)), NO)
+        _, mean = opt.max_mean_cycle(w)
+        assert mean == pytest.approx(brute_force_best_mean(w), abs=1e-12)
+
+
+def test_sparse_and_dense_relaxations_break_ties_alike() -> None:
+    # Integer weights tie often; the edge-wise table must be the dense one exactly.
+    rng = np.random.default_rng(2)
+    for density in (0.1, 0.2):
+        n = 12
+        w = np.where(rng.random((n, n)) < density, rng.integers(-2, 3, (n, n)) * 1.0, NO)
+        best, parent = opt._heaviest_walks(w)
+        dense_best = np.full((n + 1, n), NO)
+        dense_best[0] = 0.0
+        for k in range(1, n + 1):
+            walks = dense_best[k - 1][:, None] + w
+            dense_best[k] = walks.max(axis=0)
+            reached = np.isfinite(dense_best[k])
+            assert parent[k][reached].tolist() == walks.argmax(axis=0)[reached].tolist()
+        np.testing.assert_array_equal(best, dense_best)
+
+
 def test_a_graph_without_a_cycle_has_none() -> None:
     w = np.full((3, 3), NO)
     w[0, 1] = w[1, 2] = 1.0
@@ -169,3 +196,39 @@ def test_agreement_is_a_tenth_of_the_speed() -> None:
 
     assert opt.agrees(cycle, walked(0.095)) and opt.agrees(cycle, walked(0.105))
     assert not opt.agrees(cycle, walked(0.085)) and not opt.agrees(cycle, walked(0.12))
+
+
+def _hand_graph(edges: list[tuple[int, int, float, float]]) -> opt.TransitionGraph:
+    """Edges (state, next state, forward m, turn deg), each commanded as its next state."""
+    source, target, forward, turn = (np.array(c) for c in zip(*edges, strict=True))
+    zeros = np.zeros(len(edges))
+    return opt.TransitionGraph(
+        source,
+        target,
+        target,
+        forward,
+        turn,
+        zeros,
+        zeros,
+        np.ones(len(edges), bool),
+        np.unique(source),
+    )
+
+
+def test_the_straight_search_finds_the_fastest_cycle_that_does_not_turn() -> None:
+    turning = [
+        (1, 2, 0.040, +1.0), (2, 1, 0.040, +1.0),  # fastest, turns left
+        (4, 5, 0.035, -0.8), (5, 4, 0.035, -0.8),  # turns right, less
+    ]  # fmt: skip
+    alternating = [(7, 8, 0.030, +0.5), (8, 7, 0.030, -0.5)]  # straight over the cycle
+    steady = [(9, 9, 0.032, 0.0)]  # straight at every step, and faster
+    graph = _hand_graph(turning + alternating + steady)
+    assert opt.best_cycle(graph, "forward").states == (1, 2)
+    # Neither straight cycle lies on the hull of turn against progress (the left and
+    # right turners' mix is faster at zero turn): the per-step price finds them.
+    ranked = opt.ranked_cycles(graph, "straight")
+    assert ranked[0].states == (9,)
+    assert all(abs(c.mean_turn_deg) > opt.STRAIGHT_TURN_DEG for c in ranked[1:])
+    assert opt.best_cycle(_hand_graph(turning + alternating), "straight").states == (7, 8)
+    # With no straight cycle, the least turning comes first.
+    assert opt.best_cycle(_hand_graph(turning), "straight").states == (4, 5)

@@ -101,6 +101,13 @@ def test_the_planner_keeps_the_straight_walk_over_a_better_rewarded_spiral_or_cr
     ]
     assert [c.straight for c in candidates] == [False, False, True]
     assert choose(candidates).name == "straight"
+    # Among straight walks the fastest, however rewarded: the fault issue's yardstick.
+    slower = _walk(0.02 * steps, 0.0 * steps, 0.0 * steps, reward=0.2)
+    assert choose([Candidate("slower", slower, {}), *candidates]).name == "straight"
+    # A wide turn is still not straight past 5 deg over the walk (6 deg over 3.6 m).
+    wide = _walk(0.03 * steps, 0.0 * steps, 0.05 * steps, reward=-0.05)
+    assert Candidate("wide", wide, {}).turning_radius_m > 5.0
+    assert not Candidate("wide", wide, {}).straight
     # Where nothing walks straight, the learner's own objective decides.
     assert choose(candidates[:2]).name == "spiral"
     fallen = dataclasses.replace(straight, fallen=np.r_[True, np.zeros(119, dtype=bool)])
