@@ -35,7 +35,6 @@ every candidate.
 from __future__ import annotations
 
 import json
-from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -43,6 +42,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from hexagait.analysis.optimum import (
     STRAIGHT_DRIFT_DEG,
@@ -58,7 +59,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import PLANNERS, TrainConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
-from hexagait.states import state_string
+from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
 __all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
@@ -71,6 +72,9 @@ CANDIDATE_NAMES = {
     "straight": "search, fastest straight",
 }
 """Each search weight's candidate, as ``plan.json`` names it."""
+WAY_TURN_COST = 1e-3
+"""Cost of a degree of turn on the way onto a cycle, against 1 for each transition: the
+least turning of the shortest ways (a way turns far less than 1000 deg)."""
 STRAIGHT_RADIUS_M = 5.0
 """Turning radius from which a walk counts as straight: a crawl that goes nowhere
 turns a tight circle, however few degrees it turns."""
@@ -78,28 +82,41 @@ turns a tight circle, however few degrees it turns."""
 
 def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
     """A policy onto ``cycle``: its own actions on its states and, from every state the
-    graph leads to it, the first action of a shortest way there.
+    graph leads to it, the first action of a shortest way there, the least turning of
+    the shortest (standing up from the belly can turn a broken robot 5 deg).
 
     The way uses edges without a fall or the belly on the floor, and those
-    out of s0 (standing up from the belly always touches it).
+    out of s0 (standing up from the belly always touches it). Dijkstra's
+    algorithm from the cycle over the reversed graph, each transition costing
+    1 and each degree it turns ``WAY_TURN_COST``.
     """
     policy = dict(zip(cycle.states, cycle.actions, strict=True))
-    usable = graph.safe | (graph.source == 0)
-    into: dict[int, list[tuple[int, int]]] = {}
-    for source, action, target in zip(
-        graph.source[usable].tolist(),
-        graph.action[usable].tolist(),
-        graph.target[usable].tolist(),
-        strict=True,
-    ):
-        into.setdefault(target, []).append((source, action))
-    frontier = deque(cycle.states)
-    while frontier:
-        state = frontier.popleft()
-        for source, action in into.get(state, []):
-            if source not in policy:
-                policy[source] = action
-                frontier.append(source)
+    usable = np.flatnonzero(graph.safe | (graph.source == 0))
+    source, target = graph.source[usable], graph.target[usable]
+    cost = 1.0 + WAY_TURN_COST * np.abs(graph.turn_deg[usable])
+    # The cheapest edge of each (source, target) pair: sorted by pair, then cost.
+    order = np.lexsort((cost, target, source))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = (np.diff(source[order]) != 0) | (np.diff(target[order]) != 0)
+    cheapest = order[first]
+    reversed_graph = csr_matrix(
+        (cost[cheapest], (target[cheapest], source[cheapest])), shape=(N_STATES, N_STATES)
+    )
+    _, closer, _ = dijkstra(
+        reversed_graph, indices=list(cycle.states), return_predecessors=True, min_only=True
+    )
+    action_of = {
+        (s, t): a
+        for s, t, a in zip(
+            source[cheapest].tolist(),
+            target[cheapest].tolist(),
+            graph.action[usable][cheapest].tolist(),
+            strict=True,
+        )
+    }
+    for state in np.flatnonzero(closer >= 0).tolist():
+        if state not in policy:
+            policy[state] = action_of[(state, int(closer[state]))]
     return policy
 
 
