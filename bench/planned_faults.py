@@ -1,0 +1,107 @@
+"""The fault table of a planned sweep: each robot's planned gait against the best known.
+
+Reads every run of ``hexagait sweep --planner search`` in SWEEP_DIR (its
+``sweep-row.json`` and ``plan.json``) and prints one Markdown row per robot:
+the learned greedy gait alone (the planner's "learned" candidate), the gait
+kept, its heading drift and falls over 120 transitions from s0, which
+candidate was kept, and the best gait known for that robot: the fastest
+candidate of any of its seeds whose walk from s0 drifts at most 5 deg
+without a fall. Speeds are against the healthy robot's scripted tripod. The
+floor is the fault issue's (12) for the rows it names.
+
+    python bench/planned_faults.py runs/planned
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from hexagait.analysis.optimum import STRAIGHT_DRIFT_DEG
+from hexagait.learning.rundir import RunDir
+
+FLOORS = {
+    "-": 1.0,
+    "L1:missing": 0.38,
+    "R1:missing": 0.38,
+    "L2:missing": 0.38,
+    "R2:missing": 0.38,
+    "L3:missing": 0.28,
+    "R3:missing": 0.28,
+    "L2:missing R2:missing": 0.25,
+}
+"""Issue 12's floors, of the healthy tripod (the healthy robot: the tripod itself)."""
+
+SHORT = {
+    "learned": "learned",
+    "search, most forward": "search by forward",
+    "search, most reward": "search by reward",
+    "search, fastest straight": "search straight",
+}
+
+
+def robot_rows(sweep_dir: Path) -> dict[str, list[tuple[dict, dict]]]:
+    """Each robot's (sweep row, plan) per finished run."""
+    robots: dict[str, list[tuple[dict, dict]]] = defaultdict(list)
+    for path in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
+        run = RunDir(path)
+        row, plan = run.load_sweep_row(), run.load_plan()
+        if row is None or plan is None or row.get("status") != "done":
+            continue
+        robots[str(row["faults"])].append((row, plan))
+    return robots
+
+
+def _range(values: list[float], fmt: str) -> str:
+    return f"{min(values):{fmt}} to {max(values):{fmt}}"
+
+
+def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
+    """The Markdown table."""
+    head = (
+        "| robot | seeds | learned alone | planned / healthy tripod | heading drift deg "
+        "| falls | kept | best known within 5 deg | planned / best known (worst seed) "
+        "| floor | planning transitions |"
+    )
+    lines = [head, "|" + "---|" * 11]
+    for faults, runs in sorted(robots.items()):
+        tripod = [float(r["tripod_speed_m_s"]) for r, _ in runs]
+        learned = [
+            next(c for c in p["candidates"] if c["name"] == "learned")["speed_m_s"] / t
+            for (_, p), t in zip(runs, tripod, strict=True)
+        ]
+        planned = [float(r["speed_ratio"]) for r, _ in runs]
+        drift = [float(r["heading_drift_deg"]) for r, _ in runs]
+        straight_known = [
+            c["speed_m_s"] / t
+            for (_, p), t in zip(runs, tripod, strict=True)
+            for c in p["candidates"]
+            if abs(c["heading_drift_deg"]) <= STRAIGHT_DRIFT_DEG and c["falls"] == 0
+        ]
+        best = max(straight_known) if straight_known else float("nan")
+        kept = Counter(SHORT.get(p["chosen"], p["chosen"]) for _, p in runs)
+        floor = FLOORS.get(faults)
+        lines.append(
+            f"| {faults} | {len(runs)} | {_range(learned, '.3f')} "
+            f"| {np.mean(planned):.3f} ({_range(planned, '.3f')}) | {_range(drift, '+.1f')} "
+            f"| {sum(int(r['falls']) for r, _ in runs)} "
+            f"| {', '.join(f'{k} x{n}' for k, n in kept.most_common())} "
+            f"| {best:.3f} | {min(planned) / best:.2f} "
+            f"| {'-' if floor is None else f'{floor:.2f}'} "
+            f"| {np.mean([int(r['planning_transitions']) for r, _ in runs]):,.0f} |"
+        )
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sweep_dir", type=Path)
+    args = parser.parse_args()
+    print(table(robot_rows(args.sweep_dir)))
+
+
+if __name__ == "__main__":
+    main()
