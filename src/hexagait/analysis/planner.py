@@ -34,6 +34,7 @@ every candidate.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -49,6 +50,7 @@ from hexagait.analysis.optimum import (
     STRAIGHT_DRIFT_DEG,
     STRAIGHT_OVER_TRANSITIONS,
     WEIGHTS,
+    Found,
     OptimalCycle,
     SearchQuery,
     TransitionGraph,
@@ -187,23 +189,42 @@ def _walk(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> Walk
 
 
 def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate], int]:
-    """The chosen candidate, every candidate, and the transitions the planning simulated."""
-    graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
-    query = SearchQuery(config.space, config.reward, config.scenario)
+    """The chosen candidate, every candidate, and the transitions the planning simulated
+    (the search's included, also where this process had searched the robot already)."""
+    graph, searched = _search(config)
     simulated = graph.edges
     candidates = [Candidate("learned", _walk(agent, config, {}), {})]
-    for weight in WEIGHTS:
-        found = refined_best(graph, query, weight, config.sim)
+    for weight, found in searched.items():
         if found is None:
             continue
         # An estimate: each search round walked its cycle `repeats` times and, where it
         # disagreed, again to measure it; the final cycle's length stands for every round's.
-        simulated += found.rounds * 2 * query.repeats * len(found.cycle.states)
+        simulated += found.rounds * 2 * SearchQuery().repeats * len(found.cycle.states)
         policy = toward_cycle(graph, found.cycle)
         name = CANDIDATE_NAMES[weight]
         candidates.append(Candidate(name, _walk(agent, config, policy), policy))
     simulated += EVALUATION_TRANSITIONS * len(candidates)
     return choose(candidates), candidates, simulated
+
+
+_searched: dict[str, tuple[TransitionGraph, dict[str, Found | None]]] = {}
+"""The last search this process ran, keyed by its run's configuration less the seed."""
+
+
+def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | None]]:
+    """The run's robot searched: its transition graph and each weight's refined best.
+
+    The search does not depend on the seed, and a sweep runs a robot's seeds
+    one after another, so each worker process searches a robot once.
+    """
+    key = dataclasses.replace(config, seed=0).to_toml()
+    if key not in _searched:
+        graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
+        query = SearchQuery(config.space, config.reward, config.scenario)
+        found = {weight: refined_best(graph, query, weight, config.sim) for weight in WEIGHTS}
+        _searched.clear()
+        _searched[key] = (graph, found)
+    return _searched[key]
 
 
 def choose(candidates: list[Candidate]) -> Candidate:
