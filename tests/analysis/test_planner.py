@@ -112,3 +112,25 @@ def test_the_planner_keeps_the_straight_walk_over_a_better_rewarded_spiral_or_cr
     assert choose(candidates[:2]).name == "spiral"
     fallen = dataclasses.replace(straight, fallen=np.r_[True, np.zeros(119, dtype=bool)])
     assert not Candidate("fell", fallen, {}).straight
+
+
+def test_a_robot_is_searched_once_for_all_its_seeds(monkeypatch):
+    from hexagait.analysis import planner
+    from hexagait.learning.config import preset_config
+    from hexagait.scenario import Scenario
+
+    searched = []
+
+    def graph_of(space, reward, scenario, sim):
+        searched.append(scenario.fault_strings)
+        return _graph([(1, 2, 2, True), (2, 1, 1, True)])
+
+    monkeypatch.setattr(planner, "_searched", {})  # the fakes must not outlive the test
+    monkeypatch.setattr(planner, "transition_graph", graph_of)
+    monkeypatch.setattr(planner, "refined_best", lambda *args: None)
+    broken = Scenario.build(["L2:missing"])
+    for seed in (0, 1, 2):
+        planner._search(preset_config("default", seed=seed, scenario=broken))
+    assert searched == [("L2:missing",)]
+    planner._search(preset_config("default", seed=0))
+    assert searched == [("L2:missing",), ()]
