@@ -510,28 +510,31 @@ def refined_best(
     When no search agrees, the cycle that walked best by ``weight`` (its walked
     speed, the mean reward its walk met, or for ``straight`` the fastest straight
     walk, else the least turning) is returned, marked as disagreeing. A search
-    round takes the best cycle not walked yet (a cycle walked has its edges
-    measured as walked already); the search stops when there is none.
+    that finds a cycle walked before takes its outcomes again without walking
+    it (a walk is deterministic); the straight search takes the best cycle
+    not walked yet instead, and stops when there is none.
     """
     tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
     transition_s = (config or SimConfig()).transition_s
     tried: list[tuple[tuple[float, float], Found]] = []
+    walked_before: dict[tuple[int, ...], tuple[tuple[float, float], Found, dict]] = {}
     for round_ in range(1, rounds + 1):
-        walked_before = {f.cycle.states for _, f in tried}
-        untried = [
-            c
-            for c in ranked_cycles(graph, weight, tilt, transition_s)
-            if c.states not in walked_before
-        ]
-        if not untried:
+        ranked = ranked_cycles(graph, weight, tilt, transition_s)
+        untried = [c for c in ranked if c.states not in walked_before]
+        if untried:
+            cycle = untried[0]
+            walked = walk_cycle(cycle, query.scenario, config, query.repeats)
+            found = Found(cycle, walked, round_, agrees(cycle, walked))
+            if found.agrees:
+                return found
+            outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
+            walked_before[cycle.states] = (_walked_value(weight, walked, outcomes), found, outcomes)
+        elif ranked and weight != "straight":
+            cycle = ranked[0]
+        else:
             break
-        cycle = untried[0]
-        walked = walk_cycle(cycle, query.scenario, config, query.repeats)
-        found = Found(cycle, walked, round_, agrees(cycle, walked))
-        if found.agrees:
-            return found
-        outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
-        tried.append((_walked_value(weight, walked, outcomes), found))
+        value, found, outcomes = walked_before[cycle.states]
+        tried.append((value, found))
         graph = remeasured(graph, cycle, outcomes)
     if not tried:
         return None
