@@ -517,10 +517,11 @@ def refined_best(
     tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
     transition_s = (config or SimConfig()).transition_s
     tried: list[tuple[tuple[float, float], Found]] = []
-    walked_before: dict[tuple[int, ...], tuple[tuple[float, float], Found, dict]] = {}
+    # Keyed by states and actions: two actions can lead from a state to the same one.
+    walked_before: dict[tuple[tuple[int, ...], ...], tuple[tuple[float, float], Found, dict]] = {}
     for round_ in range(1, rounds + 1):
         ranked = ranked_cycles(graph, weight, tilt, transition_s)
-        untried = [c for c in ranked if c.states not in walked_before]
+        untried = [c for c in ranked if (c.states, c.actions) not in walked_before]
         if untried:
             cycle = untried[0]
             walked = walk_cycle(cycle, query.scenario, config, query.repeats)
@@ -528,12 +529,13 @@ def refined_best(
             if found.agrees:
                 return found
             outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
-            walked_before[cycle.states] = (_walked_value(weight, walked, outcomes), found, outcomes)
+            value = _walked_value(weight, walked, outcomes)
+            walked_before[cycle.states, cycle.actions] = (value, found, outcomes)
         elif ranked and weight != "straight":
             cycle = ranked[0]
         else:
             break
-        value, found, outcomes = walked_before[cycle.states]
+        value, found, outcomes = walked_before[cycle.states, cycle.actions]
         tried.append((value, found))
         graph = remeasured(graph, cycle, outcomes)
     if not tried:
