@@ -612,14 +612,16 @@ def optimum(
     fault_aware: Annotated[bool, opt("Keep missing legs LIFTED: rules count real legs.")] = False,
     max_tilt_deg: Annotated[float | None, opt("Leave out transitions tilting more.")] = None,
     repeats: Annotated[int, opt("Cycles walked on the dynamic model.")] = 20,
+    command: CommandOption = None,
     out: Annotated[Path | None, opt("Write the result as JSON here.")] = None,
 ) -> None:
-    """Search a space for its fastest and its most rewarded gait cycle (a ceiling for learning)."""
+    """Search a space for its fastest, most rewarded and fastest straight gait cycle (a
+    ceiling for learning)."""
     from hexagait.analysis.optimum import SearchQuery
     from hexagait.viz.progress import run_search
 
-    with user_errors("repeats", "max_tilt_deg"):
-        scenario = Scenario.build(fault)
+    with user_errors("repeats", "max_tilt_deg", "command"):
+        scenario = Scenario.build(fault, command=command)
         query = SearchQuery(space, reward, scenario, fault_aware, max_tilt_deg, repeats)
         result = run_search(console, query)
         for line in result.describe():
