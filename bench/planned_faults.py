@@ -89,7 +89,7 @@ def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
             f"| {np.mean(planned):.3f} ({_range(planned, '.3f')}) | {_range(drift, '+.1f')} "
             f"| {sum(int(r['falls']) for r, _ in runs)} "
             f"| {', '.join(f'{k} x{n}' for k, n in kept.most_common())} "
-            f"| {best:.3f} | {min(planned) / best:.2f} "
+            f"| {best:.3f} | {min(planned) / best:.3f} "
             f"| {'-' if floor is None else f'{floor:.2f}'} "
             f"| {np.mean([int(r['planning_transitions']) for r, _ in runs]):,.0f} |"
         )
