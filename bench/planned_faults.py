@@ -85,7 +85,7 @@ def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
         kept = Counter(SHORT.get(p["chosen"], p["chosen"]) for _, p in runs)
         floor = FLOORS.get(faults)
         lines.append(
-            f"| {faults} | {len(runs)} | {_range(learned, '.3f')} "
+            f"| {'healthy' if faults == '-' else faults} | {len(runs)} | {_range(learned, '.3f')} "
             f"| {np.mean(planned):.3f} ({_range(planned, '.3f')}) | {_range(drift, '+.1f')} "
             f"| {sum(int(r['falls']) for r, _ in runs)} "
             f"| {', '.join(f'{k} x{n}' for k, n in kept.most_common())} "

@@ -55,6 +55,18 @@ def test_the_sweep_figure_groups_rows_by_configuration(local_sweep, tmp_path):
     assert pixels.std() > 0.02
 
 
+def test_the_sweep_figure_takes_seeds_that_agree_to_the_last_bit(tmp_path):
+    from hexagait.viz.sweep import plot_sweep
+
+    # Five equal speeds whose mean is an ulp above them: no negative whisker.
+    rows = [
+        {"status": "done", "configuration": "c", "speed_ratio": 0.9350724237877682,
+         "converged_at": 18432, "explored_pairs": 100}
+        for _ in range(5)
+    ]  # fmt: skip
+    assert plot_sweep(rows, tmp_path / "sweep.png").is_file()
+
+
 def test_ray_sweep_gives_the_same_results(local_sweep, tmp_path):
     _, local_rows, _ = local_sweep
     rows, ran = run_sweep(SPEC, tmp_path / "ray", backend="ray")

@@ -28,8 +28,9 @@ def plot_sweep(rows: list[dict[str, object]], path: str | Path) -> Path:
             values = np.array([float(r[key]) for r in groups[label] if r.get(key, "") != ""])
             mean = values.mean() if len(values) else np.nan
             means.append(mean)
-            lows.append(mean - values.min() if len(values) else 0.0)
-            highs.append(values.max() - mean if len(values) else 0.0)
+            # Clipped at 0: the mean of equal seeds can miss their value by an ulp.
+            lows.append(max(mean - values.min(), 0.0) if len(values) else 0.0)
+            highs.append(max(values.max() - mean, 0.0) if len(values) else 0.0)
         positions = np.arange(len(labels))
         panel.bar(positions, means, yerr=[lows, highs], capsize=4, color="tab:blue")
         panel.set_xticks(positions, labels, rotation=30, ha="right", fontsize=8)
