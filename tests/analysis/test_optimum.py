@@ -43,27 +43,22 @@ def test_max_mean_cycle_prefers_the_better_mean_to_the_longer_sum() -> None:
     assert sorted(cycle) == [1, 2, 3]
 
 
-def test_max_mean_cycle_agrees_with_brute_force_on_random_graphs() -> None:
-    rng = np.random.default_rng(0)
+@pytest.mark.parametrize(
+    ("density", "sizes", "seed"),
+    # Dense graphs relax the whole matrix; under a quarter of the pairs joined, the edges.
+    [(0.45, (2, 7), 0), (0.2, (4, 8), 1)],
+)
+def test_max_mean_cycle_agrees_with_brute_force_on_random_graphs(density, sizes, seed) -> None:
+    rng = np.random.default_rng(seed)
     for _ in range(40):
-        n = int(rng.integers(2, 7))
-        w = np.where(rng.random((n, n)) < 0.45, rng.normal(size=(n, n)), NO)
+        n = int(rng.integers(*sizes))
+        w = np.where(rng.random((n, n)) < density, rng.normal(size=(n, n)), NO)
         cycle, mean = opt.max_mean_cycle(w)
         expected = brute_force_best_mean(w)
         assert mean == pytest.approx(expected, abs=1e-12)
         if cycle:
             edges = [w[a, b] for a, b in zip(cycle, cycle[1:] + cycle[:1], strict=True)]
             assert np.mean(edges) == pytest.approx(mean, abs=1e-12)
-
-
-def test_max_mean_cycle_agrees_with_brute_force_on_sparse_graphs() -> None:
-    # Under a quarter of the pairs joined: the relaxation runs over the edges only.
-    rng = np.random.default_rng(1)
-    for _ in range(40):
-        n = int(rng.integers(4, 8))
-        w = np.where(rng.random((n, n)) < 0.2, rng.normal(size=(n, n)), NO)
-        _, mean = opt.max_mean_cycle(w)
-        assert mean == pytest.approx(brute_force_best_mean(w), abs=1e-12)
 
 
 def test_sparse_and_dense_relaxations_break_ties_alike() -> None:
