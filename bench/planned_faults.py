@@ -5,9 +5,10 @@ Reads every run of ``hexagait sweep --planner search`` in SWEEP_DIR (its
 the learned greedy gait alone (the planner's "learned" candidate), the gait
 kept, its heading drift and falls over 120 transitions from s0, which
 candidate was kept, and the best gait known for that robot: the fastest
-candidate of any of its seeds whose walk from s0 drifts at most 5 deg
-without a fall. Speeds are against the healthy robot's scripted tripod. The
-floor is the fault issue's (12) for the rows it names.
+candidate of any of its seeds whose walk from s0 is straight (at most 5 deg
+of drift, a 5 m turning radius, no fall; trimmed candidates included).
+Speeds are against the healthy robot's scripted tripod. The floor is the
+fault issue's (12) for the rows it names.
 
     python bench/planned_faults.py runs/planned
 """
@@ -20,7 +21,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hexagait.analysis.optimum import STRAIGHT_DRIFT_DEG
 from hexagait.learning.rundir import RunDir
 
 FLOORS = {
@@ -55,6 +55,12 @@ def robot_rows(sweep_dir: Path) -> dict[str, list[tuple[dict, dict]]]:
     return robots
 
 
+def _short(name: str) -> str:
+    """A candidate's short name, a trimmed one's trim kept (``search straight, trim -0.10``)."""
+    base, sep, trim = name.partition(", trim ")
+    return SHORT.get(base, base) + (f", trim {trim}" if sep else "")
+
+
 def _range(values: list[float], fmt: str) -> str:
     return f"{min(values):{fmt}} to {max(values):{fmt}}"
 
@@ -63,7 +69,7 @@ def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
     """The Markdown table."""
     head = (
         "| robot | seeds | learned alone | planned / healthy tripod | heading drift deg "
-        "| falls | kept | best known within 5 deg | planned / best known (worst seed) "
+        "| falls | kept | best known straight | planned / best known (worst seed) "
         "| floor | planning transitions |"
     )
     lines = [head, "|" + "---|" * 11]
@@ -79,10 +85,10 @@ def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
             c["speed_m_s"] / t
             for (_, p), t in zip(runs, tripod, strict=True)
             for c in p["candidates"]
-            if abs(c["heading_drift_deg"]) <= STRAIGHT_DRIFT_DEG and c["falls"] == 0
+            if c["straight"]
         ]
         best = max(straight_known) if straight_known else float("nan")
-        kept = Counter(SHORT.get(p["chosen"], p["chosen"]) for _, p in runs)
+        kept = Counter(_short(p["chosen"]) for _, p in runs)
         floor = FLOORS.get(faults)
         lines.append(
             f"| {'healthy' if faults == '-' else faults} | {len(runs)} | {_range(learned, '.3f')} "

@@ -66,6 +66,15 @@ def test_a_scenario_holds_legfaults_in_leg_order_and_refuses_anything_else():
         Scenario(faults=("L2:missing",))
 
 
+def test_a_trim_survives_config_toml_and_the_healthy_reference_has_none():
+    from hexagait.robot.command import FORWARD
+
+    trimmed = Scenario.build(["L1:stuck:F"], command="forward,trim=-0.1")
+    assert Scenario.from_dict(trimmed.to_dict()) == trimmed
+    assert "trim" not in Scenario().to_dict()["command"]  # as before trims
+    assert trimmed.healthy() == Scenario(command=FORWARD)
+
+
 def test_a_changed_geometry_survives_config_toml():
     longer = dataclasses.replace(DEFAULT_GEOMETRY, tibia_length_m=0.14)
     scenario = Scenario.build(["L2:missing"], longer)

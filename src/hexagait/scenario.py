@@ -359,8 +359,9 @@ class Scenario:
         return g.total_mass_kg + g.body_mass_kg * (self.physics.mass - 1.0)
 
     def healthy(self) -> Scenario:
-        """The same robot and world with no broken leg."""
-        return dataclasses.replace(self, faults=())
+        """The same robot and world with no broken leg, and no trim (the correction of a
+        broken robot's drag): the reference a broken robot is measured against."""
+        return dataclasses.replace(self, faults=(), command=self.command.trimmed(0.0))
 
     def with_physics(self, physics: Physics) -> Scenario:
         """The same robot in a world of other physics."""
@@ -382,7 +383,9 @@ class Scenario:
             "faults": list(self.fault_strings),
             "geometry": dataclasses.asdict(self.geometry),
             "physics": dataclasses.asdict(self.physics),
-            "command": dataclasses.asdict(self.command),
+            # An untrimmed command's table is as before trims.
+            "command": {k: v for k, v in dataclasses.asdict(self.command).items() if k != "trim"}
+            | ({"trim": self.command.trim} if self.command.trim else {}),
         }
         if not self.terrain.flat:
             tables["terrain"] = dataclasses.asdict(self.terrain)
@@ -404,8 +407,8 @@ class Scenario:
                 f"{source}: scenario.physics is a table of {', '.join(PHYSICS_RANGES)}"
             )
         command = data.get("command", {})  # absent in runs made before commands
-        if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw"}:
-            raise ValueError(f"{source}: scenario.command is a table of vx, vy, yaw")
+        if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw", "trim"}:
+            raise ValueError(f"{source}: scenario.command is a table of vx, vy, yaw and trim")
         terrain = data.get("terrain", {})  # absent on flat ground
         if not isinstance(terrain, Mapping) or set(terrain) - {"kind", "difficulty", "seed"}:
             raise ValueError(f"{source}: scenario.terrain is a table of kind, difficulty, seed")

@@ -28,6 +28,15 @@ GRAVITY_M_S2 = 9.81
 Policy = Callable[[int], int]
 """A policy maps the sensed state to the commanded one."""
 
+STRAIGHT_DRIFT_DEG = 5.0
+STRAIGHT_OVER_TRANSITIONS = 120
+"""A straight walk: at most this heading drift over this many transitions (issue 12)."""
+STRAIGHT_TURN_DEG = STRAIGHT_DRIFT_DEG / STRAIGHT_OVER_TRANSITIONS
+"""Mean turn a transition that a straight walk allows."""
+STRAIGHT_RADIUS_M = 5.0
+"""Turning radius from which a walk counts as straight: a crawl that goes nowhere
+turns a tight circle, however few degrees it turns."""
+
 _MEASURED = (
     "x",
     "y",
@@ -236,6 +245,23 @@ class WalkSummary:
     def as_dict(self) -> dict[str, object]:
         """Plain values for JSON, the cycle as leg letters."""
         return asdict(self) | {"cycle": [state_string(s) for s in self.cycle]}
+
+    @property
+    def turning_radius_m(self) -> float:
+        """Metres along the command a radian of heading change (infinite: no turn)."""
+        turned = abs(np.radians(self.heading_drift_deg))
+        return float(np.inf if turned == 0.0 else abs(self.distance_m) / turned)
+
+    @property
+    def straight(self) -> bool:
+        """Whether the walk held its heading: no fall, at most ``STRAIGHT_TURN_DEG`` of
+        drift a transition, and a turning radius of ``STRAIGHT_RADIUS_M`` or more."""
+        drift_deg = abs(self.heading_drift_deg) / max(self.transitions, 1)
+        return bool(
+            self.falls == 0
+            and drift_deg <= STRAIGHT_TURN_DEG
+            and self.turning_radius_m >= STRAIGHT_RADIUS_M
+        )
 
 
 def summarize(walk: Walk) -> WalkSummary:

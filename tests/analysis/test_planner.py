@@ -106,7 +106,7 @@ def test_the_planner_keeps_the_straight_walk_over_a_better_rewarded_spiral_or_cr
     assert choose([Candidate("slower", slower, {}), *candidates]).name == "straight"
     # A wide turn is still not straight past 5 deg over the walk (6 deg over 3.6 m).
     wide = _walk(0.03 * steps, 0.0 * steps, 0.05 * steps, reward=-0.05)
-    assert Candidate("wide", wide, {}).turning_radius_m > 5.0
+    assert Candidate("wide", wide, {}).summary.turning_radius_m > 5.0
     assert not Candidate("wide", wide, {}).straight
     # Where nothing walks straight, the learner's own objective decides.
     assert choose(candidates[:2]).name == "spiral"
@@ -134,3 +134,39 @@ def test_a_robot_is_searched_once_for_all_its_seeds(monkeypatch):
     assert searched == [("L2:missing",)]
     planner._search(preset_config("default", seed=0))
     assert searched == [("L2:missing",), ()]
+
+
+def test_where_nothing_walks_straight_the_planner_trims_against_the_drift(monkeypatch):
+    from hexagait.analysis import planner
+    from hexagait.learning.config import preset_config
+    from hexagait.scenario import Scenario
+
+    steps = np.arange(1, 121)
+    # Untrimmed the robot turns 40 deg left; trimmed it walks (m a transition, deg):
+    walks = {0.0: (0.03, 40.0), -0.05: (0.02, 4.0), -0.1: (0.03, -1.0), -0.15: (0.03, -30.0)}
+    trims = []
+
+    def walked(agent, config, policy):
+        trim = config.scenario.command.trim
+        trims.append(trim)
+        step_m, drift_deg = walks[trim]
+        walk = _walk(step_m * steps, 0.0 * steps, drift_deg * steps / 120, reward=0.1)
+        return dataclasses.replace(walk, command=config.scenario.command)
+
+    graph = _graph([(1, 2, 2, True), (2, 1, 1, True)])
+    monkeypatch.setattr(planner, "_search", lambda config: (graph, {}))
+    monkeypatch.setattr(planner, "_walk", walked)
+    config = preset_config("default", scenario=Scenario.build(["L1:stuck:F"]))
+    chosen, candidates, _ = planner.plan(QAgent(np.ones((N_STATES, N_STATES), bool)), config)
+    # Against the drift, smallest first, past the first straight walk to a faster one,
+    # and no further than where everything turns the other way.
+    assert trims == [0.0, -0.05, -0.1]
+    assert chosen.name == "learned, trim -0.10" and chosen.trim == -0.1 and chosen.straight
+    assert [c.straight for c in candidates] == [False, True, True]
+    # A robot that walks straight untrimmed is not trimmed.
+    trims.clear()
+    straight = dataclasses.replace(
+        config, scenario=config.scenario.with_command(config.scenario.command.trimmed(-0.1))
+    )
+    assert planner.plan(QAgent(np.ones((N_STATES, N_STATES), bool)), straight)[0].trim == -0.1
+    assert trims == [-0.1]

@@ -32,3 +32,24 @@ def test_create_refuses_a_run_already_there(tmp_path):
     assert run.load_config() == preset_config("default")
     with pytest.raises(ValueError, match="already holds a run"):
         run.create(preset_config("default"), ("iteration",))
+
+
+def test_a_planned_trim_is_the_command_the_run_walks_with(tmp_path):
+    import json
+
+    import numpy as np
+
+    from hexagait.learning.agent import make_agent
+    from hexagait.learning.rundir import PLAN_KEY
+    from hexagait.scenario import Scenario
+
+    config = preset_config("default", scenario=Scenario.build(["L1:stuck:F"]))
+    run = RunDir(tmp_path / "run")
+    run.create(config, ("iteration",))
+    arrays = make_agent(config).state_arrays()
+    run.save_checkpoint(arrays | {PLAN_KEY: np.array(json.dumps({"trim": -0.1}))})
+    _, walking = run.load_agent()
+    assert walking.scenario.command == config.scenario.command.trimmed(-0.1)
+    assert run.load_config() == config  # what it was trained with stays as it was
+    run.save_checkpoint(arrays)
+    assert run.load_agent()[1] == config

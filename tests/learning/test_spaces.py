@@ -41,3 +41,10 @@ def test_removal_shares_are_reported():
 def test_unknown_space_is_refused():
     with pytest.raises(ValueError, match="unknown space 'tiny'"):
         action_mask("tiny")
+
+
+def test_a_trim_leaves_the_space_as_its_untrimmed_commands():
+    from hexagait.robot.command import FORWARD
+
+    trimmed = action_mask("reduced", command=FORWARD.trimmed(-0.1))
+    assert np.array_equal(trimmed, action_mask("reduced"))

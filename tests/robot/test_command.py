@@ -98,3 +98,18 @@ def test_a_command_range_is_parsed_checked_and_drawn_on_its_steps():
     ]:
         with pytest.raises(ValueError, match=words):
             CommandRange.parse(bad)
+
+
+def test_a_trim_turns_the_footholds_and_not_the_goal():
+    trimmed = WalkCommand.parse("forward,trim=-0.1")
+    assert trimmed == FORWARD.trimmed(-0.1) and trimmed.name is None
+    assert WalkCommand.parse(str(trimmed)) == trimmed
+    assert WalkCommand.parse("heading=90,trim=0.2") == WalkCommand.from_heading(90).trimmed(0.2)
+    # Strokes as the arc (1, 0, -0.1); progress still measured straight ahead.
+    arc = WalkCommand(1.0, 0.0, -0.1)
+    np.testing.assert_array_equal(stroke_vectors(G, trimmed), stroke_vectors(G, arc))
+    np.testing.assert_array_equal(trimmed.twist(G), FORWARD.twist(G))
+    assert trimmed.mirrored() == FORWARD.trimmed(0.1)
+    for bad, words in [("forward,trim=2", r"trim must be in \[-1, 1\]"), ("forward,yaw=1", "")]:
+        with pytest.raises(ValueError, match=words or "unknown walking command"):
+            WalkCommand.parse(bad)

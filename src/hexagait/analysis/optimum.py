@@ -43,17 +43,12 @@ from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, state_legs_table, state_string
-from hexagait.walk import WalkSummary, summarize, walk_policy
+from hexagait.walk import STRAIGHT_TURN_DEG, WalkSummary, summarize, walk_policy
 
 WEIGHTS = ("forward", "reward", "straight")
 """What a cycle maximises per transition: forward progress (m), the reward, or forward
 progress among cycles that turn at most ``STRAIGHT_TURN_DEG`` a transition."""
 
-STRAIGHT_DRIFT_DEG = 5.0
-STRAIGHT_OVER_TRANSITIONS = 120
-"""A straight walk: at most this heading drift over this many transitions (issue 12)."""
-STRAIGHT_TURN_DEG = STRAIGHT_DRIFT_DEG / STRAIGHT_OVER_TRANSITIONS
-"""Mean turn a transition that a straight cycle allows."""
 TURN_PRICES_M_PER_DEG = np.geomspace(1e-4, 1e-1, 16)
 """Prices of a degree of turn, each sign, in metres of progress (a transition advances
 about 0.03 m and turns a few tenths of a degree), for the straight search."""
@@ -320,7 +315,7 @@ def _straight_cycles(
     progress less that (cycles that turn little at every step). A straight
     cycle that is neither can be missed: the search says what its walk did.
     """
-    found: dict[tuple[int, ...], OptimalCycle] = {}
+    found: dict[tuple[tuple[int, ...], tuple[int, ...]], OptimalCycle] = {}
     prices = np.concatenate([-TURN_PRICES_M_PER_DEG[::-1], [0.0], TURN_PRICES_M_PER_DEG])
     priced_turns = [graph.forward_m - price * graph.turn_deg for price in prices] + [
         graph.forward_m - price * np.abs(graph.turn_deg) for price in TURN_PRICES_M_PER_DEG
@@ -328,7 +323,8 @@ def _straight_cycles(
     for priced in priced_turns:
         cycle = _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
         if cycle is not None:
-            found.setdefault(cycle.states, cycle)
+            # Keyed by states and actions: two actions can lead from a state to the same one.
+            found.setdefault((cycle.states, cycle.actions), cycle)
     straight = [c for c in found.values() if abs(c.mean_turn_deg) <= STRAIGHT_TURN_DEG]
     turning = [c for c in found.values() if abs(c.mean_turn_deg) > STRAIGHT_TURN_DEG]
     return sorted(straight, key=lambda c: -c.speed_m_s) + sorted(
@@ -477,13 +473,7 @@ def agrees(cycle: OptimalCycle, walked: WalkSummary) -> bool:
     a straight cycle whether the walk is straight too."""
     scale = max(abs(walked.speed_m_s), abs(cycle.speed_m_s), 1e-9)
     speed_agrees = abs(walked.speed_m_s - cycle.speed_m_s) <= AGREEMENT * scale
-    return speed_agrees and (cycle.weight != "straight" or walks_straight(walked))
-
-
-def walks_straight(walked: WalkSummary) -> bool:
-    """A walk without a fall whose heading drifts at most ``STRAIGHT_TURN_DEG`` a transition."""
-    drift_deg = abs(walked.heading_drift_deg) / max(walked.transitions, 1)
-    return walked.falls == 0 and drift_deg <= STRAIGHT_TURN_DEG
+    return speed_agrees and (cycle.weight != "straight" or walked.straight)
 
 
 @dataclass(frozen=True)
@@ -549,7 +539,7 @@ def _walked_value(
 ) -> tuple[float, float]:
     """How well a disagreeing cycle walked by ``weight``, greatest best."""
     if weight == "straight":
-        if walks_straight(walked):
+        if walked.straight:
             return (1.0, walked.speed_m_s)
         return (0.0, -abs(walked.heading_drift_deg) / max(walked.transitions, 1))
     if weight == "forward":

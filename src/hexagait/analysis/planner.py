@@ -13,12 +13,12 @@ With ``TrainConfig.planner == "search"`` a finished run therefore also
 searches its own space, reward and robot, and takes a candidate gait from
 each of the search's weights (most rewarded, fastest, fastest straight): its
 cycle, and from every state the graph leads to it, the first transition of a
-shortest way there (reverse breadth-first over the graph). Each candidate,
+least turning shortest way there (Dijkstra over the reversed graph). Each candidate,
 and the learned greedy policy as it is, walks ``EVALUATION_TRANSITIONS`` from
 s0 on the dynamic model; the learner keeps
 
-1. among the straight walks without a fall (at most ``STRAIGHT_DRIFT_DEG`` of
-   heading drift and a turning radius of ``STRAIGHT_RADIUS_M`` or more: the
+1. among the straight walks (``WalkSummary.straight``: no fall, at most 5 deg
+   of heading drift in 120 transitions and a turning radius of 5 m or more: the
    cycle-level turn term a per-transition reward cannot give, since a
    spiral's turn of a few tenths of a degree a transition stays under the
    rule base's turn penalty), the fastest: what the fault issue asks of a
@@ -30,6 +30,14 @@ The chosen plan is imprinted into the Q table (``QAgent.imprint``), so every
 consumer of a run (evaluate, render, export) walks it. What the search
 simulated is added to the run's iteration count, and ``plan.json`` records
 every candidate.
+
+Where no candidate walks straight (a leg stuck in stance drags the body round
+by 30 to 40 deg in 120 transitions, and no cycle of the space holds the
+heading), the planner trims the walking command against the drift
+(``WalkCommand.trim``: the footholds turn, the goal stays straight ahead),
+smallest trim first from ``TRIMS``, and searches and walks each trimmed robot
+in turn until all its candidates turn the other way. The kept candidate's
+trim goes into the plan, and ``RunDir.load_agent`` walks the run with it.
 """
 
 from __future__ import annotations
@@ -47,8 +55,6 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from hexagait.analysis.optimum import (
-    STRAIGHT_DRIFT_DEG,
-    STRAIGHT_OVER_TRANSITIONS,
     WEIGHTS,
     Found,
     OptimalCycle,
@@ -61,10 +67,11 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent
 from hexagait.learning.config import PLANNERS, TrainConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
+from hexagait.robot.command import WalkCommand
 from hexagait.states import N_STATES, state_string
-from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
+from hexagait.walk import STRAIGHT_OVER_TRANSITIONS, Walk, WalkSummary, summarize, walk_policy
 
-__all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
+__all__ = ["PLANNERS", "TRIMS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
 
 EVALUATION_TRANSITIONS = STRAIGHT_OVER_TRANSITIONS
 """Walked from s0 by every candidate: the evaluation's length."""
@@ -77,9 +84,11 @@ CANDIDATE_NAMES = {
 WAY_TURN_COST = 1e-3
 """Cost of a degree of turn on the way onto a cycle, against 1 for each transition: the
 least turning of the shortest ways (a way turns far less than 1000 deg)."""
-STRAIGHT_RADIUS_M = 5.0
-"""Turning radius from which a walk counts as straight: a crawl that goes nowhere
-turns a tight circle, however few degrees it turns."""
+TRIMS = (0.05, 0.1, 0.15, 0.2)
+"""Trims tried against the drift, smallest first, where no candidate walks straight (a
+trim of 0.1 about cancels L1 stuck in front's 0.3 deg a transition)."""
+SEARCHES_KEPT = 1 + len(TRIMS)
+"""Searches a process keeps: a robot's, untrimmed and at every trim."""
 
 
 def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
@@ -137,22 +146,15 @@ class Candidate:
         return summarize(self.walk)
 
     @property
-    def turning_radius_m(self) -> float:
-        """Metres walked (the path's length) a radian of heading change."""
-        path_m = float(np.sum(np.hypot(np.diff(self.walk.x), np.diff(self.walk.y))))
-        turned = abs(np.radians(self.summary.heading_drift_deg))
-        return float(np.inf if turned == 0.0 else path_m / turned)
+    def trim(self) -> float:
+        """The trim of the command it walked (``WalkCommand.trim``)."""
+        return self.walk.command.trim
 
     @property
     def straight(self) -> bool:
-        """A straight walk without a fall: at most ``STRAIGHT_DRIFT_DEG`` of heading drift
-        over the walk, and a wide enough turning radius (a crawl turning a tight circle
-        may turn only a few degrees)."""
-        return bool(
-            abs(self.summary.heading_drift_deg) <= STRAIGHT_DRIFT_DEG
-            and self.turning_radius_m >= STRAIGHT_RADIUS_M
-            and self.summary.falls == 0
-        )
+        """A straight walk without a fall (``WalkSummary.straight``: a crawl turning a
+        tight circle may turn only a few degrees, and is not)."""
+        return self.summary.straight
 
     @property
     def steady_reward(self) -> float:
@@ -165,11 +167,12 @@ class Candidate:
         return {
             "name": self.name,
             "straight": self.straight,
+            "trim": self.trim,
             "steady_reward": self.steady_reward,
             "speed_m_s": summary.speed_m_s,
             "heading_drift_deg": summary.heading_drift_deg,
             # JSON has no infinity: a walk that never turned has no radius.
-            "turning_radius_m": None if np.isinf(r := self.turning_radius_m) else r,
+            "turning_radius_m": None if np.isinf(r := summary.turning_radius_m) else r,
             "falls": summary.falls,
             "cycle": [state_string(s) for s in summary.cycle],
             "states_imprinted": len(self.policy),
@@ -190,10 +193,40 @@ def _walk(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> Walk
 
 def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate], int]:
     """The chosen candidate, every candidate, and the transitions the planning simulated
-    (the search's included, also where this process had searched the robot already)."""
+    (the search's included, also where this process had searched the robot already).
+
+    Where none walks straight and the command does not turn, the command is trimmed
+    against the drift of the candidate that met the most reward, each of ``TRIMS`` in
+    turn, until every candidate of a trim turns the other way (a larger trim turns
+    them further).
+    """
+    candidates, simulated = _candidates(agent, config)
+    command = config.scenario.command
+    drift_deg = choose(candidates).summary.heading_drift_deg
+    if not any(c.straight for c in candidates) and not command.yaw and drift_deg:
+        for trim in TRIMS:
+            trimmed = command.trimmed(command.trim - float(np.copysign(trim, drift_deg)))
+            more, cost = _candidates(agent, _walking(config, trimmed))
+            candidates += more
+            simulated += cost
+            if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
+                break
+    return choose(candidates), candidates, simulated
+
+
+def _walking(config: TrainConfig, command: WalkCommand) -> TrainConfig:
+    """The run's configuration with another walking command."""
+    return dataclasses.replace(config, scenario=config.scenario.with_command(command))
+
+
+def _candidates(agent: QAgent, config: TrainConfig) -> tuple[list[Candidate], int]:
+    """The learned gait and the search's, walked on ``config``'s robot, and the
+    transitions that took; a trimmed command's names say its trim."""
     graph, searched = _search(config)
+    trim = config.scenario.command.trim
+    suffix = f", trim {trim:+.2f}" if trim else ""
     simulated = graph.edges
-    candidates = [Candidate("learned", _walk(agent, config, {}), {})]
+    candidates = [Candidate("learned" + suffix, _walk(agent, config, {}), {})]
     for weight, found in searched.items():
         if found is None:
             continue
@@ -201,28 +234,30 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
         # disagreed, again to measure it; the final cycle's length stands for every round's.
         simulated += found.rounds * 2 * SearchQuery().repeats * len(found.cycle.states)
         policy = toward_cycle(graph, found.cycle)
-        name = CANDIDATE_NAMES[weight]
+        name = CANDIDATE_NAMES[weight] + suffix
         candidates.append(Candidate(name, _walk(agent, config, policy), policy))
-    simulated += EVALUATION_TRANSITIONS * len(candidates)
-    return choose(candidates), candidates, simulated
+    return candidates, simulated + EVALUATION_TRANSITIONS * len(candidates)
 
 
 _searched: dict[str, tuple[TransitionGraph, dict[str, Found | None]]] = {}
-"""The last search this process ran, keyed by its run's configuration less the seed."""
+"""The last ``SEARCHES_KEPT`` searches this process ran, keyed by their run's
+configuration less the seed."""
 
 
 def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | None]]:
     """The run's robot searched: its transition graph and each weight's refined best.
 
     The search does not depend on the seed, and a sweep runs a robot's seeds
-    one after another, so each worker process searches a robot once.
+    one after another, so each worker process searches a robot (and each of
+    its trims) once.
     """
     key = dataclasses.replace(config, seed=0).to_toml()
     if key not in _searched:
         graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
         query = SearchQuery(config.space, config.reward, config.scenario)
         found = {weight: refined_best(graph, query, weight, config.sim) for weight in WEIGHTS}
-        _searched.clear()
+        while len(_searched) >= SEARCHES_KEPT:
+            del _searched[next(iter(_searched))]  # the oldest
         _searched[key] = (graph, found)
     return _searched[key]
 
@@ -238,9 +273,10 @@ def choose(candidates: list[Candidate]) -> Candidate:
 
 def plan_text(record: Mapping[str, Any]) -> str:
     """What the planner chose, in lines a person reads."""
+    trim = record.get("trim", 0.0)
     lines = [
         f"planner ({record['planning_transitions']:,} transitions simulated): "
-        f"kept {record['chosen']}"
+        f"kept {record['chosen']}" + (f", walking with trim {trim:+.2f}" if trim else "")
     ]
     for c in record["candidates"]:
         lines.append(
@@ -271,6 +307,7 @@ def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
             record = {
                 "planner": config.planner,
                 "chosen": chosen.name,
+                "trim": chosen.trim,
                 "learned_iterations": agent.iteration,
                 "planning_transitions": simulated,
                 "candidates": [c.record() for c in candidates],

@@ -264,10 +264,16 @@ class RunDir:
         return save_checkpoint(self.agent_path, arrays)
 
     def load_agent(self) -> tuple[QAgent, TrainConfig]:
-        """The trained agent and the configuration it was trained with."""
+        """The trained agent and the configuration its gait walks with: the one it was
+        trained with, its command trimmed where the planner chose a trim."""
         config = self.load_config()
         agent = make_agent(config)
-        agent.load_state(self.load_checkpoint(), str(self.agent_path))
+        arrays = self.load_checkpoint()
+        agent.load_state(arrays, str(self.agent_path))
+        trim = json.loads(str(arrays[PLAN_KEY])).get("trim", 0.0) if PLAN_KEY in arrays else 0.0
+        if trim:
+            command = config.scenario.command.trimmed(trim)
+            config = dataclasses.replace(config, scenario=config.scenario.with_command(command))
         return agent, config
 
     def planned(self) -> bool:

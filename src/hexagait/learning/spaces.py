@@ -7,7 +7,10 @@ acts in action selection and in the max of the update alike. Every state keeps
 at least one allowed action (no dead ends), wherever a fall may leave it.
 
 The rules that judge statics take the stability margins of the robot's
-footholds (its geometry and walking command); the others need nothing.
+footholds (its geometry and walking command); the others need nothing. A
+command's trim (``WalkCommand.trim``, a correction of a broken robot's drag)
+leaves the space as its untrimmed command's, so that a table learned without
+a trim stays one of the same space with it.
 """
 
 from __future__ import annotations
@@ -115,10 +118,12 @@ def action_mask(
     Where the rules leave a state without any action (the body on the floor:
     s0, or what a fall leaves, such as one foot down), the robot stands up on
     all six feet, without dragging one: those targets are allowed, so that
-    the learner can always get up (64 targets from s0).
+    the learner can always get up (64 targets from s0). A trim is left out.
     """
     if space not in SPACES:
         raise ValueError(f"unknown space {space!r}; one of {', '.join(SPACES)}")
+    if command.trim:
+        return action_mask(space, geometry, command.trimmed(0.0))
     margins = stability_margins(geometry, command)
     mask = np.ones((N_STATES, N_STATES), dtype=bool)
     for name in SPACES[space]:

@@ -12,6 +12,13 @@ the ground, ahead of neutral" and "behind it", but ahead now means along the
 leg's stroke vector, the body's translation plus its rotation about the
 centre at that foot (:func:`stroke_vectors`). Straight ahead, ``(1, 0, 0)``,
 gives the paper's footholds exactly.
+
+A command may carry a ``trim``: a turn added to the footholds and not to the
+goal, as a radio-controlled model's steering trim. A broken robot that drags
+to one side walks straight with strokes shaped to turn against the drag,
+while its progress, speed and heading drift are still measured against the
+command itself (``hexagait.analysis.planner`` picks a trim where no gait
+walks straight).
 """
 
 from __future__ import annotations
@@ -43,44 +50,58 @@ COMMAND_NAMES = tuple(_NAMED)
 
 @dataclass(frozen=True)
 class WalkCommand:
-    """A body twist direction: forward ``vx``, leftward ``vy``, counter-clockwise ``yaw``."""
+    """A body twist direction: forward ``vx``, leftward ``vy``, counter-clockwise ``yaw``;
+    ``trim`` turns the footholds only (the goal stays ``(vx, vy, yaw)``)."""
 
     vx: float = 1.0
     vy: float = 0.0
     yaw: float = 0.0
+    trim: float = 0.0
 
     def __post_init__(self) -> None:
         values = (self.vx, self.vy, self.yaw)
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"a walking command must be finite, got {values}")
+        if not all(math.isfinite(v) for v in (*values, self.trim)):
+            raise ValueError(f"a walking command must be finite, got {(*values, self.trim)}")
         if not any(values):
             raise ValueError("a walking command needs a direction: vx, vy and yaw are all 0")
+        if not -1.0 <= self.trim <= 1.0:
+            raise ValueError(f"a walking command's trim must be in [-1, 1], got {self.trim}")
 
     @classmethod
     def parse(cls, text: str) -> WalkCommand:
         """A command from a name (``forward``, ``turn-left``, ...), ``heading=DEG[,turn=T]``
-        or ``vx=..,vy=..,yaw=..`` (missing terms 0)."""
-        text = text.strip()
-        if text in _NAMED:
-            return cls(*_NAMED[text])
+        or ``vx=..,vy=..,yaw=..`` (missing terms 0), each with an optional ``,trim=T``."""
+        parts = [part.strip() for part in text.split(",") if part.strip()]
+        named = parts[0] if parts and parts[0] in _NAMED else None
         terms: dict[str, float] = {}
-        for item in filter(None, (part.strip() for part in text.split(","))):
+        for item in parts[1:] if named else parts:
             key, sep, value = item.partition("=")
             key = key.strip()
-            if not sep or key not in ("vx", "vy", "yaw", "heading", "turn"):
+            allowed = ("trim",) if named else ("vx", "vy", "yaw", "heading", "turn", "trim")
+            if not sep or key not in allowed:
                 raise ValueError(
-                    f"unknown walking command {text!r}: give a name ({', '.join(COMMAND_NAMES)}), "
-                    "heading=DEG[,turn=T] or vx=..,vy=..,yaw=.."
+                    f"unknown walking command {text.strip()!r}: give a name "
+                    f"({', '.join(COMMAND_NAMES)}), heading=DEG[,turn=T] or vx=..,vy=..,yaw=.., "
+                    "each with an optional ,trim=T"
                 )
             try:
                 terms[key] = float(value)
             except ValueError:
                 raise ValueError(f"walking command {key} must be a number, got {value!r}") from None
-        if "heading" in terms or "turn" in terms:
+        trim = terms.pop("trim", 0.0)
+        if named:
+            command = cls(*_NAMED[named])
+        elif "heading" in terms or "turn" in terms:
             if {"vx", "vy", "yaw"} & terms.keys():
                 raise ValueError("give a walking command as heading/turn or as vx/vy/yaw, not both")
-            return cls.from_heading(terms.get("heading", 0.0), terms.get("turn", 0.0))
-        return cls(terms.get("vx", 0.0), terms.get("vy", 0.0), terms.get("yaw", 0.0))
+            command = cls.from_heading(terms.get("heading", 0.0), terms.get("turn", 0.0))
+        else:
+            command = cls(terms.get("vx", 0.0), terms.get("vy", 0.0), terms.get("yaw", 0.0))
+        return command.trimmed(trim)
+
+    def trimmed(self, trim: float) -> WalkCommand:
+        """The same goal with footholds turned by ``trim`` (replacing any trim it had)."""
+        return WalkCommand(self.vx, self.vy, self.yaw, trim)
 
     @classmethod
     def from_heading(cls, heading_deg: float, turn: float = 0.0) -> WalkCommand:
@@ -96,9 +117,9 @@ class WalkCommand:
 
     @property
     def name(self) -> str | None:
-        """The command's library name, if it has one."""
+        """The command's library name, if it has one (an untrimmed command)."""
         for name, values in _NAMED.items():
-            if values == (self.vx, self.vy, self.yaw):
+            if values == (self.vx, self.vy, self.yaw) and not self.trim:
                 return name
         return None
 
@@ -113,12 +134,12 @@ class WalkCommand:
         return math.degrees(math.atan2(self.vy, self.vx)) if self.translates else 0.0
 
     def mirrored(self) -> WalkCommand:
-        """The left-right mirror image: sideways and turning reversed."""
-        return WalkCommand(self.vx, -self.vy, -self.yaw)
+        """The left-right mirror image: sideways and turning (the trim too) reversed."""
+        return WalkCommand(self.vx, -self.vy, -self.yaw, -self.trim)
 
     def reversed(self) -> WalkCommand:
         """The command walked backward: every stroke reversed."""
-        return WalkCommand(-self.vx, -self.vy, -self.yaw)
+        return WalkCommand(-self.vx, -self.vy, -self.yaw, -self.trim)
 
     def twist(self, geometry: HexapodGeometry) -> np.ndarray:
         """Unit twist ``(vx, vy, turn_radius * yaw)`` in metric units, shape (3,):
@@ -129,8 +150,13 @@ class WalkCommand:
     def __str__(self) -> str:
         if self.name:
             return self.name
-        vx, vy, yaw = (0.0 if abs(v) < 1e-12 else v + 0.0 for v in (self.vx, self.vy, self.yaw))
-        return f"vx={vx:.6g},vy={vy:.6g},yaw={yaw:.6g}"
+        vx, vy, yaw, trim = (
+            0.0 if abs(v) < 1e-12 else v + 0.0 for v in (self.vx, self.vy, self.yaw, self.trim)
+        )
+        goal = (
+            WalkCommand(self.vx, self.vy, self.yaw).name or f"vx={vx:.6g},vy={vy:.6g},yaw={yaw:.6g}"
+        )
+        return f"{goal},trim={trim:.6g}" if self.trim else goal
 
 
 FORWARD = WalkCommand()
@@ -206,10 +232,12 @@ def stroke_vectors(geometry: HexapodGeometry, command: WalkCommand = FORWARD) ->
 
     The ground moves under a stance foot against the body's twist: a foot at
     ``p`` sees the body move by ``v + yaw * z x p``. FRONT lies half a stroke
-    along this vector from the neutral point and BACK half a stroke against it.
+    along this vector from the neutral point and BACK half a stroke against it. The
+    command's trim adds to its yaw here, and only here.
     """
     feet = geometry.neutral_feet_m()[:, :2]
-    rate = command.yaw / turn_radius_m(geometry) if command.yaw else 0.0
+    yaw = command.yaw + command.trim
+    rate = yaw / turn_radius_m(geometry) if yaw else 0.0
     vectors = np.empty((len(feet), 2))
     vectors[:, 0] = command.vx - rate * feet[:, 1]
     vectors[:, 1] = command.vy + rate * feet[:, 0]
