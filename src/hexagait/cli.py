@@ -42,7 +42,8 @@ CommandOption = Annotated[
     str | None,
     opt(
         "Walking command: a name (forward, left, turn-left, arc-right, ...), "
-        "heading=DEG[,turn=T] or vx=..,vy=..,yaw=..",
+        "heading=DEG[,turn=T] or vx=..,vy=..,yaw=..; add ,trim=T to turn the footholds "
+        "only (a drag's correction)",
         "--command",
     ),
 ]
