@@ -136,14 +136,14 @@ def test_a_robot_is_searched_once_for_all_its_seeds(monkeypatch):
     assert searched == [("L2:missing",), ()]
 
 
-def test_where_nothing_walks_straight_the_planner_trims_against_the_drift(monkeypatch):
+def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkeypatch):
     from hexagait.analysis import planner
     from hexagait.learning.config import preset_config
     from hexagait.scenario import Scenario
 
     steps = np.arange(1, 121)
     # Untrimmed the robot turns 40 deg left; trimmed it walks (m a transition, deg):
-    walks = {0.0: (0.03, 40.0), -0.05: (0.02, 4.0), -0.1: (0.03, -1.0), -0.15: (0.03, -30.0)}
+    walks = {0.0: (0.03, 40.0), -0.06: (0.02, 4.0), -0.11: (0.03, -1.0), -0.17: (0.03, -30.0)}
     trims = []
 
     def walked(agent, config, policy):
@@ -157,16 +157,17 @@ def test_where_nothing_walks_straight_the_planner_trims_against_the_drift(monkey
     monkeypatch.setattr(planner, "_search", lambda config: (graph, {}))
     monkeypatch.setattr(planner, "_walk", walked)
     config = preset_config("default", scenario=Scenario.build(["L1:stuck:F"]))
-    chosen, candidates, _ = planner.plan(QAgent(np.ones((N_STATES, N_STATES), bool)), config)
-    # Against the drift, smallest first, past the first straight walk to a faster one,
-    # and no further than where everything turns the other way.
-    assert trims == [0.0, -0.05, -0.1]
-    assert chosen.name == "learned, trim -0.10" and chosen.trim == -0.1 and chosen.straight
+    agent = QAgent(np.ones((N_STATES, N_STATES), bool))
+    chosen, candidates, _ = planner.plan(agent, config)
+    # Around the cancelling trim (40 / 360), smallest first, past the first straight walk
+    # to a faster one, and no further than where everything turns the other way.
+    assert planner.trims(40.0, 120) == [-0.06, -0.11, -0.17]
+    assert trims == [0.0, -0.06, -0.11]
+    assert chosen.name == "learned, trim -0.11" and chosen.trim == -0.11 and chosen.straight
     assert [c.straight for c in candidates] == [False, True, True]
-    # A robot that walks straight untrimmed is not trimmed.
+    # A robot whose fastest walk is straight is not trimmed; nor one turning too little.
+    walks[0.0] = (0.03, 4.0)
     trims.clear()
-    straight = dataclasses.replace(
-        config, scenario=config.scenario.with_command(config.scenario.command.trimmed(-0.1))
-    )
-    assert planner.plan(QAgent(np.ones((N_STATES, N_STATES), bool)), straight)[0].trim == -0.1
-    assert trims == [-0.1]
+    assert planner.plan(agent, config)[0].trim == 0.0 and trims == [0.0]
+    assert planner.trims(-10.0, 120) == [0.01, 0.03, 0.04]
+    assert planner.trims(0.5, 120) == [] and planner.trims(-400.0, 60) == [1.0]

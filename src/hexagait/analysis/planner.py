@@ -31,12 +31,13 @@ consumer of a run (evaluate, render, export) walks it. What the search
 simulated is added to the run's iteration count, and ``plan.json`` records
 every candidate.
 
-Where no candidate walks straight (a leg stuck in stance drags the body round
-by 30 to 40 deg in 120 transitions, and no cycle of the space holds the
-heading), the planner trims the walking command against the drift
-(``WalkCommand.trim``: the footholds turn, the goal stays straight ahead),
-smallest trim first from ``TRIMS``, and searches and walks each trimmed robot
-in turn until all its candidates turn the other way. The kept candidate's
+Where the fastest walk does not hold its heading (a leg stuck in stance drags
+the body round by 30 to 40 deg in 120 transitions, and no cycle of the space
+holds the heading), the planner trims the walking command against that
+walk's drift (``WalkCommand.trim``: the footholds turn, the goal stays
+straight ahead), a few trims around the one that should cancel it, smallest
+first, and searches and walks each trimmed robot in turn until all its
+candidates turn the other way. The kept candidate's
 trim goes into the plan, and ``RunDir.load_agent`` walks the run with it.
 """
 
@@ -71,7 +72,7 @@ from hexagait.robot.command import WalkCommand
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import STRAIGHT_OVER_TRANSITIONS, Walk, WalkSummary, summarize, walk_policy
 
-__all__ = ["PLANNERS", "TRIMS", "choose", "plan", "plan_run", "plan_text", "toward_cycle"]
+__all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle", "trims"]
 
 EVALUATION_TRANSITIONS = STRAIGHT_OVER_TRANSITIONS
 """Walked from s0 by every candidate: the evaluation's length."""
@@ -84,11 +85,16 @@ CANDIDATE_NAMES = {
 WAY_TURN_COST = 1e-3
 """Cost of a degree of turn on the way onto a cycle, against 1 for each transition: the
 least turning of the shortest ways (a way turns far less than 1000 deg)."""
-TRIMS = (0.05, 0.1, 0.15, 0.2)
-"""Trims tried against the drift, smallest first, where no candidate walks straight (a
-trim of 0.1 about cancels L1 stuck in front's 0.3 deg a transition)."""
-SEARCHES_KEPT = 1 + len(TRIMS)
-"""Searches a process keeps: a robot's, untrimmed and at every trim."""
+DRIFT_DEG_PER_TRIM = 360.0
+"""Heading drift over ``EVALUATION_TRANSITIONS`` that a trim of 1 takes off, about: with
+L1 stuck in front the learned gait drifts +37.3, +19.1 and +4.5 deg at trims 0, -0.05
+and -0.1 (docs/results.md)."""
+TRIM_SHARES = (0.5, 1.0, 1.5)
+"""Shares of the cancelling trim the planner tries, smallest first."""
+TRIM_STEP = 0.01
+"""Trims are multiples of this."""
+SEARCHES_KEPT = 16
+"""Searches a process keeps: a robot's, untrimmed and at the trims its seeds tried."""
 
 
 def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
@@ -195,23 +201,41 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     """The chosen candidate, every candidate, and the transitions the planning simulated
     (the search's included, also where this process had searched the robot already).
 
-    Where none walks straight and the command does not turn, the command is trimmed
-    against the drift of the candidate that met the most reward, each of ``TRIMS`` in
-    turn, until every candidate of a trim turns the other way (a larger trim turns
-    them further).
+    Where the fastest candidate without a fall does not walk straight and the
+    command does not turn, the command is trimmed against that candidate's drift
+    (``trims``) and every trimmed robot's candidates join, until all of a trim's
+    candidates turn the other way (a larger trim turns them further).
     """
     candidates, simulated = _candidates(agent, config)
     command = config.scenario.command
-    drift_deg = choose(candidates).summary.heading_drift_deg
-    if not any(c.straight for c in candidates) and not command.yaw and drift_deg:
-        for trim in TRIMS:
-            trimmed = command.trimmed(command.trim - float(np.copysign(trim, drift_deg)))
-            more, cost = _candidates(agent, _walking(config, trimmed))
-            candidates += more
-            simulated += cost
-            if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
-                break
+    upright = [c for c in candidates if c.summary.falls == 0]
+    fastest = max(upright, key=lambda c: c.summary.speed_m_s, default=None)
+    if fastest is None or fastest.straight or command.yaw:
+        return choose(candidates), candidates, simulated
+    drift_deg = fastest.summary.heading_drift_deg
+    for trim in trims(drift_deg, fastest.summary.transitions):
+        more, cost = _candidates(agent, _walking(config, command.trimmed(command.trim + trim)))
+        candidates += more
+        simulated += cost
+        if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
+            break
     return choose(candidates), candidates, simulated
+
+
+def trims(drift_deg: float, transitions: int) -> list[float]:
+    """The trims to try against a walk's heading drift, smallest first: each of
+    ``TRIM_SHARES`` of the trim that cancels it at ``DRIFT_DEG_PER_TRIM``, on
+    multiples of ``TRIM_STEP`` (a few footholds tables), none twice and none 0."""
+    per_evaluation = drift_deg * EVALUATION_TRANSITIONS / max(transitions, 1)
+    cancelling = -per_evaluation / DRIFT_DEG_PER_TRIM
+    found: list[float] = []
+    for share in TRIM_SHARES:
+        # Rounded to 10 places: the nearest float to a multiple of the step, as written.
+        trim = round(TRIM_STEP * round(share * cancelling / TRIM_STEP), 10)
+        trim = float(np.clip(trim, -1.0, 1.0)) + 0.0
+        if trim and trim not in found:
+            found.append(trim)
+    return found
 
 
 def _walking(config: TrainConfig, command: WalkCommand) -> TrainConfig:
