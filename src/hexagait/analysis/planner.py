@@ -214,7 +214,8 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
         return choose(candidates), candidates, simulated
     drift_deg = fastest.summary.heading_drift_deg
     for trim in trims(drift_deg, fastest.summary.transitions):
-        more, cost = _candidates(agent, _walking(config, command.trimmed(command.trim + trim)))
+        total = float(np.clip(command.trim + trim, -1.0, 1.0))  # a user's trim, and more
+        more, cost = _candidates(agent, _walking(config, command.trimmed(total)))
         candidates += more
         simulated += cost
         if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
