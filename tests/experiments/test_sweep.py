@@ -1,7 +1,7 @@
 import matplotlib.image
 import pytest
 
-from hexagait.experiments.sweep import SweepSpec, _attempt, run_sweep
+from hexagait.experiments.sweep import SweepSpec, _attempt, robot_batches, run_sweep
 
 SMALL = {
     "robots": 8,
@@ -39,6 +39,15 @@ def test_local_sweep_runs_every_task(local_sweep):
     assert ran == 4 and [r["status"] for r in rows] == ["done"] * 4
     assert (out / "sweep.csv").read_text().count("\n") == 5
     assert not (out / "sweep.png").exists()  # the library returns rows; the CLI draws
+
+
+def test_a_robots_seeds_share_a_worker_where_there_are_robots_enough():
+    spec = SweepSpec(seeds=[0, 1, 2], faults=[[], ["L2:missing"]], overrides=SMALL)
+    pending = [(name, config.to_toml()) for name, config in spec.tasks()]
+    batches = robot_batches(pending, workers=2)
+    assert [[name[-5:] for name, _ in b] for b in batches] == [["seed0", "seed1", "seed2"]] * 2
+    assert ["L2-missing" in name for name, _ in batches[1]] == [True] * 3
+    assert robot_batches(pending, workers=3) == [[item] for item in pending]
 
 
 def test_the_sweep_figure_groups_rows_by_configuration(local_sweep, tmp_path):

@@ -273,10 +273,12 @@ def run_sweep(
     if pending:
         if backend == "local":
             count = workers or max(1, (os.cpu_count() or 1) // 2)
+            batches = robot_batches(pending, count)
             with ProcessPoolExecutor(max_workers=count, mp_context=get_context("spawn")) as pool:
-                futures = [pool.submit(_attempt, task, n, t, str(out)) for n, t in pending]
-                for (name, _), future in zip(pending, futures, strict=True):
-                    rows[name] = future.result()
+                futures = [pool.submit(_attempt_each, task, b, str(out)) for b in batches]
+                for batch, future in zip(batches, futures, strict=True):
+                    for (name, _), row in zip(batch, future.result(), strict=True):
+                        rows[name] = row
         else:
             for (name, _), row in zip(
                 pending, _run_on_ray(task, pending, str(out), address), strict=True
@@ -285,6 +287,30 @@ def run_sweep(
     ordered = [_with_configuration(rows[name], config) for name, config in tasks]
     write_rows(out / SWEEP_FILE, ordered)
     return ordered, len(pending)
+
+
+def robot_batches(pending: list[tuple[str, str]], workers: int) -> list[list[tuple[str, str]]]:
+    """The tasks in batches a worker runs one after another: a robot's seeds together
+    where there are at least ``workers`` robots, else one task a batch.
+
+    A planned run's search does not depend on the seed, and a worker keeps it
+    (``hexagait.analysis.planner``), so a robot's seeds on one worker search
+    it once instead of once a worker.
+    """
+    robots: dict[str, list[tuple[str, str]]] = {}
+    for name, toml in pending:
+        key = dataclasses.replace(TrainConfig.loads(toml, source=name), seed=0).to_toml()
+        robots.setdefault(key, []).append((name, toml))
+    if len(robots) < workers:
+        return [[item] for item in pending]
+    return list(robots.values())
+
+
+def _attempt_each(
+    run_one: Callable[..., dict], batch: list[tuple[str, str]], sweep_dir: str
+) -> list[dict[str, object]]:
+    """A batch's tasks, one after another in this worker."""
+    return [_attempt(run_one, name, toml, sweep_dir) for name, toml in batch]
 
 
 def _run_on_ray(
