@@ -348,9 +348,13 @@ class Scenario:
         Only then, and with a command that is its own mirror image (no sideways
         or turning part), does a transition's left-right mirror image happen as well.
         """
-        mirrored = {(_mirror_leg(f.leg), f.kind, f.fraction, f.state) for f in self.faults}
-        same_faults = mirrored == {(f.leg, f.kind, f.fraction, f.state) for f in self.faults}
-        return same_faults and self.command.mirrored() == self.command
+        return self.mirrored() == self
+
+    def mirrored(self) -> Scenario:
+        """The left-right mirror image of the robot and its command: each fault on its
+        partner leg (the ground as it is)."""
+        faults = tuple(dataclasses.replace(f, leg=_mirror_leg(f.leg)) for f in self.faults)
+        return dataclasses.replace(self, faults=faults, command=self.command.mirrored())
 
     @property
     def total_mass_kg(self) -> float:

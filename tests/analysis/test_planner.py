@@ -171,3 +171,45 @@ def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkey
     assert planner.plan(agent, config)[0].trim == 0.0 and trims == [0.0]
     assert planner.trims(-10.0, 120) == [0.01, 0.03, 0.04]
     assert planner.trims(0.5, 120) == [] and planner.trims(-400.0, 60) == [1.0]
+
+
+def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypatch):
+    from hexagait.analysis import planner
+    from hexagait.analysis.optimum import Found
+    from hexagait.learning.agent import mirror_states
+    from hexagait.learning.config import preset_config
+    from hexagait.scenario import Scenario
+    from hexagait.states import parse_state
+
+    a, b = parse_state("FBLBFB"), parse_state("BFBFBL")
+    searched = []
+
+    def search(config):
+        searched.append(config.scenario.fault_strings)
+        found = Found(_cycle((a, b), (b, a)), None, 1, True)
+        return _graph([(a, b, b, True), (b, a, a, True)]), {"reward": found}
+
+    imprinted = []
+
+    def walked(agent, config, policy):
+        imprinted.append(dict(policy))
+        steps = np.arange(1, 121)
+        return _walk(0.03 * steps, 0.0 * steps, 0.0 * steps, reward=0.1)
+
+    monkeypatch.setattr(planner, "_search", search)
+    monkeypatch.setattr(planner, "_walk", walked)
+    config = preset_config("default", scenario=Scenario.build(["L1:stuck:L"]))
+    agent = QAgent(np.ones((N_STATES, N_STATES), bool))
+    _, candidates, _ = planner.plan(agent, config)
+    assert searched == [("L1:stuck:L",), ("R1:stuck:L",)]
+    assert [c.name for c in candidates] == [
+        "learned",
+        "search, most reward",
+        "search, most reward, mirrored",
+    ]
+    m = mirror_states()
+    assert imprinted[2] == {int(m[a]): int(m[b]), int(m[b]): int(m[a])}
+    # A robot that is its own mirror image is searched once.
+    searched.clear()
+    planner.plan(agent, preset_config("default"))
+    assert searched == [()]

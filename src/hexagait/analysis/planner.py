@@ -10,12 +10,14 @@ and then re-measures its cycle as the walk meets it
 (``hexagait.analysis.optimum.refined_best``).
 
 With ``TrainConfig.planner == "search"`` a finished run therefore also
-searches its own space, reward and robot, and takes a candidate gait from
-each of the search's weights (most rewarded, fastest, fastest straight): its
-cycle, and from every state the graph leads to it, the first transition of a
-least turning shortest way there (Dijkstra over the reversed graph). Each candidate,
-and the learned greedy policy as it is, walks ``EVALUATION_TRANSITIONS`` from
-s0 on the dynamic model; the learner keeps
+searches its own space, reward and robot (and, for a robot that is not its
+own mirror image, the mirror image, whose cycles it mirrors), and takes a
+candidate gait from each of the search's weights (most rewarded, fastest,
+fastest straight): its cycle, and from every state the graph leads to it,
+the first transition of a least turning shortest way there (Dijkstra over
+the reversed graph). Each candidate, and the learned greedy policy as it
+is, walks ``EVALUATION_TRANSITIONS`` from s0 on the dynamic model; the
+learner keeps
 
 1. among the straight walks (``WalkSummary.straight``: no fall, at most 5 deg
    of heading drift in 120 transitions and a turning radius of 5 m or more: the
@@ -65,7 +67,7 @@ from hexagait.analysis.optimum import (
     transition_graph,
 )
 from hexagait.env import HexapodGaitEnv
-from hexagait.learning.agent import QAgent, greedy_policy, make_agent
+from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import PLANNERS, TrainConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.robot.command import WalkCommand
@@ -201,12 +203,18 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     """The chosen candidate, every candidate, and the transitions the planning simulated
     (the search's included, also where this process had searched the robot already).
 
-    Where the fastest candidate without a fall does not walk straight and the
+    A robot that is not its own mirror image also weighs its mirror image's
+    search, mirrored. Where the fastest candidate without a fall does not walk
+    straight and the
     command does not turn, the command is trimmed against that candidate's drift
     (``trims``) and every trimmed robot's candidates join, until all of a trim's
     candidates turn the other way (a larger trim turns them further).
     """
     candidates, simulated = _candidates(agent, config)
+    if not config.scenario.left_right_symmetric:
+        mirrored, cost = _candidates(agent, config, mirrored=True)
+        candidates += mirrored
+        simulated += cost
     command = config.scenario.command
     upright = [c for c in candidates if c.summary.falls == 0]
     fastest = max(upright, key=lambda c: c.summary.speed_m_s, default=None)
@@ -244,21 +252,36 @@ def _walking(config: TrainConfig, command: WalkCommand) -> TrainConfig:
     return dataclasses.replace(config, scenario=config.scenario.with_command(command))
 
 
-def _candidates(agent: QAgent, config: TrainConfig) -> tuple[list[Candidate], int]:
+def _candidates(
+    agent: QAgent, config: TrainConfig, mirrored: bool = False
+) -> tuple[list[Candidate], int]:
     """The learned gait and the search's, walked on ``config``'s robot, and the
-    transitions that took; a trimmed command's names say its trim."""
-    graph, searched = _search(config)
+    transitions that took; a trimmed command's names say its trim.
+
+    ``mirrored``: the search's cycles of the robot's mirror image instead, mirrored
+    onto it (no learned gait). A robot and its mirror image are searched apart
+    because their outcomes differ in the last bits, and with them Karp's ties and
+    the refinement's path: with L1 stuck lifted the most rewarded cycle walks
+    0.372 of the tripod at -10.1 deg, with R1 stuck lifted 0.391 at +0.3.
+    """
+    scenario = config.scenario.mirrored() if mirrored else config.scenario
+    graph, searched = _search(dataclasses.replace(config, scenario=scenario))
+    image = mirror_states() if mirrored else np.arange(N_STATES)
     trim = config.scenario.command.trim
-    suffix = f", trim {trim:+.2f}" if trim else ""
+    suffix = (", mirrored" if mirrored else "") + (f", trim {trim:+.2f}" if trim else "")
     simulated = graph.edges
-    candidates = [Candidate("learned" + suffix, _walk(agent, config, {}), {})]
+    candidates = [] if mirrored else [Candidate("learned" + suffix, _walk(agent, config, {}), {})]
     for weight, found in searched.items():
         if found is None:
             continue
         # An estimate: each search round walked its cycle `repeats` times and, where it
         # disagreed, again to measure it; the final cycle's length stands for every round's.
         simulated += found.rounds * 2 * SearchQuery().repeats * len(found.cycle.states)
-        policy = toward_cycle(graph, found.cycle)
+        cycle = zip(image[list(found.cycle.states)], image[list(found.cycle.actions)], strict=True)
+        if not all(agent.mask[s, a] for s, a in cycle):
+            continue  # the mirrored cycle leaves the learner's space
+        way = toward_cycle(graph, found.cycle).items()
+        policy = {int(image[s]): int(image[a]) for s, a in way if agent.mask[image[s], image[a]]}
         name = CANDIDATE_NAMES[weight] + suffix
         candidates.append(Candidate(name, _walk(agent, config, policy), policy))
     return candidates, simulated + EVALUATION_TRANSITIONS * len(candidates)
