@@ -56,9 +56,12 @@ def robot_rows(sweep_dir: Path) -> dict[str, list[tuple[dict, dict]]]:
 
 
 def _short(name: str) -> str:
-    """A candidate's short name, a trimmed one's trim kept (``search straight, trim -0.10``)."""
-    base, sep, trim = name.partition(", trim ")
-    return SHORT.get(base, base) + (f", trim {trim}" if sep else "")
+    """A candidate's short name, what it says of a mirror image or a trim kept
+    (``search straight, mirrored, trim -0.10``)."""
+    for base, short in SHORT.items():
+        if name.startswith(base):
+            return short + name[len(base) :]
+    return name
 
 
 def _range(values: list[float], fmt: str) -> str:
