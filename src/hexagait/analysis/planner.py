@@ -39,8 +39,8 @@ holds the heading), the planner trims the walking command against that
 walk's drift (``WalkCommand.trim``: the footholds turn, the goal stays
 straight ahead), a few trims around the one that should cancel it, smallest
 first, and searches and walks each trimmed robot in turn until all its
-candidates turn the other way. The kept candidate's
-trim goes into the plan, and ``RunDir.load_agent`` walks the run with it.
+candidates turn the other way. The kept candidate's trim goes into the plan,
+and ``RunDir.load_agent`` walks the run with it.
 """
 
 from __future__ import annotations
@@ -205,10 +205,10 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
 
     A robot that is not its own mirror image also weighs its mirror image's
     search, mirrored. Where the fastest candidate without a fall does not walk
-    straight and the
-    command does not turn, the command is trimmed against that candidate's drift
-    (``trims``) and every trimmed robot's candidates join, until all of a trim's
-    candidates turn the other way (a larger trim turns them further).
+    straight and the command does not turn, the command is trimmed against that
+    candidate's drift (``trims``) and every trimmed robot's candidates join,
+    until all of a trim's candidates turn the other way (a larger trim turns
+    them further).
     """
     candidates, simulated = _candidates(agent, config)
     if not config.scenario.left_right_symmetric:

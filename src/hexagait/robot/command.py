@@ -17,8 +17,8 @@ A command may carry a ``trim``: a turn added to the footholds and not to the
 goal, as a radio-controlled model's steering trim. A broken robot that drags
 to one side walks straight with strokes shaped to turn against the drag,
 while its progress, speed and heading drift are still measured against the
-command itself (``hexagait.analysis.planner`` picks a trim where no gait
-walks straight).
+command itself (``hexagait.analysis.planner`` picks a trim where its fastest
+gait turns).
 """
 
 from __future__ import annotations
