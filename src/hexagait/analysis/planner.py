@@ -70,7 +70,6 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import PLANNERS, TrainConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
-from hexagait.robot.command import WalkCommand
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import STRAIGHT_OVER_TRANSITIONS, Walk, WalkSummary, summarize, walk_policy
 
@@ -223,7 +222,8 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     drift_deg = fastest.summary.heading_drift_deg
     for trim in trims(drift_deg, fastest.summary.transitions):
         total = float(np.clip(command.trim + trim, -1.0, 1.0))  # a user's trim, and more
-        more, cost = _candidates(agent, _walking(config, command.trimmed(total)))
+        trimmed = config.with_scenario(config.scenario.with_command(command.trimmed(total)))
+        more, cost = _candidates(agent, trimmed)
         candidates += more
         simulated += cost
         if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
@@ -247,11 +247,6 @@ def trims(drift_deg: float, transitions: int) -> list[float]:
     return found
 
 
-def _walking(config: TrainConfig, command: WalkCommand) -> TrainConfig:
-    """The run's configuration with another walking command."""
-    return dataclasses.replace(config, scenario=config.scenario.with_command(command))
-
-
 def _candidates(
     agent: QAgent, config: TrainConfig, mirrored: bool = False
 ) -> tuple[list[Candidate], int]:
@@ -265,7 +260,7 @@ def _candidates(
     0.372 of the tripod at -10.1 deg, with R1 stuck lifted 0.391 at +0.3.
     """
     scenario = config.scenario.mirrored() if mirrored else config.scenario
-    graph, searched = _search(dataclasses.replace(config, scenario=scenario))
+    graph, searched = _search(config.with_scenario(scenario))
     image = mirror_states() if mirrored else np.arange(N_STATES)
     trim = config.scenario.command.trim
     suffix = (", mirrored" if mirrored else "") + (f", trim {trim:+.2f}" if trim else "")

@@ -197,6 +197,10 @@ class TrainConfig:
         if not isinstance(self.scenario, Scenario):
             raise ValueError("scenario must be a hexagait.scenario.Scenario")
 
+    def with_scenario(self, scenario: Scenario) -> TrainConfig:
+        """The same training of another robot or world."""
+        return dataclasses.replace(self, scenario=scenario)
+
     def to_toml(self) -> str:
         """The configuration as TOML: training, the simulator and the scenario in their tables."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}

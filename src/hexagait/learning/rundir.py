@@ -273,7 +273,7 @@ class RunDir:
         trim = json.loads(str(arrays[PLAN_KEY])).get("trim", 0.0) if PLAN_KEY in arrays else 0.0
         if trim:
             command = config.scenario.command.trimmed(trim)
-            config = dataclasses.replace(config, scenario=config.scenario.with_command(command))
+            config = config.with_scenario(config.scenario.with_command(command))
         return agent, config
 
     def planned(self) -> bool:

@@ -348,7 +348,7 @@ def from_scratch(
         stop_on_convergence=False,
     )
     damaged = config.scenario.with_physics(unknown_physics(seed))
-    config = dataclasses.replace(config, scenario=damaged)
+    config = config.with_scenario(damaged)
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer.create(config, Path(tmp) / "scratch")
         trainer.run()
