@@ -213,3 +213,48 @@ def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypa
     searched.clear()
     planner.plan(agent, preset_config("default"))
     assert searched == [()]
+
+
+def test_a_turning_candidate_faster_than_every_straight_one_is_steered_by_secant(monkeypatch):
+    from hexagait.analysis import planner
+    from hexagait.learning.config import preset_config
+    from hexagait.scenario import Scenario
+
+    steps = np.arange(1, 121)
+    # The policy turns -20 deg at trim 0 and 800 deg more per unit of trim (steeper than
+    # the planner's 360), a little slower the more it is trimmed.
+    walked = []
+
+    def walk_at(trim, step_m=None, drift_deg=None):
+        step_m = 0.03 - 0.05 * abs(trim) if step_m is None else step_m
+        drift_deg = -20.0 + 800.0 * trim if drift_deg is None else drift_deg
+        return _walk(step_m * steps, 0.0 * steps, drift_deg * steps / 120, reward=0.1)
+
+    def walk(agent, config, policy):
+        trim = config.scenario.command.trim
+        walked.append((trim, dict(policy)))
+        return dataclasses.replace(walk_at(trim), command=config.scenario.command)
+
+    monkeypatch.setattr(planner, "_walk", walk)
+    config = preset_config("default", scenario=Scenario.build(["L3:stuck:L"]))
+    agent = QAgent(np.ones((N_STATES, N_STATES), bool))
+    turning = Candidate("search, most reward", walk_at(0.0), {1: 2})
+    straight = Candidate("search, fastest straight", walk_at(0.0, 0.02, 1.0), {3: 4})
+    slower = Candidate("learned", walk_at(0.0, 0.015, 30.0), {})
+    steered = planner._steered(agent, config, [slower, straight, turning])
+    # 20 / 360 = 0.06 on the step turns it +28 deg; the secant's root of (0, -20) and
+    # (0.06, +28) is 0.025, on the step 0.02, where it walks straight (-4 deg).
+    assert walked == [(0.06, {1: 2}), (0.02, {1: 2})]
+    assert [c.name for c in steered] == [
+        "search, most reward, trim +0.06",
+        "search, most reward, trim +0.02",
+    ]
+    assert steered[-1].straight and steered[-1].policy == {1: 2}
+    assert steered[-1].summary.speed_m_s > straight.summary.speed_m_s
+    assert planner.choose([slower, straight, turning, *steered]) is steered[-1]
+    # Nothing is steered where the straight walk is the fastest, nor a walk that fell.
+    walked.clear()
+    assert planner._steered(agent, config, [straight, slower]) == []
+    fell = dataclasses.replace(walk_at(0.0), fallen=np.ones(120, dtype=bool))
+    assert planner._steered(agent, config, [straight, Candidate("x", fell, {})]) == []
+    assert walked == []

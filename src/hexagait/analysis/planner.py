@@ -39,8 +39,12 @@ holds the heading), the planner trims the walking command against that
 walk's drift (``WalkCommand.trim``: the footholds turn, the goal stays
 straight ahead), a few trims around the one that should cancel it, smallest
 first, and searches and walks each trimmed robot in turn until all its
-candidates turn the other way. The kept candidate's trim goes into the plan,
-and ``RunDir.load_agent`` walks the run with it.
+candidates turn the other way. Then every candidate that still turns and
+walks faster than every straight one is walked again with its own policy at
+a few more trims, each the secant's root of its drift against trim (walks
+only: a robot's drift against trim is steep and its own, and the ladder's
+trims are coarse). The kept candidate's trim goes into the plan, and
+``RunDir.load_agent`` walks the run with it.
 """
 
 from __future__ import annotations
@@ -94,6 +98,8 @@ TRIM_SHARES = (0.5, 1.0, 1.5)
 """Shares of the cancelling trim the planner tries, smallest first."""
 TRIM_STEP = 0.01
 """Trims are multiples of this."""
+SECANT_WALKS = 3
+"""Walks of a turning candidate's own policy at other trims (``_steered``)."""
 SEARCHES_KEPT = 16
 """Searches a process keeps: a robot's, untrimmed and at the trims its seeds tried."""
 
@@ -140,12 +146,20 @@ def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
 
 @dataclass(frozen=True)
 class Candidate:
-    """A gait the planner weighs: its name, its walk from s0, and what it imprints."""
+    """A gait the planner weighs: where it comes from, its walk from s0, and what it
+    imprints."""
 
-    name: str
+    gait: str
+    """Where the policy comes from: ``"learned"`` or a search weight's name, with
+    ``", mirrored"`` for the mirror image's search."""
     walk: Walk
     policy: Mapping[int, int]
     """State -> action imprinted into the table (empty: the learned values as they are)."""
+
+    @property
+    def name(self) -> str:
+        """The gait and the trim it walked with, as ``plan.json`` names it."""
+        return self.gait + (f", trim {self.trim:+.2f}" if self.trim else "")
 
     @cached_property
     def summary(self) -> WalkSummary:
@@ -207,7 +221,8 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     straight and the command does not turn, the command is trimmed against that
     candidate's drift (``trims``) and every trimmed robot's candidates join,
     until all of a trim's candidates turn the other way (a larger trim turns
-    them further).
+    them further); then the turning candidates faster than every straight one
+    are steered (``_steered``).
     """
     candidates, simulated = _candidates(agent, config)
     if not config.scenario.left_right_symmetric:
@@ -228,6 +243,9 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
         simulated += cost
         if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
             break
+    steered = _steered(agent, config, candidates)
+    candidates += steered
+    simulated += EVALUATION_TRANSITIONS * len(steered)
     return choose(candidates), candidates, simulated
 
 
@@ -239,12 +257,69 @@ def trims(drift_deg: float, transitions: int) -> list[float]:
     cancelling = -per_evaluation / DRIFT_DEG_PER_TRIM
     found: list[float] = []
     for share in TRIM_SHARES:
-        # Rounded to 10 places: the nearest float to a multiple of the step, as written.
-        trim = round(TRIM_STEP * round(share * cancelling / TRIM_STEP), 10)
-        trim = float(np.clip(trim, -1.0, 1.0)) + 0.0
+        trim = _on_step(share * cancelling)
         if trim and trim not in found:
             found.append(trim)
     return found
+
+
+def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) -> list[Candidate]:
+    """Each upright candidate that turns and walks faster than every straight one,
+    walked again with its own policy at up to ``SECANT_WALKS`` other trims, each the
+    secant's root of its drift against trim so far (the first at the slope
+    ``DRIFT_DEG_PER_TRIM``), until it walks straight, falls or is no faster.
+
+    Walks only, no search: the ladder's trims are few and coarse, and a robot's
+    drift against trim is steep and its own (with L3 stuck lifted the most
+    rewarded cycle turns -2.5 deg at trim 0 and +19.2 deg at +0.10).
+    """
+    command = config.scenario.command
+
+    def fastest_straight() -> float:
+        return max((c.summary.speed_m_s for c in candidates + steered if c.straight), default=0.0)
+
+    steered: list[Candidate] = []
+    seen: set[tuple[str, tuple[tuple[int, int], ...]]] = set()
+    for candidate in sorted(candidates, key=lambda c: -c.summary.speed_m_s):
+        key = (candidate.gait, tuple(sorted(candidate.policy.items())))
+        if key in seen:
+            continue
+        seen.add(key)
+        tried = [candidate]
+        while len(tried) <= SECANT_WALKS:
+            last = tried[-1]
+            if last.straight or last.summary.falls:
+                break
+            if last.summary.speed_m_s <= fastest_straight():
+                break
+            trim = _secant([(c.trim, c.summary.heading_drift_deg) for c in tried[-2:]])
+            if trim is None or any(trim == c.trim for c in tried):
+                break
+            trimmed = config.with_scenario(config.scenario.with_command(command.trimmed(trim)))
+            walk = _walk(agent, trimmed, candidate.policy)
+            tried.append(Candidate(candidate.gait, walk, candidate.policy))
+            steered.append(tried[-1])
+    return steered
+
+
+def _secant(points: list[tuple[float, float]]) -> float | None:
+    """The trim where the drift should vanish, from the last one or two (trim, drift
+    per evaluation) points, on ``TRIM_STEP``; None where two drifts are equal."""
+    (trim, drift_deg), *rest = points[::-1]
+    if rest:
+        (other, other_drift_deg), *_ = rest
+        if drift_deg == other_drift_deg:
+            return None
+        root = trim - drift_deg * (trim - other) / (drift_deg - other_drift_deg)
+    else:
+        root = trim - drift_deg / DRIFT_DEG_PER_TRIM
+    return _on_step(root)
+
+
+def _on_step(trim: float) -> float:
+    """``trim`` on the nearest multiple of ``TRIM_STEP`` in [-1, 1] (the float as
+    written: rounded to 10 places; no -0.0)."""
+    return float(np.clip(round(TRIM_STEP * round(trim / TRIM_STEP), 10), -1.0, 1.0)) + 0.0
 
 
 def _candidates(
@@ -262,10 +337,9 @@ def _candidates(
     scenario = config.scenario.mirrored() if mirrored else config.scenario
     graph, searched = _search(config.with_scenario(scenario))
     image = mirror_states() if mirrored else np.arange(N_STATES)
-    trim = config.scenario.command.trim
-    suffix = (", mirrored" if mirrored else "") + (f", trim {trim:+.2f}" if trim else "")
+    suffix = ", mirrored" if mirrored else ""
     simulated = graph.edges
-    candidates = [] if mirrored else [Candidate("learned" + suffix, _walk(agent, config, {}), {})]
+    candidates = [] if mirrored else [Candidate("learned", _walk(agent, config, {}), {})]
     for weight, found in searched.items():
         if found is None:
             continue
