@@ -48,6 +48,15 @@ def test_a_robots_seeds_share_a_worker_where_there_are_robots_enough():
     assert [[name[-5:] for name, _ in b] for b in batches] == [["seed0", "seed1", "seed2"]] * 2
     assert ["L2-missing" in name for name, _ in batches[1]] == [True] * 3
     assert robot_batches(pending, workers=3) == [[item] for item in pending]
+    # A robot and its mirror image share one: the planner searches each for both.
+    spec = SweepSpec(seeds=[0, 1], faults=[["L1:stuck:F"], ["L2:missing"], ["R1:stuck:F"]])
+    pending = [(name, config.to_toml()) for name, config in spec.tasks()]
+    batches = robot_batches(pending, workers=2)
+    assert [[name.split("-")[-2] for name, _ in b] for b in batches] == [
+        ["F", "F", "F", "F"],
+        ["missing", "missing"],
+    ]
+    assert ["R1" in name for name, _ in batches[0]] == [False, False, True, True]
 
 
 def test_the_sweep_figure_groups_rows_by_configuration(local_sweep, tmp_path):

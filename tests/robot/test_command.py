@@ -1,3 +1,6 @@
+import dataclasses
+import math
+
 import numpy as np
 import pytest
 
@@ -67,6 +70,8 @@ def test_commands_parse_and_refuse_in_one_sentence():
     assert WalkCommand.parse("turn-right").name == "turn-right"
     assert WalkCommand.parse("heading=0,turn=1") == WalkCommand(0.0, 0.0, 1.0)
     assert FORWARD.mirrored() == FORWARD and FORWARD.reversed().name == "backward"
+    # Its mirror image has no -0.0 (a sweep and the planner key searches by the text).
+    assert [math.copysign(1.0, v) for v in dataclasses.astuple(FORWARD.mirrored())] == [1.0] * 4
     for bad, words in [
         ("sideways", "unknown walking command"),
         ("vx=0", "needs a direction"),

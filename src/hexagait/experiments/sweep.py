@@ -290,16 +290,20 @@ def run_sweep(
 
 
 def robot_batches(pending: list[tuple[str, str]], workers: int) -> list[list[tuple[str, str]]]:
-    """The tasks in batches a worker runs one after another: a robot's seeds together
-    where there are at least ``workers`` robots, else one task a batch.
+    """The tasks in batches a worker runs one after another: a robot's seeds, and its
+    mirror image's, together where there are at least ``workers`` of those, else one
+    task a batch.
 
-    A planned run's search does not depend on the seed, and a worker keeps it
-    (``hexagait.analysis.planner``), so a robot's seeds on one worker search
-    it once instead of once a worker.
+    A planned run's search does not depend on the seed, a lopsided robot's
+    planner also searches its mirror image, and a worker keeps its searches
+    (``hexagait.analysis.planner``): on one worker, a robot and its mirror
+    image are searched once each instead of once a worker and seed.
     """
     robots: dict[str, list[tuple[str, str]]] = {}
     for name, toml in pending:
-        key = dataclasses.replace(TrainConfig.loads(toml, source=name), seed=0).to_toml()
+        config = dataclasses.replace(TrainConfig.loads(toml, source=name), seed=0)
+        mirrored = config.with_scenario(config.scenario.mirrored())
+        key = min(config.to_toml(), mirrored.to_toml())
         robots.setdefault(key, []).append((name, toml))
     if len(robots) < workers:
         return [[item] for item in pending]

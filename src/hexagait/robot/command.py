@@ -134,8 +134,9 @@ class WalkCommand:
         return math.degrees(math.atan2(self.vy, self.vx)) if self.translates else 0.0
 
     def mirrored(self) -> WalkCommand:
-        """The left-right mirror image: sideways and turning (the trim too) reversed."""
-        return WalkCommand(self.vx, -self.vy, -self.yaw, -self.trim)
+        """The left-right mirror image: sideways and turning (the trim too) reversed (0
+        stays 0, not -0.0, so that a mirror image's mirror image writes as itself)."""
+        return WalkCommand(self.vx, -self.vy + 0.0, -self.yaw + 0.0, -self.trim + 0.0)
 
     def reversed(self) -> WalkCommand:
         """The command walked backward: every stroke reversed."""
