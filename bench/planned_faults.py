@@ -8,7 +8,9 @@ candidate was kept, and the best gait known for that robot: the fastest
 candidate of any of its seeds whose walk from s0 is straight (at most 5 deg
 of drift, a 5 m turning radius, no fall; trimmed candidates included).
 Speeds are against the healthy robot's scripted tripod. The floor is the
-fault issue's (12) for the rows it names.
+fault issue's (12) for the rows it names. "Met": the issue's must-show on
+every seed (the kept walk straight and without a fall, at 0.95 or more of
+the best known, at or above the floor), 5 seeds.
 
     python bench/planned_faults.py runs/planned
 """
@@ -16,6 +18,7 @@ fault issue's (12) for the rows it names.
 from __future__ import annotations
 
 import argparse
+import math
 from collections import Counter, defaultdict
 from pathlib import Path
 
@@ -64,6 +67,19 @@ def _short(name: str) -> str:
     return name
 
 
+def _kept(row: dict, plan: dict) -> dict:
+    """The kept candidate's record: by name, and where names repeat (a plan written
+    before steered walks had names of their own) the one the run's evaluation walked."""
+    named = [c for c in plan["candidates"] if c["name"] == plan["chosen"]]
+    return min(named, key=lambda c: abs(c["speed_m_s"] - float(row["learned_speed_m_s"])))
+
+
+def _at_most(ratio: float) -> str:
+    """A ratio to 3 places, rounded down: 0.9496 reads 0.949, not a 0.950 that
+    would seem to meet a 0.95 bound."""
+    return f"{math.floor(ratio * 1000) / 1000:.3f}"
+
+
 def _range(values: list[float], fmt: str) -> str:
     return f"{min(values):{fmt}} to {max(values):{fmt}}"
 
@@ -73,9 +89,9 @@ def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
     head = (
         "| robot | seeds | learned alone | planned / healthy tripod | heading drift deg "
         "| falls | kept | best known straight | planned / best known (worst seed) "
-        "| floor | planning transitions |"
+        "| floor | met | planning transitions |"
     )
-    lines = [head, "|" + "---|" * 11]
+    lines = [head, "|" + "---|" * 12]
     for faults, runs in sorted(robots.items()):
         tripod = [float(r["tripod_speed_m_s"]) for r, _ in runs]
         learned = [
@@ -93,13 +109,20 @@ def table(robots: dict[str, list[tuple[dict, dict]]]) -> str:
         best = max(straight_known) if straight_known else float("nan")
         kept = Counter(_short(p["chosen"]) for _, p in runs)
         floor = FLOORS.get(faults)
+        kept_straight = all(_kept(r, p)["straight"] for r, p in runs)
+        met = (
+            len(runs) >= 5
+            and kept_straight
+            and min(planned) >= 0.95 * best
+            and (floor is None or min(planned) >= floor)
+        )
         lines.append(
             f"| {'healthy' if faults == '-' else faults} | {len(runs)} | {_range(learned, '.3f')} "
             f"| {np.mean(planned):.3f} ({_range(planned, '.3f')}) | {_range(drift, '+.1f')} "
             f"| {sum(int(r['falls']) for r, _ in runs)} "
             f"| {', '.join(f'{k} x{n}' for k, n in kept.most_common())} "
-            f"| {best:.3f} | {min(planned) / best:.3f} "
-            f"| {'-' if floor is None else f'{floor:.2f}'} "
+            f"| {best:.3f} | {_at_most(min(planned) / best)} "
+            f"| {'-' if floor is None else f'{floor:.2f}'} | {'yes' if met else 'no'} "
             f"| {np.mean([int(r['planning_transitions']) for r, _ in runs]):,.0f} |"
         )
     return "\n".join(lines)

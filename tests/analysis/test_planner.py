@@ -246,9 +246,10 @@ def test_a_turning_candidate_faster_than_every_straight_one_is_steered_by_secant
     # (0.06, +28) is 0.025, on the step 0.02, where it walks straight (-4 deg).
     assert walked == [(0.06, {1: 2}), (0.02, {1: 2})]
     assert [c.name for c in steered] == [
-        "search, most reward, trim +0.06",
-        "search, most reward, trim +0.02",
+        "search, most reward, steered to +0.06",
+        "search, most reward, steered to +0.02",
     ]
+    assert [c.trim for c in steered] == [0.06, 0.02]
     assert steered[-1].straight and steered[-1].policy == {1: 2}
     assert steered[-1].summary.speed_m_s > straight.summary.speed_m_s
     assert planner.choose([slower, straight, turning, *steered]) is steered[-1]

@@ -155,10 +155,16 @@ class Candidate:
     walk: Walk
     policy: Mapping[int, int]
     """State -> action imprinted into the table (empty: the learned values as they are)."""
+    steered_from: Candidate | None = None
+    """The candidate whose policy this one walks at another trim (``_steered``)."""
 
     @property
     def name(self) -> str:
-        """The gait and the trim it walked with, as ``plan.json`` names it."""
+        """The gait and the trim it walked with, as ``plan.json`` names it: a steered
+        walk says whose policy it walks (``search, most reward, steered to +0.05``),
+        so that no two candidates share a name."""
+        if self.steered_from is not None:
+            return f"{self.steered_from.name}, steered to {self.trim:+.2f}"
         return self.gait + (f", trim {self.trim:+.2f}" if self.trim else "")
 
     @cached_property
@@ -297,7 +303,7 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
                 break
             trimmed = config.with_scenario(config.scenario.with_command(command.trimmed(trim)))
             walk = _walk(agent, trimmed, candidate.policy)
-            tried.append(Candidate(candidate.gait, walk, candidate.policy))
+            tried.append(Candidate(candidate.gait, walk, candidate.policy, candidate))
             steered.append(tried[-1])
     return steered
 
