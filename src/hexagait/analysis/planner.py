@@ -275,9 +275,10 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
     secant's root of its drift against trim so far (the first at the slope
     ``DRIFT_DEG_PER_TRIM``), until it walks straight, falls or is no faster.
 
-    Walks only, no search: the ladder's trims are few and coarse, and a robot's
-    drift against trim is steep and its own (with L3 stuck lifted the most
-    rewarded cycle turns -2.5 deg at trim 0 and +19.2 deg at +0.10).
+    Walks only, no search: the ladder's trims are few and coarse, and it stops
+    where a whole trim's candidates turn the other way (with L3 stuck lifted at
+    +0.10, while the fastest cycle, -68.7 deg untrimmed, walks straight at
+    +0.19; docs/results.md).
     """
     command = config.scenario.command
 

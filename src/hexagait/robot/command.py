@@ -135,7 +135,7 @@ class WalkCommand:
 
     def mirrored(self) -> WalkCommand:
         """The left-right mirror image: sideways and turning (the trim too) reversed (0
-        stays 0, not -0.0, so that a mirror image's mirror image writes as itself)."""
+        stays 0, not -0.0, so that L1's mirror image writes as R1 does)."""
         return WalkCommand(self.vx, -self.vy + 0.0, -self.yaw + 0.0, -self.trim + 0.0)
 
     def reversed(self) -> WalkCommand:
