@@ -243,8 +243,7 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     drift_deg = fastest.summary.heading_drift_deg
     for trim in trims(drift_deg, fastest.summary.transitions):
         total = float(np.clip(command.trim + trim, -1.0, 1.0))  # a user's trim, and more
-        trimmed = config.with_scenario(config.scenario.with_command(command.trimmed(total)))
-        more, cost = _candidates(agent, trimmed)
+        more, cost = _candidates(agent, config.with_command(command.trimmed(total)))
         candidates += more
         simulated += cost
         if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
@@ -302,8 +301,7 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
             trim = _secant([(c.trim, c.summary.heading_drift_deg) for c in tried[-2:]])
             if trim is None or any(trim == c.trim for c in tried):
                 break
-            trimmed = config.with_scenario(config.scenario.with_command(command.trimmed(trim)))
-            walk = _walk(agent, trimmed, candidate.policy)
+            walk = _walk(agent, config.with_command(command.trimmed(trim)), candidate.policy)
             tried.append(Candidate(candidate.gait, walk, candidate.policy, candidate))
             steered.append(tried[-1])
     return steered

@@ -201,6 +201,10 @@ class TrainConfig:
         """The same training of another robot or world."""
         return dataclasses.replace(self, scenario=scenario)
 
+    def with_command(self, command: WalkCommand) -> TrainConfig:
+        """The same training walking another command (a trim, say)."""
+        return self.with_scenario(self.scenario.with_command(command))
+
     def to_toml(self) -> str:
         """The configuration as TOML: training, the simulator and the scenario in their tables."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}

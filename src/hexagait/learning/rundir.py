@@ -272,8 +272,7 @@ class RunDir:
         agent.load_state(arrays, str(self.agent_path))
         trim = json.loads(str(arrays[PLAN_KEY])).get("trim", 0.0) if PLAN_KEY in arrays else 0.0
         if trim:
-            command = config.scenario.command.trimmed(trim)
-            config = config.with_scenario(config.scenario.with_command(command))
+            config = config.with_command(config.scenario.command.trimmed(trim))
         return agent, config
 
     def planned(self) -> bool:
