@@ -659,6 +659,7 @@ def sweep(
 ) -> None:
     """Train and evaluate a grid of runs in parallel; write sweep.csv and sweep.png."""
     from hexagait.experiments import sweep as sw
+    from hexagait.viz.progress import counting_bar
     from hexagait.viz.sweep import plot_sweep
 
     with user_errors("seeds", "fault", "epsilon", "terrain"):
@@ -673,8 +674,13 @@ def sweep(
             terrains=terrain or ["flat"],
         )
         spec.tasks()  # check the whole grid before anything runs
-        with console.status("sweeping"):
-            rows, ran = sw.run_sweep(spec, out, backend, workers, address)
+        with counting_bar(console, "runs ended") as progress:
+
+            def on_finished(row: dict[str, object], ended: int, total: int) -> None:
+                say(sw.finished_text(row))
+                progress(ended, total)
+
+            rows, ran = sw.run_sweep(spec, out, backend, workers, address, on_finished=on_finished)
         if any(r["status"] == "done" for r in rows):
             plot_sweep(rows, out / sw.SWEEP_FIGURE)
     say(sw.summary_table(rows))

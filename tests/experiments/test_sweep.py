@@ -1,7 +1,13 @@
 import matplotlib.image
 import pytest
 
-from hexagait.experiments.sweep import SweepSpec, _attempt, robot_batches, run_sweep
+from hexagait.experiments.sweep import (
+    SweepSpec,
+    _attempt,
+    finished_text,
+    robot_batches,
+    run_sweep,
+)
 
 SMALL = {
     "robots": 8,
@@ -27,10 +33,18 @@ def essentials(rows):
     return [{k: row[k] for k in COMPARED} for row in rows]
 
 
+ENDED = []
+"""What the local sweep's ``on_finished`` was told: (name, ended, total)."""
+
+
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep") / "local"
-    rows, ran = run_sweep(SPEC, out, backend="local", workers=2)
+
+    def on_finished(row, ended, total):
+        ENDED.append((row["name"], ended, total))
+
+    rows, ran = run_sweep(SPEC, out, backend="local", workers=2, on_finished=on_finished)
     return out, rows, ran
 
 
@@ -39,6 +53,14 @@ def test_local_sweep_runs_every_task(local_sweep):
     assert ran == 4 and [r["status"] for r in rows] == ["done"] * 4
     assert (out / "sweep.csv").read_text().count("\n") == 5
     assert not (out / "sweep.png").exists()  # the library returns rows; the CLI draws
+
+
+def test_the_sweep_tells_of_each_task_as_it_ends(local_sweep):
+    _, rows, _ = local_sweep
+    assert sorted(name for name, _, _ in ENDED) == sorted(r["name"] for r in rows)
+    assert [(ended, total) for _, ended, total in ENDED] == [(1, 4), (2, 4), (3, 4), (4, 4)]
+    line = finished_text(rows[0])
+    assert line.startswith(f"done {rows[0]['name']}: ") and "of the tripod" in line
 
 
 def test_a_robots_seeds_share_a_worker_where_there_are_robots_enough():
@@ -87,17 +109,26 @@ def test_the_sweep_figure_takes_seeds_that_agree_to_the_last_bit(tmp_path):
 
 def test_ray_sweep_gives_the_same_results(local_sweep, tmp_path):
     _, local_rows, _ = local_sweep
-    rows, ran = run_sweep(SPEC, tmp_path / "ray", backend="ray")
+    ended = []
+    rows, ran = run_sweep(
+        SPEC, tmp_path / "ray", backend="ray", on_finished=lambda *told: ended.append(told)
+    )
     assert ran == 4
     assert essentials(rows) == essentials(local_rows)
+    assert sorted(row["name"] for row, _, _ in ended) == sorted(r["name"] for r in rows)
+    assert [n for _, n, _ in ended] == [1, 2, 3, 4]
 
 
 def test_restarted_sweep_finishes_only_the_missing_runs(local_sweep):
     out, rows, _ = local_sweep
     (out / rows[2]["name"] / "evaluation.json").unlink()  # as if killed before it finished
-    again, ran = run_sweep(SPEC, out, backend="local", workers=1)
+    ended = []
+    again, ran = run_sweep(
+        SPEC, out, backend="local", workers=1, on_finished=lambda *told: ended.append(told)
+    )
     assert ran == 1
     assert essentials(again) == essentials(rows)
+    assert [(row["name"], n, total) for row, n, total in ended] == [(rows[2]["name"], 4, 4)]
 
 
 def test_a_failed_task_is_retried_once_then_reported(tmp_path):

@@ -19,8 +19,8 @@ import itertools
 import os
 import time
 import traceback
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
@@ -32,6 +32,8 @@ from hexagait.scenario import Scenario
 from hexagait.terrain import Terrain
 
 _DEFAULT_EPSILON = TrainConfig.__dataclass_fields__["epsilon_start"].default
+POLL_S = 2.0
+"""How often a local sweep looks for tasks its workers finished (their saved rows)."""
 SWEEP_FILE = "sweep.csv"
 SWEEP_FIGURE = "sweep.png"
 ROW_FIELDS = (
@@ -251,11 +253,16 @@ def run_sweep(
     workers: int | None = None,
     address: str | None = None,
     task: Callable[..., dict] = run_task,
+    on_finished: Callable[[dict[str, object], int, int], None] | None = None,
 ) -> tuple[list[dict[str, object]], int]:
     """Run the tasks not finished yet; write ``sweep.csv``.
 
     Returns every row (finished earlier or now, in grid order) and how many
-    tasks ran in this call.
+    tasks ran in this call. ``on_finished(row, finished, total)`` is called in
+    this process for each task run now, as it ends (done or failed), with the
+    tasks of the grid ended so far, earlier ones included, for a progress bar.
+    A local worker runs a batch of tasks, so its ended ones are found by their
+    saved rows (``RunDir.save_sweep_row``) every ``POLL_S``.
     """
     if backend not in ("local", "ray"):
         raise ValueError(f"unknown backend {backend!r}; local or ray")
@@ -270,20 +277,33 @@ def run_sweep(
             rows[name] = done
         else:
             pending.append((name, config.to_toml()))
-    if pending:
-        if backend == "local":
-            count = workers or max(1, (os.cpu_count() or 1) // 2)
-            batches = robot_batches(pending, count)
-            with ProcessPoolExecutor(max_workers=count, mp_context=get_context("spawn")) as pool:
-                futures = [pool.submit(_attempt_each, task, b, str(out)) for b in batches]
-                for batch, future in zip(batches, futures, strict=True):
-                    for (name, _), row in zip(batch, future.result(), strict=True):
+    reported: set[str] = set()
+
+    def report(name: str, row: dict[str, object]) -> None:
+        reported.add(name)
+        if on_finished is not None:
+            on_finished(row, len(tasks) - len(pending) + len(reported), len(tasks))
+
+    if pending and backend == "local":
+        count = workers or max(1, (os.cpu_count() or 1) // 2)
+        batches = robot_batches(pending, count)
+        with ProcessPoolExecutor(max_workers=count, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(_attempt_each, task, b, str(out)): b for b in batches}
+            running = set(futures)
+            while running:
+                ended, running = wait(running, timeout=POLL_S, return_when=FIRST_COMPLETED)
+                for future in ended:
+                    for (name, _), row in zip(futures[future], future.result(), strict=True):
                         rows[name] = row
-        else:
-            for (name, _), row in zip(
-                pending, _run_on_ray(task, pending, str(out), address), strict=True
-            ):
-                rows[name] = row
+                for name, _ in pending:
+                    if name not in reported:
+                        row = rows.get(name) or RunDir(out / name).load_sweep_row()
+                        if row is not None:
+                            report(name, row)
+    elif pending:
+        for name, row in _run_on_ray(task, pending, str(out), address):
+            rows[name] = row
+            report(name, row)
     ordered = [_with_configuration(rows[name], config) for name, config in tasks]
     write_rows(out / SWEEP_FILE, ordered)
     return ordered, len(pending)
@@ -319,7 +339,8 @@ def _attempt_each(
 
 def _run_on_ray(
     task: Callable[..., dict], pending: list[tuple[str, str]], sweep_dir: str, address: str | None
-) -> list[dict]:
+) -> Iterator[tuple[str, dict]]:
+    """Each pending task on the cluster: its name and row, in the order they finish."""
     try:
         import ray
     except ImportError:
@@ -329,7 +350,11 @@ def _run_on_ray(
         ray.init(address=address, include_dashboard=False, log_to_driver=False)
     try:
         remote = ray.remote(num_cpus=1)(_attempt)
-        return ray.get([remote.remote(task, name, toml, sweep_dir) for name, toml in pending])
+        names = {remote.remote(task, name, toml, sweep_dir): name for name, toml in pending}
+        running = list(names)
+        while running:
+            ended, running = ray.wait(running, num_returns=1)
+            yield names[ended[0]], ray.get(ended[0])
     finally:
         if started_here:
             ray.shutdown()
@@ -390,6 +415,16 @@ def summary_rows(rows: list[dict[str, object]]) -> list[tuple[str, ...]]:
             )
         )
     return out
+
+
+def finished_text(row: Mapping[str, object]) -> str:
+    """One line on an ended task, for the log of a long sweep."""
+    if row["status"] != "done":
+        return f"failed twice: {row['name']}: {row['error']}"
+    return (
+        f"done {row['name']}: {float(row['speed_ratio']):.3f} of the tripod, heading drift "
+        f"{float(row['heading_drift_deg']):+.1f} deg, {float(row['wall_s']):.0f} s"
+    )
 
 
 def summary_table(rows: list[dict[str, object]]) -> str:
