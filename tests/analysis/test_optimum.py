@@ -227,3 +227,49 @@ def test_the_straight_search_finds_the_fastest_cycle_that_does_not_turn() -> Non
     assert opt.best_cycle(_hand_graph(turning + alternating), "straight").states == (7, 8)
     # With no straight cycle, the least turning comes first.
     assert opt.best_cycle(_hand_graph(turning), "straight").states == (4, 5)
+
+
+def test_the_straight_search_goes_on_past_an_agreeing_walk_slower_than_one_before(
+    monkeypatch,
+) -> None:
+    """A straight walk that agrees with its prediction does not end the search where a
+    walk before it was straight and faster; the fastest straight walk is kept."""
+    from hexagait.walk import WalkSummary
+
+    transition_s = opt.SimConfig().transition_s
+    # Two straight self-loops: A predicted fastest, B next.
+    graph = _hand_graph([(1, 1, 0.040 * transition_s, 0.0), (2, 2, 0.032 * transition_s, 0.0)])
+    walks_m_s = {1: 0.031, 2: 0.029}  # A disagrees (walks 0.031), B agrees (0.029)
+    walked = []
+
+    def walk_cycle(cycle, *args):
+        walked.append(cycle.states)
+        speed = walks_m_s[cycle.states[0]]
+        return WalkSummary(
+            100, speed * 100 * transition_s, speed, 0.0, 0.0, 0.0, "forward",
+            0, 0, 0, 0, 0, cycle.states, 0, 0, 0, None, 0, None,
+        )  # fmt: skip
+
+    def walked_outcomes(cycle, *args):
+        speed = walks_m_s[cycle.states[0]]
+        return {
+            "target": np.array(cycle.states),
+            "forward_m": np.array([speed * transition_s]),
+            **{k: np.zeros(1) for k in ("turn_deg", "tilt_deg", "reward")},
+            "safe": np.ones(1, bool),
+        }
+
+    monkeypatch.setattr(opt, "walk_cycle", walk_cycle)
+    monkeypatch.setattr(opt, "walked_outcomes", walked_outcomes)
+    query = opt.SearchQuery()
+    b = opt.best_cycle(_hand_graph([(2, 2, 0.032 * transition_s, 0.0)]), "straight")
+    assert opt.agrees(b, walk_cycle(b))  # B's walk alone would end the search
+    walked.clear()
+    found = opt.refined_best(graph, query, "straight")
+    assert walked == [(1,), (2,)]
+    assert found.cycle.states == (1,) and found.walked.speed_m_s == 0.031
+    assert not found.agrees and found.rounds == 2
+    # The other weights end at the first walk that agrees, as before.
+    walked.clear()
+    walks_m_s[1] = 0.039
+    assert opt.refined_best(graph, query, "forward").cycle.states == (1,) and walked == [(1,)]

@@ -57,6 +57,10 @@ AGREEMENT = 0.10
 """A walk agrees with its cycle's prediction when their speeds differ by at most this share."""
 REFINE_ROUNDS = 20
 """Searches at most for a cycle whose walk agrees with its prediction (each costs a walk)."""
+STRAIGHT_REFINE_ROUNDS = 40
+"""The same for the straight weight, which goes on past a walk that agrees but is slower
+than a straight walk before it: with R1 missing the fastest straight cycle it walks is
+found in round 38 (docs/results.md)."""
 
 
 @dataclass(frozen=True)
@@ -492,21 +496,29 @@ def refined_best(
     query: SearchQuery,
     weight: str,
     config: SimConfig | None = None,
-    rounds: int = REFINE_ROUNDS,
+    rounds: int | None = None,
 ) -> Found | None:
     """The best cycle by ``weight``, searched again with its edges re-measured along its
-    walk until the walk agrees with the prediction (at most ``rounds`` searches).
+    walk until the walk agrees with the prediction (at most ``rounds`` searches:
+    ``REFINE_ROUNDS``, or ``STRAIGHT_REFINE_ROUNDS`` for ``straight``).
 
-    When no search agrees, the cycle that walked best by ``weight`` (its walked
-    speed, the mean reward its walk met, or for ``straight`` the fastest straight
-    walk, else the least turning) is returned, marked as disagreeing. A search
-    that finds a cycle walked before takes its outcomes again without walking
-    it (a walk is deterministic); the straight search takes the best cycle
-    not walked yet instead, and stops when there is none.
+    The straight search ends only at a walk that agrees and is the fastest
+    straight walk so far: a prediction from rest can rank a cycle above a
+    faster one it walks worse than (with R1 missing, the first straight walk
+    to agree was 0.93 of the speed of one walked before it). When no search
+    ends it, the cycle that walked best by ``weight`` (its walked speed, the
+    mean reward its walk met, or for ``straight`` the fastest straight walk,
+    else the least turning) is returned, marked as disagreeing where it does.
+    A search that finds a cycle walked before takes its outcomes again
+    without walking it (a walk is deterministic); the straight search takes
+    the best cycle not walked yet instead, and stops when there is none.
     """
+    if rounds is None:
+        rounds = STRAIGHT_REFINE_ROUNDS if weight == "straight" else REFINE_ROUNDS
     tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
     transition_s = (config or SimConfig()).transition_s
     tried: list[tuple[tuple[float, float], Found]] = []
+    fastest_straight_m_s = -np.inf
     # Keyed by states and actions: two actions can lead from a state to the same one.
     walked_before: dict[tuple[tuple[int, ...], ...], tuple[tuple[float, float], Found, dict]] = {}
     for round_ in range(1, rounds + 1):
@@ -516,8 +528,10 @@ def refined_best(
             cycle = untried[0]
             walked = walk_cycle(cycle, query.scenario, config, query.repeats)
             found = Found(cycle, walked, round_, agrees(cycle, walked))
-            if found.agrees:
+            if found.agrees and (weight != "straight" or walked.speed_m_s >= fastest_straight_m_s):
                 return found
+            if walked.straight:
+                fastest_straight_m_s = max(fastest_straight_m_s, walked.speed_m_s)
             outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
             value = _walked_value(weight, walked, outcomes)
             walked_before[cycle.states, cycle.actions] = (value, found, outcomes)
