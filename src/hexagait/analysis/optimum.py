@@ -60,7 +60,7 @@ REFINE_ROUNDS = 20
 STRAIGHT_REFINE_ROUNDS = 40
 """The same for the straight weight, which goes on past a walk that agrees but is slower
 than a straight walk before it: with R1 missing the fastest straight cycle it walks is
-found in round 38 (docs/results.md)."""
+found in round 37 (docs/results.md)."""
 
 
 @dataclass(frozen=True)
