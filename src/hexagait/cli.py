@@ -687,7 +687,7 @@ def sweep(
     say(f"{len(rows)} runs ({ran} run now, {len(rows) - ran} before); see {out / sw.SWEEP_FILE}")
     failed = [r for r in rows if r["status"] != "done"]
     for row in failed:
-        say(f"failed twice: {row['name']}: {row['error']}")
+        say(sw.finished_text(row))
     if failed:
         raise typer.Exit(1)
 

@@ -149,6 +149,7 @@ def test_a_failed_task_is_retried_once_then_reported(tmp_path):
 
     row = _attempt(broken, "bad", "", str(tmp_path))
     assert row["status"] == "failed" and "always fails" in row["error"]
+    assert finished_text(row) == f"failed twice: bad: {row['error']}"
 
 
 @pytest.mark.parametrize(
