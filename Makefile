@@ -33,9 +33,12 @@ run: $(VENV)/.installed
 	$(BIN)/hexagait export runs/default
 	$(BIN)/hexagait report runs/default
 
+# The suite runs on every core (pytest-xdist); a file's tests stay on one
+# worker, so its module-scoped fixtures are built once. Plain `pytest` runs
+# them one after another, for debugging.
 test: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python -m ruff check src tests bench
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadfile
 
 bench: $(VENV)/.installed-$(TEST_EXTRAS)
 	$(BIN)/python bench/physics.py
