@@ -10,7 +10,7 @@ walk is summarised, and written to JSON, by :class:`WalkSummary`.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -44,6 +44,8 @@ _MEASURED = (
     "tilt_deg",
     "min_height",
     "progress",
+    "forward",
+    "turn_deg",
     "body_contact",
     "fallen",
     "unstable",
@@ -88,6 +90,11 @@ class Walk:
     min_height: np.ndarray
     progress: np.ndarray
     """Per transition: metres along the command (``Measurements.progress``)."""
+    forward: np.ndarray
+    turn_deg: np.ndarray
+    """Per transition: metres ahead in the heading it started with, and its heading
+    change (``Measurements.forward``, ``turn_deg``): a transition's outcome as the
+    search's graph records it."""
     body_contact: np.ndarray
     fallen: np.ndarray
     unstable: np.ndarray
@@ -108,6 +115,15 @@ class Walk:
     def transitions(self) -> int:
         """Number of transitions walked."""
         return len(self.commanded)
+
+    def first(self, transitions: int) -> Walk:
+        """The same walk cut after ``transitions`` transitions."""
+        per_transition = {
+            f.name: getattr(self, f.name)[:transitions]
+            for f in fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray)
+        }
+        return replace(self, **per_transition)
 
     def along_across_m(self, skip: int = 0) -> tuple[float, float]:
         """World displacement after the first ``skip`` transitions along the command's

@@ -159,9 +159,38 @@ def test_a_walk_that_agrees_with_its_prediction_ends_the_search_at_once(five_leg
     assert found.walked.speed_m_s == pytest.approx(found.cycle.speed_m_s, rel=opt.AGREEMENT)
 
 
+def test_one_walk_gives_the_cycles_walk_and_the_outcomes_the_simulator_meets(five_legs) -> None:
+    """The walk's summary is walk_cycle's, and each position's outcome is the mean of what
+    the simulator measures there, stepped directly, the cycle leaving rest left out."""
+    from hexagait.sim.simulator import TransitionSimulator
+
+    cycle = opt.best_cycle(five_legs, "reward")
+    walked, outcomes = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
+    assert walked == opt.walk_cycle(cycle, L2_MISSING, repeats=3)
+    simulator = TransitionSimulator(1, None, L2_MISSING)
+    simulator.reset(np.array([0]), np.array([cycle.states[0]]))
+    met = [[simulator.step(np.array([a])) for a in cycle.actions] for _ in range(3)]
+    simulator.close()
+    for i in range(len(cycle.states)):
+        forward_m = [float(m[i].forward[0]) for m in met[1:]]
+        assert outcomes["forward_m"][i] == np.mean(forward_m)  # bit for bit
+        assert outcomes["target"][i] in [int(m[i].sensed_state[0]) for m in met[1:]]
+
+
+def test_the_searches_of_every_weight_walk_a_cycle_once(five_legs) -> None:
+    query = opt.SearchQuery(scenario=L2_MISSING, fault_aware=True, repeats=3)
+    walks = opt.CycleWalks(query)
+    cycle = opt.best_cycle(five_legs, "reward")
+    first = walks(cycle)
+    assert walks.transitions == 3 * len(cycle.states)
+    assert walks(cycle) is first and walks.transitions == 3 * len(cycle.states)
+    with pytest.raises(ValueError, match="same query"):
+        opt.refined_best(five_legs, opt.SearchQuery(repeats=3), "reward", walks=walks)
+
+
 def test_re_measured_edges_take_the_outcomes_the_walk_meets(five_legs) -> None:
     cycle = opt.best_cycle(five_legs, "reward")
-    outcomes = opt.walked_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
+    _, outcomes = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
     assert set(outcomes) == set(opt._OUTCOMES)
     assert all(len(v) == len(cycle.states) for v in outcomes.values())
     graph = opt.remeasured(five_legs, cycle, outcomes)
@@ -242,28 +271,24 @@ def test_the_straight_search_goes_on_past_an_agreeing_walk_slower_than_one_befor
     walks_m_s = {1: 0.031, 2: 0.029}  # A disagrees (walks 0.031), B agrees (0.029)
     walked = []
 
-    def walk_cycle(cycle, *args):
+    def walk_and_outcomes(cycle, *args):
         walked.append(cycle.states)
         speed = walks_m_s[cycle.states[0]]
-        return WalkSummary(
+        summary = WalkSummary(
             100, speed * 100 * transition_s, speed, 0.0, 0.0, 0.0, "forward",
             0, 0, 0, 0, 0, cycle.states, 0, 0, 0, None, 0, None,
         )  # fmt: skip
-
-    def walked_outcomes(cycle, *args):
-        speed = walks_m_s[cycle.states[0]]
-        return {
+        return summary, {
             "target": np.array(cycle.states),
             "forward_m": np.array([speed * transition_s]),
             **{k: np.zeros(1) for k in ("turn_deg", "tilt_deg", "reward")},
             "safe": np.ones(1, bool),
         }
 
-    monkeypatch.setattr(opt, "walk_cycle", walk_cycle)
-    monkeypatch.setattr(opt, "walked_outcomes", walked_outcomes)
+    monkeypatch.setattr(opt, "walk_and_outcomes", walk_and_outcomes)
     query = opt.SearchQuery()
     b = opt.best_cycle(_hand_graph([(2, 2, 0.032 * transition_s, 0.0)]), "straight")
-    assert opt.agrees(b, walk_cycle(b))  # B's walk alone would end the search
+    assert opt.agrees(b, walk_and_outcomes(b)[0])  # B's walk alone would end the search
     walked.clear()
     found = opt.refined_best(graph, query, "straight")
     assert walked == [(1,), (2,)]
@@ -273,3 +298,9 @@ def test_the_straight_search_goes_on_past_an_agreeing_walk_slower_than_one_befor
     walked.clear()
     walks_m_s[1] = 0.039
     assert opt.refined_best(graph, query, "forward").cycle.states == (1,) and walked == [(1,)]
+    # Searches that share the robot's walks walk each cycle once between them.
+    walked.clear()
+    walks = opt.CycleWalks(query)
+    for weight in ("forward", "reward", "straight"):
+        assert opt.refined_best(graph, query, weight, walks=walks).cycle.states == (1,)
+    assert walked == [(1,)] and walks.transitions == query.repeats * 1

@@ -72,6 +72,8 @@ def _walk(x_m: np.ndarray, y_m: np.ndarray, yaw_deg: np.ndarray, reward: float) 
         tilt_deg=zeros,
         min_height=zeros,
         progress=np.diff(x_m, prepend=0.0),
+        forward=np.diff(x_m, prepend=0.0),
+        turn_deg=np.diff(yaw_deg, prepend=0.0),
         body_contact=np.zeros(t, dtype=bool),
         fallen=np.zeros(t, dtype=bool),
         unstable=np.zeros(t, dtype=bool),
@@ -127,7 +129,7 @@ def test_a_robot_is_searched_once_for_all_its_seeds(monkeypatch):
 
     monkeypatch.setattr(planner, "_searched", {})  # the fakes must not outlive the test
     monkeypatch.setattr(planner, "transition_graph", graph_of)
-    monkeypatch.setattr(planner, "refined_best", lambda *args: None)
+    monkeypatch.setattr(planner, "refined_best", lambda *args, **kwargs: None)
     broken = Scenario.build(["L2:missing"])
     for seed in (0, 1, 2):
         planner._search(preset_config("default", seed=seed, scenario=broken))
@@ -154,7 +156,7 @@ def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkey
         return dataclasses.replace(walk, command=config.scenario.command)
 
     graph = _graph([(1, 2, 2, True), (2, 1, 1, True)])
-    monkeypatch.setattr(planner, "_search", lambda config: (graph, {}))
+    monkeypatch.setattr(planner, "_search", lambda config: (graph, {}, graph.edges))
     monkeypatch.setattr(planner, "_walk", walked)
     config = preset_config("default", scenario=Scenario.build(["L1:stuck:F"]))
     agent = QAgent(np.ones((N_STATES, N_STATES), bool))
@@ -187,7 +189,8 @@ def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypa
     def search(config):
         searched.append(config.scenario.fault_strings)
         found = Found(_cycle((a, b), (b, a)), None, 1, True)
-        return _graph([(a, b, b, True), (b, a, a, True)]), {"reward": found}
+        graph = _graph([(a, b, b, True), (b, a, a, True)])
+        return graph, {"reward": found}, graph.edges
 
     imprinted = []
 

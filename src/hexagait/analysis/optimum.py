@@ -43,7 +43,7 @@ from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, state_legs_table, state_string
-from hexagait.walk import STRAIGHT_TURN_DEG, WalkSummary, summarize, walk_policy
+from hexagait.walk import STRAIGHT_TURN_DEG, Walk, WalkSummary, summarize, walk_policy
 
 WEIGHTS = ("forward", "reward", "straight")
 """What a cycle maximises per transition: forward progress (m), the reward, or forward
@@ -383,14 +383,75 @@ def walk_sequence(
     repeats: int = 20,
 ) -> WalkSummary:
     """Command ``actions`` in turn, ``repeats`` times over, from rest in ``start_state``."""
+    return summarize(_open_loop(actions, start_state, "forward", scenario, config, repeats))
+
+
+def _open_loop(
+    actions: tuple[int, ...],
+    start_state: int,
+    reward: str,
+    scenario: Scenario | None,
+    config: SimConfig | None,
+    repeats: int,
+) -> Walk:
+    """``actions`` commanded in turn, ``repeats`` times over, from rest in ``start_state``,
+    each transition judged by ``reward``."""
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1, got {repeats}")
-    env = HexapodGaitEnv("forward", config, scenario)
+    env = HexapodGaitEnv(reward, config, scenario)
     try:
-        walk = walk_policy(env, scripted_policy(actions), repeats * len(actions), start_state)
-        return summarize(walk)
+        return walk_policy(env, scripted_policy(actions), repeats * len(actions), start_state)
     finally:
         env.close()
+
+
+def walk_and_outcomes(
+    cycle: OptimalCycle,
+    reward: str,
+    scenario: Scenario | None = None,
+    config: SimConfig | None = None,
+    repeats: int = 20,
+) -> tuple[WalkSummary, dict[str, np.ndarray]]:
+    """A found cycle walked once from rest in its first state: the walk's summary (of
+    its first ``repeats`` cycles: :func:`walk_cycle`'s) and each cycle position's
+    outcome as the walk meets it (at least two cycles walked: the first, leaving
+    rest, is left out). One simulation gives both, so a search round that re-measures the cycle
+    it walked simulates it once, not twice.
+    """
+    length = len(cycle.actions)
+    walk = _open_loop(cycle.actions, cycle.states[0], reward, scenario, config, max(repeats, 2))
+    return summarize(walk.first(repeats * length)), _outcomes(walk, length)
+
+
+def _outcomes(walk: Walk, length: int) -> dict[str, np.ndarray]:
+    """Each position of a cycle of ``length`` walked over and over: the first cycle
+    (leaving rest) left out, the others averaged; the sensed target the one reached
+    most often, safe only if safe every time. Arrays of shape (length,) keyed as
+    :class:`TransitionGraph`'s fields."""
+    cycles = walk.transitions // length
+    by_position = {
+        "target": walk.sensed,
+        "forward_m": walk.forward,
+        "turn_deg": walk.turn_deg,
+        "tilt_deg": walk.tilt_deg,
+        "reward": walk.reward,
+        "safe": ~(walk.fallen | walk.unstable | walk.body_contact),
+    }
+    rows = {
+        k: v[length : cycles * length].reshape(cycles - 1, length) for k, v in by_position.items()
+    }
+    # Each position's column averaged as a 1-D array: numpy sums one pairwise, and
+    # down a 2-D array's columns row by row, which differs in the last bits (and
+    # the searches measured before averaged 1-D arrays).
+    out = {
+        k: np.array([np.mean(column.copy()) for column in rows[k].T])
+        for k in ("forward_m", "turn_deg", "tilt_deg", "reward")
+    }
+    out["target"] = np.array(
+        [np.bincount(column).argmax() for column in rows["target"].T.astype(np.int64)]
+    )
+    out["safe"] = rows["safe"].all(axis=0)
+    return out
 
 
 def walk_cycle(
@@ -401,54 +462,6 @@ def walk_cycle(
 ) -> WalkSummary:
     """Walk a found cycle on the dynamic model from rest in its first state."""
     return walk_sequence(cycle.actions, cycle.states[0], scenario, config, repeats)
-
-
-def walked_outcomes(
-    cycle: OptimalCycle,
-    reward: str,
-    scenario: Scenario | None = None,
-    config: SimConfig | None = None,
-    repeats: int = 20,
-) -> dict[str, np.ndarray]:
-    """Each cycle position's outcome as the walk meets it: the cycle commanded open loop
-    from rest in its first state, the first repeat (leaving rest) left out, the others
-    averaged (the sensed target: the one reached most often; safe: every time).
-
-    Returns arrays of shape (L,) keyed as :class:`TransitionGraph`'s fields.
-    """
-    scenario = scenario or Scenario()
-    rewarder = resolve_reward(reward, scenario.geometry)
-    simulator = TransitionSimulator(1, config, scenario)
-    simulator.reset(np.array([0]), np.array([cycle.states[0]]))
-    length = len(cycle.actions)
-    rows: dict[str, list[list[float]]] = {k: [[] for _ in range(length)] for k in _OUTCOMES}
-    try:
-        for repeat in range(max(repeats, 2)):
-            for i, action in enumerate(cycle.actions):
-                m = simulator.step(np.array([action]))
-                if repeat == 0:
-                    continue
-                values = {
-                    "target": m.sensed_state[0],
-                    "forward_m": m.forward[0],
-                    "turn_deg": m.turn_deg[0],
-                    "tilt_deg": m.tilt_deg[0],
-                    "reward": total_reward(rewarder(m))[0],
-                    "safe": not (m.fallen[0] or m.unstable[0] or m.body_contact[0]),
-                }
-                for key, value in values.items():
-                    rows[key][i].append(float(value))
-    finally:
-        simulator.close()
-    out = {
-        key: np.array([np.mean(v) for v in rows[key]])
-        for key in ("forward_m", "turn_deg", "tilt_deg", "reward")
-    }
-    out["target"] = np.array(
-        [np.bincount(np.array(v, dtype=np.int64)).argmax() for v in rows["target"]]
-    )
-    out["safe"] = np.array([all(v) for v in rows["safe"]])
-    return out
 
 
 _OUTCOMES = ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
@@ -491,12 +504,40 @@ class Found:
     agrees: bool
 
 
+class CycleWalks:
+    """The cycles walked from rest on a query's robot, each simulated once.
+
+    A walk is deterministic, so the searches of every weight (and each search's
+    later rounds) take a cycle walked before without walking it again.
+    ``transitions`` counts what was simulated.
+    """
+
+    def __init__(self, query: SearchQuery, config: SimConfig | None = None) -> None:
+        self.query = query
+        self.config = config
+        self.transitions = 0
+        self._walked: dict[tuple[tuple[int, ...], ...], tuple[WalkSummary, dict]] = {}
+
+    def __call__(self, cycle: OptimalCycle) -> tuple[WalkSummary, dict[str, np.ndarray]]:
+        """The cycle's walk and its outcomes (:func:`walk_and_outcomes`)."""
+        # Keyed by states and actions: two actions can lead from a state to the same one.
+        key = (cycle.states, cycle.actions)
+        if key not in self._walked:
+            q = self.query
+            self._walked[key] = walk_and_outcomes(
+                cycle, q.reward, q.scenario, self.config, q.repeats
+            )
+            self.transitions += max(q.repeats, 2) * len(cycle.actions)
+        return self._walked[key]
+
+
 def refined_best(
     graph: TransitionGraph,
     query: SearchQuery,
     weight: str,
     config: SimConfig | None = None,
     rounds: int | None = None,
+    walks: CycleWalks | None = None,
 ) -> Found | None:
     """The best cycle by ``weight``, searched again with its edges re-measured along its
     walk until the walk agrees with the prediction (at most ``rounds`` searches:
@@ -512,27 +553,32 @@ def refined_best(
     A search that finds a cycle walked before takes its outcomes again
     without walking it (a walk is deterministic); the straight search takes
     the best cycle not walked yet instead, and stops when there is none.
+    ``walks``: the robot's walks so far, shared with the other weights' searches
+    (the query's and ``config``'s).
     """
+    if walks is None:
+        walks = CycleWalks(query, config)
+    elif (walks.query, walks.config) != (query, config):
+        raise ValueError("walks must be of the same query and simulator configuration")
     if rounds is None:
         rounds = STRAIGHT_REFINE_ROUNDS if weight == "straight" else REFINE_ROUNDS
     tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
     transition_s = (config or SimConfig()).transition_s
     tried: list[tuple[tuple[float, float], Found]] = []
     fastest_straight_m_s = -np.inf
-    # Keyed by states and actions: two actions can lead from a state to the same one.
+    # This search's walks, by states and actions, as ``walks`` keys them.
     walked_before: dict[tuple[tuple[int, ...], ...], tuple[tuple[float, float], Found, dict]] = {}
     for round_ in range(1, rounds + 1):
         ranked = ranked_cycles(graph, weight, tilt, transition_s)
         untried = [c for c in ranked if (c.states, c.actions) not in walked_before]
         if untried:
             cycle = untried[0]
-            walked = walk_cycle(cycle, query.scenario, config, query.repeats)
+            walked, outcomes = walks(cycle)
             found = Found(cycle, walked, round_, agrees(cycle, walked))
             if found.agrees and (weight != "straight" or walked.speed_m_s >= fastest_straight_m_s):
                 return found
             if walked.straight:
                 fastest_straight_m_s = max(fastest_straight_m_s, walked.speed_m_s)
-            outcomes = walked_outcomes(cycle, query.reward, query.scenario, config, query.repeats)
             value = _walked_value(weight, walked, outcomes)
             walked_before[cycle.states, cycle.actions] = (value, found, outcomes)
         elif ranked and weight != "straight":
@@ -709,5 +755,6 @@ def search(
     )
     graph_s = time.perf_counter() - began
     tripod = healthy_tripod(query.scenario, config, query.repeats)
-    best = {weight: refined_best(graph, query, weight, config) for weight in WEIGHTS}
+    walks = CycleWalks(query, config)
+    best = {weight: refined_best(graph, query, weight, config, walks=walks) for weight in WEIGHTS}
     return SearchResult(query, graph.edges, len(graph.nodes), graph_s, tripod, best)

@@ -63,6 +63,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from hexagait.analysis.optimum import (
     WEIGHTS,
+    CycleWalks,
     Found,
     OptimalCycle,
     SearchQuery,
@@ -340,17 +341,13 @@ def _candidates(
     0.372 of the tripod at -10.1 deg, with R1 stuck lifted 0.391 at +0.3.
     """
     scenario = config.scenario.mirrored() if mirrored else config.scenario
-    graph, searched = _search(config.with_scenario(scenario))
+    graph, searched, simulated = _search(config.with_scenario(scenario))
     image = mirror_states() if mirrored else np.arange(N_STATES)
     suffix = ", mirrored" if mirrored else ""
-    simulated = graph.edges
     candidates = [] if mirrored else [Candidate("learned", _walk(agent, config, {}), {})]
     for weight, found in searched.items():
         if found is None:
             continue
-        # An estimate: each search round walked its cycle `repeats` times and, where it
-        # disagreed, again to measure it; the final cycle's length stands for every round's.
-        simulated += found.rounds * 2 * SearchQuery().repeats * len(found.cycle.states)
         cycle = zip(image[list(found.cycle.states)], image[list(found.cycle.actions)], strict=True)
         if not all(agent.mask[s, a] for s, a in cycle):
             continue  # the mirrored cycle leaves the learner's space
@@ -361,13 +358,14 @@ def _candidates(
     return candidates, simulated + EVALUATION_TRANSITIONS * len(candidates)
 
 
-_searched: dict[str, tuple[TransitionGraph, dict[str, Found | None]]] = {}
+_searched: dict[str, tuple[TransitionGraph, dict[str, Found | None], int]] = {}
 """The last ``SEARCHES_KEPT`` searches this process ran, keyed by their run's
 configuration less the seed."""
 
 
-def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | None]]:
-    """The run's robot searched: its transition graph and each weight's refined best.
+def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | None], int]:
+    """The run's robot searched: its transition graph, each weight's refined best, and
+    the transitions the search simulated (the graph's and its walks').
 
     The search does not depend on the seed, and a sweep runs a robot's seeds
     one after another, so each worker process searches a robot (and each of
@@ -377,10 +375,11 @@ def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | Non
     if key not in _searched:
         graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
         query = SearchQuery(config.space, config.reward, config.scenario)
-        found = {weight: refined_best(graph, query, weight, config.sim) for weight in WEIGHTS}
+        walks = CycleWalks(query, config.sim)
+        found = {w: refined_best(graph, query, w, config.sim, walks=walks) for w in WEIGHTS}
         while len(_searched) >= SEARCHES_KEPT:
             del _searched[next(iter(_searched))]  # the oldest
-        _searched[key] = (graph, found)
+        _searched[key] = (graph, found, graph.edges + walks.transitions)
     return _searched[key]
 
 
