@@ -106,7 +106,7 @@ def test_five_legged_ceiling_walks_but_stays_far_below_the_tripod(five_legs) -> 
     """The reduced space's best gait without L2, checked on the dynamic model."""
     cycle = opt.best_cycle(five_legs, "reward")
     assert cycle is not None
-    walked = opt.walk_cycle(cycle, L2_MISSING, repeats=5)
+    walked, _ = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=5)
     tripod = opt.healthy_tripod(repeats=5)
     assert walked.falls == 0
     assert abs(walked.heading_drift_deg) < 10.0
@@ -135,7 +135,7 @@ def test_the_healthy_reduced_space_is_best_walked_by_the_tripod() -> None:
     cycle = opt.best_cycle(graph, "reward")
     assert analyse_cycle(cycle.states).gait_class == "tripod"
     assert len(cycle.states) == len(GAITS["tripod"])
-    walked = opt.walk_cycle(cycle, repeats=5)
+    walked, _ = opt.walk_and_outcomes(cycle, "fuzzy", repeats=5)
     assert walked.speed_m_s / opt.healthy_tripod(repeats=5).speed_m_s == pytest.approx(
         1.0, abs=0.03
     )
@@ -160,13 +160,13 @@ def test_a_walk_that_agrees_with_its_prediction_ends_the_search_at_once(five_leg
 
 
 def test_one_walk_gives_the_cycles_walk_and_the_outcomes_the_simulator_meets(five_legs) -> None:
-    """The walk's summary is walk_cycle's, and each position's outcome is the mean of what
+    """The walk's summary is walk_sequence's, and each position's outcome is the mean of what
     the simulator measures there, stepped directly, the cycle leaving rest left out."""
     from hexagait.sim.simulator import TransitionSimulator
 
     cycle = opt.best_cycle(five_legs, "reward")
     walked, outcomes = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
-    assert walked == opt.walk_cycle(cycle, L2_MISSING, repeats=3)
+    assert walked == opt.walk_sequence(cycle.actions, cycle.states[0], L2_MISSING, repeats=3)
     simulator = TransitionSimulator(1, None, L2_MISSING)
     simulator.reset(np.array([0]), np.array([cycle.states[0]]))
     met = [[simulator.step(np.array([a])) for a in cycle.actions] for _ in range(3)]

@@ -412,11 +412,13 @@ def walk_and_outcomes(
     config: SimConfig | None = None,
     repeats: int = 20,
 ) -> tuple[WalkSummary, dict[str, np.ndarray]]:
-    """A found cycle walked once from rest in its first state: the walk's summary (of
-    its first ``repeats`` cycles: :func:`walk_cycle`'s) and each cycle position's
-    outcome as the walk meets it (at least two cycles walked: the first, leaving
-    rest, is left out). One simulation gives both, so a search round that re-measures the cycle
-    it walked simulates it once, not twice.
+    """A found cycle walked on the dynamic model from rest in its first state: the
+    walk's summary (of its first ``repeats`` cycles, as :func:`walk_sequence` gives
+    it) and each cycle position's outcome as the walk meets it (at least two cycles
+    walked: the first, leaving rest, is left out).
+
+    One simulation gives both, so a search round that re-measures the cycle it
+    walked simulates it once, not twice.
     """
     length = len(cycle.actions)
     walk = _open_loop(cycle.actions, cycle.states[0], reward, scenario, config, max(repeats, 2))
@@ -452,16 +454,6 @@ def _outcomes(walk: Walk, length: int) -> dict[str, np.ndarray]:
     )
     out["safe"] = rows["safe"].all(axis=0)
     return out
-
-
-def walk_cycle(
-    cycle: OptimalCycle,
-    scenario: Scenario | None = None,
-    config: SimConfig | None = None,
-    repeats: int = 20,
-) -> WalkSummary:
-    """Walk a found cycle on the dynamic model from rest in its first state."""
-    return walk_sequence(cycle.actions, cycle.states[0], scenario, config, repeats)
 
 
 _OUTCOMES = ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
