@@ -63,6 +63,7 @@ def q_learner(preset: str, budget: int, seed: int, tripod: float) -> tuple[str, 
 def sb3_learner(name: str, budget: int, seed: int, tripod: float, every: int):
     import stable_baselines3 as sb3
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import Logger
 
     from hexagait.sb3 import HexapodSB3VecEnv
 
@@ -97,6 +98,8 @@ def sb3_learner(name: str, budget: int, seed: int, tripod: float, every: int):
             learning_rate=3e-4,
             seed=seed,
         )
+
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no empty SB3-<date> folder in /tmp
 
     class Evaluate(BaseCallback):
         def __init__(self) -> None:

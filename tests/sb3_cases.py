@@ -11,6 +11,7 @@ import pytest
 sb3 = pytest.importorskip("stable_baselines3", reason="the sb3 extra is not installed")
 
 from stable_baselines3.common.env_checker import check_env  # noqa: E402
+from stable_baselines3.common.logger import Logger  # noqa: E402
 
 from hexagait.env import HexapodGaitEnv  # noqa: E402
 from hexagait.sb3 import HexapodSB3VecEnv  # noqa: E402
@@ -45,6 +46,9 @@ def test_dqn_learns_on_64_robots_in_one_rollout_a_step():
         policy_kwargs={"net_arch": [64]},
         buffer_size=20_000,
     )
+    # SB3's default logger makes an empty SB3-<date> folder in the system's
+    # temporary directory at every learn(); a logger with no outputs makes none.
+    model.set_logger(Logger(folder=None, output_formats=[]))
     states = np.arange(729)
     obs = model.policy.obs_to_tensor(states)[0]
     before = model.q_net(obs).detach().numpy()
