@@ -1,4 +1,5 @@
 import csv
+import dataclasses
 import os
 import signal
 import subprocess
@@ -51,6 +52,25 @@ def test_resume_equals_an_uninterrupted_run(tmp_path):
     assert (whole / "agent.npz").read_bytes() == (split / "agent.npz").read_bytes()
     rows = [read_metrics(run)[1:] for run in (whole, split)]
     assert [r[:8] for r in rows[0]] == [r[:8] for r in rows[1]]  # all but wall time
+
+
+def test_a_run_resumed_after_it_converged_trains_no_further(tmp_path):
+    # A sweep's worker killed after its run converged, before the evaluation, leaves a
+    # checkpoint that says so; the uninterrupted run had stopped there, so must this.
+    run = tmp_path / "run"
+    Trainer.create(small(seed=2, iterations=512), run).run()
+    trainer = Trainer.resume(run, iterations=1024)
+    trainer.monitor.converged_at = 256  # what a converged run's checkpoint holds
+    trainer.checkpoint()
+    trainer.release()
+    saved = (run / "agent.npz").read_bytes()
+    result = Trainer.resume(run).run()
+    assert result.iterations == 512 and result.converged_at == 256
+    assert (run / "agent.npz").read_bytes() == saved
+    assert len(read_metrics(run)) == 1 + 2  # the header and its two evaluations
+    onward = Trainer.resume(run)  # where the run goes on past convergence, it trains on
+    onward.config = dataclasses.replace(onward.config, stop_on_convergence=False)
+    assert onward.run().iterations == 1024
 
 
 def test_resume_of_a_randomised_noisy_run_equals_an_uninterrupted_one(tmp_path):

@@ -298,6 +298,14 @@ class Trainer:
             agent=self.agent,
         )
 
+    def finished(self) -> bool:
+        """Whether the run has nothing left to train: its budget spent, or converged where
+        it stops at convergence. Checked before every step, so a run resumed after it
+        converged (a sweep's worker killed before the evaluation) trains no further, as
+        the uninterrupted run did not."""
+        converged = self.monitor.converged_at is not None and self.config.stop_on_convergence
+        return converged or self.agent.iteration >= self.config.iterations
+
     def _train(
         self,
         on_progress: Callable[[Progress], None] | None,
@@ -306,7 +314,7 @@ class Trainer:
     ) -> None:
         config, agent, monitor, window = self.config, self.agent, self.monitor, self.window
         started = time.perf_counter() - self.wall_s
-        while agent.iteration < config.iterations:
+        while not self.finished():
             if stop:
                 self.wall_s = time.perf_counter() - started
                 self.checkpoint()
@@ -342,8 +350,6 @@ class Trainer:
                 self.window = window = MetricsWindow()
                 if agent.iteration // config.checkpoint_every > before // config.checkpoint_every:
                     self.checkpoint()
-                if monitor.converged_at is not None and config.stop_on_convergence:
-                    break
         self.wall_s = time.perf_counter() - started
         self.checkpoint()
 
