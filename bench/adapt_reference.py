@@ -42,10 +42,10 @@ SAME_ROBOT = {"L1:stuck": "L1:stuck:L"}
 def planned_runs(sweep_dir: Path) -> dict[str, Path]:
     """Each robot's seed-0 run in a planned sweep, by its faults."""
     runs = {}
-    for row_file in sorted(sweep_dir.glob("*/sweep-row.json")):
-        row = json.loads(row_file.read_text())
-        if row["seed"] == 0 and row["status"] == "done":
-            runs[str(row["faults"])] = row_file.parent
+    for path in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
+        row = RunDir(path).load_sweep_row()
+        if row is not None and row["seed"] == 0 and row["status"] == "done":
+            runs[str(row["faults"])] = path
     return runs
 
 

@@ -15,26 +15,25 @@ learning before the planner is plain Q-learning.
 from __future__ import annotations
 
 import argparse
-import json
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+from hexagait.learning.rundir import RunDir
+
 
 def learned_runs(sweep_dir: Path) -> dict[str, list[tuple[float | None, float, float]]]:
     """Each robot's runs: (converged at or None, learned / tripod, drift deg)."""
     robots: dict[str, list[tuple[float | None, float, float]]] = defaultdict(list)
-    for row_file in sorted(sweep_dir.glob("*/sweep-row.json")):
-        row = json.loads(row_file.read_text())
-        if row["status"] != "done":
+    for path in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
+        run = RunDir(path)
+        row, plan = run.load_sweep_row(), run.load_plan()
+        if row is None or row.get("status") != "done":
             continue
         speed, drift = row["learned_speed_m_s"], row["heading_drift_deg"]
-        plan_file = row_file.parent / "plan.json"
-        if plan_file.exists():
-            learned = next(
-                c for c in json.loads(plan_file.read_text())["candidates"] if c["name"] == "learned"
-            )
+        if plan is not None:
+            learned = next(c for c in plan["candidates"] if c["name"] == "learned")
             speed, drift = learned["speed_m_s"], learned["heading_drift_deg"]
         converged = row["converged_at"]
         robots[str(row["faults"])].append(
