@@ -19,7 +19,6 @@ the ratio reads ``stalled``.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from collections import defaultdict
 from pathlib import Path
@@ -27,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
-from hexagait.learning.agent import greedy_policy
+from hexagait.learning.agent import QAgent, greedy_policy
+from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
 from hexagait.recovery.adapt import SPEED_WINDOW, unknown_physics
 from hexagait.scenario import Physics
@@ -49,13 +49,12 @@ def planned_runs(sweep_dir: Path) -> dict[str, Path]:
     return runs
 
 
-def final_speed_m_s(run: Path, physics: Physics | None, budget: int) -> float:
-    """The run's kept gait from s0 for ``budget`` transitions: +x speed over the last
+def final_speed_m_s(
+    agent: QAgent, config: TrainConfig, physics: Physics | None, budget: int
+) -> float:
+    """A run's kept gait from s0 for ``budget`` transitions: +x speed over the last
     ``SPEED_WINDOW`` (the adaptation's measure), under ``physics`` (None: the run's)."""
-    agent, config = RunDir(run).load_agent()
-    scenario = config.scenario
-    if physics is not None:
-        scenario = dataclasses.replace(scenario, physics=physics)
+    scenario = config.scenario if physics is None else config.scenario.with_physics(physics)
     env = HexapodGaitEnv(config.reward, config.sim, scenario)
     try:
         walk = walk_policy(env, greedy_policy(agent, config.seed), budget)
@@ -82,12 +81,13 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|")
     for fault, rows in by_fault.items():
-        run = runs[SAME_ROBOT.get(fault, fault)]
+        agent, config = RunDir(runs[SAME_ROBOT.get(fault, fault)]).load_agent()
         tripod = rows[0]["healthy_tripod_m_s"]
-        nominal = final_speed_m_s(run, None, args.budget) / tripod
+        nominal = final_speed_m_s(agent, config, None, args.budget) / tripod
         rows = sorted(rows, key=lambda r: r["seed"])
         known = [
-            final_speed_m_s(run, unknown_physics(r["seed"]), args.budget) / tripod for r in rows
+            final_speed_m_s(agent, config, unknown_physics(r["seed"]), args.budget) / tripod
+            for r in rows
         ]
         adapted = [r["final_speed_m_s"] / tripod for r in rows]
         ratio = [a / k if k > STALLED else np.inf for a, k in zip(adapted, known, strict=True)]
