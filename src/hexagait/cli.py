@@ -237,7 +237,8 @@ def train(
         str | None,
         opt(
             "Kinds of ground (rough,gaps,... or all) each robot trains on, a tile and a "
-            "level of its own, moving up as it walks; --terrain is where it is evaluated."
+            "level of its own, moving up as it walks (KINDS@D: held at difficulty D); "
+            "--terrain is where it is evaluated."
         ),
     ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
@@ -659,6 +660,7 @@ def sweep(
 ) -> None:
     """Train and evaluate a grid of runs in parallel; write sweep.csv and sweep.png."""
     from hexagait.experiments import sweep as sw
+    from hexagait.experiments.pool import PoolStoppedError
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.sweep import plot_sweep
 
@@ -680,7 +682,13 @@ def sweep(
                 say(sw.finished_text(row))
                 progress(ended, total)
 
-            rows, ran = sw.run_sweep(spec, out, backend, workers, address, on_finished=on_finished)
+            try:
+                rows, ran = sw.run_sweep(
+                    spec, out, backend, workers, address, on_finished=on_finished
+                )
+            except PoolStoppedError as stopped:
+                say(f"sweep {stopped}; its runs saved checkpoints: run the same command to go on")
+                raise typer.Exit(128 + stopped.signum) from None
         if any(r["status"] == "done" for r in rows):
             plot_sweep(rows, out / sw.SWEEP_FIGURE)
     say(sw.summary_table(rows))

@@ -4,8 +4,9 @@ training run a task.
 Each task trains into its own run directory under the sweep's folder and
 evaluates the result; a task is finished when its ``evaluation.json`` exists,
 so an interrupted sweep, started again, runs only the missing tasks, and a
-task stopped with a checkpoint continues from it. Tasks run
-in a local process pool, or on a Ray cluster (``hexagait[ray]``). A task that
+task stopped with a checkpoint continues from it. Tasks run in a local
+process pool (``hexagait.experiments.pool``: Ctrl-C or SIGTERM stops every
+worker, with a checkpoint), or on a Ray cluster (``hexagait[ray]``). A task that
 fails is retried once; if it fails again its row says so (``status``), it is
 never dropped.
 """
@@ -20,12 +21,12 @@ import os
 import time
 import traceback
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from pathlib import Path
 
 from hexagait.atomic import atomic_write_text
+from hexagait.experiments.pool import call_unless_stopped, stoppable_pool
 from hexagait.learning.config import PRESETS, TrainConfig, epsilon_settings, preset_config
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import Scenario
@@ -287,7 +288,7 @@ def run_sweep(
     if pending and backend == "local":
         count = workers or max(1, (os.cpu_count() or 1) // 2)
         batches = robot_batches(pending, count)
-        with ProcessPoolExecutor(max_workers=count, mp_context=get_context("spawn")) as pool:
+        with stoppable_pool(count) as pool:
             futures = {pool.submit(_attempt_each, task, b, str(out)): b for b in batches}
             running = set(futures)
             while running:
@@ -333,8 +334,13 @@ def robot_batches(pending: list[tuple[str, str]], workers: int) -> list[list[tup
 def _attempt_each(
     run_one: Callable[..., dict], batch: list[tuple[str, str]], sweep_dir: str
 ) -> list[dict[str, object]]:
-    """A batch's tasks, one after another in this worker."""
-    return [_attempt(run_one, name, toml, sweep_dir) for name, toml in batch]
+    """A batch's tasks, one after another in this worker; none after a signal stopped one."""
+    from hexagait.learning.trainer import TrainingStoppedError
+
+    return [
+        call_unless_stopped(_attempt, run_one, name, toml, sweep_dir, stops=(TrainingStoppedError,))
+        for name, toml in batch
+    ]
 
 
 def _run_on_ray(

@@ -96,6 +96,10 @@ class TrainingStoppedError(BaseException):
         super().__init__(f"stopped by {signal.Signals(signum).name} at iteration {iteration:,}")
         self.signum, self.iteration = signum, iteration
 
+    def __reduce__(self) -> tuple[type, tuple[int, int]]:
+        """Pickled with its own arguments, so a sweep's worker can send it back."""
+        return type(self), (self.signum, self.iteration)
+
 
 class NotFiniteError(ValueError):
     """A reward or Q value that is NaN or infinite: the run stops before it spreads."""
