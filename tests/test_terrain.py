@@ -86,6 +86,21 @@ def test_a_curriculum_moves_a_robot_up_at_the_success_pace_and_down_under_half()
     assert curriculum.levels == (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 
 
+def test_a_held_curriculum_keeps_every_robot_at_its_difficulty():
+    from hexagait.terrain import SUCCESS_DISTANCE_M, TerrainCurriculum
+
+    held = TerrainCurriculum.parse("steps,gaps@0.8")
+    assert held.levels == (0.8,) and str(held) == "steps,gaps@0.8"
+    assert TerrainCurriculum.parse(str(held)) == held
+    rng = np.random.default_rng(0)
+    assert {held.next_level(0, walked, 40, rng) for walked in (0.0, SUCCESS_DISTANCE_M)} == {0}
+    assert held.tile(1, 0, 3, 0) == held.tile(1, 0, 3, 0)
+    assert (held.tile(1, 0, 3, 0).kind, held.tile(1, 0, 3, 0).difficulty) == ("gaps", 0.8)
+    for bad, why in [("steps@hard", "a number in"), ("steps@1.5", "in \\[0, 1\\]")]:
+        with pytest.raises(ValueError, match=why):
+            TerrainCurriculum.parse(bad)
+
+
 def test_curriculum_tiles_are_never_evaluation_draws_and_depend_on_the_run_seed():
     from hexagait.terrain import TerrainCurriculum
 

@@ -235,10 +235,14 @@ class TerrainCurriculum:
     so that the easy levels are not forgotten. Tile seeds start at
     ``TILE_SEED`` (above the terrain table's draws, 0 to 19) and depend on the
     run's seed, so a training tile is never an evaluation draw.
+
+    With ``held_difficulty`` every robot trains at that one difficulty and
+    never moves (an expert for the hardest ground, without the climb).
     """
 
     kinds: tuple[str, ...]
     draws: int = 10
+    held_difficulty: float | None = None
 
     TILE_SEED = 1000
 
@@ -251,21 +255,36 @@ class TerrainCurriculum:
                 raise ValueError(f"curriculum terrain {kind!r} is not one of {others}")
         if self.draws < 1:
             raise ValueError(f"a curriculum needs at least 1 tile a level, got {self.draws}")
+        if self.held_difficulty is not None and not 0.0 <= self.held_difficulty <= 1.0:
+            raise ValueError(f"a held difficulty is in [0, 1], got {self.held_difficulty}")
 
     @classmethod
     def parse(cls, text: str) -> TerrainCurriculum:
-        """``KIND[,KIND...]`` or ``all``, as ``rough,gaps``."""
-        words = [w.strip().lower() for w in text.split(",") if w.strip()]
+        """``KIND[,KIND...]`` or ``all``, as ``rough,gaps``; ``@D`` holds every robot at
+        difficulty ``D``, as ``steps@1.0``."""
+        kinds, held, difficulty = text.partition("@")
+        words = [w.strip().lower() for w in kinds.split(",") if w.strip()]
         if words == ["all"]:
             words = list(DRAWN_KINDS)
-        return cls(tuple(words))
+        if not held:
+            return cls(tuple(words))
+        try:
+            value = float(difficulty)
+        except ValueError:
+            raise ValueError(
+                f"a held difficulty is a number in [0, 1], got {difficulty!r}"
+            ) from None
+        return cls(tuple(words), held_difficulty=value)
 
     def __str__(self) -> str:
-        return ",".join(self.kinds)
+        held = "" if self.held_difficulty is None else f"@{self.held_difficulty:g}"
+        return ",".join(self.kinds) + held
 
     @property
     def levels(self) -> tuple[float, ...]:
-        """The difficulties, from the bottom level up."""
+        """The difficulties, from the bottom level up (one, where it is held)."""
+        if self.held_difficulty is not None:
+            return (self.held_difficulty,)
         return (0.0, *LEVELS)
 
     def kind_of(self, robot: int) -> str:
@@ -279,6 +298,8 @@ class TerrainCurriculum:
 
     def next_level(self, level: int, walked_m: float, transitions: int, rng) -> int:
         """The level after an episode of ``transitions`` that got ``walked_m`` along +x."""
+        if self.held_difficulty is not None:
+            return 0
         pace_m = SUCCESS_DISTANCE_M / SUCCESS_TRANSITIONS * transitions
         if walked_m >= pace_m:
             level += 1
