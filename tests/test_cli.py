@@ -44,6 +44,8 @@ def test_states_all_csv_is_the_whole_table():
         (["gait", "tripod", "--terrain", "lava:1"], "unknown terrain"),
         (["train", "--out", "/tmp/x", "--terrain", "rough:3"], "difficulty must be in"),
         (["terrain", "--levels", "easy"], "levels must be numbers"),
+        (["terrain", "--levels", "0.2,2"], "difficulty must be in"),
+        (["train", "--out", "/tmp/x", "--terrain-curriculum", "gaps@2"], "held difficulty"),
         (["terrain", "--kind", "flat"], "flat is always walked"),
         (["terrain", "--gait", "gallop"], "unknown gait"),
         (["terrain", "--playback", "--servo-margin", "2"], "servo margin must be in"),
@@ -54,6 +56,7 @@ def test_bad_input_exits_2_with_one_sentence(args, message):
     assert result.exit_code == 2
     assert message in result.output
     assert "Traceback" not in result.output
+    assert len(result.output.strip().splitlines()) == 1  # the sentence alone, no bar before it
 
 
 def test_reward_eval_prints_the_value_and_the_fired_rules():

@@ -473,7 +473,7 @@ def terrain(
     from hexagait.analysis import robustness as rb
     from hexagait.analysis import terrain as tr
     from hexagait.atomic import atomic_write_text
-    from hexagait.terrain import DRAWN_KINDS
+    from hexagait.terrain import DRAWN_KINDS, Terrain
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.terrain import plot_terrain_table
 
@@ -488,6 +488,8 @@ def terrain(
             difficulties = tuple(float(v) for v in levels.split(","))
         except ValueError:
             raise ValueError(f"levels must be numbers in [0, 1], got {levels!r}") from None
+        for difficulty in difficulties:  # before the bar, not at the first walk
+            Terrain(kinds[0], difficulty)
         gaits = [rb.scripted_gait(g) for g in gait or ["tripod", "wave"]]
         if playback:
             played = _playback(servo_margin)
