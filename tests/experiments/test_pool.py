@@ -61,7 +61,13 @@ def start_sweep(out):
     """A sweep of two long runs on two workers, once both are training."""
     command = [sys.executable, "-m", "hexagait", "sweep", "--out", str(out), "--seeds", "0,1"]
     command += ["--robots", "8", "--iterations", "1000000", "--workers", "2"]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    process = subprocess.Popen(  # SIGINT ignored, as a background job's (and pytest-xdist's) is
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
     deadline = time.time() + 120
     runs = [out / f"default-fuzzy-reduced-healthy-seed{s}" for s in (0, 1)]
     while not all((r / "metrics.csv").exists() for r in runs) and time.time() < deadline:

@@ -105,15 +105,15 @@ def _workers_of(pool: ProcessPoolExecutor) -> list[multiprocessing.Process]:
 def stoppable_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     """A spawn pool of ``workers`` for the block; a stop inside it becomes ``PoolStoppedError``.
 
-    A stop is Ctrl-C (KeyboardInterrupt), SIGTERM to this process (while the
-    block runs in the main thread), or a worker's stop coming back as a
-    task's exception (``PoolStoppedError`` or any BaseException that carries a
-    ``signum``). Every worker is then sent SIGTERM and waited for, and the
-    tasks not started are cancelled.
+    A stop is SIGINT (Ctrl-C) or SIGTERM to this process (while the block runs
+    in the main thread, as a training run catches them), KeyboardInterrupt, or
+    a worker's stop coming back as a task's exception (``PoolStoppedError`` or
+    any BaseException that carries a ``signum``). Every worker is then sent
+    SIGTERM and waited for, and the tasks not started are cancelled.
     """
     handler_set = threading.current_thread() is threading.main_thread()
-    if handler_set:
-        previous = signal.signal(signal.SIGTERM, _raise_stop)
+    if handler_set:  # SIGINT too: a process started with it ignored is stopped by it all the same
+        previous = {s: signal.signal(s, _raise_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     pool = ProcessPoolExecutor(
         max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
         initializer=_start_worker,
@@ -134,7 +134,8 @@ def stoppable_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
         pool.shutdown(wait=True)
     finally:
         if handler_set:
-            signal.signal(signal.SIGTERM, previous)
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
 
 
 def _raise_stop(signum: int, _frame: object) -> None:
