@@ -63,3 +63,21 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     assert all(s.sensed[1] == "L" for s in first.steps[-20:])  # L2 never carries
     with pytest.raises(ValueError, match="must exceed the diagnosis"):
         ad.adapt(tripod_run, "L2:missing", budget=10)
+
+
+def _cycle(name):
+    from hexagait.analysis.optimum import OptimalCycle
+
+    states = tuple(cycle_states(GAITS[name]))
+    zeros = (0.0,) * len(states)
+    return OptimalCycle(name, states, states[1:] + states[:1], zeros, zeros, zeros, zeros, 0.4)
+
+
+def test_the_plan_is_the_cycle_that_walks_furthest_under_physics_the_robot_does_not_know():
+    tripod, wave = _cycle("tripod"), _cycle("wave")
+    config = SimConfig()
+    chosen = ad.most_robust([wave, tripod], Scenario(), config, draws=2, transitions=24)
+    assert chosen is tripod
+    first, second = _cycle("tripod"), _cycle("tripod")  # equals: the first
+    assert ad.most_robust([first, second], Scenario(), config, draws=2, transitions=24) is first
+    assert ad.most_robust([wave], Scenario(), config, draws=1, transitions=8) is wave

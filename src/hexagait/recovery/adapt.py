@@ -20,9 +20,14 @@ Robot time (transitions) is spent on the damaged robot only:
    every hypothesis. The belief is the hypothesis that reproduces the most
    sensed states so far (ties: the smaller error in forward progress).
 2. **Planning.** The search (``hexagait.analysis.optimum``) runs on the
-   onboard model with the believed fault. Its most rewarded cycle whose walk
-   agrees with its prediction is the plan. No robot time is spent; it takes
-   about half a minute of compute here.
+   onboard model with the believed fault, one cycle a weight (most rewarded,
+   fastest, fastest straight). The robot does not know its physics, so each
+   cycle is walked on the onboard model from s0 for ``ROBUST_TRANSITIONS``
+   under ``ROBUST_DRAWS`` physics drawn from the span it assumes, and the
+   plan is the one that gets furthest along +x on average: a cycle that is
+   fast on the nominal model but turns slowly away from +x, or fails under
+   weaker servos, loses to one that holds. No robot time is spent; it takes
+   one to two minutes of compute here.
 3. **Walking.** The robot commands the plan's states until the budget is
    spent. Every cycle from the second on it checks the plan: when the last
    two cycles walked less than half the speed the plan predicted, it drops
@@ -50,6 +55,8 @@ from typing import Any
 import numpy as np
 
 from hexagait.analysis.optimum import (
+    WEIGHTS,
+    CycleWalks,
     Found,
     OptimalCycle,
     SearchQuery,
@@ -57,6 +64,7 @@ from hexagait.analysis.optimum import (
     refined_best,
     transition_graph,
 )
+from hexagait.analysis.robustness import GaitUnderTest, walk_variations
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import cycle_actions, scripted_policy
@@ -80,6 +88,13 @@ REVISE_BELOW = 0.5
 """A plan walking less than this share of its predicted speed drops the belief behind it."""
 MAX_REVISIONS = 3
 """Beliefs the robot may drop."""
+ROBUST_DRAWS = 8
+"""Physics the onboard model walks each candidate plan under (drawn as the robot's are)."""
+ROBUST_SEED = 1000
+"""The first of those draws' seeds (the study's robots use seeds from 0)."""
+ROBUST_TRANSITIONS = 300
+"""The length of those walks from s0: the default budget, so that a plan that slowly
+turns away from +x scores what it would walk."""
 
 
 def unknown_physics(seed: int) -> Physics:
@@ -205,11 +220,51 @@ def diagnose(
 
 @functools.cache
 def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> Found | None:
-    """The onboard model's most rewarded cycle whose walk agrees (cached: the model is
-    nominal, so every robot with the same belief gets the same plan)."""
-    query = SearchQuery(space=space, reward=reward, scenario=onboard, repeats=5)
+    """The onboard model's gait for physics it does not know (cached: the model is
+    nominal, so every robot with the same belief gets the same plan): of the search's
+    cycles, one a weight, the one :func:`most_robust` picks."""
+    query = SearchQuery(space=space, reward=reward, scenario=onboard, repeats=20)
     graph = transition_graph(query.space, query.reward, onboard, config)
-    return refined_best(graph, query, "reward", config)
+    walks = CycleWalks(query, config)
+    found: dict[tuple[int, ...], Found] = {}
+    for weight in WEIGHTS:
+        best = refined_best(graph, query, weight, config, walks=walks)
+        if best is not None:
+            found.setdefault(best.cycle.states, best)
+    if len(found) < 2:
+        return next(iter(found.values()), None)
+    chosen = most_robust([f.cycle for f in found.values()], onboard, config)
+    return found[chosen.states]
+
+
+def most_robust(
+    cycles: list[OptimalCycle],
+    onboard: Scenario,
+    config: SimConfig,
+    draws: int = ROBUST_DRAWS,
+    transitions: int = ROBUST_TRANSITIONS,
+) -> OptimalCycle:
+    """The cycle whose walk from s0 gets furthest along +x on average over ``draws``
+    physics drawn from the span the robot assumes (a fall: nowhere; the first of equals).
+
+    Compute only, on the onboard model: a cycle fast on the nominal model that
+    turns slowly away from +x, or stalls under weaker servos, loses to one
+    that holds.
+    """
+    variations = [unknown_physics(ROBUST_SEED + i) for i in range(draws)]
+
+    def expected_m_s(cycle: OptimalCycle) -> float:
+        def make() -> Callable[[int, np.ndarray], np.ndarray]:
+            policy = _policy(cycle)
+            return lambda step, sensed: np.full(len(sensed), policy(0), dtype=np.int64)
+
+        walked = walk_variations(
+            GaitUnderTest("plan", onboard, make, config), variations, transitions
+        )
+        return float(np.mean(np.where(walked["fallen"], 0.0, walked["speed_m_s"])[1:]))
+
+    speeds = [expected_m_s(c) for c in cycles]
+    return cycles[int(np.argmax(speeds))]
 
 
 def adapt(
