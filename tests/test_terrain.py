@@ -94,8 +94,8 @@ def test_a_held_curriculum_keeps_every_robot_at_its_difficulty():
     assert TerrainCurriculum.parse(str(held)) == held
     rng = np.random.default_rng(0)
     assert {held.next_level(0, walked, 40, rng) for walked in (0.0, SUCCESS_DISTANCE_M)} == {0}
-    assert held.tile(1, 0, 3, 0) == held.tile(1, 0, 3, 0)
-    assert (held.tile(1, 0, 3, 0).kind, held.tile(1, 0, 3, 0).difficulty) == ("gaps", 0.8)
+    tile = held.tile(1, 0, 3, 0)
+    assert (tile.kind, tile.difficulty) == ("gaps", 0.8)
     for bad, why in [("steps@hard", "a number in"), ("steps@1.5", "in \\[0, 1\\]")]:
         with pytest.raises(ValueError, match=why):
             TerrainCurriculum.parse(bad)

@@ -297,9 +297,8 @@ class TerrainCurriculum:
         return Terrain(self.kind_of(robot), self.levels[level], seed)
 
     def next_level(self, level: int, walked_m: float, transitions: int, rng) -> int:
-        """The level after an episode of ``transitions`` that got ``walked_m`` along +x."""
-        if self.held_difficulty is not None:
-            return 0
+        """The level after an episode of ``transitions`` that got ``walked_m`` along +x
+        (held: the one level, 0, whatever the walk)."""
         pace_m = SUCCESS_DISTANCE_M / SUCCESS_TRANSITIONS * transitions
         if walked_m >= pace_m:
             level += 1
