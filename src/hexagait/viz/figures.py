@@ -246,15 +246,18 @@ def plot_gait_diagram(
                     label=f"foot slides > {SLIP_THRESHOLD_M * 1e3:.0f} mm",
                 ),
             ],
-            loc="upper right",
+            # Above the plot, beside the title: inside it would hide the last bars.
+            loc="lower right",
+            bbox_to_anchor=(1.0, 1.0),
+            ncol=2,
             fontsize=8,
-            framealpha=0.9,
+            frameon=False,
         )
     axes.set_yticks(range(len(LEGS)), list(reversed(LEGS)))
     axes.set_xlabel("time (s)")
     axes.set_ylabel("leg")
     axes.set_xlim(0, len(sensed) * transition_s)
-    axes.set_title(f"{title} (bars: stance)")
+    axes.set_title(f"{title} (bars: stance)", loc="left" if slip_m is not None else "center")
     axes.grid(axis="x", alpha=0.3)
     return save_figure(figure, path)
 
@@ -275,12 +278,13 @@ def plot_foot_slip(evaluation: dict, path: str | Path) -> Path:
     axes.set_xticks(positions, LEGS)
     axes.set_ylabel("slide while loaded (mm a cycle)")
     axes.set_title(
-        f"Foot slip (a transition drags a foot past {SLIP_THRESHOLD_M * 1e3:.0f} mm; "
+        f"Foot slip (a transition drags a foot past {SLIP_THRESHOLD_M * 1e3:.0f} mm;\n"
         "planted feet roll a few mm)"
     )
     axes.grid(axis="y", alpha=0.3)
     if axes.get_legend_handles_labels()[0]:
-        axes.legend(fontsize=8)
+        axes.set_ylim(top=axes.get_ylim()[1] * 1.25)  # room for the legend over the bars
+        axes.legend(fontsize=8, ncol=2, loc="upper right")
     else:  # an evaluation.json written before foot slip was measured
         axes.text(
             0.5,
