@@ -262,3 +262,72 @@ def test_a_turning_candidate_faster_than_every_straight_one_is_steered_by_secant
     fell = dataclasses.replace(walk_at(0.0), fallen=np.ones(120, dtype=bool))
     assert planner._steered(agent, config, [straight, Candidate("x", fell, {})]) == []
     assert walked == []
+
+
+def test_a_domain_randomised_run_keeps_the_straight_walk_that_holds_up_under_drawn_physics(
+    monkeypatch,
+):
+    from hexagait.analysis import planner
+    from hexagait.analysis.optimum import Found
+    from hexagait.learning.config import preset_config
+    from hexagait.states import parse_state
+
+    a, b = parse_state("FBLBFB"), parse_state("BFBFBL")
+    graph = _graph([(a, b, b, True), (b, a, a, True)])
+    found = Found(_cycle((a, b), (b, a)), None, 1, True)
+    monkeypatch.setattr(planner, "_search", lambda config: (graph, {"reward": found}, 10))
+    steps = np.arange(1, 121)
+
+    def walked(agent, config, policy):  # the search's gait is the faster on the nominal robot
+        step_m = 0.03 if policy else 0.02
+        return _walk(step_m * steps, 0.0 * steps, 0.0 * steps, reward=0.1)
+
+    expected = []
+
+    def under_drawn_physics(gait, variations, transitions):
+        expected.append((gait.name, len(variations), transitions))
+        return 0.01 if gait.name == "search, most reward" else 0.04  # ...and stalls there
+
+    monkeypatch.setattr(planner, "_walk", walked)
+    monkeypatch.setattr(planner, "expected_speed_m_s", under_drawn_physics)
+    agent = QAgent(np.ones((N_STATES, N_STATES), bool))
+    config = preset_config("default")
+    chosen, candidates, simulated = planner.plan(agent, config)
+    assert chosen.name == "search, most reward" and expected == []
+    assert "drawn physics" not in planner.plan_text(
+        {"planning_transitions": 1, "chosen": "x", "candidates": [c.record() for c in candidates]}
+    )
+    randomised = dataclasses.replace(config, randomize_physics=True)
+    chosen, candidates, simulated_dr = planner.plan(agent, randomised)
+    assert chosen.name == "learned" and chosen.expected_speed_m_s == 0.04
+    assert expected == [("learned", 16, 120), ("search, most reward", 16, 120)]
+    assert simulated_dr == simulated + 2 * 17 * 120
+    records = [c.record() for c in candidates]
+    assert [r["expected_speed_m_s"] for r in records] == [0.04, 0.01]
+    text = planner.plan_text(
+        {"planning_transitions": 1, "chosen": "learned", "candidates": records}
+    )
+    assert "0.0100 m/s under drawn physics" in text
+    # A walk that is not straight is not walked again: nothing ranks it by speed.
+    spiral = Candidate("spiral", _walk(0.03 * steps, 0.0 * steps, 1.0 * steps, 0.1), {})
+    assert planner._expected(agent, randomised, [spiral]) == ([spiral], 0)
+
+
+def test_the_speed_expected_under_drawn_physics_is_measured_under_them():
+    from hexagait.analysis import planner
+    from hexagait.gaits import GAITS, cycle_states
+    from hexagait.learning.config import preset_config
+    from hexagait.states import parse_state
+
+    config = dataclasses.replace(preset_config("default"), randomize_physics=True)
+    cycle = cycle_states(GAITS["tripod"])
+    policy = dict(zip(cycle, [*cycle[1:], cycle[0]], strict=True)) | {0: parse_state("FBFBFB")}
+    agent = QAgent(np.ones((N_STATES, N_STATES), bool))
+    tripod = Candidate("tripod", planner._walk(agent, config, policy), policy)
+    assert tripod.straight
+    (measured,), cost = planner._expected(agent, config, [tripod])
+    # A policy that knows only the tripod's four states walks on from wherever other
+    # physics leave it at random (6 of 16 draws here): it can expect less than it walks
+    # on the nominal robot, where it never leaves them.
+    assert 0.5 < measured.expected_speed_m_s / tripod.summary.speed_m_s < 0.9
+    assert cost == 17 * 120

@@ -45,6 +45,14 @@ a few more trims, each the secant's root of its drift against trim (walks
 only: a robot's drift against trim is steep and its own, and the ladder's
 trims are coarse). The kept candidate's trim goes into the plan, and
 ``RunDir.load_agent`` walks the run with it.
+
+A domain-randomised run (``TrainConfig.randomize_physics``) asks for a gait
+for physics it does not know, so there the straight candidates are ranked
+not by their walk on the nominal robot but by the mean speed along +x of
+``PHYSICS_DRAWS`` walks under physics drawn from the same ranges
+(``hexagait.analysis.robustness.expected_speed_m_s``): planned on the
+nominal model, a middle leg's missing robot kept a gait that keeps 0.8 of
+its speed under 29 % of 200 such draws (docs/results.md).
 """
 
 from __future__ import annotations
@@ -70,6 +78,12 @@ from hexagait.analysis.optimum import (
     TransitionGraph,
     refined_best,
     transition_graph,
+)
+from hexagait.analysis.robustness import (
+    GaitUnderTest,
+    closed_loop,
+    draw_variations,
+    expected_speed_m_s,
 )
 from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
@@ -101,6 +115,11 @@ TRIM_STEP = 0.01
 """Trims are multiples of this."""
 SECANT_WALKS = 3
 """Walks of a turning candidate's own policy at other trims (``_steered``)."""
+PHYSICS_DRAWS = 16
+"""Physics variations each straight candidate of a domain-randomised run walks under."""
+PHYSICS_SEED = 2027
+"""Seed of those draws (``hexagait.analysis.robustness.draw_variations``): the same for
+every candidate and run, so that candidates meet the same physics."""
 SEARCHES_KEPT = 16
 """Searches a process keeps: a robot's, untrimmed and at the trims its seeds tried."""
 
@@ -158,6 +177,9 @@ class Candidate:
     """State -> action imprinted into the table (empty: the learned values as they are)."""
     steered_from: Candidate | None = None
     """The candidate whose policy this one walks at another trim (``_steered``)."""
+    expected_speed_m_s: float | None = None
+    """Mean speed along +x under drawn physics (a domain-randomised run's straight
+    candidates, ``_expected``); None where not walked so."""
 
     @property
     def name(self) -> str:
@@ -185,6 +207,14 @@ class Candidate:
         return self.summary.straight
 
     @property
+    def ranking_speed_m_s(self) -> float:
+        """What ranks straight walks: the speed expected under drawn physics where it
+        was measured, else the nominal walk's."""
+        if self.expected_speed_m_s is not None:
+            return self.expected_speed_m_s
+        return self.summary.speed_m_s
+
+    @property
     def steady_reward(self) -> float:
         """Mean reward over the walk's second half."""
         return float(np.mean(self.walk.reward[len(self.walk.reward) // 2 :]))
@@ -204,19 +234,56 @@ class Candidate:
             "falls": summary.falls,
             "cycle": [state_string(s) for s in summary.cycle],
             "states_imprinted": len(self.policy),
-        }
+        } | (
+            {}
+            if self.expected_speed_m_s is None
+            else {"expected_speed_m_s": self.expected_speed_m_s}
+        )
+
+
+def _imprinted(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> QAgent:
+    """A copy of the agent with ``policy`` imprinted."""
+    planned = QAgent(agent.mask, agent.alpha, agent.gamma, agent.epsilon, config.seed)
+    planned.q = agent.q.copy()
+    planned.imprint(policy)
+    return planned
 
 
 def _walk(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> Walk:
     """The agent's greedy walk from s0 with ``policy`` imprinted (on a copy)."""
-    planned = QAgent(agent.mask, agent.alpha, agent.gamma, agent.epsilon, config.seed)
-    planned.q = agent.q.copy()
-    planned.imprint(policy)
+    planned = _imprinted(agent, config, policy)
     env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
     try:
         return walk_policy(env, greedy_policy(planned, config.seed), EVALUATION_TRANSITIONS)
     finally:
         env.close()
+
+
+def _expected(
+    agent: QAgent, config: TrainConfig, candidates: list[Candidate]
+) -> tuple[list[Candidate], int]:
+    """The candidates, each straight one with its speed expected under ``PHYSICS_DRAWS``
+    physics drawn from the documented ranges, and the transitions that took.
+
+    Each walks as on the nominal robot: its policy imprinted, closed loop, at its
+    trim, ``EVALUATION_TRANSITIONS`` from s0.
+    """
+    variations = draw_variations(PHYSICS_DRAWS, PHYSICS_SEED)
+    measured = []
+    for candidate in candidates:
+        if candidate.straight:
+            planned = _imprinted(agent, config, candidate.policy)
+            gait = GaitUnderTest(
+                candidate.name,
+                config.with_command(candidate.walk.command).scenario,
+                closed_loop(lambda planned=planned: greedy_policy(planned, config.seed)),
+                config.sim,
+            )
+            speed = expected_speed_m_s(gait, variations, EVALUATION_TRANSITIONS)
+            candidate = dataclasses.replace(candidate, expected_speed_m_s=speed)
+        measured.append(candidate)
+    walked = sum(c.expected_speed_m_s is not None for c in measured)
+    return measured, walked * (PHYSICS_DRAWS + 1) * EVALUATION_TRANSITIONS
 
 
 def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate], int]:
@@ -229,7 +296,8 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     candidate's drift (``trims``) and every trimmed robot's candidates join,
     until all of a trim's candidates turn the other way (a larger trim turns
     them further); then the turning candidates faster than every straight one
-    are steered (``_steered``).
+    are steered (``_steered``). A domain-randomised run's straight candidates then
+    walk under drawn physics (``_expected``), which ranks them.
     """
     candidates, simulated = _candidates(agent, config)
     if not config.scenario.left_right_symmetric:
@@ -239,8 +307,23 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     command = config.scenario.command
     upright = [c for c in candidates if c.summary.falls == 0]
     fastest = max(upright, key=lambda c: c.summary.speed_m_s, default=None)
-    if fastest is None or fastest.straight or command.yaw:
-        return choose(candidates), candidates, simulated
+    if not (fastest is None or fastest.straight or command.yaw):
+        candidates, cost = _trimmed(agent, config, candidates, fastest)
+        simulated += cost
+    if config.randomize_physics:
+        candidates, cost = _expected(agent, config, candidates)
+        simulated += cost
+    return choose(candidates), candidates, simulated
+
+
+def _trimmed(
+    agent: QAgent, config: TrainConfig, candidates: list[Candidate], fastest: Candidate
+) -> tuple[list[Candidate], int]:
+    """The candidates, and those of the robot trimmed against ``fastest``'s drift and
+    steered (``plan``), and the transitions the new ones took."""
+    command = config.scenario.command
+    candidates = list(candidates)
+    simulated = 0
     drift_deg = fastest.summary.heading_drift_deg
     for trim in trims(drift_deg, fastest.summary.transitions):
         total = float(np.clip(command.trim + trim, -1.0, 1.0))  # a user's trim, and more
@@ -252,7 +335,7 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     steered = _steered(agent, config, candidates)
     candidates += steered
     simulated += EVALUATION_TRANSITIONS * len(steered)
-    return choose(candidates), candidates, simulated
+    return candidates, simulated
 
 
 def trims(drift_deg: float, transitions: int) -> list[float]:
@@ -384,11 +467,12 @@ def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | Non
 
 
 def choose(candidates: list[Candidate]) -> Candidate:
-    """The fastest straight walk; where none is straight, the one that met the most
-    reward (the first of equals: the learned gait)."""
+    """The fastest straight walk (``Candidate.ranking_speed_m_s``: under drawn physics
+    where measured); where none is straight, the one that met the most reward (the
+    first of equals: the learned gait)."""
     straight = [c for c in candidates if c.straight]
     if straight:
-        return max(straight, key=lambda c: c.summary.speed_m_s)
+        return max(straight, key=lambda c: c.ranking_speed_m_s)
     return max(candidates, key=lambda c: c.steady_reward)
 
 
@@ -404,6 +488,11 @@ def plan_text(record: Mapping[str, Any]) -> str:
             f"  {c['name']}: {c['speed_m_s']:.4f} m/s, heading drift "
             f"{c['heading_drift_deg']:+.1f} deg, falls {c['falls']}, steady reward "
             f"{c['steady_reward']:+.3f}{'' if c['straight'] else ' (not straight)'}"
+            + (
+                f", {c['expected_speed_m_s']:.4f} m/s under drawn physics"
+                if "expected_speed_m_s" in c
+                else ""
+            )
         )
     return "\n".join(lines)
 

@@ -89,6 +89,21 @@ def played_gait(name: str = "tripod", playback: Playback | None = None) -> GaitU
     )
 
 
+def closed_loop(make_policy: Callable[[], Callable[[int], int]]) -> Callable[[], Controller]:
+    """A controller maker for a leg-state policy: each robot's action from its own sensed
+    state (``make_policy`` gives a fresh policy a walk: it may remember its tie-breaks)."""
+
+    def make() -> Controller:
+        policy = make_policy()
+
+        def act(step: int, sensed: np.ndarray) -> np.ndarray:
+            return np.array([policy(int(s)) for s in sensed], dtype=np.int64)
+
+        return act
+
+    return make
+
+
 def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     """A run's greedy policy, closed loop on each robot's sensed state."""
     agent, config = RunDir(run_dir).load_agent()
@@ -99,15 +114,7 @@ def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     changed += ["Kalman"] if config.kalman else []
     changed += [f"{config.terrain_curriculum} curriculum"] if config.terrain_curriculum else []
     name = name or f"{', '.join([f'{config.preset} preset', *changed])} ({run_dir})"
-
-    def make() -> Controller:
-        policy = greedy_policy(agent, config.seed)
-
-        def act(step: int, sensed: np.ndarray) -> np.ndarray:
-            return np.array([policy(int(s)) for s in sensed], dtype=np.int64)
-
-        return act
-
+    make = closed_loop(lambda: greedy_policy(agent, config.seed))
     return GaitUnderTest(name, config.scenario, make, config.sim)
 
 
@@ -147,6 +154,14 @@ def walk_variations(
         "heading_drift_deg": wrap_deg(np.degrees(yaw - yaw0)),
         "fallen": fallen,
     }
+
+
+def expected_speed_m_s(gait: GaitUnderTest, variations: list[Physics], transitions: int) -> float:
+    """Mean speed along +x of ``gait`` walked under each of ``variations`` (the nominal
+    robot left out; a fall counts as nowhere): what a robot whose physics is one of
+    them, not known which, can expect."""
+    walked = walk_variations(gait, variations, transitions)
+    return float(np.mean(np.where(walked["fallen"], 0.0, walked["speed_m_s"])[1:]))
 
 
 def robustness(

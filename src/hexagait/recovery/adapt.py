@@ -64,7 +64,7 @@ from hexagait.analysis.optimum import (
     refined_best,
     transition_graph,
 )
-from hexagait.analysis.robustness import GaitUnderTest, walk_variations
+from hexagait.analysis.robustness import GaitUnderTest, expected_speed_m_s
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import cycle_actions, scripted_policy
@@ -258,10 +258,8 @@ def most_robust(
             policy = _policy(cycle)
             return lambda step, sensed: np.full(len(sensed), policy(0), dtype=np.int64)
 
-        walked = walk_variations(
-            GaitUnderTest("plan", onboard, make, config), variations, transitions
-        )
-        return float(np.mean(np.where(walked["fallen"], 0.0, walked["speed_m_s"])[1:]))
+        plan = GaitUnderTest("plan", onboard, make, config)
+        return expected_speed_m_s(plan, variations, transitions)
 
     speeds = [expected_m_s(c) for c in cycles]
     return cycles[int(np.argmax(speeds))]
