@@ -69,12 +69,14 @@ def test_a_run_is_named_by_what_differs_from_its_preset(tmp_path):
     from hexagait.analysis.robustness import gait_of_run
     from hexagait.learning.config import preset_config
     from hexagait.learning.trainer import Trainer
+    from hexagait.scenario import Scenario
 
     small = {"robots": 2, "iterations": 2, "eval_every": 2, "checkpoint_every": 2}
     names = {}
     for label, settings in {
         "plain": {},
         "full": {"space": "full", "reward": "efficient", "randomize_physics": True},
+        "broken": {"planner": "search", "scenario": Scenario.build(["L2:missing", "R3:weak"])},
     }.items():
         run = tmp_path / label
         trainer = Trainer.create(preset_config("default", **small, **settings), run)
@@ -83,3 +85,5 @@ def test_a_run_is_named_by_what_differs_from_its_preset(tmp_path):
     assert names["plain"] == f"default preset ({tmp_path / 'plain'})"
     full = "default preset, full space, efficient reward, domain-randomised"
     assert names["full"] == f"{full} ({tmp_path / 'full'})"
+    broken = "default preset, L2:missing, R3:weak, search planner"
+    assert names["broken"] == f"{broken} ({tmp_path / 'broken'})"

@@ -108,11 +108,13 @@ def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     """A run's greedy policy, closed loop on each robot's sensed state."""
     agent, config = RunDir(run_dir).load_agent()
     own_space = PRESETS.get(config.preset, {}).get("space", "reduced")
-    changed = [f"{config.space} space"] if config.space != own_space else []
+    changed = list(config.scenario.fault_strings)  # the robot first: it matters most
+    changed += [f"{config.space} space"] if config.space != own_space else []
     changed += [f"{Path(config.reward).stem} reward"] if config.reward != "fuzzy" else []
     changed += ["domain-randomised"] if config.randomize_physics else []
     changed += ["Kalman"] if config.kalman else []
     changed += [f"{config.terrain_curriculum} curriculum"] if config.terrain_curriculum else []
+    changed += [f"{config.planner} planner"] if config.planner != "none" else []
     name = name or f"{', '.join([f'{config.preset} preset', *changed])} ({run_dir})"
     make = closed_loop(lambda: greedy_policy(agent, config.seed))
     return GaitUnderTest(name, config.scenario, make, config.sim)

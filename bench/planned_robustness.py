@@ -1,0 +1,87 @@
+"""Planned broken-robot gaits under physics they were not planned for: nominal against
+domain-randomised planning.
+
+For every robot that has a run in each folder (matched by faults and seed), both
+kept gaits walk 120 transitions from s0 under the same 200 physics variations
+(``hexagait robustness``'s draws and its success: no fall, 0.8 of the gait's
+nominal speed, heading within 10 deg). One Markdown row a robot: success rate,
+and the mean speed along +x over the variations (a fall: nowhere) against the
+healthy scripted tripod's nominal speed, for each folder's gait.
+
+    hexagait train --preset default --fault L3:missing --randomize-physics \\
+        --planner search --out runs/planned-dr/L3-missing        # and so on
+    python bench/planned_robustness.py runs/planned-final runs/planned-dr
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from hexagait.analysis.robustness import (
+    SUCCESS_DRIFT_DEG,
+    SUCCESS_SPEED_RATIO,
+    draw_variations,
+    gait_of_run,
+    scripted_gait,
+    walk_variations,
+)
+from hexagait.learning.rundir import RunDir
+
+VARIATIONS = 200
+TRANSITIONS = 120
+
+
+def runs_by_robot(folder: Path) -> dict[tuple[tuple[str, ...], int], Path]:
+    """Each finished run in ``folder`` by (faults, seed)."""
+    runs = {}
+    for path in sorted(p for p in folder.iterdir() if (p / "agent.npz").is_file()):
+        config = RunDir(path).load_config()
+        runs[(config.scenario.fault_strings, config.seed)] = path
+    return runs
+
+
+def measured(run: Path, variations: list) -> tuple[float, float]:
+    """The run's kept gait under ``variations``: success rate, mean +x speed (m/s)."""
+    walked = walk_variations(gait_of_run(run), variations, TRANSITIONS)
+    nominal = walked["speed_m_s"][0]
+    speed, drift, fell = (walked[k][1:] for k in ("speed_m_s", "heading_drift_deg", "fallen"))
+    success = (
+        ~fell & (speed >= SUCCESS_SPEED_RATIO * nominal) & (np.abs(drift) <= SUCCESS_DRIFT_DEG)
+    )
+    return float(success.mean()), float(np.mean(np.where(fell, 0.0, speed)))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("nominal", type=Path, help="runs planned on the nominal model")
+    parser.add_argument("randomised", type=Path, help="runs trained --randomize-physics")
+    args = parser.parse_args()
+    variations = draw_variations(VARIATIONS, 0)
+    tripod = walk_variations(scripted_gait(), variations, TRANSITIONS)["speed_m_s"][0]
+    nominal, randomised = runs_by_robot(args.nominal), runs_by_robot(args.randomised)
+    print(
+        f"{VARIATIONS} physics variations (seed 0), {TRANSITIONS} transitions from s0; "
+        f"speed: mean along +x under them, against the tripod's nominal {tripod:.4f} m/s"
+    )
+    print(
+        "| robot | seed | success, nominal planning | domain-randomised | "
+        "speed / tripod, nominal planning | domain-randomised |"
+    )
+    print("|---|---|---|---|---|---|")
+    for key in sorted(nominal.keys() & randomised.keys()):
+        (a_rate, a_speed), (b_rate, b_speed) = (
+            measured(runs[key], variations) for runs in (nominal, randomised)
+        )
+        faults, seed = key
+        print(
+            f"| {', '.join(faults) or 'healthy'} | {seed} | {a_rate:.1%} | {b_rate:.1%} | "
+            f"{a_speed / tripod:.3f} | {b_speed / tripod:.3f} |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
