@@ -43,15 +43,16 @@ def runs_by_robot(folder: Path) -> dict[tuple[tuple[str, ...], int], Path]:
     return runs
 
 
-def measured(run: Path, variations: list) -> tuple[float, float]:
-    """The run's kept gait under ``variations``: success rate, mean +x speed (m/s)."""
+def measured(run: Path, variations: list) -> tuple[float, float, float]:
+    """The run's kept gait: nominal speed, and under ``variations`` success rate and
+    mean +x speed (m/s)."""
     walked = walk_variations(gait_of_run(run), variations, TRANSITIONS)
     nominal = walked["speed_m_s"][0]
     speed, drift, fell = (walked[k][1:] for k in ("speed_m_s", "heading_drift_deg", "fallen"))
     success = (
         ~fell & (speed >= SUCCESS_SPEED_RATIO * nominal) & (np.abs(drift) <= SUCCESS_DRIFT_DEG)
     )
-    return float(success.mean()), float(np.mean(np.where(fell, 0.0, speed)))
+    return float(nominal), float(success.mean()), float(np.mean(np.where(fell, 0.0, speed)))
 
 
 def main() -> None:
@@ -67,17 +68,19 @@ def main() -> None:
         f"speed: mean along +x under them, against the tripod's nominal {tripod:.4f} m/s"
     )
     print(
-        "| robot | seed | success, nominal planning | domain-randomised | "
-        "speed / tripod, nominal planning | domain-randomised |"
+        "| robot | seed | nominal speed / tripod: nominal planning | domain-randomised | "
+        "success: nominal planning | domain-randomised | "
+        "speed under the draws / tripod: nominal planning | domain-randomised |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|")
     for key in sorted(nominal.keys() & randomised.keys()):
-        (a_rate, a_speed), (b_rate, b_speed) = (
+        (a_nominal, a_rate, a_speed), (b_nominal, b_rate, b_speed) = (
             measured(runs[key], variations) for runs in (nominal, randomised)
         )
         faults, seed = key
         print(
-            f"| {', '.join(faults) or 'healthy'} | {seed} | {a_rate:.1%} | {b_rate:.1%} | "
+            f"| {', '.join(faults) or 'healthy'} | {seed} | {a_nominal / tripod:.3f} | "
+            f"{b_nominal / tripod:.3f} | {a_rate:.1%} | {b_rate:.1%} | "
             f"{a_speed / tripod:.3f} | {b_speed / tripod:.3f} |",
             flush=True,
         )

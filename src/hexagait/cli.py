@@ -218,7 +218,11 @@ def train(
     command: CommandOption = None,
     terrain: TerrainOption = None,
     randomize_physics: Annotated[
-        bool | None, opt("Draw each robot's physics anew every episode.", "--randomize-physics")
+        bool | None,
+        opt(
+            "Draw each robot's physics anew every episode (and plan for drawn physics).",
+            "--randomize-physics",
+        ),
     ] = None,
     kalman: Annotated[
         bool | None, opt("Kalman-filtered Q-learning: a gain a pair instead of alpha.", "--kalman")
