@@ -656,6 +656,10 @@ def sweep(
     iterations: Annotated[int | None, opt("Iteration budget of every run.")] = None,
     robots: Annotated[int | None, opt("Robots of every run.")] = None,
     kalman: Annotated[bool, opt("Every run Kalman-filtered (train --kalman).")] = False,
+    randomize_physics: Annotated[
+        bool,
+        opt("Every run domain-randomised (train --randomize-physics).", "--randomize-physics"),
+    ] = False,
     neighbour_optimism: Annotated[
         float | None, opt("Every run's neighbour optimism (train --neighbour-optimism).")
     ] = None,
@@ -672,6 +676,7 @@ def sweep(
 
     with user_errors("seeds", "fault", "epsilon", "terrain"):
         overrides = {"iterations": iterations, "robots": robots, "kalman": kalman or None}
+        overrides |= {"randomize_physics": randomize_physics or None}
         overrides |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
         grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
         spec = sw.SweepSpec.from_text(

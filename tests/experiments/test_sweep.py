@@ -246,6 +246,15 @@ def test_neighbour_optimism_is_set_on_every_run_and_named():
     assert name == "default-fuzzy-full-healthy-nb0.5-seed0"
 
 
+def test_a_domain_randomised_planned_sweep_names_its_runs_apart_from_nominal_ones():
+    spec = SweepSpec.from_text(
+        "0", faults=["L3:missing"], overrides={"randomize_physics": True, "planner": "search"}
+    )
+    (name, config), *rest = spec.tasks()
+    assert not rest and config.randomize_physics and config.planner == "search"
+    assert name == "default-fuzzy-reduced-L3-missing-dr-search-seed0"
+
+
 def test_the_sweep_report_reads_the_search_beside_a_configuration(tmp_path):
     import json
 

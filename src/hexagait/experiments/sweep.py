@@ -159,9 +159,9 @@ def _items(text: str, parameter: str) -> list[str]:
 def configuration_label(config: TrainConfig) -> str:
     """What a run is, but for its seed: ``preset-reward-space-faults``, ``-KIND-LEVEL-SEED``
     on ground that is not flat, ``-epsE`` where its exploration rate is not its preset's,
-    ``-kalman`` where it is Kalman-filtered, ``-nbN`` where untried pairs next to good
-    ones are raised by N (``neighbour_optimism``) and its preset does not, ``-search``
-    where a planner follows the learning."""
+    ``-kalman`` where it is Kalman-filtered, ``-dr`` where domain-randomised, ``-nbN``
+    where untried pairs next to good ones are raised by N (``neighbour_optimism``) and
+    its preset does not, ``-search`` where a planner follows the learning."""
     faults = "+".join(f.replace(":", "-") for f in config.scenario.fault_strings) or "healthy"
     label = f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
     if not config.scenario.terrain.flat:
@@ -170,6 +170,8 @@ def configuration_label(config: TrainConfig) -> str:
         label += f"-eps{config.epsilon_start:g}"
     if config.kalman:
         label += "-kalman"
+    if config.randomize_physics:
+        label += "-dr"
     if config.neighbour_optimism != PRESETS[config.preset].get("neighbour_optimism", 0.0):
         label += f"-nb{config.neighbour_optimism:g}"
     if config.planner != "none":
