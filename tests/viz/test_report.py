@@ -145,3 +145,18 @@ def test_the_evaluation_and_report_play_the_cycle_back_at_servo_speed(run):
     assert played["tripod"]["stride_efficiency"] > 0.9
     page = (run / "report.html").read_text()
     assert "Played back at servo speed" in page and "hexagait render RUN --playback" in page
+
+
+def test_the_report_says_what_the_planner_kept_and_what_it_expects_under_drawn_physics():
+    from hexagait.viz.report import _plan_text
+
+    plan = {
+        "chosen": "search, fastest straight",
+        "planning_transitions": 77125,
+        "learned_iterations": 50048,
+        "candidates": [{"name": "learned"}, {"name": "search, fastest straight"}],
+    }
+    kept = "kept search, fastest straight (77,125 transitions simulated after 50,048 learned)"
+    assert _plan_text(None) == "none" and _plan_text(plan) == kept
+    plan["candidates"][1]["expected_speed_m_s"] = 0.0234
+    assert _plan_text(plan) == f"{kept}; 0.0234 m/s expected under drawn physics"

@@ -213,9 +213,12 @@ def _plan_text(plan: dict | None) -> str:
     """What the planner kept (``plan.json``), or that the run was not planned."""
     if plan is None:
         return "none"
+    kept = next((c for c in plan["candidates"] if c["name"] == plan["chosen"]), {})
+    expected = kept.get("expected_speed_m_s")  # a domain-randomised run's ranking
     return (
         f"kept {plan['chosen']} ({plan['planning_transitions']:,} transitions simulated "
         f"after {plan['learned_iterations']:,} learned)"
+        + ("" if expected is None else f"; {expected:.4f} m/s expected under drawn physics")
     )
 
 
