@@ -61,3 +61,42 @@ def test_the_terrain_figure_has_a_column_a_kind(tmp_path):
     )
     path = plot_terrain_table(result, tmp_path / "terrain.png")
     assert path.stat().st_size > 10_000
+
+
+def test_many_gaits_robustness_is_a_grid_a_row_a_gait_named_without_their_folders(tmp_path):
+    import matplotlib.image
+
+    from hexagait.scenario import PHYSICS_RANGES
+    from hexagait.viz.robustness import MAX_LINES, _short_names, plot_robustness
+
+    rng = np.random.default_rng(0)
+    draws = 40
+    factors = {n: rng.uniform(r.low, r.high, draws).tolist() for n, r in PHYSICS_RANGES.items()}
+    ranges = {n: {"low": r.low, "high": r.high} for n, r in PHYSICS_RANGES.items()}
+
+    def result(count: int) -> dict:
+        gaits = []
+        for k in range(count):
+            success = rng.random(draws) < k / count
+            gaits.append(
+                {
+                    "gait": f"L{k}:missing (runs/x/{k})",
+                    "success": success.tolist(),
+                    "success_rate": float(success.mean()),
+                }
+            )
+        return {
+            "variations": draws,
+            "success": {"speed_ratio": 0.8, "heading_drift_deg": 10},
+            "factors": factors,
+            "ranges": ranges,
+            "gaits": gaits,
+        }
+
+    lines = matplotlib.image.imread(plot_robustness(result(MAX_LINES), tmp_path / "a.png"))
+    grid = matplotlib.image.imread(plot_robustness(result(30), tmp_path / "b.png"))
+    # Lines: five panels side by side (wide); the grid grows a row a gait (tall).
+    assert lines.shape[1] > 3 * lines.shape[0] and grid.shape[0] > 0.5 * grid.shape[1]
+    assert _short_names(["a (runs/1)", "b (runs/2)"]) == ["a", "b"]
+    same = ["default preset (runs/1)", "default preset (runs/2)"]
+    assert _short_names(same) == same  # where only the folders tell them apart
