@@ -222,7 +222,7 @@ class Candidate:
     def record(self) -> dict[str, Any]:
         """Plain values, for ``plan.json``."""
         summary = self.summary
-        return {
+        record = {
             "name": self.name,
             "straight": self.straight,
             "trim": self.trim,
@@ -234,11 +234,10 @@ class Candidate:
             "falls": summary.falls,
             "cycle": [state_string(s) for s in summary.cycle],
             "states_imprinted": len(self.policy),
-        } | (
-            {}
-            if self.expected_speed_m_s is None
-            else {"expected_speed_m_s": self.expected_speed_m_s}
-        )
+        }
+        if self.expected_speed_m_s is not None:  # a nominal run's plan.json is as before
+            record["expected_speed_m_s"] = self.expected_speed_m_s
+        return record
 
 
 def _imprinted(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> QAgent:
