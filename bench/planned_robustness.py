@@ -21,11 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from hexagait.analysis.robustness import (
-    SUCCESS_DRIFT_DEG,
-    SUCCESS_SPEED_RATIO,
     draw_variations,
     gait_of_run,
     scripted_gait,
+    succeeded,
     walk_variations,
 )
 from hexagait.learning.rundir import RunDir
@@ -47,12 +46,12 @@ def measured(run: Path, variations: list) -> tuple[float, float, float]:
     """The run's kept gait: nominal speed, and under ``variations`` success rate and
     mean +x speed (m/s)."""
     walked = walk_variations(gait_of_run(run), variations, TRANSITIONS)
-    nominal = walked["speed_m_s"][0]
-    speed, drift, fell = (walked[k][1:] for k in ("speed_m_s", "heading_drift_deg", "fallen"))
-    success = (
-        ~fell & (speed >= SUCCESS_SPEED_RATIO * nominal) & (np.abs(drift) <= SUCCESS_DRIFT_DEG)
+    speed, fell = walked["speed_m_s"][1:], walked["fallen"][1:]
+    return (
+        float(walked["speed_m_s"][0]),
+        float(succeeded(walked).mean()),
+        float(np.mean(np.where(fell, 0.0, speed))),
     )
-    return float(nominal), float(success.mean()), float(np.mean(np.where(fell, 0.0, speed)))
 
 
 def main() -> None:

@@ -158,6 +158,15 @@ def walk_variations(
     }
 
 
+def succeeded(walked: dict[str, np.ndarray]) -> np.ndarray:
+    """Which of ``walk_variations``' robots after the nominal one succeed: no fall,
+    ``SUCCESS_SPEED_RATIO`` of the nominal walk's speed, within ``SUCCESS_DRIFT_DEG``."""
+    speed = walked["speed_m_s"][1:]
+    fast = speed >= SUCCESS_SPEED_RATIO * walked["speed_m_s"][0]
+    straight = np.abs(walked["heading_drift_deg"][1:]) <= SUCCESS_DRIFT_DEG
+    return ~walked["fallen"][1:] & fast & straight
+
+
 def expected_speed_m_s(gait: GaitUnderTest, variations: list[Physics], transitions: int) -> float:
     """Mean speed along +x of ``gait`` walked under each of ``variations`` (the nominal
     robot left out; a fall counts as nowhere): what a robot whose physics is one of
@@ -181,7 +190,7 @@ def robustness(
         fell = walked["fallen"][1:]
         fast = speed >= SUCCESS_SPEED_RATIO * nominal
         straight = np.abs(drift) <= SUCCESS_DRIFT_DEG
-        success = ~fell & fast & straight
+        success = succeeded(walked)
         results.append(
             {
                 "gait": gait.name,
