@@ -332,3 +332,27 @@ def test_adapt_refuses_bad_faults_and_seeds_in_one_sentence(tmp_path):
         result = runner.invoke(app, ["adapt", str(tmp_path), *args, "--out", str(tmp_path)])
         assert result.exit_code == 2 and words in result.output
         assert "Traceback" not in result.output
+
+
+def test_evaluate_warns_when_the_run_was_made_under_other_software(tmp_path):
+    from hexagait.learning.config import preset_config
+    from hexagait.learning.trainer import Trainer
+
+    run = tmp_path / "run"
+    Trainer.create(preset_config("default", robots=8, iterations=256, eval_every=256), run).run()
+    result = runner.invoke(app, ["evaluate", str(run), "--transitions", "8"])
+    assert result.exit_code == 0, result.output
+    assert "warning" not in result.output
+    config = run / "config.toml"
+    text = config.read_text()
+    numpy_line = next(line for line in text.splitlines() if line.startswith("numpy = "))
+    config.write_text(text.replace(numpy_line, 'numpy = "1.26.0"'))
+    result = runner.invoke(app, ["evaluate", str(run), "--transitions", "8"])
+    assert result.exit_code == 0, result.output
+    now = numpy_line.split('"')[1]
+    assert f"warning: this run was trained under other software (numpy 1.26.0 -> {now})" in (
+        result.output
+    )
+    evaluation = json.loads((run / "evaluation.json").read_text())
+    assert evaluation["version_differences"] == [f"numpy 1.26.0 -> {now}"]
+    assert evaluation["versions"]["numpy"] == now

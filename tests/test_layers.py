@@ -14,6 +14,7 @@ LAYERS = (
         "hexagait.checkpoint",
         "hexagait.tomlfile",
         "hexagait.memory",
+        "hexagait.provenance",
         "hexagait.terrain",
     ),
     ("hexagait.robot",),

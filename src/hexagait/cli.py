@@ -286,6 +286,13 @@ def _run_training(trainer: Trainer) -> None:
     run_dir = trainer.run_dir.path
     if trainer.lock is not None and trainer.lock.stale_pid:
         say(f"note: the last process writing {run_dir} (pid {trainer.lock.stale_pid}) died")
+    differences = trainer.run_dir.version_differences()
+    if differences:  # a resume under other software
+        say(
+            f"note: {run_dir} was started under other software ({', '.join(differences)}); "
+            "it goes on under this machine's, so it will not repeat an uninterrupted run bit "
+            "for bit"
+        )
     with user_errors(), training_bar(console, trainer) as on_progress:
         try:
             result = trainer.run(on_progress)

@@ -53,3 +53,27 @@ def test_a_planned_trim_is_the_command_the_run_walks_with(tmp_path):
     assert run.load_config() == config  # what it was trained with stays as it was
     run.save_checkpoint(arrays)
     assert run.load_agent()[1] == config
+
+
+def test_a_run_records_the_software_it_was_made_under_and_keeps_it(tmp_path):
+    import dataclasses
+    import tomllib
+
+    from hexagait.learning.config import TrainConfig
+    from hexagait.provenance import software_versions
+
+    run = RunDir(tmp_path / "run")
+    run.create(preset_config("default"), ("iteration",))
+    recorded = tomllib.loads(run.config_path.read_text())["versions"]
+    assert recorded == software_versions()
+    assert run.version_differences() == []
+    # a run's config.toml is a configuration file too: the table is passed over
+    assert TrainConfig.load(run.config_path) == preset_config("default")
+    edited = run.config_path.read_text().replace(
+        f'mujoco = "{recorded["mujoco"]}"', 'mujoco = "3.3.0"'
+    )
+    run.config_path.write_text(edited)
+    assert run.version_differences() == [f"mujoco 3.3.0 -> {recorded['mujoco']}"]
+    run.save_config(dataclasses.replace(preset_config("default"), iterations=9))  # a resume
+    assert run.recorded_versions()["mujoco"] == "3.3.0"  # what it was made under stays
+    assert run.load_config().iterations == 9

@@ -21,6 +21,7 @@ from hexagait.gaits import GAITS, cycle_actions, cycle_states, scripted_policy, 
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
+from hexagait.provenance import software_versions
 from hexagait.scenario import Scenario
 from hexagait.sim.playback import Playback
 from hexagait.states import stability_margins, state_string
@@ -172,12 +173,19 @@ def evaluate_run(
     starts: int = 0,
     playback: Playback | None = None,
 ) -> dict[str, Any]:
-    """Evaluate a run's trained agent; writes its ``evaluation.json`` and returns it."""
+    """Evaluate a run's trained agent; writes its ``evaluation.json`` and returns it.
+
+    It records the software it walked under, and how that differs from the
+    software the run was trained under (``version_differences``: empty where
+    the walks are expected bit for bit as training saw them).
+    """
     run = RunDir(run_dir)
     agent, config = run.load_agent()
     evaluation = {
         "run": str(run_dir),
         **evaluate_agent(agent, config, transitions, starts, playback),
+        "versions": software_versions(),
+        "version_differences": run.version_differences(),
     }
     with run.lock():
         run.save_evaluation(evaluation)
@@ -197,6 +205,13 @@ def describe_evaluation(evaluation: dict[str, Any]) -> list[str]:
         f"learned / tripod speed {evaluation['speed_ratio']:.3f}",
         f"energy: learned {energy_text(learned)}; tripod {energy_text(tripod)}",
     ]
+    differences = evaluation.get("version_differences")
+    if differences:
+        lines.append(
+            "warning: this run was trained under other software ("
+            + ", ".join(differences)
+            + "): its walks may differ from training's (docs/results.md, Reproducibility)"
+        )
     played = evaluation.get("playback")
     if played:
         lines.append(

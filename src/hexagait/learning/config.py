@@ -22,6 +22,10 @@ from hexagait.tomlfile import read_toml_file
 PLANNERS = ("none", "search")
 """What a finished run does after learning (``hexagait.analysis.planner``)."""
 
+VERSIONS_TABLE = "versions"
+"""The table of a run's ``config.toml`` that records the software it was made under
+(``hexagait.provenance``); read as a note, never as a setting."""
+
 MAX_ROBOTS = 4096
 """Robots one run simulates together, at most (about 300 MB of trajectories a step)."""
 
@@ -308,11 +312,12 @@ def settings_from_dict(
 ) -> tuple[dict[str, object], dict[str, object]]:
     """The training settings (the scenario among them) and the simulator settings of a file.
 
-    Unknown tables and keys are an error naming them. A ``faults`` key in
+    Unknown tables and keys are an error naming them; a run's ``[versions]`` is
+    not a setting, and is passed over. A ``faults`` key in
     ``[train]`` (files written before the scenario table) is read as the
     scenario's faults.
     """
-    unknown_tables = set(data) - {"train", "sim", "scenario"}
+    unknown_tables = set(data) - {"train", "sim", "scenario", VERSIONS_TABLE}
     if unknown_tables:
         raise ValueError(f"{source}: unknown table {', '.join(sorted(unknown_tables))}")
     train = dict(data.get("train", {}))  # type: ignore[call-overload]

@@ -1,6 +1,7 @@
 """A training run's directory: the one module that knows its files.
 
-    RUN/config.toml       every parameter (TrainConfig, the scenario among them)
+    RUN/config.toml       every parameter (TrainConfig, the scenario among them), and
+                          in [versions] the software the run was made under
     RUN/agent.npz         the checkpoint (hexagait.checkpoint)
     RUN/metrics.csv       one row an evaluation, streamed while training
     RUN/evaluation.json   the evaluation on the dynamic model
@@ -33,11 +34,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomli_w
 
 from hexagait.atomic import atomic_write, atomic_write_text
 from hexagait.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.agent import QAgent, make_agent
-from hexagait.learning.config import TrainConfig
+from hexagait.learning.config import VERSIONS_TABLE, TrainConfig
+from hexagait.provenance import software_versions, version_differences
+from hexagait.tomlfile import read_toml_file
 
 CONFIG_FILE = "config.toml"
 AGENT_FILE = "agent.npz"
@@ -248,12 +252,28 @@ class RunDir:
         return dataclasses.replace(config, reward=str(copy))
 
     def save_config(self, config: TrainConfig) -> None:
-        """Write ``config.toml`` atomically (the run's rule-file copy named by its file name)."""
+        """Write ``config.toml`` atomically (the run's rule-file copy named by its file name),
+        with the versions the run was made under: this process's for a new run, those it
+        recorded when it is saved again (a resume with more iterations)."""
         if Path(config.reward).parent == self.path and Path(config.reward).name.startswith(
             RULES_PREFIX
         ):
             config = dataclasses.replace(config, reward=Path(config.reward).name)
-        config.save(self.config_path)
+        versions = self.recorded_versions() if self.config_path.is_file() else software_versions()
+        recorded = tomli_w.dumps({VERSIONS_TABLE: versions}) if versions else ""
+        atomic_write_text(self.config_path, config.to_toml() + "\n" + recorded)
+
+    def recorded_versions(self) -> dict[str, str]:
+        """The software the run was made under (``provenance.software_versions``); empty
+        for a run written before runs recorded it."""
+        data = read_toml_file(self.require().config_path, "run configuration")
+        table = data.get(VERSIONS_TABLE, {})
+        return {str(k): str(v) for k, v in table.items()} if isinstance(table, dict) else {}
+
+    def version_differences(self) -> list[str]:
+        """How this process's software differs from the run's, one phrase each (empty: the
+        same, so its walks are expected bit for bit)."""
+        return version_differences(self.recorded_versions(), software_versions())
 
     def load_checkpoint(self) -> dict[str, np.ndarray]:
         """The checkpoint's arrays (format checked; each part checks its own)."""

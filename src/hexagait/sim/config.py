@@ -39,6 +39,15 @@ class SimConfig:
     contact_force_threshold_n:
         A foot is on the ground when its touch sensor reads more than this; a
         foot resting on the floor without carrying load counts as lifted.
+    contact_window_s:
+        Where feet find the floor (``reflex``), a foot is on the ground when
+        its touch read more than ``contact_force_threshold_n`` at any physics
+        step of the transition's last ``contact_window_s``, as a debounced
+        contact switch is read: a foot that found a hollow's floor late in the
+        settle, and the body it jolts, still ring from the impact when the
+        state is sensed, and a reading of one step would be a sample of that
+        ringing. Without the reflex (flat ground), the last step's reading, as
+        the paper's robot is sensed.
     body_contact_threshold_n:
         The belly touches the floor when its touch sensor reads more than this.
     fall_tilt_deg:
@@ -63,6 +72,7 @@ class SimConfig:
     solver_iterations: int = 20
     ls_iterations: int = 10
     contact_force_threshold_n: float = 0.5
+    contact_window_s: float = 0.02
     body_contact_threshold_n: float = 0.5
     fall_tilt_deg: float = 60.0
     reset_settle_s: float = 0.6
@@ -74,8 +84,9 @@ class SimConfig:
         for name in ("move_s", "timestep_s", "reset_settle_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
-        if self.settle_s < 0:
-            raise ValueError(f"settle_s must be non-negative, got {self.settle_s}")
+        for name in ("settle_s", "contact_window_s"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
         if self.integrator not in _INTEGRATORS:
             raise ValueError(
                 f"unknown integrator {self.integrator!r}; one of {sorted(_INTEGRATORS)}"
@@ -96,6 +107,11 @@ class SimConfig:
     def settle_substeps(self) -> int:
         """Physics steps of the settle."""
         return round(self.settle_s / self.timestep_s)
+
+    @property
+    def contact_substeps(self) -> int:
+        """Physics steps whose touch readings the reflex's sensing takes (at least one)."""
+        return max(1, round(self.contact_window_s / self.timestep_s))
 
     @property
     def substeps_per_transition(self) -> int:

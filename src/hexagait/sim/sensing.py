@@ -339,6 +339,7 @@ def measure(
     foot_friction: np.ndarray,
     uneven: bool = False,
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
+    contact_substeps: int = 1,
 ) -> Measurements:
     """Measurements of N transitions from their simulated trajectories.
 
@@ -359,6 +360,9 @@ def measure(
         The ground is not flat: the tilt the reward sees is taken beyond its slope.
     geometry:
         The robot, whose servo figures give the electrical energy.
+    contact_substeps:
+        The last physics steps whose largest touch reading is a foot's force,
+        which the state is sensed from (``SimConfig.contact_window_s``).
     """
     end_qpos = qpos[:, -1]
     yaw0 = yaw_rad_from_quat(start_qpos[:, 3:7])
@@ -371,7 +375,7 @@ def measure(
         tilt_deg_from_quat(start_qpos[:, 3:7]), tilt_deg_from_quat(qpos[:, :, 3:7]).max(axis=1)
     )
     end_sensors = sensordata[:, -1]
-    foot_force = end_sensors[:, layout.foot_touch]
+    foot_force = sensordata[:, -contact_substeps:, layout.foot_touch].max(axis=1)
     foot_xy = end_sensors[:, layout.foot_position[:, :2]]
     sensed = sense_states(foot_force, foot_xy, frame, contact_force_threshold_n)
     foot_touch_n = sensordata[:, :, layout.foot_touch]

@@ -166,7 +166,13 @@ class TransitionSimulator:
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reflex: FootReflex | None = None
         if config.reflex_on(scenario.terrain.flat):
-            self.reflex = FootReflex(geometry, n_robots, self._standing_press_m(), config.playback)
+            self.reflex = FootReflex(
+                geometry,
+                n_robots,
+                self._standing_press_m(),
+                config.playback,
+                config.contact_substeps,
+            )
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
 
     @property
@@ -569,6 +575,7 @@ class TransitionSimulator:
             self._foot_friction,
             uneven=not self.scenario.terrain.flat,
             geometry=self.scenario.geometry,
+            contact_substeps=1 if self.reflex is None else self.config.contact_substeps,
         )
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step

@@ -1,0 +1,78 @@
+"""The software a run was made under, and how it differs from this machine's.
+
+Walks are reproducible bit for bit only under the same Python, the same
+numerical libraries and the same CPU: MuJoCo's vectorised kernels, for one,
+round differently from release to release and from one instruction set to
+another (docs/results.md, "Reproducibility"). A run records what it was made
+under (``RUN/config.toml``'s ``[versions]`` table), and whoever reads the run
+back can say when its walks may differ from the ones it recorded.
+"""
+
+from __future__ import annotations
+
+import platform
+import subprocess
+from collections.abc import Mapping
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+RESULT_PACKAGES = ("mujoco", "numpy", "scipy", "gymnasium", "scikit-fuzzy")
+"""The libraries whose releases can change a walk or a learned table."""
+
+COMPARED = ("python", "machine", "hexagait", *RESULT_PACKAGES)
+"""What must match for a run's walks to be expected bit for bit; the commit is recorded
+but not compared (the tests hold a commit's results to its parent's where they should)."""
+
+
+def _package_version(name: str) -> str:
+    try:
+        return version(name)
+    except PackageNotFoundError:
+        return "not installed"
+
+
+def source_commit() -> str:
+    """The git commit of the checkout hexagait runs from (``+dirty`` with changes in its
+    tracked files), or ``unknown`` where it is not a checkout (installed from a wheel)."""
+    source = Path(__file__).resolve().parent
+
+    def git(*args: str) -> str:
+        done = subprocess.run(
+            ["git", "-C", str(source), *args], capture_output=True, text=True, timeout=10
+        )
+        if done.returncode != 0:
+            raise OSError(done.stderr)
+        return done.stdout.strip()
+
+    try:
+        commit = git("rev-parse", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return commit + ("+dirty" if dirty else "")
+
+
+def software_versions() -> dict[str, str]:
+    """This process's Python, CPU architecture, hexagait (release and commit) and the
+    releases of the libraries that change results."""
+    import hexagait
+
+    return {
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "hexagait": hexagait.__version__,
+        "hexagait_commit": source_commit(),
+        **{name: _package_version(name) for name in RESULT_PACKAGES},
+    }
+
+
+def version_differences(recorded: Mapping[str, object], current: Mapping[str, str]) -> list[str]:
+    """What differs between a run's recorded versions and ``current``, one phrase each
+    (``mujoco 4.1.0 -> 4.2.0``); a run that recorded none differs in ``versions``."""
+    if not recorded:
+        return ["versions (the run recorded none)"]
+    return [
+        f"{name} {recorded.get(name, 'unrecorded')} -> {current[name]}"
+        for name in COMPARED
+        if str(recorded.get(name, "unrecorded")) != current[name]
+    ]
