@@ -19,7 +19,7 @@ from pathlib import Path
 RESULT_PACKAGES = ("mujoco", "numpy", "scipy", "gymnasium", "scikit-fuzzy")
 """The libraries whose releases can change a walk or a learned table."""
 
-COMPARED = ("python", "machine", "hexagait", *RESULT_PACKAGES)
+COMPARED = ("python", "machine", "cpu", "hexagait", *RESULT_PACKAGES)
 """What must match for a run's walks to be expected bit for bit; the commit is recorded
 but not compared (the tests hold a commit's results to its parent's where they should)."""
 
@@ -29,6 +29,30 @@ def _package_version(name: str) -> str:
         return version(name)
     except PackageNotFoundError:
         return "not installed"
+
+
+_SIMD = ("avx512f", "avx2", "avx", "sse4_2", "asimd")
+"""Vector instruction sets, widest first, as Linux's ``/proc/cpuinfo`` names them."""
+
+
+def cpu_model() -> str:
+    """The CPU's model name and widest vector instruction set (``AMD EPYC, avx512f``), from
+    Linux's ``/proc/cpuinfo``, else what ``platform`` knows: the instruction set decides
+    which of MuJoCo's vectorised kernels run, and so how a walk rounds."""
+    model, flags = platform.processor() or "unknown", set()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as info:
+            for line in info:
+                key, _, value = line.partition(":")
+                if key.strip() == "model name":
+                    model = value.strip()
+                elif key.strip() in ("flags", "Features"):
+                    flags = set(value.split())
+                    break
+    except OSError:
+        pass
+    widest = next((name for name in _SIMD if name in flags), None)
+    return f"{model}, {widest}" if widest else model
 
 
 def source_commit() -> str:
@@ -53,13 +77,14 @@ def source_commit() -> str:
 
 
 def software_versions() -> dict[str, str]:
-    """This process's Python, CPU architecture, hexagait (release and commit) and the
-    releases of the libraries that change results."""
+    """This process's Python, CPU (architecture and model), hexagait (release and commit)
+    and the releases of the libraries that change results."""
     import hexagait
 
     return {
         "python": platform.python_version(),
         "machine": platform.machine(),
+        "cpu": cpu_model(),
         "hexagait": hexagait.__version__,
         "hexagait_commit": source_commit(),
         **{name: _package_version(name) for name in RESULT_PACKAGES},
