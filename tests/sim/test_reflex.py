@@ -82,6 +82,28 @@ def test_on_flat_ground_the_reflex_changes_little_and_off_changes_nothing():
     assert runs["on"] == pytest.approx(runs["off"], rel=0.05)
 
 
+def test_the_touch_window_reads_feet_only_where_they_find_the_floor(monkeypatch):
+    tripod = cycle_states(GAITS["tripod"])
+
+    def walk(reflex, window_s, scenario=None):
+        sim = TransitionSimulator(1, SimConfig(reflex=reflex, contact_window_s=window_s), scenario)
+        sim.reset(np.array([0]), np.array([tripod[-1]]))
+        return [sim.step(np.array([a])) for a in tripod * 2]
+
+    # Without the reflex the state is sensed from the last step, as the paper's robot is.
+    for plain, windowed in zip(walk("auto", 0.0), walk("auto", 0.05), strict=True):
+        np.testing.assert_array_equal(plain.foot_force_n, windowed.foot_force_n)
+    # With it, a foot's force is the largest reading of the window's steps.
+    scenario = crafted_ground(monkeypatch, around_l1_front(-0.03))
+    sim = TransitionSimulator(1, SimConfig(reflex="on"), scenario)
+    sim.reset(np.array([0]), np.array([L1_LIFTED]))
+    m = sim.step(np.array([STAND]))
+    window = sim.config.contact_substeps
+    assert window == 4  # 20 ms of 5 ms steps
+    touch = sim.last_sensordata[0][-window:][:, sim._layout.foot_touch]  # (window, 6)
+    np.testing.assert_array_equal(m.foot_force_n[0], touch.max(axis=0))
+
+
 def test_the_chunks_cover_the_transition_and_the_depths_are_within_reach():
     bounds = Chunking(60, 20, 0.005).bounds
     assert bounds[0][0] == 0 and bounds[-1][1] == 80
