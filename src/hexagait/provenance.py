@@ -11,6 +11,7 @@ back can say when its walks may differ from the ones it recorded.
 from __future__ import annotations
 
 import platform
+import re
 import subprocess
 from collections.abc import Mapping
 from importlib.metadata import PackageNotFoundError, version
@@ -31,6 +32,8 @@ def _package_version(name: str) -> str:
         return "not installed"
 
 
+_CPUINFO_LINE = re.compile(r"([^:]*?)\s*:\s*(.*)")
+"""A ``/proc/cpuinfo`` line: its key, then its value after the colon."""
 _SIMD = ("avx512f", "avx2", "avx", "sse4_2", "asimd")
 """Vector instruction sets, widest first, as Linux's ``/proc/cpuinfo`` names them."""
 
@@ -43,10 +46,11 @@ def cpu_model() -> str:
     try:
         with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as info:
             for line in info:
-                key, _, value = line.partition(":")
-                if key.strip() == "model name":
+                entry = _CPUINFO_LINE.match(line)
+                key, value = entry.groups() if entry else ("", "")
+                if key == "model name":
                     model = value.strip()
-                elif key.strip() in ("flags", "Features"):
+                elif key in ("flags", "Features"):
                     flags = set(value.split())
                     break
     except OSError:
