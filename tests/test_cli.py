@@ -356,3 +356,25 @@ def test_evaluate_warns_when_the_run_was_made_under_other_software(tmp_path):
     evaluation = json.loads((run / "evaluation.json").read_text())
     assert evaluation["version_differences"] == [f"numpy 1.26.0 -> {now}"]
     assert evaluation["versions"]["numpy"] == now
+
+
+def test_an_agent_with_nan_in_its_q_table_is_refused_in_one_sentence(tmp_path):
+    import numpy as np
+
+    from hexagait.learning.config import preset_config
+    from hexagait.learning.rundir import RunDir
+    from hexagait.learning.trainer import Trainer
+
+    run = tmp_path / "run"
+    Trainer.create(preset_config("default", robots=8, iterations=256, eval_every=256), run).run()
+    arrays = RunDir(run).load_checkpoint()
+    allowed = np.argwhere(arrays["mask"])[0]
+    arrays["q"] = arrays["q"].copy()
+    arrays["q"][tuple(allowed)] = np.nan
+    RunDir(run).save_checkpoint(arrays)
+    for command in (["evaluate", str(run)], ["export", str(run)], ["train", "--resume", str(run)]):
+        result = runner.invoke(app, command)
+        assert result.exit_code == 2, (command, result.output)
+        assert "the Q table holds NaN or infinite values" in result.output
+        assert "Traceback" not in result.output
+    assert not (run / "export").exists() and not (run / "evaluation.json").exists()

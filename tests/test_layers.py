@@ -15,6 +15,7 @@ LAYERS = (
         "hexagait.tomlfile",
         "hexagait.memory",
         "hexagait.provenance",
+        "hexagait.fields",
         "hexagait.terrain",
     ),
     ("hexagait.robot",),

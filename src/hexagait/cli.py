@@ -526,6 +526,7 @@ def library(
     command: Annotated[
         list[str] | None, opt("Only these library commands (forward, left, turn-left, ...).")
     ] = None,
+    force: Annotated[bool, opt("Replace runs already in the library's folders.")] = False,
 ) -> None:
     """Learn the gait library: forward, backward, crab, diagonals, turns and arcs; mirror
     images and reversals start from the gait they are a symmetry of."""
@@ -541,7 +542,7 @@ def library(
 
     with user_errors("seed", "iterations"):
         names = tuple(command) if command else COMMAND_NAMES
-        done = lib.train_library(out, preset, seed, iterations, names, on_gait=show)
+        done = lib.train_library(out, preset, seed, iterations, names, show, force)
         plot_library(lib.library_tracks(out, done), out / "library.png")
     say(f"{len(done)} gaits; wrote {out / lib.LIBRARY_FILE} and {out / 'library.png'}")
 

@@ -334,6 +334,8 @@ class HexapodGaitVectorEnv(VectorEnv):
                 "a terrain curriculum moves robots between levels at episode ends: "
                 "give the episodes a length (max_episode_steps, a horizon)"
             )
+        if not isinstance(randomize_physics, bool | np.bool_):
+            raise ValueError(f"randomize_physics must be True or False, got {randomize_physics!r}")
         self.num_envs = num_envs
         self.randomize_physics = randomize_physics
         self.command_range = command_range

@@ -129,3 +129,27 @@ def test_a_playback_exports_at_servo_speed_and_replays_as_the_simulator_walks(tr
         ],
     )
     assert result.exit_code == 2 and "servo margin must be in" in result.output
+
+
+def test_an_edited_calibration_copy_is_used_and_kept_not_replaced(tripod_run, tmp_path):
+    out = tmp_path / "export"
+    export_run(tripod_run, out, rate_hz=50.0, cycles=1)
+    default_csv = (out / "gait.csv").read_text()
+    copy = out / "calibration.toml"
+    edited = copy.read_text().replace("offset_deg = 0.0", "offset_deg = 2.0", 1)
+    assert edited != copy.read_text()
+    copy.write_text(edited)
+    summary = export_run(tripod_run, out, rate_hz=50.0, cycles=1)
+    assert copy.read_text() == edited  # the user's edits are kept ...
+    assert summary["calibration"] == str(copy)  # ... used, and named
+    assert (out / "gait.csv").read_text() != default_csv  # the coxa offsets moved the ticks
+    result = runner.invoke(app, ["export", str(tripod_run), "--out", str(out), "--cycles", "1"])
+    assert result.exit_code == 0 and f"calibration: {copy}" in result.output
+    # Another calibration given would replace the edited copy: refused, nothing written.
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    given = tmp_path / "mine.toml"
+    given.write_text(Calibration.load().text)
+    args = ["export", str(tripod_run), "--out", str(out), "--calibration", str(given)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2 and "has been edited" in result.output
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before

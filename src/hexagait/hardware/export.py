@@ -150,6 +150,30 @@ def _speed_rows(trajectory: ServoTrajectory, calibration: Calibration) -> list[d
     ]
 
 
+def export_calibration(out_dir: Path, path: str | Path | None) -> Calibration:
+    """The calibration an export into ``out_dir`` uses: the one given (``path``), else the
+    copy an earlier export left there, which its header tells a user to edit, else the
+    PhantomX defaults.
+
+    A given calibration is refused where the copy there differs from it and from the
+    defaults: writing it would lose the edits.
+    """
+    kept = out_dir / CALIBRATION_FILE
+    if not kept.is_file():
+        return Calibration.load(path)
+    copy = Calibration.load(kept)
+    if path is None:
+        return copy
+    given = Calibration.load(path)
+    if copy.text not in (given.text, Calibration.load().text):
+        raise ValueError(
+            f"{kept} has been edited (it is neither {path} nor the PhantomX defaults) and "
+            "the export would replace it; nothing was written: move it away, or export "
+            "without --calibration to use it"
+        )
+    return given
+
+
 def export_run(
     run_dir: str | Path,
     out_dir: str | Path | None = None,
@@ -172,7 +196,8 @@ def export_run(
         raise ValueError(f"rate must be within 1..1000 Hz, got {rate_hz:g}")
     run = RunDir(run_dir)
     agent, config = run.load_agent()
-    calibration = Calibration.load(calibration_path)
+    out = Path(out_dir) if out_dir is not None else run.export_dir
+    calibration = export_calibration(out, calibration_path)
     standup, cycle = learned_gait(agent, config)
     scenario, sim = config.scenario, config.sim
     header_rate = min(rate_hz, POSE_ENGINE_RATE_HZ)
@@ -198,7 +223,6 @@ def export_run(
             f"{torques.stalled[0]}; nothing was written (a calibration with a larger "
             "servo.max_stall_s accepts it)"
         )
-    out = Path(out_dir) if out_dir is not None else run.export_dir
     title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
     servo = calibration.servo
     summary = {
@@ -250,6 +274,7 @@ def describe_export(summary: dict[str, Any]) -> list[str]:
     fastest = max(joints, key=lambda row: row["max_speed_deg_s"])
     lines = [
         f"wrote {', '.join(summary['files'])} in {summary['out']}",
+        f"calibration: {summary['calibration']}",
         f"gait {'>'.join(summary['cycle'])} after {len(summary['standup'])} stand-up "
         f"transition(s), {summary['cycles']} cycles{_pace(summary.get('playback'))}, "
         f"{summary['frames']} frames at "

@@ -403,6 +403,12 @@ class QAgent:
         check_arrays(arrays, shapes, source)
         if not np.array_equal(arrays["mask"], self.mask):
             raise ValueError(f"{source}: mask differs from this agent's state-action space")
+        q = arrays["q"]
+        if not (np.isfinite(q[self.mask]).all() and np.isneginf(q[~self.mask]).all()):
+            raise ValueError(
+                f"{source}: the Q table holds NaN or infinite values where its space allows a "
+                "move (or a value where it allows none): the file is damaged; train it again"
+            )
         try:
             generator_state = json.loads(str(arrays["generator_state"]))
         except json.JSONDecodeError:

@@ -10,6 +10,7 @@ from pathlib import Path
 import tomli_w
 
 from hexagait.atomic import atomic_write_text
+from hexagait.fields import check_field_types
 from hexagait.learning.agent import KalmanSettings
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
@@ -139,6 +140,7 @@ class TrainConfig:
     sim: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
+        check_field_types(self)
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**63:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import mujoco
 
+from hexagait.fields import check_field_types
 from hexagait.robot.mjcf import DEFAULT_TIMESTEP_S
 
 _INTEGRATORS = {
@@ -81,6 +82,7 @@ class SimConfig:
     reflex: str = "auto"
 
     def __post_init__(self) -> None:
+        check_field_types(self)
         for name in ("move_s", "timestep_s", "reset_settle_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")

@@ -171,15 +171,24 @@ def train_library(
     iterations: int | None = None,
     names: tuple[str, ...] = COMMAND_NAMES,
     on_gait: Callable[[dict[str, Any]], None] | None = None,
+    force: bool = False,
 ) -> list[dict[str, Any]]:
-    """Learn (or reuse) every library gait into ``out/<command>`` and write ``library.json``.
+    """Learn every library gait into ``out/<command>`` and write ``library.json``.
 
-    A command whose source is not in ``names`` is learned from scratch.
+    A command whose source is not in ``names`` is learned from scratch. A
+    folder that already holds a run is refused before anything is trained,
+    or with ``force`` replaced, as ``train --out`` does.
     """
     unknown = set(names) - set(COMMAND_NAMES)
     if unknown:
         raise ValueError(f"unknown library command {sorted(unknown)[0]!r}; one of {COMMAND_NAMES}")
     out = Path(out)
+    taken = [out / name for name in names if RunDir(out / name).holds_run()]
+    if taken and not force:
+        raise ValueError(
+            f"{taken[0]} already holds a run ({len(taken)} of the library's folders do); "
+            "pass --force to replace them, or use another --out"
+        )
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
     learned: dict[str, Path] = {}
