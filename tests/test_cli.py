@@ -327,7 +327,10 @@ def test_follow_plays_a_path_back_at_servo_speed(tmp_path):
 def test_adapt_refuses_bad_faults_and_seeds_in_one_sentence(tmp_path):
     for args, words in (
         (["--fault", "L9:missing"], "unknown leg 'L9'"),
-        (["--fault", "L1:missing", "--seeds", "x"], "seeds takes integers"),
+        (["--fault", "L1:missing", "--seeds", "x"], "--seeds takes whole numbers"),
+        (["--fault", "L1:missing", "--seeds", ""], "--seeds needs at least one seed"),
+        (["--fault", "L1:missing", "--seeds", "0,1,0"], "gives seed 0 more than once"),
+        (["--fault", "L1:missing", "--seeds", "-1"], "--seeds must be at least 0"),
     ):
         result = runner.invoke(app, ["adapt", str(tmp_path), *args, "--out", str(tmp_path)])
         assert result.exit_code == 2 and words in result.output
@@ -378,3 +381,13 @@ def test_an_agent_with_nan_in_its_q_table_is_refused_in_one_sentence(tmp_path):
         assert "the Q table holds NaN or infinite values" in result.output
         assert "Traceback" not in result.output
     assert not (run / "export").exists() and not (run / "evaluation.json").exists()
+
+
+@pytest.mark.parametrize(
+    ("seeds", "message"),
+    [("0,0", "--seeds gives seed 0 more than once"), (" , ", "--seeds needs at least one seed")],
+)
+def test_a_sweep_refuses_seeds_given_twice_or_none(tmp_path, seeds, message):
+    result = runner.invoke(app, ["sweep", "--out", str(tmp_path / "s"), "--seeds", seeds])
+    assert result.exit_code == 2 and message in result.output
+    assert not (tmp_path / "s").exists()

@@ -18,6 +18,11 @@ from hexagait.scenario import LegFault, Scenario
         (["L2:missing:0.5"], "only a weak fault takes a fraction"),
         (["L2:stuck:X"], "a stuck leg's state is L, F or B"),
         (["L2:weak:F"], "torque fraction must be a number"),
+        ([f"{leg}:missing" for leg in ("L1", "L2", "L3", "R1", "R2", "R3")], "no leg to stand on"),
+        (
+            ["L1:stuck:L", "L2:missing", "L3:missing", "R1:missing", "R2:stuck:L", "R3:missing"],
+            "no leg to stand on",
+        ),
     ],
 )
 def test_bad_fault_specifications(spec, message):
@@ -85,3 +90,9 @@ def test_a_changed_geometry_survives_config_toml():
         Scenario.from_dict({"weather": "rain"})
     with pytest.raises(ValueError, match=r"scenario\.terrain is a table"):
         Scenario.from_dict({"terrain": "rough"})
+
+
+def test_one_leg_that_can_reach_the_ground_is_a_robot():
+    five = ["L1:missing", "L2:missing", "L3:missing", "R1:missing", "R2:stuck:L"]
+    assert len(Scenario.build([*five, "R3:stuck:F"]).faults) == 6
+    assert len(Scenario.build([*five, "R3:weak"]).faults) == 6

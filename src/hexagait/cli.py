@@ -595,15 +595,13 @@ def adapt(
     a gait there and walks it, within a budget; beside it, learning from scratch."""
     import json
 
+    from hexagait import fields
     from hexagait.atomic import atomic_write_text
     from hexagait.recovery.adapt import adaptation_study, describe_adaptation
     from hexagait.viz.adapt import plot_adaptation
 
     with user_errors("budget", "seeds"):
-        try:
-            seed_list = [int(s) for s in seeds.split(",") if s.strip()]
-        except ValueError:
-            raise ValueError(f"seeds takes integers separated by commas, got {seeds!r}") from None
+        seed_list = fields.seed_list(seeds)
         for one in fault:  # every fault checked before anything runs
             Scenario.build([one])
         out.mkdir(parents=True, exist_ok=True)

@@ -70,3 +70,23 @@ def check_field_types(config: Any) -> None:
         problem = _problem(value, kinds)
         if problem is not None:
             raise ValueError(f"{field.name} must be {problem}, got {value!r}")
+
+
+def seed_list(text: str, parameter: str = "seeds") -> list[int]:
+    """Seeds given as ``0,1,2``: whole numbers of at least 0, at least one, each once (a
+    seed given twice would be one run counted twice)."""
+    items = [item.strip() for item in text.split(",") if item.strip()]
+    if not items:
+        raise ValueError(f"{parameter} needs at least one seed, got {text!r}")
+    try:
+        seeds = [int(item) for item in items]
+    except ValueError:
+        raise ValueError(
+            f"{parameter} takes whole numbers separated by commas, got {text!r}"
+        ) from None
+    if min(seeds) < 0:
+        raise ValueError(f"{parameter} must be at least 0, got {min(seeds)}")
+    repeated = sorted({seed for seed in seeds if seeds.count(seed) > 1})
+    if repeated:
+        raise ValueError(f"{parameter} gives seed {repeated[0]} more than once")
+    return seeds

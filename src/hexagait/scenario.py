@@ -86,6 +86,11 @@ class LegFault:
             ) from None
         return cls(leg.strip(), kind_name, value)
 
+    @property
+    def lifted(self) -> bool:
+        """Whether the leg is stuck in the air (it never reaches the ground)."""
+        return self.kind == "stuck" and self.state == LegState.LIFTED
+
     def __str__(self) -> str:
         suffix = (
             f":{self.fraction:g}"
@@ -278,6 +283,11 @@ class Scenario:
         for leg in legs:
             if legs.count(leg) > 1:
                 raise ValueError(f"leg {leg} has two faults; give one")
+        off_the_ground = {f.leg for f in faults if f.kind == "missing" or f.lifted}
+        if len(off_the_ground) == len(LEGS):
+            raise ValueError(
+                "every leg is missing or stuck lifted: the robot has no leg to stand on"
+            )
         object.__setattr__(self, "faults", tuple(sorted(faults, key=lambda f: LEGS.index(f.leg))))
 
     @classmethod

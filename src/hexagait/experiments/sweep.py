@@ -27,6 +27,7 @@ from pathlib import Path
 
 from hexagait.atomic import atomic_write_text
 from hexagait.experiments.pool import call_unless_stopped, stoppable_pool
+from hexagait.fields import seed_list
 from hexagait.learning.config import PRESETS, TrainConfig, epsilon_settings, preset_config
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import Scenario
@@ -99,15 +100,12 @@ class SweepSpec:
         for epsilon in epsilons:
             if epsilon is not None and not 0.0 <= epsilon <= 1.0:
                 raise ValueError(f"an exploration rate is in [0, 1], got {epsilon:g}")
-        try:
-            seed_list = [int(s) for s in _items(seeds, "seeds")]
-        except ValueError as exc:
-            raise ValueError(f"seeds takes integers separated by commas ({exc})") from None
+        seeds_given = seed_list(seeds)
         fault_sets = [[] if f.strip() == "none" else _items(f, "fault") for f in faults]
         given = {k: v for k, v in (overrides or {}).items() if v is not None}
         for terrain in terrains:
             Terrain.parse(terrain)  # one sentence for a bad one, before anything runs
-        return cls(seed_list, presets, fault_sets, rewards, spaces, given, epsilons, terrains)
+        return cls(seeds_given, presets, fault_sets, rewards, spaces, given, epsilons, terrains)
 
     def tasks(self) -> list[tuple[str, TrainConfig]]:
         """Every (run name, configuration) of the grid, checked; a name is its
