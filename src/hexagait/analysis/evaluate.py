@@ -181,11 +181,12 @@ def evaluate_run(
     """
     run = RunDir(run_dir)
     agent, config = run.load_agent()
+    versions = software_versions()
     evaluation = {
         "run": str(run_dir),
         **evaluate_agent(agent, config, transitions, starts, playback),
-        "versions": software_versions(),
-        "version_differences": run.version_differences(),
+        "versions": versions,
+        "version_differences": run.version_differences(versions),
     }
     with run.lock():
         run.save_evaluation(evaluation)

@@ -270,10 +270,10 @@ class RunDir:
         table = data.get(VERSIONS_TABLE, {})
         return {str(k): str(v) for k, v in table.items()} if isinstance(table, dict) else {}
 
-    def version_differences(self) -> list[str]:
-        """How this process's software differs from the run's, one phrase each (empty: the
-        same, so its walks are expected bit for bit)."""
-        return version_differences(self.recorded_versions(), software_versions())
+    def version_differences(self, current: dict[str, str] | None = None) -> list[str]:
+        """How this process's software (``current``, else read now) differs from the run's,
+        one phrase each (empty: the same, so its walks are expected bit for bit)."""
+        return version_differences(self.recorded_versions(), current or software_versions())
 
     def load_checkpoint(self) -> dict[str, np.ndarray]:
         """The checkpoint's arrays (format checked; each part checks its own)."""
