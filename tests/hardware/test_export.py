@@ -153,3 +153,20 @@ def test_an_edited_calibration_copy_is_used_and_kept_not_replaced(tripod_run, tm
     result = runner.invoke(app, args)
     assert result.exit_code == 2 and "has been edited" in result.output
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_an_export_that_fails_midway_leaves_the_last_one_whole(tripod_run, tmp_path, monkeypatch):
+    from hexagait.hardware import formats
+
+    out = tmp_path / "export"
+    summary = export_run(tripod_run, out, rate_hz=7.3, cycles=1)  # frames round past the end
+    assert summary["frames"] == 15 and (out / "gait_poses.h").is_file()
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+
+    def broken(*args, **kwargs):
+        raise ValueError("the pose header cannot be made")
+
+    monkeypatch.setattr(formats, "write_pose_header", broken)
+    with pytest.raises(ValueError, match="cannot be made"):
+        export_run(tripod_run, out, rate_hz=50.0, cycles=2)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no staging left either

@@ -14,6 +14,8 @@ Nothing is written unless every check passes (or ``clip`` is asked for).
 from __future__ import annotations
 
 import json
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -259,11 +261,19 @@ def export_run(
     }
     with run.lock():  # no other process writes the run meanwhile
         out.mkdir(parents=True, exist_ok=True)
-        formats.write_csv(out / CSV_FILE, trajectory, calibration)
-        formats.write_yaml(out / YAML_FILE, trajectory)
-        formats.write_pose_header(out / HEADER_FILE, trajectories[header_rate], calibration, title)
-        atomic_write_text(out / CALIBRATION_FILE, calibration.text)
-        atomic_write_text(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+        # Every file is written beside the others first, then each renamed into place: a
+        # file that cannot be made leaves the last export as it was, not half replaced.
+        with tempfile.TemporaryDirectory(dir=out, prefix=".export-") as staging:
+            staged = Path(staging)
+            formats.write_csv(staged / CSV_FILE, trajectory, calibration)
+            formats.write_yaml(staged / YAML_FILE, trajectory)
+            formats.write_pose_header(
+                staged / HEADER_FILE, trajectories[header_rate], calibration, title
+            )
+            atomic_write_text(staged / CALIBRATION_FILE, calibration.text)
+            atomic_write_text(staged / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+            for name in summary["files"]:
+                os.replace(staged / name, out / name)
     return summary | {"out": str(out)}
 
 

@@ -168,7 +168,9 @@ def write_pose_header(
     order = np.argsort(calibration.ids)
     ticks = calibration.ticks(trajectory.angles_rad)[:, order]
     times = _pose_times_ms(trajectory.frames, trajectory.rate_hz)
-    last = trajectory.standup_frames + trajectory.cycle_frames
+    # The first cycle's last frame; the stand-up's and the cycle's counts are each rounded
+    # to whole frames, so at a rate that divides neither it can pass the trajectory's end.
+    last = min(trajectory.standup_frames + trajectory.cycle_frames, trajectory.frames - 1)
     poses: list[str] = []
     sequences = {"hexagait_standup": [(0, 1000)], "hexagait_cycle": []}
     for f in range(1, last + 1):
