@@ -353,7 +353,7 @@ def test_evaluate_warns_when_the_run_was_made_under_other_software(tmp_path):
     result = runner.invoke(app, ["evaluate", str(run), "--transitions", "8"])
     assert result.exit_code == 0, result.output
     now = numpy_line.split('"')[1]
-    assert f"warning: this run was trained under other software (numpy 1.26.0 -> {now})" in (
+    assert f"warning: this machine's software is not the run's (numpy 1.26.0 -> {now})" in (
         result.output
     )
     evaluation = json.loads((run / "evaluation.json").read_text())

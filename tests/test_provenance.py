@@ -21,4 +21,4 @@ def test_differences_name_what_changed_and_pass_over_the_commit():
     assert version_differences(older, now) == [f"mujoco 4.1.0-old -> {now['mujoco']}"]
     missing = {k: v for k, v in now.items() if k != "numpy"}
     assert version_differences(missing, now) == [f"numpy unrecorded -> {now['numpy']}"]
-    assert version_differences({}, now) == ["versions (the run recorded none)"]
+    assert version_differences({}, now) == ["no versions recorded: the run predates the record"]

@@ -289,7 +289,7 @@ def _run_training(trainer: Trainer) -> None:
     differences = trainer.run_dir.version_differences()
     if differences:  # a resume under other software
         say(
-            f"note: {run_dir} was started under other software ({', '.join(differences)}); "
+            f"note: {run_dir} was not started under this software ({', '.join(differences)}); "
             "it goes on under this machine's, so it will not repeat an uninterrupted run bit "
             "for bit"
         )

@@ -97,9 +97,9 @@ def software_versions() -> dict[str, str]:
 
 def version_differences(recorded: Mapping[str, object], current: Mapping[str, str]) -> list[str]:
     """What differs between a run's recorded versions and ``current``, one phrase each
-    (``mujoco 4.1.0 -> 4.2.0``); a run that recorded none differs in ``versions``."""
+    (``mujoco 4.1.0 -> 4.2.0``); a run that recorded none, in one phrase that says so."""
     if not recorded:
-        return ["versions (the run recorded none)"]
+        return ["no versions recorded: the run predates the record"]
     return [
         f"{name} {recorded.get(name, 'unrecorded')} -> {current[name]}"
         for name in COMPARED

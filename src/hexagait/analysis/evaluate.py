@@ -209,9 +209,9 @@ def describe_evaluation(evaluation: dict[str, Any]) -> list[str]:
     differences = evaluation.get("version_differences")
     if differences:
         lines.append(
-            "warning: this run was trained under other software ("
+            "warning: this machine's software is not the run's ("
             + ", ".join(differences)
-            + "): its walks may differ from training's (docs/results.md, Reproducibility)"
+            + "): its walks here may differ from training's (docs/results.md, Reproducibility)"
         )
     played = evaluation.get("playback")
     if played:
