@@ -41,14 +41,16 @@ class SimConfig:
         A foot is on the ground when its touch sensor reads more than this; a
         foot resting on the floor without carrying load counts as lifted.
     contact_window_s:
-        Where feet find the floor (``reflex``), a foot is on the ground when
-        its touch read more than ``contact_force_threshold_n`` at any physics
-        step of the transition's last ``contact_window_s``, as a debounced
-        contact switch is read: a foot that found a hollow's floor late in the
-        settle, and the body it jolts, still ring from the impact when the
-        state is sensed, and a reading of one step would be a sample of that
-        ringing. Without the reflex (flat ground), the last step's reading, as
-        the paper's robot is sensed.
+        Where feet find the floor (``reflex``), the state is sensed with a foot
+        on the ground when its touch read more than
+        ``contact_force_threshold_n`` at any physics step of the transition's
+        last ``contact_window_s``, as a debounced contact switch is read: a
+        foot that found a hollow's floor late in the settle, and the body it
+        jolts, still ring from the impact when the state is sensed, and a
+        reading of one step would be a sample of that ringing. The reflex
+        itself acts on the last step's touch, as a servo loop would. Without
+        the reflex (flat ground), the state is sensed from the last step, as
+        the paper's robot is.
     body_contact_threshold_n:
         The belly touches the floor when its touch sensor reads more than this.
     fall_tilt_deg:

@@ -138,23 +138,14 @@ class FootReflex:
     playback:
         Time each leg's move so that its largest joint keeps one speed, as a
         playback at servo speed does (``SimConfig.playback``); evenly otherwise.
-    contact_substeps:
-        The last physics steps whose touch readings tell, at the end of a
-        transition, which feet stand (``SimConfig.contact_window_s``).
     """
 
     def __init__(
-        self,
-        geometry: HexapodGeometry,
-        n_robots: int,
-        press_m: float,
-        playback: bool = False,
-        contact_substeps: int = 1,
+        self, geometry: HexapodGeometry, n_robots: int, press_m: float, playback: bool = False
     ) -> None:
         self.geometry = geometry
         self.press_m = press_m
         self.playback = playback
-        self.contact_substeps = contact_substeps
         self.swing = "arc"
         self.n_waypoints = ARC_WAYPOINTS
         self.feet_m = np.zeros((n_robots, N_LEGS, 3))
@@ -316,11 +307,10 @@ class FootReflex:
                 columns = np.repeat(changed, 3, axis=1)[:, None, :]  # (N, 1, 18)
                 controls[:, end:] = np.where(columns, held[:, None, :], controls[:, end:])
         self.feet_m = aim
-        sensordata = np.concatenate(sensors, axis=1)
-        end_force = sensordata[:, -self.contact_substeps :, touch].max(axis=1)
-        self.support = (dst != LegState.LIFTED) & (end_force > support_threshold_n)
-        self.in_contact = (dst != LegState.LIFTED) & (end_force > 0.0)
-        return np.concatenate(states, axis=1), sensordata
+        last = sensors[-1][:, -1]
+        self.support = (dst != LegState.LIFTED) & (last[:, touch] > support_threshold_n)
+        self.in_contact = (dst != LegState.LIFTED) & (last[:, touch] > 0.0)
+        return np.concatenate(states, axis=1), np.concatenate(sensors, axis=1)
 
 
 def ground_plane(feet_xy_m: np.ndarray, depth_m: np.ndarray, support: np.ndarray) -> np.ndarray:

@@ -166,13 +166,7 @@ class TransitionSimulator:
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reflex: FootReflex | None = None
         if config.reflex_on(scenario.terrain.flat):
-            self.reflex = FootReflex(
-                geometry,
-                n_robots,
-                self._standing_press_m(),
-                config.playback,
-                config.contact_substeps,
-            )
+            self.reflex = FootReflex(geometry, n_robots, self._standing_press_m(), config.playback)
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
 
     @property
