@@ -129,14 +129,20 @@ def test_model_writes_the_files(tmp_path):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["train", "--out", "/tmp/hexagait-x", "--epsilon", "1.5"], "epsilon must be in [0, 1]"),
-        (["train", "--out", "/tmp/hexagait-x", "--alpha", "0"], "alpha must be in (0, 1]"),
+        (
+            ["train", "--out", "/tmp/hexagait-x", "--epsilon", "1.5"],
+            "--epsilon must be at most 1.0, got 1.5",
+        ),
+        (
+            ["train", "--out", "/tmp/hexagait-x", "--alpha", "0"],
+            "--alpha must be more than 0.0, got 0.0",
+        ),
         (["train", "--out", "/tmp/hexagait-x", "--space", "tiny"], "unknown space 'tiny'"),
         (["train", "--out", "/tmp/hexagait-x", "--preset", "fast"], "unknown preset 'fast'"),
         (["train", "--out", "/tmp/hexagait-x", "--planner", "oracle"], "unknown planner 'oracle'"),
         (
             ["train", "--out", "/tmp/hexagait-x", "--neighbour-optimism", "-1"],
-            "neighbour optimism must be non-negative",
+            "--neighbour-optimism must be at least 0.0, got -1.0",
         ),
         (
             ["train", "--out", "/tmp/hexagait-x", "--terrain-curriculum", "rough,ice"],

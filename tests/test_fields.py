@@ -48,5 +48,47 @@ def test_numbers_of_the_declared_kind_pass_numpy_s_among_them():
 def test_the_vector_env_refuses_a_string_for_a_switch():
     from hexagait.env import HexapodGaitVectorEnv
 
-    with pytest.raises(ValueError, match="randomize_physics must be True or False, got 'no'"):
+    with pytest.raises(ValueError, match=r"randomize_physics must be true or false .*got 'no'"):
         HexapodGaitVectorEnv(2, randomize_physics="no")
+    with pytest.raises(ValueError, match="num_envs must be at least 1, got 0"):
+        HexapodGaitVectorEnv(0)
+    with pytest.raises(ValueError, match=r"config must be a SimConfig, got \{\}"):
+        HexapodGaitVectorEnv(2, config={})
+
+
+def test_the_env_takes_faults_as_a_shorthand_for_its_scenario():
+    import gymnasium
+
+    from hexagait.scenario import Scenario
+
+    env = gymnasium.make("hexagait/HexapodGait-v0", faults=["L3:missing"])
+    assert env.unwrapped.scenario == Scenario.build(["L3:missing"])
+    env.close()
+    env = gymnasium.make("hexagait/HexapodGait-v0", faults="L3:missing,R1:weak")
+    assert env.unwrapped.scenario == Scenario.build(["L3:missing", "R1:weak"])
+    env.close()
+    with pytest.raises(ValueError, match="not both"):
+        gymnasium.make("hexagait/HexapodGait-v0", faults=["L3:missing"], scenario=Scenario())
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ("[train]\nmirror = 1\n", "c.toml: mirror must be true or false"),
+        ("[train]\nmirorr = true\n", "c.toml: unknown setting mirorr"),
+        ("[sim]\nmove_s = 1e9\n", "c.toml: sim.move_s must be at most 10.0, got 1000000000.0"),
+        ("[sim]\nsolver_iterations = 0\n", "c.toml: sim.solver_iterations must be at least 1"),
+        ("[train]\nseed = true\n", "c.toml: seed must be a whole number, got True"),
+        ("[train]\neval_every = 0\n", "c.toml: eval_every must be at least 1, got 0"),
+        ("[train]\niterations = 1e12\n", "c.toml: iterations must be a whole number"),
+        ("[train]\niterations = 100000000\n", "c.toml: iterations must be at most 10,000,000"),
+        ("[train]\nrobots = 'many'\n", "c.toml: robots must be a whole number, got 'many'"),
+        ("[train]\nsim = 1\n", "c.toml: unknown setting sim (it is a table)"),
+    ],
+)
+def test_a_config_file_is_checked_against_the_schema_naming_itself(tmp_path, table, message):
+    file = tmp_path / "c.toml"
+    file.write_text(table)
+    with pytest.raises(ValueError) as refused:
+        TrainConfig.resolve(file=file)
+    assert message in str(refused.value)

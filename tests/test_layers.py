@@ -16,6 +16,7 @@ LAYERS = (
         "hexagait.memory",
         "hexagait.provenance",
         "hexagait.fields",
+        "hexagait.outputs",
         "hexagait.terrain",
     ),
     ("hexagait.robot",),

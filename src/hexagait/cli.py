@@ -77,6 +77,9 @@ def _playback(servo_margin: float | None) -> Playback:
 def model(
     out: Annotated[Path, opt("Folder for hexapod.xml, scene.xml, hexapod.urdf.")],
     terrain: TerrainOption = None,
+    force: Annotated[
+        bool, opt("Write into an --out holding other files (those of the same names replaced).")
+    ] = False,
 ) -> None:
     """Write the MuJoCo model (robot and scene) that stock MuJoCo opens, and a URDF for ROS."""
     from hexagait.robot.geometry import DEFAULT_GEOMETRY
@@ -85,7 +88,7 @@ def model(
 
     with user_errors("terrain"):
         ground = Terrain.parse(terrain) if terrain is not None else None
-        scene = write_model(out, DEFAULT_GEOMETRY, DEFAULT_TIMESTEP_S, ground)
+        scene = write_model(out, DEFAULT_GEOMETRY, DEFAULT_TIMESTEP_S, ground, force)
     say(f"wrote {scene.parent / 'hexapod.xml'}, {scene}, {scene.parent / 'hexapod.urdf'}")
     say(describe_model())
     say(f"view it: python -m mujoco.viewer --mjcf={scene}")
@@ -253,7 +256,8 @@ def train(
     from hexagait.learning.trainer import Trainer
 
     with user_errors(
-        "seed", "robots", "iterations", "alpha", "gamma", "epsilon", "physics", "command", "terrain"
+        *("seed", "robots", "iterations", "alpha", "gamma", "epsilon_start=epsilon", "epsilon"),
+        *("physics", "command", "terrain", "neighbour_optimism"),
     ):
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
@@ -404,6 +408,9 @@ def export(
         bool, opt("The cycle at servo speed, after a stand-up at the paper's pace.")
     ] = False,
     servo_margin: MarginOption = None,
+    force: Annotated[
+        bool, opt("Write into an --out holding other files (those of the same names replaced).")
+    ] = False,
 ) -> None:
     """Write the learned gait as servo trajectories (CSV, ROS 2 YAML, ArbotiX poses), checked."""
     from hexagait.hardware.export import describe_export, export_run
@@ -413,7 +420,7 @@ def export(
         console.status("checking and writing the gait"),
     ):
         played = _playback(servo_margin) if playback else None
-        summary = export_run(run, out, rate, cycles, calibration, clip, played)
+        summary = export_run(run, out, rate, cycles, calibration, clip, played, force)
     for line in describe_export(summary):
         say(line)
 
@@ -421,7 +428,10 @@ def export(
 @app.command()
 def replay(
     trajectory: Annotated[Path, typer.Argument(help="An exported gait.csv or gait.yaml.")],
-    calibration: Annotated[Path | None, opt("Servo calibration (.toml); default PhantomX.")] = None,
+    calibration: Annotated[
+        Path | None,
+        opt("Servo calibration (.toml); default the export's beside the file, else PhantomX."),
+    ] = None,
     from_angles: Annotated[bool, opt("Play the CSV's radians columns, not its ticks.")] = False,
     fault: FaultOption = None,
 ) -> None:

@@ -30,7 +30,8 @@ def user_errors(*parameters: str) -> Iterator[None]:
     """A bad input or unwritable path becomes one sentence on stderr and exit code 2.
 
     A library error that starts with one of the command's ``parameters``
-    names its flag instead (``repeats`` -> ``--repeats``).
+    names its flag instead (``repeats`` -> ``--repeats``; ``epsilon_start=epsilon``
+    -> ``--epsilon``).
     """
     try:
         yield
@@ -39,8 +40,10 @@ def user_errors(*parameters: str) -> Iterator[None]:
             message = f"cannot use {exc.filename}: {exc.strerror}"
         else:
             message = str(exc)
-            for name in parameters:
+            for parameter in parameters:
+                name, _, flag = parameter.partition("=")
                 if message.startswith(f"{name} "):
-                    message = "--" + name.replace("_", "-") + message[len(name) :]
+                    message = "--" + (flag or name).replace("_", "-") + message[len(name) :]
+                    break
         err_console.print(f"[bold red]error:[/] {escape(message)}", soft_wrap=True)
         raise typer.Exit(USAGE_ERROR) from None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from typing import Any
+from typing import Annotated, Any
 
 import gymnasium as gym
 import numpy as np
@@ -13,9 +13,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from hexagait import DEFAULT_MAX_EPISODE_STEPS, ENV_ID
 from hexagait.checkpoint import check_arrays
+from hexagait.fields import Field, check_arguments
 from hexagait.reward import RewardFunction, resolve_reward, total
 from hexagait.robot.command import CommandRange, WalkCommand
-from hexagait.scenario import Physics, Scenario
+from hexagait.scenario import FaultSpec, Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.render import FrameRenderer, set_physics
 from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
@@ -155,6 +156,8 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
       physics="friction=0.7", command="left")`` (kinds ``stuck``, ``weak`` with
       ``weak:0.3`` the torque fraction, ``missing``; physics
       ``hexagait.scenario.Physics``).
+    - ``faults``: broken legs (``["L2:missing"]`` or ``"L2:missing,R1:weak"``), a shorthand for
+      ``scenario=Scenario.build(faults)``.
 
     ``info`` holds ``x``, ``y``, ``yaw_deg``, ``dx``, ``dy``, ``forward``,
     ``sideways``, ``turn_deg``, ``progress``, ``drift``, ``turn_error_deg``,
@@ -179,7 +182,10 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         scenario: Scenario | None = None,
         render_mode: str | None = None,
         command_range: CommandRange | None = None,
+        faults: FaultSpec = None,
     ) -> None:
+        check_arguments(HexapodGaitEnv.__init__, _given(locals()))
+        scenario = _with_faults(scenario, faults)
         if render_mode == "human" and not os.environ.get("DISPLAY"):
             raise ValueError("render_mode='human' needs a display (DISPLAY is not set)")
         if render_mode not in (None, *self.metadata["render_modes"]):
@@ -319,23 +325,24 @@ class HexapodGaitVectorEnv(VectorEnv):
 
     def __init__(
         self,
-        num_envs: int = 1,
+        num_envs: Annotated[int, Field(ge=1)] = 1,
         reward: str | RewardFunction = "fuzzy",
         config: SimConfig | None = None,
         scenario: Scenario | None = None,
-        reset_state: int = 0,
-        max_episode_steps: int | None = None,
+        reset_state: Annotated[int, Field(ge=0, lt=N_STATES)] = 0,
+        max_episode_steps: Annotated[int, Field(ge=1)] | None = None,
         randomize_physics: bool = False,
         command_range: CommandRange | None = None,
         terrain_curriculum: TerrainCurriculum | None = None,
+        faults: FaultSpec = None,
     ) -> None:
+        check_arguments(HexapodGaitVectorEnv.__init__, _given(locals()))
+        scenario = _with_faults(scenario, faults)
         if terrain_curriculum is not None and not max_episode_steps:
             raise ValueError(
                 "a terrain curriculum moves robots between levels at episode ends: "
                 "give the episodes a length (max_episode_steps, a horizon)"
             )
-        if not isinstance(randomize_physics, bool | np.bool_):
-            raise ValueError(f"randomize_physics must be True or False, got {randomize_physics!r}")
         self.num_envs = num_envs
         self.randomize_physics = randomize_physics
         self.command_range = command_range
@@ -520,3 +527,21 @@ class HexapodGaitVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self.simulator.close()
+
+
+def _given(arguments: dict[str, Any]) -> dict[str, Any]:
+    """An ``__init__``'s arguments, without ``self`` (for ``check_arguments``)."""
+    return {name: value for name, value in arguments.items() if name != "self"}
+
+
+def _with_faults(scenario: Scenario | None, faults: FaultSpec) -> Scenario | None:
+    """The scenario an environment is given, or the one its ``faults`` shorthand builds."""
+    if faults is None:
+        return scenario
+    if scenario is not None:
+        raise ValueError(
+            "give the broken legs as scenario=Scenario.build(faults) or as faults=, not both"
+        )
+    if isinstance(faults, str):  # "L2:missing,R1:weak"
+        faults = [part for part in faults.split(",") if part.strip()]
+    return Scenario.build(faults)

@@ -195,6 +195,8 @@ class Physics:
                     f"physics is NAME=VALUE[,NAME=VALUE] with names {', '.join(PHYSICS_RANGES)}; "
                     f"got {item!r}"
                 )
+            if name in values:
+                raise ValueError(f"physics gives {name} more than once, in {text!r}")
             try:
                 values[name] = float(value)
             except ValueError:

@@ -74,10 +74,16 @@ def _edited(tmp_path, old, new):
         ("ids = [13, 15, 17]", "ids = [13, 15, 1]", "two joints share a servo ID"),
         ("side_sign = -1", "side_sign = 0", "legs.R1.side_sign must be 1 or -1"),
         ("limits_deg = [-75.0, 75.0]", "limits_deg = [75.0, -75.0]", "low < high"),
-        ("speed_margin = 0.8", "speed_margin = 1.5", "servo.speed_margin must be in (0, 1]"),
-        ("[legs.L3]", "[legs.X3]", "needs a [legs.L3] table"),
+        ("speed_margin = 0.8", "speed_margin = 1.5", "servo.speed_margin must be at most 1.0"),
+        ("[legs.L3]", "[legs.X3]", "unknown key legs.X3"),
         ("speed_margin = 0.8", "speed_margni = 0.8", "unknown key servo.speed_margni"),
         ("side_sign = -1", "side_sing = -1", "unknown key legs.R1.side_sing"),
+        ("[legs.L3]", "[legs.L4]\nids = [30, 31, 32]\nside_sign = 1\n[legs.L3]", "key legs.L4"),
+        ("[joints.coxa]", "[joints.knee]\ndirection = 1.0\n[joints.coxa]", "key joints.knee"),
+        ("[servo]", "[wiring]\n[servo]", "unknown key wiring"),
+        ("ticks = 1024", 'ticks = "1024"', "servo.ticks must be a whole number, got '1024'"),
+        ("ids = [13, 15, 17]", "ids = [13, 15, 17.0]", "legs.L2.ids.2 must be a whole number"),
+        ("ids = [13, 15, 17]", "ids = [13, 15]", "legs.L2.ids must be a list of at least 3 items"),
     ],
 )
 def test_a_bad_file_is_one_sentence_naming_it(tmp_path, old, new, message):

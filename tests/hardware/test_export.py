@@ -1,4 +1,6 @@
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -9,6 +11,7 @@ from hexagait.gaits import GAITS, cycle_states
 from hexagait.hardware.calibration import Calibration
 from hexagait.hardware.export import export_run, learned_gait, replay_file
 from hexagait.learning.rundir import RunDir
+from hexagait.outputs import check_belongs
 from hexagait.states import state_string
 
 runner = CliRunner()
@@ -170,3 +173,80 @@ def test_an_export_that_fails_midway_leaves_the_last_one_whole(tripod_run, tmp_p
     with pytest.raises(ValueError, match="cannot be made"):
         export_run(tripod_run, out, rate_hz=50.0, cycles=2)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # no staging left either
+
+
+KILLED_EXPORT = """
+import os, signal, sys
+from hexagait import outputs
+from hexagait.hardware.export import export_run
+point = sys.argv[3]
+outputs.FAULT_HOOK = lambda at: os.kill(os.getpid(), signal.SIGKILL) if at == point else None
+export_run(sys.argv[1], sys.argv[2], rate_hz=float(sys.argv[4]), cycles=1)
+"""
+
+
+def whole_export(out):
+    """The export's files, checked to be the set its export.json records."""
+    summary = json.loads((out / "export.json").read_text())
+    assert sorted(p.name for p in out.iterdir()) == sorted(summary["files"])
+    for name in summary["files"]:
+        check_belongs(out / name, "export.json")
+    return summary
+
+
+@pytest.mark.parametrize("point", ["staged gait.csv", "staged gait_poses.h", "swapped"])
+def test_an_export_killed_at_any_step_leaves_one_whole_set(tripod_run, tmp_path, point):
+    out = tmp_path / "export"
+    export_run(tripod_run, out, rate_hz=50.0, cycles=1)
+    args = [sys.executable, "-c", KILLED_EXPORT, str(tripod_run), str(out), point, "20"]
+    assert subprocess.run(args, capture_output=True).returncode == -9
+    rate = 20.0 if point == "swapped" else 50.0
+    assert whole_export(out)["rate_hz"] == rate
+    assert replay_file(out / "gait.csv").distance_m > 0.05  # replay takes it
+    export_run(tripod_run, out, rate_hz=50.0, cycles=1)  # clears what the kill left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["export"]
+
+
+def test_exports_into_one_folder_at_once_leave_one_of_them_whole(tripod_run, tmp_path):
+    out = tmp_path / "export"
+    script = "import sys; from hexagait.hardware.export import export_run; " + (
+        "export_run(sys.argv[1], sys.argv[2], rate_hz=float(sys.argv[3]), cycles=1)"
+    )
+    writers = [
+        subprocess.Popen([sys.executable, "-c", script, str(tripod_run), str(out), rate])
+        for rate in ("20", "50")
+    ]
+    assert [writer.wait() for writer in writers] == [0, 0]
+    assert whole_export(out)["rate_hz"] in (20.0, 50.0)
+
+
+def test_replay_refuses_files_of_two_exports_and_reads_the_calibration_beside(tripod_run, tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    export_run(tripod_run, first, rate_hz=50.0, cycles=1)
+    export_run(tripod_run, second, rate_hz=20.0, cycles=1)
+    (first / "gait.csv").write_bytes((second / "gait.csv").read_bytes())
+    result = runner.invoke(app, ["replay", str(first / "gait.csv")])
+    assert result.exit_code == 2 and "is not the file that" in result.output
+    # The ticks came from the calibration beside them: replay reads it, not the defaults.
+    copy = second / "calibration.toml"
+    copy.write_text(copy.read_text().replace("offset_deg = 0.0", "offset_deg = 2.0", 1))
+    with pytest.raises(ValueError, match=r"calibration\.toml is not the file"):
+        replay_file(second / "gait.csv")
+    export_run(tripod_run, second, rate_hz=20.0, cycles=1)  # made again from the edited copy
+    assert replay_file(second / "gait.csv").distance_m == (
+        replay_file(second / "gait.csv", copy).distance_m
+    )
+
+
+def test_an_export_into_a_folder_of_other_files_is_refused_unless_forced(tripod_run, tmp_path):
+    out = tmp_path / "robot"
+    out.mkdir()
+    (out / "gait.csv").write_text("my own trajectory")
+    args = ["export", str(tripod_run), "--out", str(out), "--cycles", "1"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2 and "did not write there (gait.csv)" in result.output
+    assert (out / "gait.csv").read_text() == "my own trajectory"
+    result = runner.invoke(app, ["export", str(tripod_run), "--out", str(tripod_run)])
+    assert result.exit_code == 2 and "agent.npz, config.toml" in result.output  # a run
+    assert runner.invoke(app, [*args, "--force"]).exit_code == 0
+    whole_export(out)

@@ -130,8 +130,8 @@ def test_a_full_disk_during_training_is_one_sentence(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--seed", "-1"], "--seed must be a whole number of at least 0, got -1"),
-        (["--seed", str(2**64)], "--seed must be below 2**63"),
+        (["--seed", "-1"], "--seed must be at least 0, got -1"),
+        (["--seed", str(2**64)], "--seed must be below 9,223,372,036,854,775,808"),
         (["--robots", "100000"], "--robots must be at most 4,096"),
         (["--reward", "nice"], "unknown reward 'nice'"),
         (["--reward", "/nonexistent.toml"], "cannot read the rule file"),

@@ -113,6 +113,15 @@ def test_run_directory_files(tmp_path):
         Trainer.create(small(), run)
 
 
+def test_a_refused_run_leaves_a_users_folder_as_it_was(tmp_path):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "metrics.csv").write_text("a user's own metrics\n")
+    with pytest.raises(ValueError, match="already holds a run"):
+        Trainer.create(small(), folder)
+    assert [p.name for p in folder.iterdir()] == ["metrics.csv"]  # no .lock left behind
+
+
 def test_killed_run_leaves_a_loadable_checkpoint(tmp_path):
     run = tmp_path / "run"
     command = [

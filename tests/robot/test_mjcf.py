@@ -20,6 +20,7 @@ def test_written_xml_loads_in_stock_mujoco(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "hexapod.urdf",
         "hexapod.xml",
+        "model.json",
         "scene.xml",
     ]
     loaded = mujoco.MjModel.from_xml_path(str(scene))
@@ -28,6 +29,21 @@ def test_written_xml_loads_in_stock_mujoco(tmp_path):
     assert robot_only.nu == 18 and robot_only.ngeom == loaded.ngeom - 1  # no floor
     urdf = mujoco.MjModel.from_xml_path(str(tmp_path / "hexapod.urdf"))
     assert urdf.njnt == 18
+
+
+def test_a_model_folder_holding_other_files_is_refused_unless_forced(tmp_path):
+    write_model(tmp_path)
+    write_model(tmp_path)  # its own files: written again
+    mine = tmp_path / "notes.txt"
+    mine.write_text("mine")
+    (tmp_path / "scene.xml").write_text("<mujoco/>")  # a user's edit
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    with pytest.raises(ValueError, match=r"notes\.txt, scene\.xml \(edited\)"):
+        write_model(tmp_path)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+    write_model(tmp_path, force=True)
+    assert mine.read_text() == "mine"  # kept beside the new model
+    assert mujoco.MjModel.from_xml_path(str(tmp_path / "scene.xml")).nu == 18
 
 
 def test_model_has_actuators_foot_sites_and_touch_sensors(model):

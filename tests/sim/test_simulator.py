@@ -128,7 +128,7 @@ def test_config_validates_and_derives_substeps():
     assert config.transition_s == pytest.approx(0.4)
     with pytest.raises(ValueError, match="unknown integrator"):
         SimConfig(integrator="leapfrog")
-    with pytest.raises(ValueError, match="timestep_s must be positive"):
+    with pytest.raises(ValueError, match=r"timestep_s must be at least 1e-05, got 0\.0"):
         SimConfig(timestep_s=0.0)
 
 

@@ -12,30 +12,18 @@ import dataclasses
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import BaseModel, Field, ValidationError, create_model
 
+from hexagait.fields import STRICT, first_error, sentence
 from hexagait.robot import names
 from hexagait.robot.legs import LEGS
-from hexagait.tomlfile import is_finite_number, read_toml_file
+from hexagait.tomlfile import read_toml_file
 
 DEFAULT_CALIBRATION = "phantomx.toml"
 """The default calibration file, shipped with the package."""
-
-_SERVO_KEYS = (
-    "ticks",
-    "range_deg",
-    "center_tick",
-    "speed_unit_rpm",
-    "max_speed_register",
-    "no_load_speed_rpm",
-    "stall_torque_nm",
-    "continuous_torque_fraction",
-    "speed_margin",
-    "max_stall_s",
-)
-_JOINT_KEYS = ("direction", "zero_deg", "offset_deg", "limits_deg")
 
 
 @dataclass(frozen=True)
@@ -105,39 +93,35 @@ class Calibration:
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str) -> Calibration:
         """Validate the tables of a calibration file; one sentence names what is wrong."""
-        servo = _servo(_table(data, "servo", source), source)
-        joints = _table(data, "joints", source)
-        legs = _table(data, "legs", source)
-        per_part = {
-            part: _joint(_table(joints, part, source, "joints."), part, source)
-            for part in names.LEG_PARTS
-        }
-        ids, signs = [], []
-        for leg in LEGS:
-            table = _table(legs, leg, source, "legs.")
-            _refuse_unknown(table, {"ids", "side_sign"}, f"legs.{leg}", source)
-            leg_ids = table.get("ids")
-            if not (
-                isinstance(leg_ids, list)
-                and len(leg_ids) == 3
-                and all(isinstance(i, int) and 0 <= i <= 253 for i in leg_ids)
-            ):
-                raise ValueError(f"{source}: legs.{leg}.ids must be three servo IDs in 0..253")
-            if table.get("side_sign") not in (1, -1):
-                raise ValueError(f"{source}: legs.{leg}.side_sign must be 1 or -1")
-            ids += leg_ids
-            signs += [table["side_sign"]] * 3
+        try:
+            table = _CalibrationFile.model_validate(data)
+        except ValidationError as exc:
+            raise ValueError(f"{source}: {sentence(first_error(exc), unknown='key')}") from None
+        legs = [getattr(table.legs, leg) for leg in LEGS]
+        ids = [i for leg in legs for i in leg.ids]
         if len(set(ids)) != len(ids):
             raise ValueError(f"{source}: two joints share a servo ID")
-        column = [per_part[part] for _ in LEGS for part in names.LEG_PARTS]
+        servo = table.servo
+        if not servo.center_tick < servo.ticks:
+            raise ValueError(f"{source}: servo.center_tick must be a goal position")
+        for part in names.LEG_PARTS:
+            joint = getattr(table.joints, part)
+            if joint.direction not in (1.0, -1.0):
+                raise ValueError(f"{source}: joints.{part}.direction must be 1 or -1")
+            low, high = joint.limits_deg
+            if not low < high:
+                raise ValueError(
+                    f"{source}: joints.{part}.limits_deg must be [low, high] degrees, low < high"
+                )
+        column = [getattr(table.joints, part) for _ in LEGS for part in names.LEG_PARTS]
         return cls(
-            servo,
+            ServoSpec(**servo.model_dump()),
             np.array(ids, dtype=np.int64),
-            np.array(signs, dtype=float),
-            np.array([c["direction"] for c in column]),
-            np.array([c["zero_deg"] for c in column]),
-            np.array([c["offset_deg"] for c in column]),
-            np.array([c["limits_deg"] for c in column]),
+            np.array([leg.side_sign for leg in legs for _ in names.LEG_PARTS], dtype=float),
+            np.array([c.direction for c in column], dtype=float),
+            np.array([c.zero_deg for c in column], dtype=float),
+            np.array([c.offset_deg for c in column], dtype=float),
+            np.array([c.limits_deg for c in column], dtype=float),
             source,
         )
 
@@ -178,80 +162,49 @@ class Calibration:
         return np.clip(units, 1, self.servo.max_speed_register).astype(np.int64)
 
 
-def _table(data: dict[str, Any], key: str, source: str, prefix: str = "") -> dict[str, Any]:
-    value = data.get(key)
-    if not isinstance(value, dict):
-        raise ValueError(f"{source}: the calibration needs a [{prefix}{key}] table")
-    return value
+# The file's schema (pydantic, strict: a number is a TOML number, unknown keys refused).
 
 
-def _number(table: dict[str, Any], key: str, where: str, source: str) -> float:
-    value = table.get(key)
-    if not is_finite_number(value):
-        raise ValueError(f"{source}: {where}.{key} must be a finite number, got {value!r}")
-    return float(value)
+class _Servo(BaseModel):
+    model_config = STRICT
+    model: str = "servo"
+    ticks: Annotated[int, Field(gt=0)]
+    range_deg: Annotated[float, Field(gt=0.0)]
+    center_tick: Annotated[int, Field(ge=0)]
+    speed_unit_rpm: Annotated[float, Field(gt=0.0)]
+    max_speed_register: Annotated[int, Field(ge=1)]
+    no_load_speed_rpm: Annotated[float, Field(gt=0.0)]
+    stall_torque_nm: Annotated[float, Field(gt=0.0)]
+    continuous_torque_fraction: Annotated[float, Field(gt=0.0, le=1.0)]
+    speed_margin: Annotated[float, Field(gt=0.0, le=1.0)]
+    max_stall_s: Annotated[float, Field(gt=0.0)]
 
 
-def _refuse_unknown(table: dict[str, Any], known: set[str], where: str, source: str) -> None:
-    unknown = set(table) - known
-    if unknown:
-        raise ValueError(f"{source}: unknown key {where}.{sorted(unknown)[0]}")
+class _Joint(BaseModel):
+    model_config = STRICT
+    direction: float
+    zero_deg: float
+    offset_deg: float
+    limits_deg: Annotated[list[float], Field(min_length=2, max_length=2)]
 
 
-def _servo(table: dict[str, Any], source: str) -> ServoSpec:
-    _refuse_unknown(table, {*_SERVO_KEYS, "model"}, "servo", source)
-    values = {key: _number(table, key, "servo", source) for key in _SERVO_KEYS}
-    for key in ("ticks", "center_tick", "max_speed_register"):
-        if not values[key].is_integer():
-            raise ValueError(f"{source}: servo.{key} must be a whole number")
-    positive = (
-        "ticks",
-        "range_deg",
-        "speed_unit_rpm",
-        "no_load_speed_rpm",
-        "stall_torque_nm",
-        "max_stall_s",
-    )
-    for key in positive:
-        if values[key] <= 0:
-            raise ValueError(f"{source}: servo.{key} must be positive")
-    for key in ("continuous_torque_fraction", "speed_margin"):
-        if not 0 < values[key] <= 1:
-            raise ValueError(f"{source}: servo.{key} must be in (0, 1]")
-    if not 0 <= values["center_tick"] < values["ticks"]:
-        raise ValueError(f"{source}: servo.center_tick must be a goal position")
-    return ServoSpec(
-        model=str(table.get("model", "servo")),
-        ticks=int(values["ticks"]),
-        range_deg=values["range_deg"],
-        center_tick=int(values["center_tick"]),
-        speed_unit_rpm=values["speed_unit_rpm"],
-        max_speed_register=int(values["max_speed_register"]),
-        no_load_speed_rpm=values["no_load_speed_rpm"],
-        stall_torque_nm=values["stall_torque_nm"],
-        continuous_torque_fraction=values["continuous_torque_fraction"],
-        speed_margin=values["speed_margin"],
-        max_stall_s=values["max_stall_s"],
-    )
+ServoId = Annotated[int, Field(ge=0, le=253)]
 
 
-def _joint(table: dict[str, Any], part: str, source: str) -> dict[str, Any]:
-    where = f"joints.{part}"
-    _refuse_unknown(table, set(_JOINT_KEYS), where, source)
-    direction = _number(table, "direction", where, source)
-    if direction not in (1.0, -1.0):
-        raise ValueError(f"{source}: {where}.direction must be 1 or -1")
-    limits = table.get("limits_deg")
-    if not (
-        isinstance(limits, list)
-        and len(limits) == 2
-        and all(is_finite_number(v) for v in limits)
-        and limits[0] < limits[1]
-    ):
-        raise ValueError(f"{source}: {where}.limits_deg must be [low, high] degrees, low < high")
-    return {
-        "direction": direction,
-        "zero_deg": _number(table, "zero_deg", where, source),
-        "offset_deg": _number(table, "offset_deg", where, source),
-        "limits_deg": [float(v) for v in limits],
-    }
+class _Leg(BaseModel):
+    model_config = STRICT
+    ids: Annotated[list[ServoId], Field(min_length=3, max_length=3)]
+    side_sign: Literal[1, -1]
+
+
+_Joints = create_model(
+    "_Joints", __config__=STRICT, **{part: (_Joint, ...) for part in names.LEG_PARTS}
+)
+_Legs = create_model("_Legs", __config__=STRICT, **{leg: (_Leg, ...) for leg in LEGS})
+
+
+class _CalibrationFile(BaseModel):
+    model_config = STRICT
+    servo: _Servo
+    joints: _Joints  # type: ignore[valid-type]
+    legs: _Legs  # type: ignore[valid-type]

@@ -13,16 +13,13 @@ Nothing is written unless every check passes (or ``clip`` is asked for).
 
 from __future__ import annotations
 
-import json
-import os
-import tempfile
+import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.hardware import formats
 from hexagait.hardware.calibration import Calibration
@@ -32,6 +29,7 @@ from hexagait.hardware.trajectory import ServoTrajectory, gait_trajectory
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
+from hexagait.outputs import check_belongs, write_folder
 from hexagait.robot import names
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
@@ -184,8 +182,13 @@ def export_run(
     calibration_path: str | Path | None = None,
     allow_clip: bool = False,
     playback: Playback | None = None,
+    force: bool = False,
 ) -> dict[str, Any]:
     """Check and write a run's learned gait for a real robot; returns ``export.json``'s content.
+
+    The folder is written as one unit (``hexagait.outputs``): a folder holding
+    files that no export wrote is refused unless ``force``, which writes beside
+    them.
 
     With ``playback`` the cycle is played at servo speed after a stand-up at the
     paper's pace (:func:`hexagait.hardware.trajectory.gait_trajectory`).
@@ -259,21 +262,18 @@ def export_run(
         "round_trip": trip.as_dict(),
         "files": [CSV_FILE, YAML_FILE, HEADER_FILE, CALIBRATION_FILE, SUMMARY_FILE],
     }
-    with run.lock():  # no other process writes the run meanwhile
-        out.mkdir(parents=True, exist_ok=True)
-        # Every file is written beside the others first, then each renamed into place: a
-        # file that cannot be made leaves the last export as it was, not half replaced.
-        with tempfile.TemporaryDirectory(dir=out, prefix=".export-") as staging:
-            staged = Path(staging)
-            formats.write_csv(staged / CSV_FILE, trajectory, calibration)
-            formats.write_yaml(staged / YAML_FILE, trajectory)
-            formats.write_pose_header(
-                staged / HEADER_FILE, trajectories[header_rate], calibration, title
-            )
-            atomic_write_text(staged / CALIBRATION_FILE, calibration.text)
-            atomic_write_text(staged / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
-            for name in summary["files"]:
-                os.replace(staged / name, out / name)
+
+    def stage(folder: Path) -> dict[str, Any]:
+        formats.write_csv(folder / CSV_FILE, trajectory, calibration)
+        formats.write_yaml(folder / YAML_FILE, trajectory)
+        header = trajectories[header_rate]
+        formats.write_pose_header(folder / HEADER_FILE, header, calibration, title)
+        (folder / CALIBRATION_FILE).write_text(calibration.text, encoding="utf-8")
+        return summary
+
+    inside = out.absolute().is_relative_to(run.path.absolute())
+    with run.lock() if inside else contextlib.nullcontext():  # no trainer writes it meanwhile
+        write_folder(out, stage, SUMMARY_FILE, force, frozenset({CALIBRATION_FILE}))
     return summary | {"out": str(out)}
 
 
@@ -349,7 +349,20 @@ def replay_file(
     scenario: Scenario | None = None,
     from_angles: bool = False,
 ) -> Replay:
-    """Play an exported file from s0 on the dynamic model (``hexagait replay``)."""
+    """Play an exported file from s0 on the dynamic model (``hexagait replay``).
+
+    The calibration is the one given, else the ``calibration.toml`` the export
+    left beside the file (its ticks came from it), else the PhantomX defaults.
+    Files that the ``export.json`` beside them does not record (a mixed or
+    edited set) are refused.
+    """
+    path = Path(path)
+    beside = path.parent / CALIBRATION_FILE
+    if calibration_path is None and beside.is_file():
+        calibration_path = beside
+    for read in (path, calibration_path):
+        if read is not None and Path(read).parent == path.parent and Path(read).is_file():
+            check_belongs(Path(read), SUMMARY_FILE)
     calibration = Calibration.load(calibration_path)
     trajectory, speeds = read_trajectory(path, calibration, from_angles)
     return replay(trajectory, scenario, None, speeds)

@@ -6,11 +6,12 @@ import dataclasses
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
 import tomli_w
 
 from hexagait.atomic import atomic_write_text
-from hexagait.fields import check_field_types
+from hexagait.fields import Field, check_fields, check_table
 from hexagait.learning.agent import KalmanSettings
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
@@ -29,6 +30,13 @@ VERSIONS_TABLE = "versions"
 
 MAX_ROBOTS = 4096
 """Robots one run simulates together, at most (about 300 MB of trajectories a step)."""
+
+MAX_ITERATIONS = 10_000_000
+"""The longest run: about 14 hours on two cores at the default's 200 iterations a second
+(the paper's convergence takes 150,000)."""
+
+MAX_EVAL_TRANSITIONS = 10_000
+"""The longest greedy evaluation, in transitions (about a minute of simulation each time)."""
 
 
 @dataclass(frozen=True)
@@ -107,92 +115,61 @@ class TrainConfig:
     """
 
     preset: str = "default"
-    iterations: int = 50_000
-    robots: int = 64
+    iterations: Annotated[int, Field(ge=1, le=MAX_ITERATIONS)] = 50_000
+    robots: Annotated[int, Field(ge=1)] = 64
     space: str = "reduced"
     reward: str = "fuzzy"
-    epsilon_start: float = 0.2
-    epsilon_end: float = 0.2
-    epsilon_decay_iterations: int = 0
-    alpha: float = 0.1
-    gamma: float = 0.9
-    seed: int = 0
+    epsilon_start: Annotated[float, Field(ge=0.0, le=1.0)] = 0.2
+    epsilon_end: Annotated[float, Field(ge=0.0, le=1.0)] = 0.2
+    epsilon_decay_iterations: Annotated[int, Field(ge=0, le=MAX_ITERATIONS)] = 0
+    alpha: Annotated[float, Field(gt=0.0, le=1.0)] = 0.1
+    gamma: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.9
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
     initial_q: float = 0.0
     mirror: bool = False
-    planning_sweeps: int = 0
-    neighbour_optimism: float = 0.0
+    planning_sweeps: Annotated[int, Field(ge=0, le=100)] = 0
+    neighbour_optimism: Annotated[float, Field(ge=0.0)] = 0.0
     kalman: bool = False
-    kalman_noise_var: float = KalmanSettings.noise_var
-    kalman_drift_var: float = KalmanSettings.drift_var
-    kalman_prior_var: float = KalmanSettings.prior_var
+    kalman_noise_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.noise_var
+    kalman_drift_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.drift_var
+    kalman_prior_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.prior_var
     planner: str = "none"
     warm_start: str = ""
-    horizon: int = 0
+    horizon: Annotated[int, Field(ge=0, le=MAX_ITERATIONS)] = 0
     randomize_physics: bool = False
     terrain_curriculum: str = ""
-    eval_every: int = 2048
-    checkpoint_every: int = 8192
-    eval_transitions: int = 24
-    patience: int = 4
-    convergence_tol: float = 0.05
+    eval_every: Annotated[int, Field(ge=1, le=MAX_ITERATIONS)] = 2048
+    checkpoint_every: Annotated[int, Field(ge=1, le=MAX_ITERATIONS)] = 8192
+    eval_transitions: Annotated[int, Field(ge=8, le=MAX_EVAL_TRANSITIONS)] = 24
+    patience: Annotated[int, Field(ge=1, le=1000)] = 4
+    convergence_tol: Annotated[float, Field(ge=0.0)] = 0.05
     stop_on_convergence: bool = True
     scenario: Scenario = field(default_factory=Scenario)
     sim: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
-        check_field_types(self)
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**63:
-                raise ValueError(f"{f.name} must be below 2**63, got {value}")
+        check_fields(self)
         checks = [
-            (self.iterations >= 1, f"iterations must be at least 1, got {self.iterations}"),
-            (self.robots >= 1, f"robots must be at least 1, got {self.robots}"),
             (
                 self.robots <= MAX_ROBOTS,
                 f"robots must be at most {MAX_ROBOTS:,}, got {self.robots:,} (a robot's "
                 "transition trajectory takes about 70 KB: 100,000 robots took 7.2 GB)",
             ),
-            (self.seed >= 0, f"seed must be a whole number of at least 0, got {self.seed}"),
             (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
-            (
-                0.0 <= self.epsilon_start <= 1.0,
-                f"epsilon must be in [0, 1], got {self.epsilon_start}",
-            ),
-            (
-                0.0 <= self.epsilon_end <= 1.0,
-                f"epsilon end must be in [0, 1], got {self.epsilon_end}",
-            ),
-            (self.epsilon_decay_iterations >= 0, "epsilon decay must be non-negative"),
-            (0.0 < self.alpha <= 1.0, f"alpha must be in (0, 1], got {self.alpha}"),
-            (0.0 <= self.gamma < 1.0, f"gamma must be in [0, 1), got {self.gamma}"),
-            (self.planning_sweeps >= 0, "planning sweeps must be non-negative"),
-            (
-                self.neighbour_optimism >= 0.0,
-                f"neighbour optimism must be non-negative, got {self.neighbour_optimism}",
-            ),
-            (
-                min(self.kalman_noise_var, self.kalman_drift_var, self.kalman_prior_var) > 0,
-                "the kalman variances must be positive",
-            ),
             (
                 self.planner in PLANNERS,
                 f"unknown planner {self.planner!r}; one of {', '.join(PLANNERS)}",
             ),
-            (self.horizon >= 0, "horizon must be non-negative"),
             (
                 not self.terrain_curriculum or self.horizon > 0,
                 "a terrain curriculum moves robots between levels at episode ends: give the "
                 "run a horizon (the default preset's is 40; [train] horizon in a --config)",
             ),
-            (self.eval_every >= 1, "eval_every must be at least 1"),
             (
                 self.checkpoint_every >= self.eval_every
                 and self.checkpoint_every % self.eval_every == 0,
                 "checkpoint_every must be a multiple of eval_every",
             ),
-            (self.eval_transitions >= 8, "eval_transitions must be at least 8"),
-            (self.patience >= 1, "patience must be at least 1"),
         ]
         for ok, message in checks:
             if not ok:
@@ -200,8 +177,6 @@ class TrainConfig:
         if self.terrain_curriculum:
             TerrainCurriculum.parse(self.terrain_curriculum)
         check_reward(self.reward)
-        if not isinstance(self.scenario, Scenario):
-            raise ValueError("scenario must be a hexagait.scenario.Scenario")
 
     def with_scenario(self, scenario: Scenario) -> TrainConfig:
         """The same training of another robot or world."""
@@ -327,11 +302,14 @@ def settings_from_dict(
     scenario = dict(data.get("scenario", {}))  # type: ignore[call-overload]
     if "faults" in train:
         scenario.setdefault("faults", train.pop("faults"))
-    names = {f.name for f in dataclasses.fields(TrainConfig)} - {"sim", "scenario"}
-    unknown = set(train) - names
-    unknown |= {f"sim.{k}" for k in set(sim) - {f.name for f in dataclasses.fields(SimConfig)}}
-    if unknown:
-        raise ValueError(f"{source}: unknown setting {', '.join(sorted(unknown))}")
+    nested = {"sim", "scenario"} & set(train)
+    if nested:
+        raise ValueError(f"{source}: unknown setting {sorted(nested)[0]} (it is a table)")
+    try:
+        check_table(TrainConfig, train)
+        check_table(SimConfig, sim, "sim.")
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from None
     if "scenario" in data or scenario:
         train["scenario"] = Scenario.from_dict(scenario, source)
     return train, sim

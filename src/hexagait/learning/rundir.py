@@ -20,6 +20,7 @@ Everything else asks a :class:`RunDir` for a path or a load or save.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import fcntl
@@ -75,8 +76,11 @@ class RunLock:
     """
 
     def __init__(self, run: RunDir) -> None:
+        lock_path = run.path / LOCK_FILE
+        # What taking the lock makes, innermost first, for a refused writer to take back.
+        self._made = [p for p in (lock_path, run.path, *run.path.parents) if not p.exists()]
         run.path.mkdir(parents=True, exist_ok=True)
-        self._file = open(run.path / LOCK_FILE, "a+", encoding="utf-8")  # noqa: SIM115
+        self._file = open(lock_path, "a+", encoding="utf-8")  # noqa: SIM115
         try:
             fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -96,9 +100,17 @@ class RunLock:
         for leftover in run.path.glob(".*.tmp"):
             leftover.unlink(missing_ok=True)
 
-    def release(self) -> None:
-        """Clear the pid and release the lock (a finished writer leaves none behind)."""
+    def release(self, undo: bool = False) -> None:
+        """Clear the pid and release the lock (a finished writer leaves none behind).
+
+        ``undo``: a writer refused before it wrote anything removes the lock file
+        and the folders that taking the lock made, leaving the place as it was.
+        """
         if not self._file.closed:
+            if undo:
+                for made in self._made:  # the lock file first, then the folders inward out
+                    with contextlib.suppress(OSError):
+                        made.unlink() if made.name == LOCK_FILE else made.rmdir()
             self._file.truncate(0)
             self._file.flush()
             fcntl.flock(self._file, fcntl.LOCK_UN)

@@ -207,7 +207,7 @@ class Trainer:
                 trainer.run_dir.clear()
             trainer.run_dir.create(config, METRICS_FIELDS)
         except BaseException:
-            trainer.lock.release()
+            trainer.lock.release(undo=True)
             raise
         return trainer
 

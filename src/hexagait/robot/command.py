@@ -84,10 +84,14 @@ class WalkCommand:
                     f"({', '.join(COMMAND_NAMES)}), heading=DEG[,turn=T] or vx=..,vy=..,yaw=.., "
                     "each with an optional ,trim=T"
                 )
+            if key in terms:
+                raise ValueError(f"walking command {text.strip()!r} gives {key} more than once")
             try:
                 terms[key] = float(value)
             except ValueError:
                 raise ValueError(f"walking command {key} must be a number, got {value!r}") from None
+            if not math.isfinite(terms[key]):
+                raise ValueError(f"walking command {key} must be a finite number, got {value!r}")
         trim = terms.pop("trim", 0.0)
         if named:
             command = cls(*_NAMED[named])

@@ -15,7 +15,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from hexagait.atomic import atomic_write_text
+from hexagait.outputs import write_folder
 from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS
@@ -31,6 +31,8 @@ from hexagait.terrain import (
 
 ROBOT_FILE = "hexapod.xml"
 SCENE_FILE = "scene.xml"
+MODEL_MANIFEST = "model.json"
+"""The file that lists a model folder's files and their sha256 (``hexagait.outputs``)."""
 DEFAULT_TIMESTEP_S = 0.005
 """Physics timestep written into the scene (docs/performance.md: why 5 ms)."""
 HOME_STATE = 455
@@ -317,24 +319,29 @@ def write_model(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     timestep_s: float = DEFAULT_TIMESTEP_S,
     terrain: Terrain | None = None,
+    force: bool = False,
 ) -> Path:
     """Write ``hexapod.xml``, ``scene.xml`` and ``hexapod.urdf`` into ``out_dir``; return the
     scene's path.
 
-    Each file is written to a temporary file and renamed, so a reader never
-    sees half a model.
+    The folder is written as one unit, with ``model.json`` listing the files
+    (``hexagait.outputs``): a reader never sees half a model or a mix of two,
+    and a folder holding other files is refused unless ``force``.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     from hexagait.robot.urdf import URDF_FILE, urdf_xml  # urdf reads the compiled model
 
-    for name, text in (
-        (ROBOT_FILE, robot_xml(geometry)),
-        (SCENE_FILE, scene_xml(geometry, timestep_s, terrain=terrain)),
-        (URDF_FILE, urdf_xml(geometry)),
-    ):
-        atomic_write_text(out / name, text)
-    return out / SCENE_FILE
+    texts = {
+        ROBOT_FILE: robot_xml(geometry),
+        SCENE_FILE: scene_xml(geometry, timestep_s, terrain=terrain),
+        URDF_FILE: urdf_xml(geometry),
+    }
+
+    def stage(folder: Path) -> dict[str, object]:
+        for name, text in texts.items():
+            (folder / name).write_text(text, encoding="utf-8")
+        return {"written_by": "hexagait model", "files": [*texts, MODEL_MANIFEST]}
+
+    return write_folder(out_dir, stage, MODEL_MANIFEST, force) / SCENE_FILE
 
 
 def describe_model(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:

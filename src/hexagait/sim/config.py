@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import Annotated
 
 import mujoco
 
-from hexagait.fields import check_field_types
+from hexagait.fields import Field, check_fields
 from hexagait.robot.mjcf import DEFAULT_TIMESTEP_S
 
 _INTEGRATORS = {
@@ -18,6 +19,9 @@ _INTEGRATORS = {
 }
 REFLEXES = ("auto", "on", "off")
 """When feet find the floor (``hexagait.sim.reflex``): auto, on ground other than flat."""
+MAX_TIME_S = 10.0
+"""The longest phase of a transition, in simulated seconds (one transition's trajectory is
+held in memory at the physics rate: a billion seconds would take 1.5 TiB)."""
 _CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 
 
@@ -67,30 +71,24 @@ class SimConfig:
         paths, the waypoints evenly in time.
     """
 
-    move_s: float = 0.3
-    settle_s: float = 0.1
-    timestep_s: float = DEFAULT_TIMESTEP_S
+    move_s: Annotated[float, Field(gt=0.0, le=MAX_TIME_S)] = 0.3
+    settle_s: Annotated[float, Field(ge=0.0, le=MAX_TIME_S)] = 0.1
+    timestep_s: Annotated[float, Field(ge=1e-5, le=0.05)] = DEFAULT_TIMESTEP_S
     integrator: str = "implicitfast"
     cone: str = "pyramidal"
-    solver_iterations: int = 20
-    ls_iterations: int = 10
-    contact_force_threshold_n: float = 0.5
-    contact_window_s: float = 0.02
-    body_contact_threshold_n: float = 0.5
-    fall_tilt_deg: float = 60.0
-    reset_settle_s: float = 0.6
-    threads: int | None = None
+    solver_iterations: Annotated[int, Field(ge=1, le=1000)] = 20
+    ls_iterations: Annotated[int, Field(ge=0, le=1000)] = 10
+    contact_force_threshold_n: Annotated[float, Field(ge=0.0)] = 0.5
+    contact_window_s: Annotated[float, Field(ge=0.0, le=MAX_TIME_S)] = 0.02
+    body_contact_threshold_n: Annotated[float, Field(ge=0.0)] = 0.5
+    fall_tilt_deg: Annotated[float, Field(gt=0.0, le=180.0)] = 60.0
+    reset_settle_s: Annotated[float, Field(gt=0.0, le=MAX_TIME_S)] = 0.6
+    threads: Annotated[int, Field(ge=1, le=1024)] | None = None
     playback: bool = False
     reflex: str = "auto"
 
     def __post_init__(self) -> None:
-        check_field_types(self)
-        for name in ("move_s", "timestep_s", "reset_settle_s"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
-        for name in ("settle_s", "contact_window_s"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"{name} must be non-negative, got {getattr(self, name)}")
+        check_fields(self)
         if self.integrator not in _INTEGRATORS:
             raise ValueError(
                 f"unknown integrator {self.integrator!r}; one of {sorted(_INTEGRATORS)}"
@@ -99,8 +97,6 @@ class SimConfig:
             raise ValueError(f"unknown cone {self.cone!r}; one of {sorted(_CONES)}")
         if self.reflex not in REFLEXES:
             raise ValueError(f"unknown reflex {self.reflex!r}; one of {', '.join(REFLEXES)}")
-        if self.threads is not None and self.threads < 1:
-            raise ValueError(f"threads must be at least 1, got {self.threads}")
 
     @property
     def move_substeps(self) -> int:
