@@ -41,8 +41,8 @@ def test_truncated_checkpoint_is_refused(tmp_path, arrays):
 
 def test_garbage_is_refused(tmp_path):
     path = tmp_path / "agent.npz"
-    path.write_bytes(b"not a checkpoint at all")
-    with pytest.raises(ValueError, match="corrupt or truncated"):
+    path.write_bytes(b"not a checkpoint at all")  # a text file: no talk of pickles
+    with pytest.raises(ValueError, match=r"agent\.npz: not a checkpoint \(hexagait writes"):
         load_checkpoint(path)
 
 

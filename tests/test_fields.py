@@ -92,3 +92,42 @@ def test_a_config_file_is_checked_against_the_schema_naming_itself(tmp_path, tab
     with pytest.raises(ValueError) as refused:
         TrainConfig.resolve(file=file)
     assert message in str(refused.value)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["robustness", "--variations", "100000000"],
+            "--variations must be a whole number from 1 to 10,000",
+        ),
+        (
+            ["gait", "tripod", "--cycles", "100000000"],
+            "--cycles must be a whole number from 1 to 5,000",
+        ),
+        (
+            ["terrain", "--gait", "tripod", "--seeds", "5000"],
+            "--seeds must be a whole number from 1 to 200",
+        ),
+        (
+            ["adapt", "/tmp/hexagait-none", "--fault", "L1:missing", "--seeds", ""],
+            "needs at least one seed",
+        ),
+        (["sweep", "--out", "/tmp/hexagait-none", "--seeds", "0,0"], "gives seed 0 more than once"),
+    ],
+)
+def test_counts_have_bounds_that_the_refusal_names(args, message):
+    from typer.testing import CliRunner
+
+    from hexagait.cli import app
+
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2 and message in result.output, result.output
+    assert "Traceback" not in result.output
+
+
+def test_a_geometry_mujoco_cannot_build_is_one_sentence(tmp_path):
+    file = tmp_path / "g.toml"
+    file.write_text("[scenario.geometry]\nfemur_mass_kg = 0.0\n")
+    with pytest.raises(ValueError, match=r"femur_mass_kg must be more than 0\.0, got 0\.0"):
+        TrainConfig.resolve(file=file)

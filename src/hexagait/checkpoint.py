@@ -84,9 +84,22 @@ def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray]) -> Path:
     return atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
 
 
+_ZIP_MAGIC = b"PK\x03\x04"
+"""The first bytes of an .npz archive (a zip file)."""
+
+
 def load_checkpoint(path: str | Path) -> dict[str, np.ndarray]:
     """Read a checkpoint and check its format; each part checks its own arrays on restore."""
     path = Path(path)
+    try:
+        with open(path, "rb") as handle:
+            is_archive = handle.read(4) == _ZIP_MAGIC
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no checkpoint there") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the checkpoint ({exc.strerror})") from None
+    if not is_archive:
+        raise ValueError(f"{path}: not a checkpoint (hexagait writes them as .npz archives)")
     try:
         with np.load(path, allow_pickle=False) as archive:
             arrays = {name: archive[name] for name in archive.files}

@@ -611,7 +611,7 @@ def adapt(
     from hexagait.viz.adapt import plot_adaptation
 
     with user_errors("budget", "seeds"):
-        seed_list = fields.seed_list(seeds)
+        seed_list = fields.seed_list(seeds, most=100)
         for one in fault:  # every fault checked before anything runs
             Scenario.build([one])
         out.mkdir(parents=True, exist_ok=True)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import inspect
+import numbers
 import operator
 import types
 import typing
@@ -31,6 +32,7 @@ __all__ = [
     "IS_INSTANCE",
     "Field",
     "check_arguments",
+    "check_count",
     "check_fields",
     "check_table",
     "first_error",
@@ -86,7 +88,8 @@ def sentence(error: ErrorDetails, where: str = "", unknown: str = "setting") -> 
     elif kind == "is_instance_of":
         must = f"a {ctx.get('class', 'object')}"
     else:
-        must = _KIND.get(kind, error["msg"].removeprefix("Input should be ").lower())
+        told = error["msg"].removeprefix("Input should be ")
+        must = _KIND.get(kind, told[:1].lower() + told[1:])
     return f"{name} must be {must}, got {_number(error['input'])}"
 
 
@@ -165,6 +168,16 @@ def check_fields(config: Any) -> None:
     """Raise a ValueError (one sentence) where a field of dataclass ``config`` is outside its
     declared type and range."""
     check_table(type(config), {f.name: getattr(config, f.name) for f in dataclasses.fields(config)})
+
+
+def check_count(name: str, value: object, most: int, why: str, least: int = 1) -> None:
+    """Raise a ValueError unless ``value`` is a whole number from ``least`` to ``most``; the
+    refusal names the bound and ``why`` it is there (the memory or the wait it keeps)."""
+    whole = isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
+    if not (whole and least <= value <= most):  # type: ignore[operator]
+        raise ValueError(
+            f"{name} must be a whole number from {least:,} to {most:,} ({why}), got {value!r}"
+        )
 
 
 def seed_list(text: str, parameter: str = "seeds", most: int | None = None) -> list[int]:

@@ -61,6 +61,16 @@ def read_manifest(folder: Path, manifest: str) -> dict[str, Any] | None:
     return data if isinstance(data, dict) and isinstance(data.get(FILES_KEY), list) else None
 
 
+def edited_files(folder: Path, manifest: str) -> list[str]:
+    """The files of ``folder`` whose sha256 differs from the one its manifest records."""
+    hashes = (read_manifest(folder, manifest) or {}).get(HASHES_KEY) or {}
+    return [
+        name
+        for name, expected in sorted(hashes.items())
+        if (folder / name).is_file() and sha256_file(folder / name) != expected
+    ]
+
+
 def check_belongs(path: Path, manifest: str) -> None:
     """Raise a ValueError where the manifest beside ``path`` records another sha256 for it:
     the file was edited, or comes from another write than the files beside it."""
@@ -136,12 +146,27 @@ def _clear_leftovers(out: Path) -> None:
         shutil.rmtree(staged, ignore_errors=True)
 
 
-def _carry_over(out: Path, staging: Path) -> None:
-    """Hard-link into ``staging`` every entry of ``out`` it does not replace (a user's files,
-    kept beside the new set)."""
+def swap_in(staging: Path, out: Path) -> Path:
+    """Put folder ``staging`` in the place of ``out`` in one rename; return where the old
+    folder now lies, for the caller to delete (where there was none, a path that does not
+    exist)."""
+    if not out.exists():
+        os.rename(staging, out)
+    elif not _exchange(staging, out):
+        aside = out.parent / f".{out.name}.old-{os.getpid()}"
+        os.rename(out, aside)  # a crash here: the next write moves it back
+        os.rename(staging, out)
+        staging = aside
+    _sync(out.parent)
+    return staging
+
+
+def carry_over(out: Path, staging: Path, leave: Callable[[str], bool] = lambda name: False) -> None:
+    """Hard-link into ``staging`` every entry of ``out`` it does not replace, and that
+    ``leave`` does not name (a user's files, kept beside the new set)."""
     for entry in out.iterdir():
         target = staging / entry.name
-        if target.exists() or target.is_symlink():
+        if target.exists() or target.is_symlink() or leave(entry.name):
             continue
         if entry.is_dir() and not entry.is_symlink():
             shutil.copytree(entry, target, symlinks=True, copy_function=os.link)
@@ -206,15 +231,8 @@ def write_folder(
             os.chmod(staging, 0o777 & ~current_umask())  # mkdtemp makes it private
             _reached("staged")
             if out.exists():
-                _carry_over(out, staging)
-                if not _exchange(staging, out):
-                    aside = out.parent / f".{out.name}.old-{os.getpid()}"
-                    os.rename(out, aside)  # a crash here: the next write moves it back
-                    os.rename(staging, out)
-                    staging = aside
-            else:
-                os.rename(staging, out)
-            _sync(out.parent)
+                carry_over(out, staging)
+            staging = swap_in(staging, out)
             _reached("swapped")
         finally:
             shutil.rmtree(staging, ignore_errors=True)  # the old folder, or a failed stage

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
+from hexagait.fields import check_count
 from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cycle
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import stroke_scale
@@ -36,6 +37,9 @@ STRAIGHT_TURN_DEG = STRAIGHT_DRIFT_DEG / STRAIGHT_OVER_TRANSITIONS
 STRAIGHT_RADIUS_M = 5.0
 """Turning radius from which a walk counts as straight: a crawl that goes nowhere
 turns a tight circle, however few degrees it turns."""
+
+MAX_WALK_CYCLES = 5_000
+"""The longest scripted walk, in cycles (``hexagait gait``)."""
 
 _MEASURED = (
     "x",
@@ -378,8 +382,12 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
     """Walk a scripted gait (``hexagait.gaits.GAITS``) from rest in its start state."""
     if name not in GAITS:
         raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
-    if cycles < 1:
-        raise ValueError(f"cycles must be at least 1, got {cycles}")
+    check_count(
+        "cycles",
+        cycles,
+        MAX_WALK_CYCLES,
+        "at about 70 transitions a second, the wave's 30,000 take 7 minutes",
+    )
     cycle = cycle_states(GAITS[name], reverse)
     walk = walk_policy(env, scripted_policy(cycle), cycles * len(cycle), start_state=cycle[-1])
     summary = summarize(walk)

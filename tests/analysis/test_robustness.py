@@ -37,7 +37,7 @@ def test_a_robot_too_weak_to_stand_fails():
 def test_draws_are_seeded_and_cover_the_ranges():
     assert draw_variations(5, 1) == draw_variations(5, 1)
     assert draw_variations(5, 1) != draw_variations(5, 2)
-    with pytest.raises(ValueError, match="at least 1"):
+    with pytest.raises(ValueError, match="variations must be a whole number from 1 to 10,000"):
         draw_variations(0, 0)
 
 
@@ -61,7 +61,7 @@ def test_cli_writes_json_and_figure(tmp_path):
     assert (out / "robustness.png").stat().st_size > 10_000
     assert "scripted tripod" in result.output
     bad = CliRunner().invoke(app, ["robustness", "--variations", "0", "--out", str(out)])
-    assert bad.exit_code == 2 and "--variations must be at least 1" in bad.output
+    assert bad.exit_code == 2 and "--variations must be a whole number from 1 to 10,000" in bad.output
     assert np.isfinite(saved["gaits"][0]["nominal_speed_m_s"])
 
 

@@ -41,6 +41,30 @@ def test_csv_that_is_not_an_export_is_refused(tmp_path, tripod, calibration):
         formats.read_csv(bad)
 
 
+def test_ticks_and_angles_no_servo_reaches_are_refused(tmp_path, tripod, calibration):
+    from hexagait.hardware.export import read_trajectory
+
+    path = tmp_path / "gait.csv"
+    formats.write_csv(path, tripod, calibration)
+    header, first, *rest = path.read_text().splitlines()
+    cells = first.split(",")
+    for column, value, message in (
+        (19, "99999", r"frame 0, L1_coxa: goal position 99999 is beyond the AX-12A's 0\.\.1023"),
+        (19, "-5", "whole numbers of at least 0"),
+        (1, "1e9", "frame 0, L1_coxa at 1e\\+09 rad is beyond half a turn"),
+    ):
+        bad = [*cells[:column], value, *cells[column + 1 :]]
+        path.write_text("\n".join([header, ",".join(bad), *rest]))
+        with pytest.raises(ValueError, match=message):
+            read_trajectory(path, calibration)
+    formats.write_yaml(tmp_path / "gait.yaml", tripod)
+    message = yaml.safe_load((tmp_path / "gait.yaml").read_text())
+    message["points"][1]["positions"][4] = 1e9
+    (tmp_path / "gait.yaml").write_text(yaml.safe_dump(message))
+    with pytest.raises(ValueError, match="frame 1, L2_femur at 1e\\+09 rad"):
+        formats.read_yaml(tmp_path / "gait.yaml")
+
+
 def test_yaml_is_a_joint_trajectory_message(tmp_path, tripod):
     path = tmp_path / "gait.yaml"
     formats.write_yaml(path, tripod)

@@ -1,5 +1,6 @@
 import csv
 import dataclasses
+import json
 import os
 import signal
 import subprocess
@@ -214,3 +215,44 @@ def test_a_warm_started_run_starts_from_its_sources_values_and_resumes_exactly(t
     assert whole == (tmp_path / "split" / "agent.npz").read_bytes()
     with pytest.raises(ValueError, match="not a training run"):
         Trainer.create(small(warm_start=str(tmp_path / "nowhere")), tmp_path / "bad")
+
+
+def test_a_forced_run_leaves_the_old_one_whole_until_its_first_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    Trainer.create(small(), run).run()
+    (run / "notes.txt").write_text("a user's notes")
+    before = {name: (run / name).read_bytes() for name in ("agent.npz", "config.toml")}
+    command = [sys.executable, "-m", "hexagait", "train", "--out", str(run), "--force"]
+    command += ["--robots", "8", "--iterations", "1000000", "--seed", "1"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    deadline = time.time() + 120
+    while not list(tmp_path.glob(".run.new-*/metrics.csv")) and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # training, before its first checkpoint (8,192 iterations)
+    process.kill()
+    process.wait()
+    assert {name: (run / name).read_bytes() for name in before} == before  # the old run
+    replacing = Trainer.create(small(seed=1), run, replace=True)  # clears what the kill left
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".run.new-")] == [
+        replacing.run_dir.path.name
+    ]
+    assert (run / "agent.npz").read_bytes() == before["agent.npz"]  # still, until...
+    replacing.run()  # ... its first checkpoint swaps the folders
+    assert TrainConfig.load(run / "config.toml").seed == 1
+    assert (run / "notes.txt").read_text() == "a user's notes"  # kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_a_forced_run_keeps_an_export_whose_calibration_was_edited(tmp_path):
+    run = tmp_path / "run"
+    Trainer.create(small(), run).run()
+    export = run / "export"
+    export.mkdir()
+    (export / "calibration.toml").write_text("mine")
+    hashes = {"calibration.toml": "0" * 64}  # what the export wrote: another text
+    (export / "export.json").write_text(json.dumps({"files": [], "sha256": hashes}))
+    Trainer.create(small(seed=1), run, replace=True).run()
+    assert (export / "calibration.toml").read_text() == "mine"
+    (export / "calibration.toml").unlink()  # an export as it was written is the old run's
+    Trainer.create(small(seed=2), run, replace=True).run()
+    assert not export.exists()

@@ -24,7 +24,7 @@ def test_lifted_feet_clear_the_floor_with_the_body_lying_on_it():
 def test_geometry_is_frozen_and_validated():
     with pytest.raises(dataclasses.FrozenInstanceError):
         G.stroke_m = 1.0  # type: ignore[misc]
-    with pytest.raises(ValueError, match="stroke_m must be positive"):
+    with pytest.raises(ValueError, match=r"stroke_m must be more than 0\.0"):
         dataclasses.replace(G, stroke_m=0.0)
     with pytest.raises(ValueError, match="6 leg mounts"):
         dataclasses.replace(G, mounts=G.mounts[:5])
@@ -49,5 +49,5 @@ def test_the_servo_motor_model_draws_what_the_ax12a_datasheet_says():
     # current back into the supply: the driver recovers nothing (floored at 0).
     overrun = g.servo_electrical_power_w(np.array([0.1]), np.array([no_load]))
     assert overrun[0] == 0.0
-    with pytest.raises(ValueError, match="servo_supply_v must be positive"):
+    with pytest.raises(ValueError, match=r"servo_supply_v must be more than 0\.0"):
         HexapodGeometry(servo_supply_v=0.0)

@@ -51,3 +51,10 @@ def test_paths_from_presets_and_csv_files(tmp_path):
         read_path(file)
     with pytest.raises(ValueError, match="unknown path"):
         load_path("circle")
+
+
+def test_a_path_csv_that_is_not_text_is_one_sentence_naming_it(tmp_path):
+    path = tmp_path / "p.csv"
+    path.write_bytes(b"x,y\n\xff\xfe,1\n")
+    with pytest.raises(ValueError, match=r"p\.csv: the path CSV is not UTF-8 text \(byte 4"):
+        read_path(path)

@@ -21,6 +21,7 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
+from hexagait.fields import check_count
 from hexagait.gaits import GAITS, cycle_states, gait_from_s0
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import PRESETS
@@ -30,6 +31,10 @@ from hexagait.sim.config import SimConfig
 from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg, yaw_rad_from_quat
 
+MAX_VARIATIONS = 10_000
+"""The most physics variations one test draws (each walks every gait)."""
+MAX_TRANSITIONS = 10_000
+"""The longest walk of a variation, in transitions."""
 SUCCESS_SPEED_RATIO = 0.8
 SUCCESS_DRIFT_DEG = 10.0
 
@@ -122,8 +127,7 @@ def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
 
 def draw_variations(count: int, seed: int) -> list[Physics]:
     """``count`` physics variations drawn uniformly from the documented ranges."""
-    if count < 1:
-        raise ValueError(f"variations must be at least 1, got {count}")
+    check_count("variations", count, MAX_VARIATIONS, "50 times the default's 200: hours of walking")
     rng = np.random.Generator(np.random.PCG64(seed))
     return [Physics.draw(rng) for _ in range(count)]
 
@@ -136,6 +140,7 @@ def walk_variations(
     Returns per-robot arrays: speed along +x (m/s), heading drift (deg),
     whether it fell, and its transitions walked before a fall.
     """
+    check_count("transitions", transitions, MAX_TRANSITIONS, "minutes of walking a variation")
     physics = [gait.scenario.physics, *variations]
     env = HexapodGaitVectorEnv(len(physics), "forward", gait.sim, gait.scenario)
     sensed, _ = env.reset(seed=seed, options={"physics": physics})

@@ -34,6 +34,7 @@ import numpy as np
 
 from hexagait.analysis.robustness import GaitUnderTest
 from hexagait.atomic import atomic_write_text
+from hexagait.fields import check_count
 from hexagait.robot.geometry import DEFAULT_GEOMETRY
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
@@ -53,6 +54,9 @@ STALL_M = 0.05
 PIT_DEPTH_M = 0.06
 """A foot this far below the start is in a gap (obstacles and rough ground reach 0.04 m)."""
 REASONS = ("fell", "foot in a gap", "stuck on its belly", "blocked", "too slow")
+
+MAX_SEEDS = 200
+"""The most draws of each kind at each level that a table walks."""
 
 
 def _foot_world_z(physics: np.ndarray, sensordata: np.ndarray, columns: np.ndarray) -> np.ndarray:
@@ -162,8 +166,7 @@ def terrain_table(
 ) -> dict[str, Any]:
     """Every gait on ``seeds`` draws of every kind at every level (and once on flat ground):
     success rates, mean speed and heading drift, and what stopped the failures."""
-    if seeds < 1:
-        raise ValueError(f"seeds must be at least 1, got {seeds}")
+    check_count("seeds", seeds, MAX_SEEDS, "ten times the default's 20: about 7 hours here")
     for gait in gaits:  # the levels are scaled to the default robot's standing height
         default_body = gait.scenario.geometry.body_height_m == DEFAULT_GEOMETRY.body_height_m
         if gait.scenario.faults or not default_body:

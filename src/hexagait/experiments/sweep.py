@@ -100,7 +100,7 @@ class SweepSpec:
         for epsilon in epsilons:
             if epsilon is not None and not 0.0 <= epsilon <= 1.0:
                 raise ValueError(f"an exploration rate is in [0, 1], got {epsilon:g}")
-        seeds_given = seed_list(seeds)
+        seeds_given = seed_list(seeds, most=1000)
         fault_sets = [[] if f.strip() == "none" else _items(f, "fault") for f in faults]
         given = {k: v for k, v in (overrides or {}).items() if v is not None}
         for terrain in terrains:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
+from hexagait.fields import check_count
 from hexagait.hardware import formats
 from hexagait.hardware.calibration import Calibration
 from hexagait.hardware.limits import clip, kinematic_violations, torque_check
@@ -28,7 +29,7 @@ from hexagait.hardware.replay import Replay, replay
 from hexagait.hardware.trajectory import ServoTrajectory, gait_trajectory
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
-from hexagait.learning.rundir import RunDir
+from hexagait.learning.rundir import EXPORT_MANIFEST, RunDir
 from hexagait.outputs import check_belongs, write_folder
 from hexagait.robot import names
 from hexagait.scenario import Scenario
@@ -41,9 +42,11 @@ CSV_FILE = "gait.csv"
 YAML_FILE = "gait.yaml"
 HEADER_FILE = "gait_poses.h"
 CALIBRATION_FILE = "calibration.toml"
-SUMMARY_FILE = "export.json"
+SUMMARY_FILE = EXPORT_MANIFEST
 POSE_ENGINE_RATE_HZ = 30.0
 """The Bioloid pose engine's interpolation rate: the header's poses are no denser."""
+MAX_EXPORT_CYCLES = 1_000
+"""The most gait cycles an export writes."""
 _WALK_TRANSITIONS = 120
 
 
@@ -199,6 +202,12 @@ def export_run(
     """
     if not 1.0 <= rate_hz <= 1000.0:
         raise ValueError(f"rate must be within 1..1000 Hz, got {rate_hz:g}")
+    check_count(
+        "cycles",
+        cycles,
+        MAX_EXPORT_CYCLES,
+        "a tripod's thousand cycles walk for 13 minutes, longer than a PhantomX's battery lasts",
+    )
     run = RunDir(run_dir)
     agent, config = run.load_agent()
     out = Path(out_dir) if out_dir is not None else run.export_dir
@@ -337,6 +346,17 @@ def read_trajectory(
     if path.suffix.lower() != ".csv":
         raise ValueError(f"{path}: replay reads an exported .csv or .yaml file")
     rate, angles, ticks, speeds = formats.read_csv(path)
+    servo = calibration.servo
+    for values, most, what in (
+        (ticks, servo.ticks - 1, "goal position"),
+        (speeds, servo.max_speed_register, "speed"),
+    ):
+        if values.max() > most:
+            frame, joint = np.argwhere(values > most)[0]
+            raise ValueError(
+                f"{path}: frame {frame}, {names.JOINTS[joint]}: {what} {values[frame, joint]} is "
+                f"beyond the {servo.model}'s 0..{most} ({calibration.source})"
+            )
     if from_angles:
         return ServoTrajectory(angles, rate), None
     played = ServoTrajectory(calibration.angles_rad(ticks), rate)

@@ -18,8 +18,11 @@ from hexagait.atomic import atomic_write_text
 from hexagait.hardware.calibration import Calibration
 from hexagait.hardware.trajectory import ServoTrajectory
 from hexagait.robot import names
+from hexagait.tomlfile import read_text_file
 
 ROS_MESSAGE = "trajectory_msgs/msg/JointTrajectory"
+MAX_TRAJECTORY_BYTES = 500_000_000
+"""The largest trajectory file read: a thousand cycles at 1 kHz are about 200 MB."""
 _DECIMALS = 6  # radians: a micro-radian is far below a servo tick (5 milliradians)
 _NANO = 1_000_000_000
 
@@ -66,12 +69,7 @@ def write_csv(path: Path, trajectory: ServoTrajectory, calibration: Calibration)
 
 
 def _read_text(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read the trajectory ({exc.strerror})") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: the trajectory is not UTF-8 text") from None
+    return read_text_file(path, "trajectory", MAX_TRAJECTORY_BYTES)
 
 
 def _rate(times: np.ndarray, path: Path) -> float:
@@ -97,6 +95,10 @@ def read_csv(path: Path) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     if not np.all(np.isfinite(table)):
         raise ValueError(f"{path}: a value is not finite")
     rate = _rate(table[:, 0], path)
+    _check_angles(table[:, 1:19], path)
+    whole = table[:, 19:55]
+    if not np.array_equal(whole, np.rint(whole)) or whole.min() < 0:
+        raise ValueError(f"{path}: goal positions and speeds must be whole numbers of at least 0")
     return rate, table[:, 1:19], table[:, 19:37].astype(np.int64), table[:, 37:55].astype(np.int64)
 
 
@@ -144,7 +146,19 @@ def read_yaml(path: Path) -> ServoTrajectory:
         raise ValueError(f"{path}: every point needs 18 positions and a time_from_start") from None
     if angles.ndim != 2 or angles.shape[1] != 18 or not np.all(np.isfinite(angles)):
         raise ValueError(f"{path}: every point needs 18 finite positions")
+    _check_angles(angles, path)
     return ServoTrajectory(angles, _rate(times, path))
+
+
+def _check_angles(angles_rad: np.ndarray, path: Path) -> None:
+    """Refuse a joint angle no revolute servo reaches (beyond half a turn either way)."""
+    beyond = np.argwhere(np.abs(angles_rad) > np.pi)
+    if len(beyond):
+        frame, joint = beyond[0]
+        raise ValueError(
+            f"{path}: frame {frame}, {names.JOINTS[joint]} at {angles_rad[frame, joint]:g} rad "
+            "is beyond half a turn (within -pi..pi rad)"
+        )
 
 
 def _pose_times_ms(frames: int, rate_hz: float) -> list[int]:

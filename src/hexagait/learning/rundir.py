@@ -28,6 +28,7 @@ import hashlib
 import io
 import json
 import os
+import shutil
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from hexagait.atomic import atomic_write, atomic_write_text
 from hexagait.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.agent import QAgent, make_agent
 from hexagait.learning.config import VERSIONS_TABLE, TrainConfig
+from hexagait.outputs import edited_files
 from hexagait.provenance import software_versions, version_differences
 from hexagait.tomlfile import read_toml_file
 
@@ -53,6 +55,8 @@ VIDEO_FILE = "walk.mp4"
 PLAYBACK_VIDEO_FILE = "playback.mp4"
 FIGURES_DIR = "figures"
 EXPORT_DIR = "export"
+EXPORT_MANIFEST = "export.json"
+"""The export folder's record of its files (``hexagait.hardware.export``, ``hexagait.outputs``)."""
 SWEEP_ROW_FILE = "sweep-row.json"
 PLAN_FILE = "plan.json"
 PLAN_KEY = "plan"
@@ -60,6 +64,19 @@ PLAN_KEY = "plan"
 LOCK_FILE = ".lock"
 RULES_PREFIX = "rules-"
 _FIGURE_SUFFIXES = (".png", ".svg")
+_RUN_ENTRIES = {
+    CONFIG_FILE,
+    AGENT_FILE,
+    METRICS_FILE,
+    EVALUATION_FILE,
+    REPORT_FILE,
+    VIDEO_FILE,
+    PLAYBACK_VIDEO_FILE,
+    FIGURES_DIR,
+    SWEEP_ROW_FILE,
+    PLAN_FILE,
+    LOCK_FILE,
+}
 
 
 class RunLockedError(ValueError):
@@ -222,6 +239,22 @@ class RunDir:
         header = io.StringIO()
         csv.writer(header).writerow(metrics_fields)
         atomic_write_text(self.metrics_path, header.getvalue())
+
+    def wrote(self, name: str) -> bool:
+        """Whether an entry of this folder named ``name`` is one that a run writes (an export
+        that holds a file edited since, a calibration say, counts as the user's)."""
+        if name == EXPORT_DIR:
+            return not edited_files(self.export_dir, EXPORT_MANIFEST)
+        rules = name.startswith(RULES_PREFIX) and name.endswith(".toml")
+        return rules or name in _RUN_ENTRIES
+
+    def replacement(self) -> RunDir:
+        """A hidden sibling in which a run that replaces this one starts (``--force``): this
+        run stays whole until the new one's first checkpoint swaps the two
+        (``hexagait.outputs.swap_in``). What an earlier replacement killed left is cleared."""
+        for leftover in self.path.parent.glob(f".{self.path.name}.new-*"):
+            shutil.rmtree(leftover, ignore_errors=True)
+        return RunDir(self.path.parent / f".{self.path.name}.new-{os.getpid()}")
 
     def clear(self) -> None:
         """Delete the files a run wrote here (for ``--force``); other files stay."""

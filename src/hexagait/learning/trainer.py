@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import shutil
 import signal
 import threading
 import time
@@ -34,6 +35,7 @@ from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
 from hexagait.learning.rundir import PLAN_KEY, RunDir, RunLock
 from hexagait.memory import fix_mmap_threshold
+from hexagait.outputs import carry_over, swap_in
 from hexagait.states import state_string
 from hexagait.walk import gait_cycle, walk_policy
 
@@ -192,22 +194,29 @@ class Trainer:
         self.observations = self.env.reset(seed=config.seed)[0]
         self.wall_s = 0.0
         self.lock: RunLock | None = None
+        self._replacing: tuple[RunDir, RunLock] | None = None
+        """The run this one replaces, and its lock, until the first checkpoint swaps them."""
 
     @classmethod
     def create(cls, config: TrainConfig, run_dir: str | Path, replace: bool = False) -> Trainer:
         """Start a new run in ``run_dir``, holding its lock.
 
-        A run already there is refused, or with ``replace`` deleted, but only
-        once everything the new run needs (its reward file included) has loaded.
+        A run already there is refused, or with ``replace`` replaced: the new run
+        starts in a hidden sibling, and its first checkpoint swaps the two folders
+        in one rename, so that a run killed before then leaves the old one whole.
+        Entries of the old folder that no run writes (a user's notes, an export
+        whose calibration was edited) are kept.
         """
         trainer = cls(config, run_dir)
+        target = trainer.run_dir
+        if replace and target.holds_run():  # kept whole until the new run's first checkpoint
+            trainer._replacing = (target, target.lock())
+            trainer.run_dir = target.replacement()
         trainer.lock = trainer.run_dir.lock()
         try:
-            if replace:
-                trainer.run_dir.clear()
             trainer.run_dir.create(config, METRICS_FIELDS)
         except BaseException:
-            trainer.lock.release(undo=True)
+            trainer.release(undo=True)
             raise
         return trainer
 
@@ -243,11 +252,17 @@ class Trainer:
         trainer.lock = lock
         return trainer
 
-    def release(self) -> None:
-        """Let go of the run folder's lock."""
+    def release(self, undo: bool = False) -> None:
+        """Let go of the run folder's lock (``undo``: a run refused before it wrote anything
+        takes back the lock file and folders it made)."""
         if self.lock is not None:
-            self.lock.release()
+            self.lock.release(undo)
             self.lock = None
+        if self._replacing is not None:  # never swapped in: the old run stays as it was
+            old, lock = self._replacing
+            lock.release()
+            shutil.rmtree(self.run_dir.path, ignore_errors=True)
+            self.run_dir, self._replacing = old, None
 
     # Checkpoints ----------------------------------------------------------------
 
@@ -266,8 +281,16 @@ class Trainer:
         self.observations = arrays["observations"].copy()
 
     def checkpoint(self) -> Path:
-        """Write ``agent.npz`` atomically."""
-        return self.run_dir.save_checkpoint(self.state_arrays())
+        """Write ``agent.npz`` atomically (the first of a run replacing another swaps it in)."""
+        path = self.run_dir.save_checkpoint(self.state_arrays())
+        if self._replacing is not None:
+            old, lock = self._replacing
+            carry_over(old.path, self.run_dir.path, leave=old.wrote)
+            shutil.rmtree(swap_in(self.run_dir.path, old.path), ignore_errors=True)
+            lock.release()  # its lock file went with the old folder; this run's came in
+            self.run_dir, self._replacing = old, None
+            path = old.agent_path
+        return path
 
     # Learning -----------------------------------------------------------------
 

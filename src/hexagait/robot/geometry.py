@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Annotated
 
 import numpy as np
 
+from hexagait.fields import Field, check_fields
 from hexagait.robot.legs import LEGS
 
 
@@ -40,6 +42,10 @@ def _phantomx_mounts() -> tuple[LegMount, ...]:
     )
 
 
+Positive = Annotated[float, Field(gt=0.0)]
+"""A length, mass or servo figure: MuJoCo needs every one above zero."""
+
+
 @dataclass(frozen=True)
 class HexapodGeometry:
     """Dimensions, masses and servo figures of an 18-DOF servo-driven hexapod.
@@ -56,55 +62,38 @@ class HexapodGeometry:
     Every other module derives its numbers from an instance of this class.
     """
 
-    body_length_m: float = 0.25
-    body_width_m: float = 0.15
-    body_thickness_m: float = 0.04
-    body_mass_kg: float = 1.04
+    body_length_m: Positive = 0.25
+    body_width_m: Positive = 0.15
+    body_thickness_m: Positive = 0.04
+    body_mass_kg: Positive = 1.04
     mounts: tuple[LegMount, ...] = field(default_factory=_phantomx_mounts)
-    coxa_length_m: float = 0.052
-    femur_length_m: float = 0.066
-    tibia_length_m: float = 0.133
-    coxa_mass_kg: float = 0.06
-    femur_mass_kg: float = 0.06
-    tibia_mass_kg: float = 0.04
-    link_radius_m: float = 0.008
-    foot_radius_m: float = 0.01
-    foot_friction: float = 1.0
+    coxa_length_m: Positive = 0.052
+    femur_length_m: Positive = 0.066
+    tibia_length_m: Positive = 0.133
+    coxa_mass_kg: Positive = 0.06
+    femur_mass_kg: Positive = 0.06
+    tibia_mass_kg: Positive = 0.04
+    link_radius_m: Positive = 0.008
+    foot_radius_m: Positive = 0.01
+    foot_friction: Positive = 1.0
     coxa_range_deg: tuple[float, float] = (-75.0, 75.0)
     femur_range_deg: tuple[float, float] = (-90.0, 110.0)
     tibia_range_deg: tuple[float, float] = (-150.0, 30.0)
-    servo_stall_torque_nm: float = 1.5
-    servo_no_load_speed_rad_s: float = 59.0 * 2.0 * math.pi / 60.0
-    servo_stall_current_a: float = 1.5
-    servo_supply_v: float = 12.0
-    servo_kp_nm_per_rad: float = 100.0
-    servo_armature_kg_m2: float = 0.004
-    stroke_m: float = 0.06
-    lift_height_m: float = 0.07
-    body_height_m: float = 0.08
-    foot_reach_m: float = 0.17
+    servo_stall_torque_nm: Positive = 1.5
+    servo_no_load_speed_rad_s: Positive = 59.0 * 2.0 * math.pi / 60.0
+    servo_stall_current_a: Positive = 1.5
+    servo_supply_v: Positive = 12.0
+    servo_kp_nm_per_rad: Positive = 100.0
+    servo_armature_kg_m2: Positive = 0.004
+    stroke_m: Positive = 0.06
+    lift_height_m: Positive = 0.07
+    body_height_m: Positive = 0.08
+    foot_reach_m: Positive = 0.17
 
     def __post_init__(self) -> None:
         if len(self.mounts) != len(LEGS):
             raise ValueError(f"expected {len(LEGS)} leg mounts, got {len(self.mounts)}")
-        positive = {
-            "body_length_m": self.body_length_m,
-            "body_width_m": self.body_width_m,
-            "body_thickness_m": self.body_thickness_m,
-            "coxa_length_m": self.coxa_length_m,
-            "femur_length_m": self.femur_length_m,
-            "tibia_length_m": self.tibia_length_m,
-            "foot_radius_m": self.foot_radius_m,
-            "stroke_m": self.stroke_m,
-            "lift_height_m": self.lift_height_m,
-            "body_height_m": self.body_height_m,
-            "foot_reach_m": self.foot_reach_m,
-            "servo_stall_current_a": self.servo_stall_current_a,
-            "servo_supply_v": self.servo_supply_v,
-        }
-        for name, value in positive.items():
-            if not value > 0.0:
-                raise ValueError(f"{name} must be positive, got {value}")
+        check_fields(self)
         if self.foot_reach_m <= self.coxa_length_m:
             raise ValueError("foot_reach_m must exceed coxa_length_m")
 

@@ -31,6 +31,7 @@ from hexagait.scenario import Scenario
 from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg
 from hexagait.states import parse_state
+from hexagait.tomlfile import read_text_file
 from hexagait.walk import along_across_m
 
 Policy = Callable[[int], int]
@@ -107,7 +108,7 @@ def preset_path(name: str, size_m: float = 1.0, points: int = 200) -> np.ndarray
 
 def read_path(path: str | Path) -> np.ndarray:
     """Waypoints from a CSV of ``x,y`` rows in metres (a header line allowed)."""
-    text = Path(path).read_text(encoding="utf-8")
+    text = read_text_file(path, "path CSV")
     rows = [r for r in csv.reader(io.StringIO(text)) if r and any(c.strip() for c in r)]
     if rows and not _numeric(rows[0]):
         rows = rows[1:]
