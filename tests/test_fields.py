@@ -129,5 +129,8 @@ def test_counts_have_bounds_that_the_refusal_names(args, message):
 def test_a_geometry_mujoco_cannot_build_is_one_sentence(tmp_path):
     file = tmp_path / "g.toml"
     file.write_text("[scenario.geometry]\nfemur_mass_kg = 0.0\n")
-    with pytest.raises(ValueError, match=r"femur_mass_kg must be more than 0\.0, got 0\.0"):
+    with pytest.raises(
+        ValueError,
+        match=r"g\.toml: scenario\.geometry\.femur_mass_kg must be more than 0\.0, got 0\.0",
+    ):
         TrainConfig.resolve(file=file)

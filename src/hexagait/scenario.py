@@ -455,5 +455,6 @@ def _geometry_from_dict(data: object, source: str) -> HexapodGeometry:
             if name in values:
                 values[name] = tuple(values[name])  # type: ignore[arg-type]
         return HexapodGeometry(**values)  # type: ignore[arg-type]
-    except TypeError as exc:
-        raise ValueError(f"{source}: scenario.geometry: {exc}") from None
+    except (TypeError, ValueError) as exc:
+        named = str(exc).split(" ", 1)[0].split(".", 1)[0] in names  # a field's sentence
+        raise ValueError(f"{source}: scenario.geometry{'.' if named else ': '}{exc}") from None

@@ -61,7 +61,9 @@ def test_cli_writes_json_and_figure(tmp_path):
     assert (out / "robustness.png").stat().st_size > 10_000
     assert "scripted tripod" in result.output
     bad = CliRunner().invoke(app, ["robustness", "--variations", "0", "--out", str(out)])
-    assert bad.exit_code == 2 and "--variations must be a whole number from 1 to 10,000" in bad.output
+    assert (
+        bad.exit_code == 2 and "--variations must be a whole number from 1 to 10,000" in bad.output
+    )
     assert np.isfinite(saved["gaits"][0]["nominal_speed_m_s"])
 
 

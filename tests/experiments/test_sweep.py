@@ -131,6 +131,17 @@ def test_restarted_sweep_finishes_only_the_missing_runs(local_sweep):
     assert [(row["name"], n, total) for row, n, total in ended] == [(rows[2]["name"], 4, 4)]
 
 
+def test_a_second_sweep_into_a_folder_being_swept_is_refused_and_marks_nothing(local_sweep):
+    from hexagait.learning.rundir import RunDir, RunLockedError
+
+    out, rows, _ = local_sweep
+    before = {str(p.relative_to(out)): p.read_bytes() for p in out.rglob("sweep-row.json")}
+    with RunDir(out).lock(), pytest.raises(RunLockedError, match="being written by another"):
+        run_sweep(SPEC, out, backend="local", workers=1)
+    assert {str(p.relative_to(out)): p.read_bytes() for p in out.rglob("sweep-row.json")} == before
+    assert all(row["status"] != "failed" for row in rows)
+
+
 def test_a_failed_task_is_retried_once_then_reported(tmp_path):
     calls = []
 

@@ -160,3 +160,26 @@ def test_the_report_says_what_the_planner_kept_and_what_it_expects_under_drawn_p
     assert _plan_text(None) == "none" and _plan_text(plan) == kept
     plan["candidates"][1]["expected_speed_m_s"] = 0.0234
     assert _plan_text(plan) == f"{kept}; 0.0234 m/s expected under drawn physics"
+
+
+def test_the_figures_are_written_as_one_unit_keeping_a_users_files(run, monkeypatch):
+    from hexagait.outputs import check_belongs
+    from hexagait.viz import report
+
+    figures = run / "figures"
+    (figures / "notes.txt").write_text("mine")
+    report.make_figures(run)
+    before = {p.name: p.read_bytes() for p in figures.iterdir()}
+    assert before["notes.txt"] == b"mine" and "figures.json" in before
+
+    def broken(*args, **kwargs):
+        raise ValueError("the foot-slip figure cannot be drawn")
+
+    monkeypatch.setattr(report, "plot_foot_slip", broken)
+    with pytest.raises(ValueError, match="cannot be drawn"):
+        report.make_figures(run)  # the PNGs were drawn anew before it failed ...
+    assert {p.name: p.read_bytes() for p in figures.iterdir()} == before  # ... none landed
+    for name in before:
+        if name != "figures.json":
+            check_belongs(figures / name, "figures.json")
+    assert sorted(p.name for p in run.iterdir() if p.name.startswith(".figures")) == []

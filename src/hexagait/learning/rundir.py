@@ -5,7 +5,7 @@
     RUN/agent.npz         the checkpoint (hexagait.checkpoint)
     RUN/metrics.csv       one row an evaluation, streamed while training
     RUN/evaluation.json   the evaluation on the dynamic model
-    RUN/figures/          PNG and SVG figures
+    RUN/figures/          PNG and SVG figures (figures.json lists them)
     RUN/report.html       the self-contained report
     RUN/walk.mp4          the video of the learned gait (``hexagait render``)
     RUN/sweep-row.json    the row of a sweep task that finished
@@ -54,6 +54,8 @@ REPORT_FILE = "report.html"
 VIDEO_FILE = "walk.mp4"
 PLAYBACK_VIDEO_FILE = "playback.mp4"
 FIGURES_DIR = "figures"
+FIGURES_MANIFEST = "figures.json"
+"""The figures folder's record of its files (``hexagait.outputs``)."""
 EXPORT_DIR = "export"
 EXPORT_MANIFEST = "export.json"
 """The export folder's record of its files (``hexagait.hardware.export``, ``hexagait.outputs``)."""

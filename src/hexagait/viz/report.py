@@ -10,7 +10,8 @@ from pathlib import Path
 from hexagait.analysis.evaluate import evaluate_run
 from hexagait.atomic import atomic_write_text
 from hexagait.hardware.export import SUMMARY_FILE
-from hexagait.learning.rundir import RunDir
+from hexagait.learning.rundir import FIGURES_MANIFEST, RunDir
+from hexagait.outputs import write_folder
 from hexagait.reward import load_rules
 from hexagait.reward.choice import is_rule_base
 from hexagait.reward.surface import default_axes, reward_surface
@@ -42,44 +43,53 @@ FIGURES = (
 
 
 def make_figures(run_dir: str | Path) -> dict[str, Path]:
-    """Write every figure of a run as PNG and SVG under ``RUN/figures``; return the PNGs."""
+    """Write every figure of a run as PNG and SVG under ``RUN/figures``; return the PNGs.
+
+    The folder is written as one unit (``hexagait.outputs``): a crash leaves
+    the last figures or the new ones, never a mix; a user's files in it are kept.
+    """
     run = RunDir(run_dir).require()
     evaluation = run.load_evaluation()
     agent, config = run.load_agent()
     converged = run.converged_at()
-    out = run.figures_dir
-    out.mkdir(exist_ok=True)
     # The rule base this run learned with; a reward that is no rule base has no surface.
     rules = load_rules(config.reward) if is_rule_base(config.reward) else None
     axes = None if rules is None else default_axes(rules)
-    pngs: dict[str, Path] = {}
-    for suffix in ("png", "svg"):
-        if rules is not None and axes is not None:
-            plot_reward_surface(reward_surface(rules, *axes), out / f"reward_surface.{suffix}")
-        plot_q_table(
-            agent.q, agent.visits, agent.mask, out / f"q_table.{suffix}", cycle_pairs(evaluation)
-        )
-        plot_trajectory(evaluation, out / f"trajectory.{suffix}")
-        walk = evaluation["learned"]["trajectory"]
-        plot_gait_diagram(
-            walk["sensed"][:32],
-            evaluation["transition_s"],
-            out / f"gait_diagram.{suffix}",
-            slip_m=walk.get("foot_slip_m"),
-        )
-        plot_learning_curve(
-            run.read_metrics(METRICS_COLUMNS),
-            out / f"learning_curve.{suffix}",
-            tripod_speed_m_s=evaluation["tripod"]["speed_m_s"],
-            converged_at=converged,
-            tripod_name=tripod_label(evaluation),
-        )
-        plot_cycle_footprints(evaluation["learned"]["cycle"], out / f"cycle_footprints.{suffix}")
-        plot_foot_slip(evaluation, out / f"foot_slip.{suffix}")
-    for name, _ in FIGURES:
-        if (out / f"{name}.png").is_file():
-            pngs[name] = out / f"{name}.png"
-    return pngs
+
+    def stage(out: Path) -> dict[str, object]:
+        for suffix in ("png", "svg"):
+            if rules is not None and axes is not None:
+                plot_reward_surface(reward_surface(rules, *axes), out / f"reward_surface.{suffix}")
+            plot_q_table(
+                agent.q,
+                agent.visits,
+                agent.mask,
+                out / f"q_table.{suffix}",
+                cycle_pairs(evaluation),
+            )
+            plot_trajectory(evaluation, out / f"trajectory.{suffix}")
+            walk = evaluation["learned"]["trajectory"]
+            plot_gait_diagram(
+                walk["sensed"][:32],
+                evaluation["transition_s"],
+                out / f"gait_diagram.{suffix}",
+                slip_m=walk.get("foot_slip_m"),
+            )
+            plot_learning_curve(
+                run.read_metrics(METRICS_COLUMNS),
+                out / f"learning_curve.{suffix}",
+                tripod_speed_m_s=evaluation["tripod"]["speed_m_s"],
+                converged_at=converged,
+                tripod_name=tripod_label(evaluation),
+            )
+            plot_cycle_footprints(
+                evaluation["learned"]["cycle"], out / f"cycle_footprints.{suffix}"
+            )
+            plot_foot_slip(evaluation, out / f"foot_slip.{suffix}")
+        return {"written_by": "hexagait report", "run": str(run.path)}
+
+    out = write_folder(run.figures_dir, stage, FIGURES_MANIFEST, force=True)
+    return {name: out / f"{name}.png" for name, _ in FIGURES if (out / f"{name}.png").is_file()}
 
 
 def _fault_sentence(faults: list[str]) -> str:
