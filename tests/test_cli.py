@@ -207,6 +207,17 @@ def test_force_checks_the_new_run_before_deleting_the_old(tmp_path):
     assert (run / "agent.npz").read_bytes() == before
 
 
+def test_force_replaces_a_run_and_names_it_not_its_staging(tmp_path):
+    run = tmp_path / "run"
+    small = ["--robots", "8", "--iterations", "256"]
+    assert runner.invoke(app, ["train", "--out", str(run), *small]).exit_code == 0
+    result = runner.invoke(app, ["train", "--out", str(run), "--force", "--seed", "3", *small])
+    assert result.exit_code == 0, result.output
+    assert f"run: {run};" in result.output and ".new-" not in result.output
+    assert "seed = 3" in (run / "config.toml").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
 def test_train_takes_every_reward_kind(tmp_path):
     args = ["train", "--out", str(tmp_path / "r"), "--reward", "forward", "--robots", "8"]
     result = runner.invoke(app, [*args, "--iterations", "256"])

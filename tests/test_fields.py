@@ -84,6 +84,7 @@ def test_the_env_takes_faults_as_a_shorthand_for_its_scenario():
         ("[train]\niterations = 100000000\n", "c.toml: iterations must be at most 10,000,000"),
         ("[train]\nrobots = 'many'\n", "c.toml: robots must be a whole number, got 'many'"),
         ("[train]\nsim = 1\n", "c.toml: unknown setting sim (it is a table)"),
+        ("[train]\nseed = 1\nseed = 2\n", "c.toml: malformed TOML in the configuration"),
     ],
 )
 def test_a_config_file_is_checked_against_the_schema_naming_itself(tmp_path, table, message):

@@ -287,7 +287,7 @@ def _run_training(trainer: Trainer) -> None:
     from hexagait.learning.trainer import TrainingStoppedError
     from hexagait.viz.progress import training_bar
 
-    run_dir = trainer.run_dir.path
+    run_dir = trainer.path
     if trainer.lock is not None and trainer.lock.stale_pid:
         say(f"note: the last process writing {run_dir} (pid {trainer.lock.stale_pid}) died")
     differences = trainer.run_dir.version_differences()

@@ -252,6 +252,12 @@ class Trainer:
         trainer.lock = lock
         return trainer
 
+    @property
+    def path(self) -> Path:
+        """The run's folder, where a user finds it (a run replacing another trains in a
+        hidden sibling until its first checkpoint)."""
+        return (self._replacing[0] if self._replacing is not None else self.run_dir).path
+
     def release(self, undo: bool = False) -> None:
         """Let go of the run folder's lock (``undo``: a run refused before it wrote anything
         takes back the lock file and folders it made)."""
