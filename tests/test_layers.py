@@ -48,14 +48,24 @@ def module_name(path: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def layer(module: str) -> int:
-    best, depth = -1, -1
+def layer_of(module: str) -> int | None:
+    """The module's layer, or None where no entry names it (``hexagait`` names the package's
+    own ``__init__`` only, not every module under it)."""
+    best, depth = None, -1
     for index, prefixes in enumerate(LAYERS):
         for prefix in prefixes:
-            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > depth:
+            names_it = module == prefix or (
+                prefix != "hexagait" and module.startswith(prefix + ".")
+            )
+            if names_it and len(prefix) > depth:
                 best, depth = index, len(prefix)
-    assert best >= 0, f"{module} is in no layer: add it to LAYERS and docs/architecture.md"
     return best
+
+
+def layer(module: str) -> int:
+    found = layer_of(module)
+    assert found is not None, f"{module} is in no layer: add it to LAYERS and docs/architecture.md"
+    return found
 
 
 def imported(tree: ast.AST) -> set[str]:
@@ -80,6 +90,89 @@ def test_no_import_runs_upward(path):
     module = module_name(path)
     upward = [name for name in imported(ast.parse(path.read_text())) if layer(name) > layer(module)]
     assert not upward, f"{module} (layer {layer(module)}) imports {upward} from above"
+
+
+def test_every_module_is_in_a_layer_and_the_rule_can_tell():
+    assert [m for m in map(module_name, SOURCES) if layer_of(m) is None] == []
+    assert layer_of("hexagait.unlisted") is None  # a new module must be placed
+    assert layer_of("hexagait") == 0 and layer_of("hexagait.sim.sensing") == 3
+
+
+def top_level_imports(tree: ast.Module) -> set[str]:
+    """The hexagait modules a file imports when it is imported (not inside a function, nor
+    under ``if TYPE_CHECKING``)."""
+    module_level = ast.Module(
+        body=[
+            node
+            for node in tree.body
+            if not (isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test))
+        ],
+        type_ignores=[],
+    )
+    return {
+        name
+        for node in module_level.body
+        if isinstance(node, ast.Import | ast.ImportFrom)
+        for name in imported(ast.Module(body=[node], type_ignores=[]))
+    }
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of ``graph`` (module -> modules it imports), or None."""
+    state: dict[str, int] = {}  # 1: on the path, 2: done
+
+    def visit(node: str, path: list[str]) -> list[str] | None:
+        state[node] = 1
+        for child in sorted(graph.get(node, ())):
+            if state.get(child) == 1:
+                return [*path[path.index(child) :], child]  # on the path: a cycle
+            if child not in state and (found := visit(child, [*path, child])):
+                return found
+        state[node] = 2
+        return None
+
+    for start in sorted(graph):
+        if start not in state and (found := visit(start, [start])):
+            return found
+    return None
+
+
+def test_no_module_imports_itself_through_others_when_imported():
+    graph = {module_name(p): top_level_imports(ast.parse(p.read_text())) for p in SOURCES}
+    for imports in graph.values():
+        imports.discard("hexagait")  # the package's __init__ runs first, always
+    assert find_cycle(graph) is None, f"an import cycle: {' -> '.join(find_cycle(graph))}"
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+
+
+def imports_mujoco(tree: ast.Module) -> bool:
+    """Whether a file imports MuJoCo at run time (anywhere, but under ``if TYPE_CHECKING``)."""
+    checked = {
+        id(inner)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for inner in ast.walk(node)
+    }
+    for node in ast.walk(tree):
+        if id(node) in checked:
+            continue
+        if isinstance(node, ast.Import) and any(
+            a.name.split(".")[0] == "mujoco" for a in node.names
+        ):
+            return True
+        if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "mujoco":
+            return True
+    return False
+
+
+def test_below_the_simulator_only_the_model_builder_imports_mujoco():
+    # docs/architecture.md: robot and states do not import MuJoCo except robot.mjcf, so
+    # that the robot's description, its states and the scenario stay plain Python.
+    below = [p for p in SOURCES if layer(module_name(p)) < layer("hexagait.sim")]
+    importing = {module_name(p) for p in below if imports_mujoco(ast.parse(p.read_text()))}
+    assert importing == {"hexagait.robot.mjcf"}
+    assert imports_mujoco(ast.parse("import mujoco.viewer"))
+    assert not imports_mujoco(ast.parse("if TYPE_CHECKING:\n    from mujoco import MjModel"))
 
 
 def test_the_run_layout_is_named_in_one_module():

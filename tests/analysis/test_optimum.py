@@ -33,6 +33,12 @@ def brute_force_best_mean(weights: np.ndarray) -> float:
     return best
 
 
+def best_cycle(graph, weight, **kwargs):
+    """The best cycle by ``weight``, or None where the safe transitions hold none."""
+    ranked = opt.ranked_cycles(graph, weight, **kwargs)
+    return ranked[0] if ranked else None
+
+
 def test_max_mean_cycle_prefers_the_better_mean_to_the_longer_sum() -> None:
     w = np.full((4, 4), NO)
     w[0, 1], w[1, 0] = 3.0, 1.0  # mean 2
@@ -104,7 +110,7 @@ def test_fault_aware_graph_never_commands_the_missing_leg_down(five_legs) -> Non
 
 def test_five_legged_ceiling_walks_but_stays_far_below_the_tripod(five_legs) -> None:
     """The reduced space's best gait without L2, checked on the dynamic model."""
-    cycle = opt.best_cycle(five_legs, "reward")
+    cycle = best_cycle(five_legs, "reward")
     assert cycle is not None
     walked, _ = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=5)
     tripod = opt.healthy_tripod(repeats=5)
@@ -116,15 +122,15 @@ def test_five_legged_ceiling_walks_but_stays_far_below_the_tripod(five_legs) -> 
 
 
 def test_the_fastest_cycle_is_at_least_as_fast_as_the_most_rewarded(five_legs) -> None:
-    fastest = opt.best_cycle(five_legs, "forward")
-    rewarded = opt.best_cycle(five_legs, "reward")
+    fastest = best_cycle(five_legs, "forward")
+    rewarded = best_cycle(five_legs, "reward")
     assert fastest.speed_m_s >= rewarded.speed_m_s
     assert rewarded.mean_reward >= fastest.mean_reward
 
 
 def test_a_tilt_limit_only_leaves_transitions_out(five_legs) -> None:
-    free = opt.best_cycle(five_legs, "forward")
-    limited = opt.best_cycle(five_legs, "forward", max_tilt_deg=2.0)
+    free = best_cycle(five_legs, "forward")
+    limited = best_cycle(five_legs, "forward", max_tilt_deg=2.0)
     assert max(limited.tilt_deg) <= 2.0
     assert limited.speed_m_s <= free.speed_m_s
 
@@ -132,7 +138,7 @@ def test_a_tilt_limit_only_leaves_transitions_out(five_legs) -> None:
 def test_the_healthy_reduced_space_is_best_walked_by_the_tripod() -> None:
     """Under the reduced space's rules the tripod is the optimum (the learner's ceiling)."""
     graph = opt.transition_graph("reduced", "fuzzy")
-    cycle = opt.best_cycle(graph, "reward")
+    cycle = best_cycle(graph, "reward")
     assert analyse_cycle(cycle.states).gait_class == "tripod"
     assert len(cycle.states) == len(GAITS["tripod"])
     walked, _ = opt.walk_and_outcomes(cycle, "fuzzy", repeats=5)
@@ -143,7 +149,7 @@ def test_the_healthy_reduced_space_is_best_walked_by_the_tripod() -> None:
 
 def test_unknown_weight_is_one_sentence(five_legs) -> None:
     with pytest.raises(ValueError, match="unknown weight 'speed'"):
-        opt.best_cycle(five_legs, "speed")
+        best_cycle(five_legs, "speed")
 
 
 def test_the_graph_is_the_same_bit_for_bit_in_any_batch_size(five_legs) -> None:
@@ -164,7 +170,7 @@ def test_one_walk_gives_the_cycles_walk_and_the_outcomes_the_simulator_meets(fiv
     the simulator measures there, stepped directly, the cycle leaving rest left out."""
     from hexagait.sim.simulator import TransitionSimulator
 
-    cycle = opt.best_cycle(five_legs, "reward")
+    cycle = best_cycle(five_legs, "reward")
     walked, outcomes = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
     assert walked == opt.walk_sequence(cycle.actions, cycle.states[0], L2_MISSING, repeats=3)
     simulator = TransitionSimulator(1, None, L2_MISSING)
@@ -180,7 +186,7 @@ def test_one_walk_gives_the_cycles_walk_and_the_outcomes_the_simulator_meets(fiv
 def test_the_searches_of_every_weight_walk_a_cycle_once(five_legs) -> None:
     query = opt.SearchQuery(scenario=L2_MISSING, fault_aware=True, repeats=3)
     walks = opt.CycleWalks(query)
-    cycle = opt.best_cycle(five_legs, "reward")
+    cycle = best_cycle(five_legs, "reward")
     first = walks(cycle)
     assert walks.transitions == 3 * len(cycle.states)
     assert walks(cycle) is first and walks.transitions == 3 * len(cycle.states)
@@ -189,7 +195,7 @@ def test_the_searches_of_every_weight_walk_a_cycle_once(five_legs) -> None:
 
 
 def test_re_measured_edges_take_the_outcomes_the_walk_meets(five_legs) -> None:
-    cycle = opt.best_cycle(five_legs, "reward")
+    cycle = best_cycle(five_legs, "reward")
     _, outcomes = opt.walk_and_outcomes(cycle, "fuzzy", L2_MISSING, repeats=3)
     assert set(outcomes) == set(opt._OUTCOMES)
     assert all(len(v) == len(cycle.states) for v in outcomes.values())
@@ -247,15 +253,15 @@ def test_the_straight_search_finds_the_fastest_cycle_that_does_not_turn() -> Non
     alternating = [(7, 8, 0.030, +0.5), (8, 7, 0.030, -0.5)]  # straight over the cycle
     steady = [(9, 9, 0.032, 0.0)]  # straight at every step, and faster
     graph = _hand_graph(turning + alternating + steady)
-    assert opt.best_cycle(graph, "forward").states == (1, 2)
+    assert best_cycle(graph, "forward").states == (1, 2)
     # Neither straight cycle lies on the hull of turn against progress (the left and
     # right turners' mix is faster at zero turn): the per-step price finds them.
     ranked = opt.ranked_cycles(graph, "straight")
     assert ranked[0].states == (9,)
     assert all(abs(c.mean_turn_deg) > opt.STRAIGHT_TURN_DEG for c in ranked[1:])
-    assert opt.best_cycle(_hand_graph(turning + alternating), "straight").states == (7, 8)
+    assert best_cycle(_hand_graph(turning + alternating), "straight").states == (7, 8)
     # With no straight cycle, the least turning comes first.
-    assert opt.best_cycle(_hand_graph(turning), "straight").states == (4, 5)
+    assert best_cycle(_hand_graph(turning), "straight").states == (4, 5)
 
 
 def test_the_straight_search_goes_on_past_an_agreeing_walk_slower_than_one_before(
@@ -287,7 +293,7 @@ def test_the_straight_search_goes_on_past_an_agreeing_walk_slower_than_one_befor
 
     monkeypatch.setattr(opt, "walk_and_outcomes", walk_and_outcomes)
     query = opt.SearchQuery()
-    b = opt.best_cycle(_hand_graph([(2, 2, 0.032 * transition_s, 0.0)]), "straight")
+    b = best_cycle(_hand_graph([(2, 2, 0.032 * transition_s, 0.0)]), "straight")
     assert opt.agrees(b, walk_and_outcomes(b)[0])  # B's walk alone would end the search
     walked.clear()
     found = opt.refined_best(graph, query, "straight")

@@ -54,16 +54,6 @@ def test_transition_foot_path_is_a_straight_line():
         np.testing.assert_allclose(feet, line, atol=1e-9)
 
 
-def test_joint_paths_of_robot_transitions():
-    table = transition_table()
-    paths = table.joint_paths(np.array([455, 0]), np.array([st.parse_state("BLBLBL"), 455]))
-    assert paths.shape == (2, table.n_waypoints, 18)
-    np.testing.assert_allclose(paths[:, 0], ik_table()[[455, 0]], atol=1e-12)
-    np.testing.assert_allclose(
-        paths[:, -1], ik_table()[[st.parse_state("BLBLBL"), 455]], atol=1e-12
-    )
-
-
 def test_swing_arc_leaves_and_reaches_the_ground_straight_up_and_down():
     arc = transition_table(n_waypoints=ARC_WAYPOINTS, swing="arc").waypoints_rad
     line = transition_table(n_waypoints=ARC_WAYPOINTS).waypoints_rad

@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from hexagait.steering.library import LIBRARY_FILE, describe_library, train_library
+from hexagait.steering.library import LIBRARY_FILE, describe_row, train_library
 from hexagait.viz.library_report import COLUMNS, write_library_report
 
 
@@ -18,7 +18,7 @@ def test_library_rows_carry_the_playback_and_the_held_walks(library):
     assert [r["command"] for r in rows] == ["forward", "backward"]
     backward = rows[1]
     assert backward["reused_from"] == "forward" and backward["symmetry"] == "reverse"
-    text = describe_library(rows)
+    text = [describe_row(row, rows[0]["speed_m_s"]) for row in rows]
     for row, line in zip(rows, text, strict=True):
         assert row["held"]["transition_s"] == pytest.approx(0.4)
         assert row["held_playback"]["transition_s"] < 0.3

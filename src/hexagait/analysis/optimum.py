@@ -272,30 +272,18 @@ class OptimalCycle:
         return float(np.mean(self.turn_deg))
 
 
-def best_cycle(
-    graph: TransitionGraph,
-    weight: str = "forward",
-    max_tilt_deg: float = np.inf,
-    transition_s: float = SimConfig().transition_s,
-) -> OptimalCycle | None:
-    """The safe cycle of greatest mean ``weight`` whose transitions tilt at most ``max_tilt_deg``.
-
-    Where several actions lead from one state to the same sensed state, the
-    heaviest counts. None when the safe transitions hold no cycle.
-    """
-    ranked = ranked_cycles(graph, weight, max_tilt_deg, transition_s)
-    return ranked[0] if ranked else None
-
-
 def ranked_cycles(
     graph: TransitionGraph,
     weight: str = "forward",
     max_tilt_deg: float = np.inf,
     transition_s: float = SimConfig().transition_s,
 ) -> list[OptimalCycle]:
-    """The best cycles by ``weight``, best first: :func:`best_cycle` alone for
-    ``forward`` and ``reward``, and for ``straight`` every cycle the relaxation
-    finds (the straight ones fastest first, then the others least turning first)."""
+    """The best cycles by ``weight``, best first, among the safe transitions (those tilting
+    at most ``max_tilt_deg``; where several actions lead from one state to the same sensed
+    state, the heaviest counts): the one of greatest mean weight for ``forward`` and
+    ``reward`` (none where the safe transitions hold no cycle), and for ``straight``
+    every cycle the relaxation finds (the straight ones fastest first, then the others
+    least turning first)."""
     if weight not in WEIGHTS:
         raise ValueError(f"unknown weight {weight!r}; one of {', '.join(WEIGHTS)}")
     if weight == "straight":

@@ -344,6 +344,16 @@ def write_model(
     return write_folder(out_dir, stage, MODEL_MANIFEST, force) / SCENE_FILE
 
 
+def body_inertial(model: mujoco.MjModel, body: str) -> tuple[float, np.ndarray, np.ndarray]:
+    """A compiled body's mass (kg), centre of mass (m) and inertia tensor (kg m^2, 3 x 3),
+    in the body's frame (MuJoCo keeps the principal inertias and their frame's quaternion)."""
+    b = model.body(body)
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, b.iquat)
+    rotation = rotation.reshape(3, 3)
+    return float(b.mass[0]), np.array(b.ipos), rotation @ np.diag(b.inertia) @ rotation.T
+
+
 def describe_model(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
     """One line on the compiled model: actuators, sensors, mass, timestep."""
     model = load_model(geometry)

@@ -65,14 +65,6 @@ class TransitionTable:
         """Waypoints per move, W."""
         return self.waypoints_rad.shape[3]
 
-    def joint_paths(self, from_states: np.ndarray, to_states: np.ndarray) -> np.ndarray:
-        """Joint paths of robot transitions, shape (N, W, 18), for state index arrays (N,)."""
-        legs = state_legs_table()
-        src = legs[np.asarray(from_states)]
-        dst = legs[np.asarray(to_states)]
-        paths = self.waypoints_rad[np.arange(N_LEGS)[None, :], src, dst]  # (N, 6, W, 3)
-        return paths.transpose(0, 2, 1, 3).reshape(len(src), self.n_waypoints, N_LEGS * 3)
-
 
 @functools.cache
 def transition_table(

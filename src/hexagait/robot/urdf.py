@@ -13,15 +13,18 @@ their stack requires.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import joint_ranges_rad
 from hexagait.robot.legs import LEGS
-from hexagait.robot.mjcf import load_model
+from hexagait.robot.mjcf import body_inertial, load_model
+
+if TYPE_CHECKING:  # the model's type only: robot modules but mjcf do not import MuJoCo
+    from mujoco import MjModel
 
 URDF_FILE = "hexapod.urdf"
 _AXES = {"coxa": "0 0 1", "femur": "0 -1 0", "tibia": "0 -1 0"}
@@ -31,16 +34,12 @@ def _fmt(*values: float) -> str:
     return " ".join(repr(float(v)) for v in values)
 
 
-def _inertial(link: ET.Element, model: mujoco.MjModel, body: str) -> None:
+def _inertial(link: ET.Element, model: MjModel, body: str) -> None:
     """The body's mass, centre of mass and inertia tensor (in the link frame)."""
-    b = model.body(body)
-    rotation = np.empty(9)
-    mujoco.mju_quat2Mat(rotation, b.iquat)
-    rotation = rotation.reshape(3, 3)
-    tensor = rotation @ np.diag(b.inertia) @ rotation.T
+    mass_kg, centre_m, tensor = body_inertial(model, body)
     inertial = ET.SubElement(link, "inertial")
-    ET.SubElement(inertial, "origin", xyz=_fmt(*b.ipos), rpy="0 0 0")
-    ET.SubElement(inertial, "mass", value=_fmt(b.mass[0]))
+    ET.SubElement(inertial, "origin", xyz=_fmt(*centre_m), rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=_fmt(mass_kg))
     ET.SubElement(
         inertial,
         "inertia",

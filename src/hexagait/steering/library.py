@@ -254,12 +254,6 @@ def _held_text(held: dict[str, Any], forward_speed_m_s: float | None) -> str:
     )
 
 
-def describe_library(rows: list[dict[str, Any]]) -> list[str]:
-    """The library's table as lines."""
-    forward = next((r for r in rows if r["command"] == "forward"), rows[0])
-    return [describe_row(row, forward["speed_m_s"]) for row in rows]
-
-
 def library_gaits(library: str | Path) -> dict[str, Callable[[int], int]]:
     """The greedy policy of every gait a library folder holds, by command name."""
     library = Path(library)
