@@ -6,9 +6,10 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+import matplotlib
 import numpy as np
 
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import save_figure, subplots
 
 
 def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
@@ -17,8 +18,8 @@ def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
     by_fault: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for row in rows:
         by_fault[row["fault"]].append(row)
-    figure, axes = plt.subplots(figsize=(9, 4.8))
-    colors = plt.get_cmap("tab10")
+    figure, axes = subplots(figsize=(9, 4.8))
+    colors = matplotlib.colormaps["tab10"]
     for i, (fault, group) in enumerate(by_fault.items()):
         tripod = group[0]["healthy_tripod_m_s"]
         speeds = np.array([r["speeds_m_s"] for r in group]) / tripod

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.patches import Polygon, Rectangle
@@ -14,7 +15,7 @@ from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS, LegState
 from hexagait.states import N_STATES, parse_state, state_legs_table, state_string, support_polygon
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import new_figure, save_figure, subplots
 
 UNEXPLORED_RGBA = (0.86, 0.86, 0.86, 1.0)
 """Allowed pairs never tried: light grey."""
@@ -44,7 +45,7 @@ def q_table_rgba(q: np.ndarray, visits: np.ndarray, mask: np.ndarray) -> np.ndar
     never tried are grey (their Q is only the initial value); pairs outside
     the space are white.
     """
-    rgba = plt.get_cmap(Q_COLORMAP)(q_value_norm(q, visits)(np.where(visits > 0, q, 0.0)))
+    rgba = matplotlib.colormaps[Q_COLORMAP](q_value_norm(q, visits)(np.where(visits > 0, q, 0.0)))
     rgba[mask & (visits == 0)] = UNEXPLORED_RGBA
     rgba[~mask] = MASKED_RGBA
     return rgba
@@ -62,11 +63,11 @@ def plot_q_table(
     ``cycle_pairs`` (the learned cycle's state and action pairs) are circled
     on both tables and marked on the value curve.
     """
-    figure = plt.figure(figsize=(2 * _PANEL_IN + 2.5, _PANEL_IN + 3.2))
+    figure = new_figure(figsize=(2 * _PANEL_IN + 2.5, _PANEL_IN + 3.2))
     grid = figure.add_gridspec(2, 2, height_ratios=[_PANEL_IN, 2.2], hspace=0.25, wspace=0.28)
     left, right = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1])
     left.imshow(q_table_rgba(q, visits, mask), interpolation="nearest")
-    colours = plt.cm.ScalarMappable(q_value_norm(q, visits), Q_COLORMAP)
+    colours = matplotlib.cm.ScalarMappable(q_value_norm(q, visits), Q_COLORMAP)
     figure.colorbar(colours, ax=left, label="Q(s, a) of explored pairs", fraction=0.04)
     left.legend(
         handles=[
@@ -155,7 +156,7 @@ def tripod_label(evaluation: dict) -> str:
 
 def plot_trajectory(evaluation: dict, path: str | Path, every: int = 8) -> Path:
     """x-y path of the learned policy and of the scripted tripod, with heading marks."""
-    figure, axes = plt.subplots(figsize=(9, 4.2))
+    figure, axes = subplots(figsize=(9, 4.2))
     faults = evaluation.get("faults") or []
     walks = (  # the tripod dashed over a wider learned line: both show where they coincide
         (
@@ -209,7 +210,7 @@ def plot_gait_diagram(
     legs = np.array(
         [[ch != "L" for ch in s] for s in sensed]
     )  # (T, 6) stance at each transition end
-    figure, axes = plt.subplots(figsize=(10, 3.2))
+    figure, axes = subplots(figsize=(10, 3.2))
     for row in range(len(LEGS)):
         # Stance during a transition: on the ground at both of its ends.
         previous = np.concatenate([[False], legs[:-1, row]])
@@ -264,7 +265,7 @@ def plot_gait_diagram(
 
 def plot_foot_slip(evaluation: dict, path: str | Path) -> Path:
     """Per leg, how far its foot slides while loaded per cycle: learned gait and tripod."""
-    figure, axes = plt.subplots(figsize=(8, 3.6))
+    figure, axes = subplots(figsize=(8, 3.6))
     positions = np.arange(len(LEGS))
     walks = (
         ("learned", "learned gait", "tab:blue"),
@@ -308,7 +309,7 @@ def plot_learning_curve(
     tripod_name: str = "scripted tripod",
 ) -> Path:
     """Mean reward, greedy gait speed and max |dQ| against iterations."""
-    figure, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    figure, axes = subplots(3, 1, figsize=(9, 7.5), sharex=True)
     it = metrics["iteration"]
     axes[0].plot(it, metrics["mean_reward"], color="tab:blue")
     axes[0].set_ylabel("mean reward")
@@ -335,7 +336,7 @@ def plot_cycle_footprints(
 ) -> Path:
     """One top view per state of the cycle: body, feet (stance filled) and support polygon."""
     count = max(1, len(cycle))
-    figure, axes = plt.subplots(1, count, figsize=(2.6 * count, 3.2), squeeze=False)
+    figure, axes = subplots(1, count, figsize=(2.6 * count, 3.2), squeeze=False)
     targets = foot_targets_m(geometry)
     for panel, name in zip(axes[0], cycle or ["LLLLLL"], strict=False):
         state = parse_state(name)

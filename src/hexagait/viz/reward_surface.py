@@ -10,12 +10,12 @@ import numpy as np
 from hexagait.atomic import atomic_write_text
 from hexagait.reward.rule_reward import RuleEvaluator
 from hexagait.reward.surface import INPUT_UNITS, RewardSurface, reward_surface, surface_csv
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import new_figure, save_figure
 
 
 def plot_reward_surface(surface: RewardSurface, path: str | Path, title: str = "") -> Path:
     """A 3-D surface beside a contour map of the same grid."""
-    figure = plt.figure(figsize=(11, 4.6))
+    figure = new_figure(figsize=(11, 4.6))
     grid_x, grid_y = np.meshgrid(surface.x, surface.y)
     x_label = f"{surface.x_name} ({INPUT_UNITS.get(surface.x_name, '')})"
     y_label = f"{surface.y_name} ({INPUT_UNITS.get(surface.y_name, '')})"

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import save_figure, subplots
 
 _BINS = 5
 _STYLES = ("-", "--", "-.", ":")
@@ -54,7 +54,7 @@ def plot_robustness(result: dict[str, Any], path: str | Path) -> Path:
     if len(result["gaits"]) > MAX_LINES:
         return _plot_grid(result, path)
     factors = list(result["factors"])
-    figure, axes = plt.subplots(1, len(factors), figsize=(3.2 * len(factors), 3.2), sharey=True)
+    figure, axes = subplots(1, len(factors), figsize=(3.2 * len(factors), 3.2), sharey=True)
     for ax, name in zip(np.atleast_1d(axes), factors, strict=True):
         edges = _edges(result, name)
         centres = 0.5 * (edges[:-1] + edges[1:])
@@ -100,7 +100,7 @@ def _plot_grid(result: dict[str, Any], path: str | Path) -> Path:
         ]
     )
     columns = rates.shape[1]
-    figure, axes = plt.subplots(figsize=(0.32 * columns + 5.5, 0.28 * len(gaits) + 1.8))
+    figure, axes = subplots(figsize=(0.32 * columns + 5.5, 0.28 * len(gaits) + 1.8))
     image = axes.imshow(rates, vmin=0.0, vmax=1.0, cmap="RdYlGn", aspect="auto")
     axes.set_yticks(range(len(gaits)), _short_names([g["gait"] for g in gaits]), fontsize=7)
     centres = [_BINS * k + (_BINS - 1) / 2 for k in range(len(factors))]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
@@ -19,7 +20,7 @@ from hexagait.steering.follow import (
     playback_env,
     save_path_walk,
 )
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import save_figure, subplots
 from hexagait.viz.video import Recorder
 
 
@@ -75,7 +76,7 @@ def plot_path(
     title: str = "",
 ) -> Path:
     """The planned path and each walk's body-centre track (label, x, y), to scale."""
-    figure, ax = plt.subplots(figsize=(5.5, 5.0))
+    figure, ax = subplots(figsize=(5.5, 5.0))
     ax.plot(path_m[:, 0], path_m[:, 1], color="0.6", lw=6, alpha=0.5, label="planned")
     ax.plot(path_m[[0, -1], 0], path_m[[0, -1], 1], "k+", ms=10)
     for label, x, y in walks:
@@ -93,8 +94,10 @@ def plot_path(
 
 def plot_library(tracks: Sequence[tuple[str, np.ndarray, np.ndarray]], out: str | Path) -> Path:
     """Every library gait's body-centre track from the origin, to scale."""
-    figure, ax = plt.subplots(figsize=(6.0, 6.0))
-    colours = plt.get_cmap("tab20")  # twelve gaits: more colours than the default cycle's ten
+    figure, ax = subplots(figsize=(6.0, 6.0))
+    colours = matplotlib.colormaps[
+        "tab20"
+    ]  # twelve gaits: more colours than the default cycle's ten
     for i, (label, x, y) in enumerate(tracks):
         ax.plot(x, y, lw=1.2, label=label, color=colours(2 * i % 20 + i // 10))
         ax.annotate(label, (x[-1], y[-1]), fontsize=7)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import save_figure, subplots
 
 
 def plot_sweep(rows: list[dict[str, object]], path: str | Path) -> Path:
@@ -17,7 +17,7 @@ def plot_sweep(rows: list[dict[str, object]], path: str | Path) -> Path:
         if row["status"] == "done":
             groups[str(row["configuration"])].append(row)
     labels = list(groups)
-    figure, axes = plt.subplots(1, 3, figsize=(max(11, 3.0 * len(labels)), 4.2))
+    figure, axes = subplots(1, 3, figsize=(max(11, 3.0 * len(labels)), 4.2))
     for panel, key, ylabel in (
         (axes[0], "speed_ratio", "learned / healthy tripod speed"),
         (axes[1], "converged_at", "iterations to converge"),

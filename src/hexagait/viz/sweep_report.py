@@ -20,13 +20,13 @@ from hexagait.experiments.sweep import SUMMARY_COLUMNS, groups, read_rows, summa
 from hexagait.experiments.sweep import summary_table as markdown_table
 from hexagait.learning.rundir import REPORT_FILE, RunDir
 from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import save_figure, subplots
 
 SWEEP_REPORT_FILE = REPORT_FILE  # a sweep's page is named as a run's
 
 
 def _plot_learning_curves(sweep: Path, by_configuration: dict[str, list[dict]], path: Path) -> Path:
-    figure, axes = plt.subplots(figsize=(10, 4.5))
+    figure, axes = subplots(figsize=(10, 4.5))
     for name, rows in by_configuration.items():
         curves = []
         for row in rows:

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from hexagait.viz.style import plt, save_figure
+from hexagait.viz.style import save_figure, subplots
 
 _STYLES = ("-", "--", "-.", ":")
 _MARKERS = ("o", "s", "^", "D", "v", "P")
@@ -17,7 +17,7 @@ def plot_terrain_table(result: dict[str, Any], path: str | Path) -> Path:
     """One column a kind of ground: success rate (top) and mean distance walked (bottom)
     of each gait against the level, flat ground at level 0."""
     kinds = result["kinds"]
-    figure, axes = plt.subplots(
+    figure, axes = subplots(
         2, len(kinds), figsize=(2.6 * len(kinds), 5.2), sharey="row", squeeze=False
     )
     rows = result["rows"]
