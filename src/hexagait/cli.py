@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -14,7 +16,8 @@ from hexagait.cli_io import console, opt, say, user_errors
 from hexagait.scenario import Scenario
 
 if TYPE_CHECKING:
-    from hexagait.learning.trainer import Trainer
+    from hexagait.learning.trainer import Progress, Trainer
+    from hexagait.pipeline import RunResult
     from hexagait.sim.playback import Playback
 
 app = typer.Typer(
@@ -252,8 +255,8 @@ def train(
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
 ) -> None:
     """Train the Q-learning agent; writes config.toml, metrics.csv and agent.npz."""
+    from hexagait import pipeline
     from hexagait.learning.config import TrainConfig
-    from hexagait.learning.trainer import Trainer
 
     with user_errors(
         *("seed", "robots", "iterations", "alpha", "gamma", "epsilon_start=epsilon", "epsilon"),
@@ -265,50 +268,63 @@ def train(
             extra += [warm_start, neighbour_optimism, terrain_curriculum]
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
-            trainer = Trainer.resume(resume, iterations)
-        elif out is None:
-            raise ValueError("give --out DIR for the new run (or --resume RUN)")
-        else:
-            settings = {"iterations": iterations, "robots": robots, "space": space}
-            settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
-            settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
-            settings |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
-            settings |= {"warm_start": None if warm_start is None else str(warm_start)}
-            settings |= {"terrain_curriculum": terrain_curriculum}
-            chosen = TrainConfig.resolve(
-                preset, config, fault, physics, command, terrain=terrain, **settings
+            _run_training(
+                lambda: pipeline.resume(resume, iterations, watch=_watch, stage=console.status),
+                resume,
             )
-            trainer = Trainer.create(chosen, out, replace=force)
-    _run_training(trainer)
+            return
+        if out is None:
+            raise ValueError("give --out DIR for the new run (or --resume RUN)")
+        settings = {"iterations": iterations, "robots": robots, "space": space}
+        settings |= {"reward": reward, "epsilon": epsilon, "alpha": alpha, "gamma": gamma}
+        settings |= {"seed": seed, "randomize_physics": randomize_physics, "kalman": kalman}
+        settings |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
+        settings |= {"warm_start": None if warm_start is None else str(warm_start)}
+        settings |= {"terrain_curriculum": terrain_curriculum}
+        chosen = TrainConfig.resolve(
+            preset, config, fault, physics, command, terrain=terrain, **settings
+        )
+    existing = "replace" if force else "refuse"
+    _run_training(
+        lambda: pipeline.run(chosen, out, existing=existing, watch=_watch, stage=console.status),
+        out,
+    )
 
 
-def _run_training(trainer: Trainer) -> None:
-    from hexagait.analysis.planner import plan_run, plan_text
-    from hexagait.learning.trainer import TrainingStoppedError
+@contextmanager
+def _watch(trainer: Trainer) -> Iterator[Callable[[Progress], None]]:
+    """The notes a run starts with (a writer that died, other software), then its bar."""
     from hexagait.viz.progress import training_bar
 
-    run_dir = trainer.path
     if trainer.lock is not None and trainer.lock.stale_pid:
-        say(f"note: the last process writing {run_dir} (pid {trainer.lock.stale_pid}) died")
+        say(f"note: the last process writing {trainer.path} (pid {trainer.lock.stale_pid}) died")
     differences = trainer.run_dir.version_differences()
     if differences:  # a resume under other software
         say(
-            f"note: {run_dir} was not started under this software ({', '.join(differences)}); "
-            "it goes on under this machine's, so it will not repeat an uninterrupted run bit "
-            "for bit"
+            f"note: {trainer.path} was not started under this software "
+            f"({', '.join(differences)}); it goes on under this machine's, so it will not "
+            "repeat an uninterrupted run bit for bit"
         )
-    with user_errors(), training_bar(console, trainer) as on_progress:
-        try:
-            result = trainer.run(on_progress)
-        except TrainingStoppedError as stopped:
-            say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {run_dir}")
-            raise typer.Exit(128 + stopped.signum) from None
-    say(result.describe())
-    with user_errors(), console.status("planning: searching the space"):
-        planned = plan_run(run_dir)
-    if planned is not None:
-        say(plan_text(planned))
-    say(f"run: {run_dir}; against the scripted tripod: hexagait evaluate {run_dir}")
+    with training_bar(console, trainer) as on_progress:
+        yield on_progress
+
+
+def _run_training(start: Callable[[], RunResult], where: Path) -> None:
+    """Run the pipeline and say what it did; a stop signal leaves a checkpoint to resume."""
+    from hexagait.analysis.planner import plan_text
+    from hexagait.learning.trainer import TrainingStoppedError
+
+    try:
+        with user_errors():
+            result = start()
+    except TrainingStoppedError as stopped:
+        say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {where}")
+        raise typer.Exit(128 + stopped.signum) from None
+    if result.training is not None:
+        say(result.training.describe())
+    if result.plan is not None:
+        say(plan_text(result.plan))
+    say(f"run: {result.path}; against the scripted tripod: hexagait evaluate {result.path}")
 
 
 @app.command()

@@ -179,23 +179,16 @@ def configuration_label(config: TrainConfig) -> str:
 
 def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     """Train and evaluate one task in ``sweep_dir/name``; return its row (raises on failure)."""
-    from hexagait.analysis.evaluate import evaluate_run
-    from hexagait.analysis.planner import plan_run
-    from hexagait.learning.trainer import Trainer
+    from hexagait import pipeline
 
     run = RunDir(Path(sweep_dir) / name)
     config = TrainConfig.loads(config_toml, source=name)
     started = time.perf_counter()
-    ours = run.agent_path.is_file() and run.load_config() == config
-    if not (ours and run.planned()):  # a planned run stopped before its evaluation is learned
-        if ours:
-            trainer = Trainer.resume(run.path)  # stopped (Ctrl-C, SIGTERM) with a checkpoint
-        else:
-            trainer = Trainer.create(config, run.path, replace=True)  # anything else anew
-        trainer.run()
-    planned = plan_run(run.path)
+    # A task stopped (Ctrl-C, SIGTERM, a killed worker) goes on where it stopped.
+    result = pipeline.run(config, run.path, existing="continue", evaluate=True)
+    planned, evaluation = result.plan, result.evaluation
+    assert evaluation is not None  # evaluate=True
     agent, _ = run.load_agent()
-    evaluation = evaluate_run(run.path)
     learned = evaluation["learned"]
     return {
         "name": name,

@@ -54,6 +54,7 @@ from typing import Any
 
 import numpy as np
 
+from hexagait import pipeline
 from hexagait.analysis.optimum import (
     WEIGHTS,
     CycleWalks,
@@ -71,7 +72,6 @@ from hexagait.gaits import cycle_actions, scripted_policy
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
-from hexagait.learning.trainer import Trainer
 from hexagait.robot.legs import LEGS
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
@@ -403,10 +403,8 @@ def from_scratch(
     damaged = config.scenario.with_physics(unknown_physics(seed))
     config = config.with_scenario(damaged)
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer.create(config, Path(tmp) / "scratch")
-        trainer.run()
-        trainer.env.close()
-        metrics = trainer.run_dir.read_metrics(("iteration", "greedy_speed_m_s"))
+        result = pipeline.run(config, Path(tmp) / "scratch")
+        metrics = RunDir(result.path).read_metrics(("iteration", "greedy_speed_m_s"))
     return [
         (int(t), float(v))
         for t, v in zip(metrics["iteration"], metrics["greedy_speed_m_s"], strict=True)

@@ -27,13 +27,12 @@ from typing import Any
 
 import numpy as np
 
-from hexagait.analysis.evaluate import evaluate_run
+from hexagait import pipeline
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import greedy_policy, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
-from hexagait.learning.trainer import Trainer
 from hexagait.robot.command import COMMAND_NAMES, turn_radius_m
 from hexagait.sim.playback import Playback
 from hexagait.steering.follow import STANDING, follow_path, line_path, playback_env
@@ -199,14 +198,14 @@ def train_library(
             source = how = None
         config = TrainConfig.resolve(preset, command=name, seed=seed, iterations=iterations)
         run = out / name
-        trainer = Trainer.create(config, run, replace=True)
+        start_q = None
         if source is not None and how is not None:
             given = reused_table(RunDir(learned[source]).load_agent()[0].q, how)
-            trainer.agent.start_from(given, str(learned[source]))
-        result = trainer.run()
-        evaluate_run(run)
+            start_q = (given, str(learned[source]))
+        result = pipeline.run(config, run, existing="replace", start_q=start_q, evaluate=True)
+        assert result.training is not None  # a replaced run learns
         learned[name] = run
-        row = library_row(name, source, how, run, result.wall_s)
+        row = library_row(name, source, how, run, result.training.wall_s)
         rows.append(row)
         if on_gait is not None:
             on_gait(row)

@@ -1,0 +1,37 @@
+"""One pipeline: the same configuration gives the same run from Python as from the CLI."""
+
+import pytest
+from typer.testing import CliRunner
+
+from hexagait import pipeline
+from hexagait.cli import app
+from hexagait.learning.config import preset_config
+
+runner = CliRunner()
+SMALL = {"robots": 8, "iterations": 512, "eval_every": 256, "checkpoint_every": 512}
+
+
+def test_python_and_the_cli_make_the_same_run_byte_for_byte(tmp_path):
+    args = ["--robots", "8", "--iterations", "512", "--seed", "3"]
+    assert runner.invoke(app, ["train", "--out", str(tmp_path / "cli"), *args]).exit_code == 0
+    config = preset_config("default", robots=8, iterations=512, seed=3)
+    result = pipeline.run(config, tmp_path / "python")
+    assert result.path == tmp_path / "python" and result.training.iterations == 512
+    assert result.plan is None and result.evaluation is None  # the default plans nothing
+    for name in ("agent.npz", "config.toml"):
+        assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "python" / name).read_bytes()
+
+
+def test_a_run_already_there_is_refused_replaced_or_continued(tmp_path):
+    config = preset_config("default", **SMALL)
+    first = pipeline.run(config, tmp_path / "run")
+    with pytest.raises(ValueError, match="already holds a run"):
+        pipeline.run(config, tmp_path / "run")
+    again = pipeline.run(config, tmp_path / "run", existing="continue", evaluate=True)
+    assert again.training.iterations == first.training.iterations  # nothing left to learn
+    assert again.evaluation["learned"]["speed_m_s"] >= 0.0
+    other = preset_config("default", **SMALL, seed=1)
+    replaced = pipeline.run(other, tmp_path / "run", existing="continue")  # another config
+    assert replaced.training is not None and replaced.path == tmp_path / "run"
+    with pytest.raises(ValueError, match="existing must be one of refuse, replace, continue"):
+        pipeline.run(config, tmp_path / "run", existing="overwrite")
