@@ -408,3 +408,18 @@ def test_a_sweep_refuses_seeds_given_twice_or_none(tmp_path, seeds, message):
     result = runner.invoke(app, ["sweep", "--out", str(tmp_path / "s"), "--seeds", seeds])
     assert result.exit_code == 2 and message in result.output
     assert not (tmp_path / "s").exists()
+
+
+def test_train_set_reaches_a_simulator_key_and_is_recorded(tmp_path):
+    run = tmp_path / "run"
+    args = ["train", "--out", str(run), "--robots", "8", "--iterations", "64"]
+    result = runner.invoke(app, [*args, "--set", "sim.settle_s=0.12", "--set", "alpha=0.4"])
+    assert result.exit_code == 0, result.output
+    saved = (run / "config.toml").read_text()
+    assert "settle_s = 0.12" in saved and "alpha = 0.4" in saved
+    result = runner.invoke(app, ["train", "--resume", str(run), "--set", "alpha=0.5"])
+    assert result.exit_code == 2 and "only --iterations may change" in result.output
+    bad = runner.invoke(app, ["train", "--out", str(tmp_path / "b"), "--set", "sim.settle_s=x"])
+    assert (
+        bad.exit_code == 2 and "--set: sim.settle_s must be a finite number, got 'x'" in bad.output
+    )

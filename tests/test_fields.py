@@ -135,3 +135,27 @@ def test_a_geometry_mujoco_cannot_build_is_one_sentence(tmp_path):
         match=r"g\.toml: scenario\.geometry\.femur_mass_kg must be more than 0\.0, got 0\.0",
     ):
         TrainConfig.resolve(file=file)
+
+
+def test_set_reaches_any_key_of_the_tables_and_is_checked_as_a_file_is():
+    config = TrainConfig.resolve(
+        sets=["alpha=0.3", "sim.move_s=0.25", "scenario.geometry.stroke_m=0.05", "mirror=false"]
+    )
+    assert (config.alpha, config.sim.move_s, config.mirror) == (0.3, 0.25, False)
+    assert config.scenario.geometry.stroke_m == 0.05
+    for sets, message in (
+        (["mirror=nope"], "--set: mirror must be true or false"),
+        (["sim.move_s=1e9"], "--set: sim.move_s must be at most 10.0"),
+        (["wheels=4"], "--set: unknown setting wheels"),
+        (["alpha=0.3", "train.alpha=0.4"], "--set gives train.alpha more than once"),
+        (["alpha"], "--set takes KEY=VALUE"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            TrainConfig.resolve(sets=sets)
+
+
+def test_set_lies_over_a_config_file_and_under_the_flags(tmp_path):
+    file = tmp_path / "c.toml"
+    file.write_text("[train]\nalpha = 0.2\ngamma = 0.8\n")
+    config = TrainConfig.resolve(file=file, sets=["alpha=0.3"], gamma=0.7)
+    assert (config.alpha, config.gamma) == (0.3, 0.7)

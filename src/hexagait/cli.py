@@ -253,6 +253,10 @@ def train(
     ] = None,
     resume: Annotated[Path | None, opt("Continue this run from its last checkpoint.")] = None,
     force: Annotated[bool, opt("Replace a run already in --out.")] = False,
+    sets: Annotated[
+        list[str] | None,
+        opt("Any key of a --config file's tables, as sim.move_s=0.25 (repeatable).", "--set"),
+    ] = None,
 ) -> None:
     """Train the Q-learning agent; writes config.toml, metrics.csv and agent.npz."""
     from hexagait import pipeline
@@ -265,7 +269,7 @@ def train(
         if resume is not None:
             given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
             extra = [physics, command, terrain, randomize_physics, kalman, planner]
-            extra += [warm_start, neighbour_optimism, terrain_curriculum]
+            extra += [warm_start, neighbour_optimism, terrain_curriculum, sets]
             if any(v is not None for v in [*given, *extra]):
                 raise ValueError("--resume continues a run; only --iterations may change")
             _run_training(
@@ -282,7 +286,7 @@ def train(
         settings |= {"warm_start": None if warm_start is None else str(warm_start)}
         settings |= {"terrain_curriculum": terrain_curriculum}
         chosen = TrainConfig.resolve(
-            preset, config, fault, physics, command, terrain=terrain, **settings
+            preset, config, fault, physics, command, terrain=terrain, sets=sets or (), **settings
         )
     existing = "replace" if force else "refuse"
     _run_training(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
@@ -231,9 +232,12 @@ class TrainConfig:
         physics: str | None = None,
         command: str | None = None,
         terrain: str | None = None,
+        sets: Sequence[str] = (),
         **overrides: object,
     ) -> TrainConfig:
-        """A run's configuration: a preset, then the keys a file gives, then the flags.
+        """A run's configuration: a preset, then the keys a file gives and the ``sets``
+        (``"sim.move_s=0.25"``: any key of the file's tables, :func:`settings_from_sets`),
+        then the flags.
 
         The preset is ``preset``, else the one the file names, else ``default``.
         ``faults`` replace the scenario's broken legs and ``physics``
@@ -245,8 +249,12 @@ class TrainConfig:
         """
         given: dict[str, object] = {}
         sim: dict[str, object] = {}
-        if file is not None:
-            given, sim = settings_from_dict(_read_toml(file), str(file))
+        data = merged(_read_toml(file) if file is not None else {}, settings_from_sets(sets))
+        if data:
+            source = " and ".join(
+                [*([str(file)] if file is not None else []), *(["--set"] if sets else [])]
+            )
+            given, sim = settings_from_dict(data, source)
         named = given.pop("preset", None)
         if preset is not None and named is not None and named != preset:
             raise ValueError(f"{file} is a {named!r} configuration, not {preset!r}")
@@ -269,6 +277,45 @@ class TrainConfig:
         if scenario != base.scenario:
             chosen["scenario"] = scenario
         return dataclasses.replace(base, **chosen)
+
+
+def settings_from_sets(sets: Sequence[str]) -> dict[str, object]:
+    """``KEY=VALUE`` texts as the tables of a configuration file: ``alpha=0.3`` (a
+    ``[train]`` key), ``sim.move_s=0.25``, ``scenario.geometry.stroke_m=0.05``. A value
+    is read as TOML (``true``, ``0.25``, ``[1, 2]``, ``"text"``), else as text; the
+    schema checks it as it checks a file's. A key given twice is refused."""
+    tables: dict[str, object] = {}
+    for item in sets:
+        key, sep, text = item.partition("=")
+        path = [part.strip() for part in key.split(".")]
+        if not sep or not all(path):
+            raise ValueError(f"--set takes KEY=VALUE, as sim.move_s=0.25, got {item!r}")
+        if path[0] not in ("train", "sim", "scenario"):
+            path = ["train", *path]
+        try:
+            value = tomllib.loads(f"value = {text.strip()}")["value"]
+        except tomllib.TOMLDecodeError:
+            value = text.strip()
+        table = tables
+        for part in path[:-1]:
+            inner = table.setdefault(part, {})
+            if not isinstance(inner, dict):
+                raise ValueError(f"--set gives {'.'.join(path[:-1])} as a value and as a table")
+            table = inner
+        if path[-1] in table:
+            raise ValueError(f"--set gives {'.'.join(path)} more than once")
+        table[path[-1]] = value
+    return tables
+
+
+def merged(base: dict[str, object], over: dict[str, object]) -> dict[str, object]:
+    """``base``'s tables with ``over``'s keys laid over them, table by table."""
+    out = dict(base)
+    for key, value in over.items():
+        below = out.get(key)
+        both = isinstance(below, dict) and isinstance(value, dict)
+        out[key] = merged(below, value) if both else value  # type: ignore[arg-type]
+    return out
 
 
 def epsilon_settings(base: TrainConfig, epsilon: float) -> dict[str, float]:
