@@ -1,5 +1,7 @@
 """One pipeline: the same configuration gives the same run from Python as from the CLI."""
 
+import dataclasses
+
 import pytest
 from typer.testing import CliRunner
 
@@ -35,3 +37,33 @@ def test_a_run_already_there_is_refused_replaced_or_continued(tmp_path):
     assert replaced.training is not None and replaced.path == tmp_path / "run"
     with pytest.raises(ValueError, match="existing must be one of refuse, replace, continue"):
         pipeline.run(config, tmp_path / "run", existing="overwrite")
+
+
+class PlannedError(Exception):
+    """The planner was asked to plan."""
+
+
+def test_the_default_plans_a_broken_robot_and_leaves_a_healthy_one_as_learned(
+    tmp_path, monkeypatch
+):
+    from hexagait.analysis import planner
+    from hexagait.experiments.sweep import configuration_label
+    from hexagait.scenario import Scenario
+
+    def plan(agent, config):
+        raise PlannedError(config.scenario.fault_strings)
+
+    monkeypatch.setattr(planner, "plan", plan)
+    healthy = preset_config("default", **SMALL)
+    assert (healthy.planner, healthy.planner_used) == ("auto", "none")
+    assert pipeline.run(healthy, tmp_path / "healthy").plan is None
+    broken = preset_config("default", **SMALL, scenario=Scenario.build(["L3:missing"]))
+    assert broken.planner_used == "search"
+    given = dataclasses.replace(broken, planner="search")
+    assert configuration_label(broken) == configuration_label(given)  # named as --planner search
+    with pytest.raises(PlannedError, match="L3:missing"):
+        pipeline.run(broken, tmp_path / "broken")
+    opted_out = preset_config("default", **SMALL, planner="none", scenario=broken.scenario)
+    assert pipeline.run(opted_out, tmp_path / "none").plan is None
+    paper = preset_config("paper", **SMALL, scenario=broken.scenario)
+    assert paper.planner_used == "none"  # the paper's learner, alone

@@ -238,7 +238,12 @@ def train(
         opt("Raise untried pairs next to a good one this far above the initial value (0: off)."),
     ] = None,
     planner: Annotated[
-        str | None, opt("search: once learned, adopt the search's gait where it walks better.")
+        str | None,
+        opt(
+            "search: once learned, adopt the search's gait where it walks better; none: the "
+            "learned gait as it is; default (the default preset's auto): search where a leg "
+            "is broken."
+        ),
     ] = None,
     warm_start: Annotated[
         Path | None, opt("Start from this run's Q table (flat ground first, then terrain).")

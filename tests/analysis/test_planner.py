@@ -331,3 +331,16 @@ def test_the_speed_expected_under_drawn_physics_is_measured_under_them():
     # on the nominal robot, where it never leaves them.
     assert 0.5 < measured.expected_speed_m_s / tripod.summary.speed_m_s < 0.9
     assert cost == 17 * 120
+
+
+def test_the_plan_says_why_it_kept_its_gait():
+    from hexagait.analysis.planner import choice_reason
+
+    learned = {"name": "learned", "straight": False}
+    search = {"name": "search, straight", "straight": True}
+    assert choice_reason({"candidates": [learned, search]}) == (
+        "the fastest straight walk from s0 (1 of 2 walk straight)"
+    )
+    drawn = [{**c, "expected_speed_m_s": 0.01} for c in (learned, search)]
+    assert "under drawn physics" in choice_reason({"candidates": drawn})
+    assert choice_reason({"candidates": [learned]}).startswith("no candidate walks straight")

@@ -15,6 +15,7 @@ SMALL = {
     "eval_every": 256,
     "checkpoint_every": 512,
     "eval_transitions": 8,
+    "planner": "none",  # the sweep's mechanics, not the search (tests/analysis/test_planner.py)
 }
 SPEC = SweepSpec(seeds=[0, 1], faults=[[], ["L2:missing"]], overrides=SMALL)
 COMPARED = (
@@ -74,7 +75,8 @@ def test_a_robots_seeds_share_a_worker_where_there_are_robots_enough():
     spec = SweepSpec(seeds=[0, 1], faults=[["L1:stuck:F"], ["L2:missing"], ["R1:stuck:F"]])
     pending = [(name, config.to_toml()) for name, config in spec.tasks()]
     batches = robot_batches(pending, workers=2)
-    assert [[name.split("-")[-2] for name, _ in b] for b in batches] == [
+    assert all(name.endswith(("-search-seed0", "-search-seed1")) for name, _ in pending)  # auto
+    assert [[name.split("-")[-3] for name, _ in b] for b in batches] == [
         ["F", "F", "F", "F"],
         ["missing", "missing"],
     ]

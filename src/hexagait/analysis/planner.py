@@ -475,12 +475,24 @@ def choose(candidates: list[Candidate]) -> Candidate:
     return max(candidates, key=lambda c: c.steady_reward)
 
 
+def choice_reason(record: Mapping[str, Any]) -> str:
+    """Why the planner kept its choice, as :func:`choose` decided it."""
+    straight = [c for c in record["candidates"] if c["straight"]]
+    if not straight:
+        return "no candidate walks straight, so the one that met the most reward"
+    measure = "under drawn physics" if "expected_speed_m_s" in straight[0] else "from s0"
+    walked = len(record["candidates"])
+    return f"the fastest straight walk {measure} ({len(straight)} of {walked} walk straight)"
+
+
 def plan_text(record: Mapping[str, Any]) -> str:
     """What the planner chose, in lines a person reads."""
     trim = record.get("trim", 0.0)
     lines = [
         f"planner ({record['planning_transitions']:,} transitions simulated): "
-        f"kept {record['chosen']}" + (f", walking with trim {trim:+.2f}" if trim else "")
+        f"kept {record['chosen']}"
+        + (f", walking with trim {trim:+.2f}" if trim else "")
+        + f": {choice_reason(record)}"
     ]
     for c in record["candidates"]:
         lines.append(
@@ -503,7 +515,7 @@ def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
     plan."""
     run = RunDir(run_dir)
     config = run.load_config()
-    if config.planner == "none":
+    if config.planner_used == "none":
         return None
     with run.lock():
         arrays = run.load_checkpoint()
@@ -514,7 +526,7 @@ def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
             agent.load_state(arrays, str(run.agent_path))
             chosen, candidates, simulated = plan(agent, config)
             record = {
-                "planner": config.planner,
+                "planner": config.planner_used,
                 "chosen": chosen.name,
                 "trim": chosen.trim,
                 "learned_iterations": agent.iteration,

@@ -119,7 +119,7 @@ def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     changed += ["domain-randomised"] if config.randomize_physics else []
     changed += ["Kalman"] if config.kalman else []
     changed += [f"{config.terrain_curriculum} curriculum"] if config.terrain_curriculum else []
-    changed += [f"{config.planner} planner"] if config.planner != "none" else []
+    changed += [f"{config.planner_used} planner"] if config.planner_used != "none" else []
     name = name or f"{', '.join([f'{config.preset} preset', *changed])} ({run_dir})"
     make = closed_loop(lambda: greedy_policy(agent, config.seed))
     return GaitUnderTest(name, config.scenario, make, config.sim)

@@ -172,8 +172,8 @@ def configuration_label(config: TrainConfig) -> str:
         label += "-dr"
     if config.neighbour_optimism != PRESETS[config.preset].get("neighbour_optimism", 0.0):
         label += f"-nb{config.neighbour_optimism:g}"
-    if config.planner != "none":
-        label += f"-{config.planner}"
+    if config.planner_used != "none":
+        label += f"-{config.planner_used}"
     return label
 
 

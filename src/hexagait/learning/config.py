@@ -22,8 +22,9 @@ from hexagait.sim.config import SimConfig
 from hexagait.terrain import Terrain, TerrainCurriculum
 from hexagait.tomlfile import read_toml_file
 
-PLANNERS = ("none", "search")
-"""What a finished run does after learning (``hexagait.analysis.planner``)."""
+PLANNERS = ("none", "search", "auto")
+"""What a finished run does after learning (``hexagait.analysis.planner``): nothing, the
+search, or (``auto``, the default preset's) the search where a leg is broken."""
 
 VERSIONS_TABLE = "versions"
 """The table of a run's ``config.toml`` that records the software it was made under
@@ -80,7 +81,10 @@ class TrainConfig:
     planner:
         ``search``: once learned, the run also searches its space and keeps
         the search's gait where it walks straighter or better rewarded
-        (``hexagait.analysis.planner``); ``none``: the learned gait as it is.
+        (``hexagait.analysis.planner``); ``none``: the learned gait as it is;
+        ``auto``: the search where a leg is broken, where the learner alone crawls
+        (0.018 of the tripod's speed with L3 missing, against the search's 0.366),
+        and nothing on a healthy robot, where it learns the tripod.
     warm_start:
         A run directory whose Q table this run starts from, read when the run
         starts (a curriculum step: flat ground first, then terrain); empty:
@@ -178,6 +182,13 @@ class TrainConfig:
         if self.terrain_curriculum:
             TerrainCurriculum.parse(self.terrain_curriculum)
         check_reward(self.reward)
+
+    @property
+    def planner_used(self) -> str:
+        """The planner this run uses: ``auto`` is the search where a leg is broken."""
+        if self.planner == "auto":
+            return "search" if self.scenario.faults else "none"
+        return self.planner
 
     def with_scenario(self, scenario: Scenario) -> TrainConfig:
         """The same training of another robot or world."""
@@ -392,6 +403,7 @@ PRESETS: dict[str, dict[str, object]] = {
         "mirror": True,
         "planning_sweeps": 1,
         "horizon": 40,
+        "planner": "auto",
     },
 }
 

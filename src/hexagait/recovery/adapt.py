@@ -399,6 +399,7 @@ def from_scratch(
         eval_every=every,
         checkpoint_every=every * math.ceil(budget / every),
         stop_on_convergence=False,
+        planner="none",  # the learner's own curve: what learning alone reaches
     )
     damaged = config.scenario.with_physics(unknown_physics(seed))
     config = config.with_scenario(damaged)
