@@ -177,6 +177,37 @@ def export_calibration(out_dir: Path, path: str | Path | None) -> Calibration:
     return given
 
 
+def _within_limits(
+    trajectories: dict[float, ServoTrajectory], calibration: Calibration, allow_clip: bool
+) -> tuple[dict[float, ServoTrajectory], dict[float, list[int]]]:
+    """Each rate's trajectory checked against the calibration's limits: refused where a
+    frame breaks one, or with ``allow_clip`` clipped (and its clipped frames listed)."""
+    clipped: dict[float, list[int]] = {}
+    for rate, trajectory in trajectories.items():
+        violations = kinematic_violations(trajectory, calibration)
+        if violations and not allow_clip:
+            raise ValueError(
+                f"{violations[0].sentence()} ({len(violations)} frame limits broken in all); "
+                "nothing was written: pass --clip to clip the trajectory to the limits"
+            )
+        if violations:
+            trajectories[rate], clipped[rate] = clip(trajectory, calibration)
+    return trajectories, clipped
+
+
+def _servo_record(calibration: Calibration) -> dict[str, Any]:
+    """The servo's figures that ``export.json`` records."""
+    servo = calibration.servo
+    return {
+        "model": servo.model,
+        "stall_torque_nm": servo.stall_torque_nm,
+        "continuous_torque_nm": servo.continuous_torque_nm,
+        "speed_limit_deg_s": servo.speed_limit_deg_s,
+        "no_load_speed_deg_s": servo.no_load_speed_rpm * 6.0,
+        "max_stall_s": servo.max_stall_s,
+    }
+
+
 def export_run(
     run_dir: str | Path,
     out_dir: str | Path | None = None,
@@ -215,20 +246,14 @@ def export_run(
     standup, cycle = learned_gait(agent, config)
     scenario, sim = config.scenario, config.sim
     header_rate = min(rate_hz, POSE_ENGINE_RATE_HZ)
-    trajectories = {
-        rate: gait_trajectory(standup, cycle, cycles, rate, scenario, sim, playback)
-        for rate in {rate_hz, header_rate}
-    }
-    clipped: dict[float, list[int]] = {}
-    for rate, trajectory in trajectories.items():
-        violations = kinematic_violations(trajectory, calibration)
-        if violations and not allow_clip:
-            raise ValueError(
-                f"{violations[0].sentence()} ({len(violations)} frame limits broken in all); "
-                "nothing was written: pass --clip to clip the trajectory to the limits"
-            )
-        if violations:
-            trajectories[rate], clipped[rate] = clip(trajectory, calibration)
+    trajectories, clipped = _within_limits(
+        {
+            rate: gait_trajectory(standup, cycle, cycles, rate, scenario, sim, playback)
+            for rate in {rate_hz, header_rate}
+        },
+        calibration,
+        allow_clip,
+    )
     trajectory = trajectories[rate_hz]
     trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim, playback)
     torques = torque_check(trip.replayed, calibration)
@@ -238,7 +263,6 @@ def export_run(
             "servo.max_stall_s accepts it)"
         )
     title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
-    servo = calibration.servo
     summary = {
         "run": str(run.path),
         "standup": [state_string(s) for s in standup],
@@ -256,14 +280,7 @@ def export_run(
         "frames": trajectory.frames,
         "duration_s": trajectory.duration_s,
         "calibration": calibration.source,
-        "servo": {
-            "model": servo.model,
-            "stall_torque_nm": servo.stall_torque_nm,
-            "continuous_torque_nm": servo.continuous_torque_nm,
-            "speed_limit_deg_s": servo.speed_limit_deg_s,
-            "no_load_speed_deg_s": servo.no_load_speed_rpm * 6.0,
-            "max_stall_s": servo.max_stall_s,
-        },
+        "servo": _servo_record(calibration),
         "clipped_frames": {f"{rate:g} Hz": frames for rate, frames in clipped.items()},
         "joints": _speed_rows(trajectory, calibration),
         "torques": torques.rows,
