@@ -567,16 +567,19 @@ def library(
     images and reversals start from the gait they are a symmetry of."""
     from hexagait.robot.command import COMMAND_NAMES
     from hexagait.steering import library as lib
+    from hexagait.viz.progress import counting_bar
     from hexagait.viz.steering import plot_library
 
     rows: list[dict] = []
+    names = tuple(command) if command else COMMAND_NAMES
+    with user_errors("seed", "iterations"), counting_bar(console, "gaits learned") as progress:
 
-    def show(row: dict) -> None:
-        rows.append(row)
-        say(lib.describe_row(row, rows[0]["speed_m_s"]))
+        def show(row: dict) -> None:
+            rows.append(row)
+            say(lib.describe_row(row, rows[0]["speed_m_s"]))
+            progress(len(rows), len(names))
 
-    with user_errors("seed", "iterations"):
-        names = tuple(command) if command else COMMAND_NAMES
+        progress(0, len(names))
         done = lib.train_library(out, preset, seed, iterations, names, show, force)
         plot_library(lib.library_tracks(out, done), out / "library.png")
     say(f"{len(done)} gaits; wrote {out / lib.LIBRARY_FILE} and {out / 'library.png'}")

@@ -7,7 +7,14 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 from hexagait.analysis.optimum import SearchQuery, SearchResult, search
 from hexagait.learning.trainer import Progress as TrainProgress
@@ -52,9 +59,10 @@ def training_bar(console: Console, trainer: Trainer) -> Iterator[Callable[[Train
 
 @contextmanager
 def counting_bar(console: Console, what: str) -> Iterator[Callable[[int, int], None]]:
-    """A bar over ``what`` (``progress(done, total)`` moves it): the long loops' bar."""
-    columns = (f"[bold]{what}", BarColumn(), MofNCompleteColumn())
-    with Progress(*columns, TimeElapsedColumn(), console=console) as bar:
+    """A bar over ``what`` (``progress(done, total)`` moves it): the long loops' bar, with
+    the time spent and the time left at the pace so far."""
+    columns = (f"[bold]{what}", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, TextColumn("left"), TimeRemainingColumn(), console=console) as bar:
         task = bar.add_task(what, total=None)
         yield lambda done, total: bar.update(task, completed=done, total=total)
 
