@@ -572,6 +572,8 @@ def library(
 
     rows: list[dict] = []
     names = tuple(command) if command else COMMAND_NAMES
+    with user_errors():
+        lib.check_library(out, names, force)  # before the bar: a refusal is its sentence alone
     with user_errors("seed", "iterations"), counting_bar(console, "gaits learned") as progress:
 
         def show(row: dict) -> None:

@@ -42,5 +42,6 @@ def test_a_run_already_in_a_library_folder_is_refused_and_kept(tmp_path):
     result = CliRunner().invoke(app, [*args, "--iterations", "256"])
     assert result.exit_code == 2, result.output
     assert f"{trained} already holds a run" in result.output and "--force" in result.output
+    assert len(result.output.strip().splitlines()) == 1  # refused before the bar
     assert {p.name: p.read_bytes() for p in trained.iterdir()} == before
     assert not (tmp_path / "lib" / "library.json").exists()

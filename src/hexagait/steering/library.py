@@ -163,6 +163,21 @@ def library_row(
     return row
 
 
+def check_library(out: str | Path, names: tuple[str, ...], force: bool = False) -> None:
+    """Refuse (one sentence) a command the library does not know, or a folder of ``out``
+    that already holds a run, unless ``force`` replaces it: checked before anything is
+    trained."""
+    unknown = set(names) - set(COMMAND_NAMES)
+    if unknown:
+        raise ValueError(f"unknown library command {sorted(unknown)[0]!r}; one of {COMMAND_NAMES}")
+    taken = [Path(out) / name for name in names if RunDir(Path(out) / name).holds_run()]
+    if taken and not force:
+        raise ValueError(
+            f"{taken[0]} already holds a run ({len(taken)} of the library's folders do); "
+            "pass --force to replace them, or use another --out"
+        )
+
+
 def train_library(
     out: str | Path,
     preset: str = "default",
@@ -178,16 +193,8 @@ def train_library(
     folder that already holds a run is refused before anything is trained,
     or with ``force`` replaced, as ``train --out`` does.
     """
-    unknown = set(names) - set(COMMAND_NAMES)
-    if unknown:
-        raise ValueError(f"unknown library command {sorted(unknown)[0]!r}; one of {COMMAND_NAMES}")
+    check_library(out, names, force)
     out = Path(out)
-    taken = [out / name for name in names if RunDir(out / name).holds_run()]
-    if taken and not force:
-        raise ValueError(
-            f"{taken[0]} already holds a run ({len(taken)} of the library's folders do); "
-            "pass --force to replace them, or use another --out"
-        )
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
     learned: dict[str, Path] = {}
