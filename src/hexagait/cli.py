@@ -264,6 +264,8 @@ def train(
     ] = None,
 ) -> None:
     """Train the Q-learning agent; writes config.toml, metrics.csv and agent.npz."""
+    # Every option but these sets the new run's configuration, which a resume keeps.
+    given = [k for k, v in locals().items() if k not in _RESUME_KEEPS and v is not None]
     from hexagait import pipeline
     from hexagait.learning.config import TrainConfig
 
@@ -272,11 +274,11 @@ def train(
         *("physics", "command", "terrain", "neighbour_optimism"),
     ):
         if resume is not None:
-            given = [preset, config, robots, space, reward, epsilon, alpha, gamma, seed, out, fault]
-            extra = [physics, command, terrain, randomize_physics, kalman, planner]
-            extra += [warm_start, neighbour_optimism, terrain_curriculum, sets]
-            if any(v is not None for v in [*given, *extra]):
-                raise ValueError("--resume continues a run; only --iterations may change")
+            if given:
+                named = ", ".join("--" + {"sets": "set"}.get(k, k).replace("_", "-") for k in given)
+                raise ValueError(
+                    f"--resume continues a run; only --iterations may change (given: {named})"
+                )
             _run_training(
                 lambda: pipeline.resume(resume, iterations, watch=_watch, stage=console.status),
                 resume,
@@ -298,6 +300,10 @@ def train(
         lambda: pipeline.run(chosen, out, existing=existing, watch=_watch, stage=console.status),
         out,
     )
+
+
+_RESUME_KEEPS = ("resume", "iterations", "force")
+"""``train``'s parameters that a resume takes."""
 
 
 @contextmanager
