@@ -149,9 +149,11 @@ def test_set_reaches_any_key_of_the_tables_and_is_checked_as_a_file_is():
         (["wheels=4"], "--set: unknown setting wheels"),
         (["alpha=0.3", "train.alpha=0.4"], "--set gives train.alpha more than once"),
         (["alpha"], "--set takes KEY=VALUE"),
+        (["sim=3"], "--set: sim is a table of settings, got 3"),
+        (['preset="paper"', "alpha=0.2"], "--set gives a 'paper' configuration, not 'default'"),
     ):
         with pytest.raises(ValueError, match=message):
-            TrainConfig.resolve(sets=sets)
+            TrainConfig.resolve("default", sets=sets)
 
 
 def test_set_lies_over_a_config_file_and_under_the_flags(tmp_path):

@@ -154,3 +154,41 @@ def test_a_file_where_the_folder_should_be_is_refused(tmp_path):
     (tmp_path / "out").write_text("x")
     with pytest.raises(ValueError, match="is a file, not a folder"):
         write_folder(tmp_path / "out", stage_of("1"), MANIFEST)
+
+
+def test_a_file_the_writer_no_longer_writes_is_not_kept_as_a_users(tmp_path):
+    def two(folder):
+        (folder / "a.txt").write_text("1")
+        (folder / "b.txt").write_text("1")
+        return {"version": "1"}
+
+    out = write_folder(tmp_path / "out", two, MANIFEST)
+    write_folder(out, lambda folder: (folder / "a.txt").write_text("2") and {}, MANIFEST)
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", MANIFEST]  # b was the writer's
+    write_folder(out, stage_of("3"), MANIFEST)  # and nothing is left to refuse
+
+
+def test_a_folder_of_an_earlier_release_is_the_writers_by_its_file_names(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.txt").write_text("old")
+
+    def own(entry):
+        return entry.name in {"a.txt", "b.txt", "c.txt"}
+
+    write_folder(out, stage_of("1"), MANIFEST, own=own)
+    assert versions(out) == ({"1"}, "1")
+
+
+def test_a_folder_given_as_a_link_is_written_where_it_points(tmp_path):
+    real = write_folder(tmp_path / "real", stage_of("1"), MANIFEST)
+    (tmp_path / "link").symlink_to(real)
+    write_folder(tmp_path / "link", stage_of("2"), MANIFEST)
+    assert (tmp_path / "link").is_symlink() and versions(real) == ({"2"}, "2")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]
+
+
+def test_a_name_with_glob_characters_leaves_other_folders_alone(tmp_path):
+    (tmp_path / ".ab.new-123").mkdir()  # another folder's write in progress
+    write_folder(tmp_path / "a*", stage_of("1"), MANIFEST)
+    assert (tmp_path / ".ab.new-123").is_dir()

@@ -333,7 +333,10 @@ def _run_training(start: Callable[[], RunResult], where: Path) -> None:
         with user_errors():
             result = start()
     except TrainingStoppedError as stopped:
-        say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {where}")
+        if stopped.kept is not None:  # --force stopped before the new run's first checkpoint
+            say(f"{stopped}, before the new run's first checkpoint: {stopped.kept} is as it was")
+        else:
+            say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {where}")
         raise typer.Exit(128 + stopped.signum) from None
     if result.training is not None:
         say(result.training.describe())

@@ -17,6 +17,7 @@ from __future__ import annotations
 import ctypes
 import errno
 import fcntl
+import glob
 import hashlib
 import json
 import os
@@ -85,12 +86,24 @@ def check_belongs(path: Path, manifest: str) -> None:
         )
 
 
-def _not_ours(out: Path, manifest: str, editable: frozenset[str]) -> list[str]:
+def _listed(out: Path, manifest: str, own: Callable[[Path], bool]) -> set[str]:
+    """The entries of ``out`` its writer put there: those its manifest lists, and those
+    ``own`` recognises (an earlier release's, which no manifest lists)."""
+    if not out.is_dir():
+        return set()
+    recorded = read_manifest(out, manifest)
+    listed = set(recorded[FILES_KEY]) if recorded is not None else set()
+    return listed | {entry.name for entry in out.iterdir() if own(entry)}
+
+
+def _not_ours(
+    out: Path, manifest: str, editable: frozenset[str], own: Callable[[Path], bool]
+) -> list[str]:
     """The entries of ``out`` that the writer did not put there, or that were edited since."""
     if not out.is_dir():
         return []
     recorded = read_manifest(out, manifest)
-    listed = set(recorded[FILES_KEY]) if recorded else set()
+    listed = _listed(out, manifest, own)
     hashes = (recorded or {}).get(HASHES_KEY) or {}
     problems = []
     for entry in sorted(out.iterdir(), key=lambda p: p.name):
@@ -134,16 +147,30 @@ def _exchange(a: Path, b: Path) -> bool:
     raise OSError(code, os.strerror(code), str(a))
 
 
-def _clear_leftovers(out: Path) -> None:
-    """Remove what a killed writer left beside ``out`` (held under the lock, so no writer is
-    using them); a folder moved aside but not yet replaced is moved back."""
-    for old in sorted(out.parent.glob(f".{out.name}.old-*")):
+def restore_aside(out: Path) -> None:
+    """Move back a folder that a swap without an atomic exchange moved aside
+    (``.NAME.old-PID``) and then died before it put the new one in its place."""
+    for old in sorted(out.parent.glob(f".{glob.escape(out.name)}.old-*")):
         if not out.exists():
             os.rename(old, out)
         else:
-            shutil.rmtree(old, ignore_errors=True)
-    for staged in out.parent.glob(f".{out.name}.new-*"):
-        shutil.rmtree(staged, ignore_errors=True)
+            remove(old)
+
+
+def remove(path: Path) -> None:
+    """Delete a file, a link or a folder tree, whichever ``path`` is."""
+    if path.is_symlink() or path.is_file():
+        path.unlink(missing_ok=True)
+    else:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+def _clear_leftovers(out: Path) -> None:
+    """Remove what a killed writer left beside ``out`` (held under the lock, so no writer is
+    using them); a folder moved aside but not yet replaced is moved back."""
+    restore_aside(out)
+    for staged in out.parent.glob(f".{glob.escape(out.name)}.new-*"):
+        remove(staged)
 
 
 def swap_in(staging: Path, out: Path) -> Path:
@@ -161,19 +188,32 @@ def swap_in(staging: Path, out: Path) -> Path:
     return staging
 
 
-def carry_over(out: Path, staging: Path, leave: Callable[[str], bool] = lambda name: False) -> None:
-    """Hard-link into ``staging`` every entry of ``out`` it does not replace, and that
-    ``leave`` does not name (a user's files, kept beside the new set)."""
-    for entry in out.iterdir():
-        target = staging / entry.name
-        if target.exists() or target.is_symlink() or leave(entry.name):
-            continue
-        if entry.is_dir() and not entry.is_symlink():
-            shutil.copytree(entry, target, symlinks=True, copy_function=os.link)
-        elif entry.is_symlink():
-            os.symlink(os.readlink(entry), target)
-        else:
-            os.link(entry, target)
+def carry_over(
+    out: Path, staging: Path, leave: Callable[[Path], bool] = lambda relative: False
+) -> None:
+    """Hard-link into ``staging`` every entry of ``out``, folder by folder, that it does not
+    replace and that ``leave`` (given the entry's path within ``out``) does not name: a
+    user's files, kept beside the new set."""
+
+    def carry(folder: Path, relative: Path) -> None:
+        for entry in folder.iterdir():
+            inner = relative / entry.name
+            target = staging / inner
+            if leave(inner) or target.is_symlink():
+                continue
+            if entry.is_dir() and not entry.is_symlink():
+                if target.exists() and not target.is_dir():
+                    continue  # the new set has a file of that name
+                target.mkdir(exist_ok=True)
+                carry(entry, inner)
+            elif target.exists():
+                continue  # replaced by the new set's
+            elif entry.is_symlink():
+                os.symlink(os.readlink(entry), target)
+            else:
+                os.link(entry, target)
+
+    carry(out, Path())
 
 
 def _sync(path: Path) -> None:
@@ -191,6 +231,7 @@ def write_folder(
     force: bool = False,
     editable: frozenset[str] = frozenset(),
     option: str = "--out",
+    own: Callable[[Path], bool] = lambda entry: False,
 ) -> Path:
     """Write an output folder as one unit; return its path.
 
@@ -199,15 +240,20 @@ def write_folder(
     ``manifest``. A folder holding entries the writer did not put there, or
     files edited since (``editable`` ones excepted), is refused unless
     ``force``: then the new files replace those of their names and every other
-    entry is kept.
+    entry is kept. The entries that ``own`` recognises (an earlier release's,
+    written before the manifest) are the writer's too. A folder given as a link
+    is written where the link points.
     """
     out = Path(out).absolute()
+    if out.is_symlink():
+        out = out.resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{option} {out} is a file, not a folder")
     with _parent_lock(out):
         _clear_leftovers(out)
-        problems = _not_ours(out, manifest, editable)
+        problems = _not_ours(out, manifest, editable, own)
+        previous = _listed(out, manifest, own)  # the writer's own: replaced, or gone
         if problems and not force:
             more = f" and {len(problems) - 4} more" if problems[4:] else ""
             shown = ", ".join(problems[:4]) + more
@@ -231,7 +277,7 @@ def write_folder(
             os.chmod(staging, 0o777 & ~current_umask())  # mkdtemp makes it private
             _reached("staged")
             if out.exists():
-                carry_over(out, staging)
+                carry_over(out, staging, leave=lambda relative: str(relative) in previous)
             staging = swap_in(staging, out)
             _reached("swapped")
         finally:

@@ -21,7 +21,7 @@ def test_a_file_names_its_preset_and_flags_come_last(tmp_path):
     config = TrainConfig.resolve(None, path, seed=7, robots=None)
     assert config.preset == "paper" and config.space == "full"
     assert config.seed == 7 and config.sim.move_s == 0.25
-    with pytest.raises(ValueError, match="is a 'paper' configuration, not 'default'"):
+    with pytest.raises(ValueError, match="gives a 'paper' configuration, not 'default'"):
         TrainConfig.resolve("default", path)
 
 

@@ -1,6 +1,5 @@
 import csv
 import dataclasses
-import json
 import os
 import signal
 import subprocess
@@ -243,16 +242,34 @@ def test_a_forced_run_leaves_the_old_one_whole_until_its_first_checkpoint(tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
-def test_a_forced_run_keeps_an_export_whose_calibration_was_edited(tmp_path):
+def test_a_forced_run_keeps_a_users_files_in_figures_and_the_export(tmp_path):
     run = tmp_path / "run"
     Trainer.create(small(), run).run()
-    export = run / "export"
-    export.mkdir()
-    (export / "calibration.toml").write_text("mine")
-    hashes = {"calibration.toml": "0" * 64}  # what the export wrote: another text
-    (export / "export.json").write_text(json.dumps({"files": [], "sha256": hashes}))
+    (run / "figures").mkdir()
+    (run / "figures" / "q_table.png").write_bytes(b"the old run's figure")
+    (run / "figures" / "my_plot.pdf").write_bytes(b"mine")
+    (run / "export").mkdir()
+    (run / "export" / "launch.py").write_text("mine")
     Trainer.create(small(seed=1), run, replace=True).run()
-    assert (export / "calibration.toml").read_text() == "mine"
-    (export / "calibration.toml").unlink()  # an export as it was written is the old run's
-    Trainer.create(small(seed=2), run, replace=True).run()
-    assert not export.exists()
+    assert (run / "figures" / "my_plot.pdf").read_bytes() == b"mine"
+    assert not (run / "figures" / "q_table.png").exists()  # the old run's, replaced
+    assert (run / "export" / "launch.py").read_text() == "mine"  # a robot's files stay
+
+
+def test_a_stop_before_a_forced_runs_first_checkpoint_keeps_the_old_run(tmp_path):
+    run = tmp_path / "run"
+    Trainer.create(small(), run).run()
+    before = (run / "agent.npz").read_bytes()
+    command = [sys.executable, "-m", "hexagait", "train", "--out", str(run), "--force"]
+    command += ["--robots", "8", "--iterations", "1000000", "--seed", "1"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 120
+    while not list(tmp_path.glob(".run.new-*/metrics.csv")) and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # training, before its first checkpoint
+    process.send_signal(signal.SIGINT)
+    output, _ = process.communicate(timeout=120)
+    assert process.returncode == 128 + signal.SIGINT, output
+    assert f"before the new run's first checkpoint: {run} is as it was" in output
+    assert (run / "agent.npz").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]

@@ -106,3 +106,16 @@ def test_home_keyframe_stands_in_the_tripod_state(model):
     key = model.key(names.HOME_KEYFRAME)
     np.testing.assert_allclose(key.ctrl, ik_table()[HOME_STATE])
     assert key.qpos[2] == pytest.approx(G.body_height_m)
+
+
+def test_a_model_folder_an_earlier_release_wrote_is_written_again_but_not_a_users(tmp_path):
+    old, mine = tmp_path / "old", tmp_path / "mine"
+    write_model(old)
+    (old / "model.json").unlink()  # as an earlier release left it: no manifest
+    write_model(old)
+    assert mujoco.MjModel.from_xml_path(str(old / "scene.xml")).nu == 18
+    mine.mkdir()
+    (mine / "scene.xml").write_text("<mujoco/>")  # a user's own scene of that name
+    with pytest.raises(ValueError, match=r"did not write there \(scene\.xml\)"):
+        write_model(mine)
+    assert (mine / "scene.xml").read_text() == "<mujoco/>"

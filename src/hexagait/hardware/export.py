@@ -177,6 +177,12 @@ def export_calibration(out_dir: Path, path: str | Path | None) -> Calibration:
     return given
 
 
+def _own(entry: Path) -> bool:
+    """The staging folder an earlier release's export left inside the folder when it was
+    killed (its files are listed by the ``export.json`` it wrote, without their sha256)."""
+    return entry.name.startswith(".export-") and entry.is_dir()
+
+
 def _within_limits(
     trajectories: dict[float, ServoTrajectory], calibration: Calibration, allow_clip: bool
 ) -> tuple[dict[float, ServoTrajectory], dict[float, list[int]]]:
@@ -299,7 +305,7 @@ def export_run(
 
     inside = out.absolute().is_relative_to(run.path.absolute())
     with run.lock() if inside else contextlib.nullcontext():  # no trainer writes it meanwhile
-        write_folder(out, stage, SUMMARY_FILE, force, frozenset({CALIBRATION_FILE}))
+        write_folder(out, stage, SUMMARY_FILE, force, frozenset({CALIBRATION_FILE}), own=_own)
     return summary | {"out": str(out)}
 
 
@@ -397,7 +403,8 @@ def replay_file(
     beside = path.parent / CALIBRATION_FILE
     if calibration_path is None and beside.is_file():
         calibration_path = beside
-    for read in (path, calibration_path):
+    ticks = path.suffix.lower() == ".csv" and not from_angles  # read through the calibration
+    for read in (path, calibration_path if ticks else None):
         if read is not None and Path(read).parent == path.parent and Path(read).is_file():
             check_belongs(Path(read), SUMMARY_FILE)
     calibration = Calibration.load(calibration_path)

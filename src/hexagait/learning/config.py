@@ -261,14 +261,14 @@ class TrainConfig:
         given: dict[str, object] = {}
         sim: dict[str, object] = {}
         data = merged(_read_toml(file) if file is not None else {}, settings_from_sets(sets))
+        source = " and ".join(
+            [*([str(file)] if file is not None else []), *(["--set"] * bool(sets))]
+        )
         if data:
-            source = " and ".join(
-                [*([str(file)] if file is not None else []), *(["--set"] if sets else [])]
-            )
             given, sim = settings_from_dict(data, source)
         named = given.pop("preset", None)
         if preset is not None and named is not None and named != preset:
-            raise ValueError(f"{file} is a {named!r} configuration, not {preset!r}")
+            raise ValueError(f"{source} gives a {named!r} configuration, not {preset!r}")
         base = preset_config(str(preset or named or "default"), **given)
         chosen = {k: v for k, v in overrides.items() if v is not None}
         epsilon = chosen.pop("epsilon", None)
@@ -355,6 +355,9 @@ def settings_from_dict(
     unknown_tables = set(data) - {"train", "sim", "scenario", VERSIONS_TABLE}
     if unknown_tables:
         raise ValueError(f"{source}: unknown table {', '.join(sorted(unknown_tables))}")
+    for name in ("train", "sim", "scenario"):
+        if not isinstance(data.get(name, {}), dict):
+            raise ValueError(f"{source}: {name} is a table of settings, got {data[name]!r}")
     train = dict(data.get("train", {}))  # type: ignore[call-overload]
     sim = dict(data.get("sim", {}))  # type: ignore[call-overload]
     scenario = dict(data.get("scenario", {}))  # type: ignore[call-overload]

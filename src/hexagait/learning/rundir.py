@@ -24,11 +24,11 @@ import contextlib
 import csv
 import dataclasses
 import fcntl
+import glob
 import hashlib
 import io
 import json
 import os
-import shutil
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -42,7 +42,7 @@ from hexagait.atomic import atomic_write, atomic_write_text
 from hexagait.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.agent import QAgent, make_agent
 from hexagait.learning.config import VERSIONS_TABLE, TrainConfig
-from hexagait.outputs import edited_files
+from hexagait.outputs import remove, restore_aside
 from hexagait.provenance import software_versions, version_differences
 from hexagait.tomlfile import read_toml_file
 
@@ -242,21 +242,31 @@ class RunDir:
         csv.writer(header).writerow(metrics_fields)
         atomic_write_text(self.metrics_path, header.getvalue())
 
-    def wrote(self, name: str) -> bool:
-        """Whether an entry of this folder named ``name`` is one that a run writes (an export
-        that holds a file edited since, a calibration say, counts as the user's)."""
-        if name == EXPORT_DIR:
-            return not edited_files(self.export_dir, EXPORT_MANIFEST)
-        rules = name.startswith(RULES_PREFIX) and name.endswith(".toml")
-        return rules or name in _RUN_ENTRIES
+    def wrote(self, relative: Path) -> bool:
+        """Whether an entry of this folder (its path within it) is one that a run writes and
+        a new run replaces: its own files, and the figures in ``figures/``. A user's files
+        anywhere, and the export (a robot's files, which a user may have edited), are not."""
+        top = relative.parts[0]
+        if top == FIGURES_DIR:  # the folder is looked into: a user's files in it stay
+            inside = len(relative.parts) > 1
+            return inside and (
+                relative.suffix in _FIGURE_SUFFIXES or relative.name == FIGURES_MANIFEST
+            )
+        if top == EXPORT_DIR:
+            return False
+        rules = len(relative.parts) == 1 and top.startswith(RULES_PREFIX) and top.endswith(".toml")
+        return rules or (len(relative.parts) == 1 and top in _RUN_ENTRIES)
 
     def replacement(self) -> RunDir:
         """A hidden sibling in which a run that replaces this one starts (``--force``): this
         run stays whole until the new one's first checkpoint swaps the two
-        (``hexagait.outputs.swap_in``). What an earlier replacement killed left is cleared."""
-        for leftover in self.path.parent.glob(f".{self.path.name}.new-*"):
-            shutil.rmtree(leftover, ignore_errors=True)
-        return RunDir(self.path.parent / f".{self.path.name}.new-{os.getpid()}")
+        (``hexagait.outputs.swap_in``). What an earlier replacement left is cleared, and a
+        run it had moved aside is moved back."""
+        path = self.path.resolve()  # a run given as a link, or as ".", swaps where it is
+        restore_aside(path)
+        for leftover in path.parent.glob(f".{glob.escape(path.name)}.new-*"):
+            remove(leftover)
+        return RunDir(path.parent / f".{path.name}.new-{os.getpid()}")
 
     def clear(self) -> None:
         """Delete the files a run wrote here (for ``--force``); other files stay."""

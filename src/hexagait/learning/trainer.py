@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import shutil
 import signal
 import threading
@@ -33,9 +34,9 @@ from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
-from hexagait.learning.rundir import PLAN_KEY, RunDir, RunLock
+from hexagait.learning.rundir import LOCK_FILE, PLAN_KEY, RunDir, RunLock
 from hexagait.memory import fix_mmap_threshold
-from hexagait.outputs import carry_over, swap_in
+from hexagait.outputs import carry_over, remove, swap_in
 from hexagait.states import state_string
 from hexagait.walk import gait_cycle, walk_policy
 
@@ -88,19 +89,20 @@ class TrainResult:
 
 
 class TrainingStoppedError(BaseException):
-    """SIGINT or SIGTERM stopped the run; a checkpoint was written first.
+    """SIGINT or SIGTERM stopped the run; a checkpoint was written first, or (``kept``)
+    the run it was replacing was kept as it was, since the new one had none yet.
 
     A BaseException, as KeyboardInterrupt is: a request to stop, which code
     that retries failures (``except Exception``, sweeps) must not swallow.
     """
 
-    def __init__(self, signum: int, iteration: int) -> None:
+    def __init__(self, signum: int, iteration: int, kept: Path | None = None) -> None:
         super().__init__(f"stopped by {signal.Signals(signum).name} at iteration {iteration:,}")
-        self.signum, self.iteration = signum, iteration
+        self.signum, self.iteration, self.kept = signum, iteration, kept
 
-    def __reduce__(self) -> tuple[type, tuple[int, int]]:
+    def __reduce__(self) -> tuple[type, tuple[int, int, Path | None]]:
         """Pickled with its own arguments, so a sweep's worker can send it back."""
-        return type(self), (self.signum, self.iteration)
+        return type(self), (self.signum, self.iteration, self.kept)
 
 
 class NotFiniteError(ValueError):
@@ -210,6 +212,7 @@ class Trainer:
         trainer = cls(config, run_dir)
         target = trainer.run_dir
         if replace and target.holds_run():  # kept whole until the new run's first checkpoint
+            target = RunDir(target.path.resolve())  # a link, or ".": swapped where it is
             trainer._replacing = (target, target.lock())
             trainer.run_dir = target.replacement()
         trainer.lock = trainer.run_dir.lock()
@@ -290,13 +293,30 @@ class Trainer:
         """Write ``agent.npz`` atomically (the first of a run replacing another swaps it in)."""
         path = self.run_dir.save_checkpoint(self.state_arrays())
         if self._replacing is not None:
-            old, lock = self._replacing
-            carry_over(old.path, self.run_dir.path, leave=old.wrote)
-            shutil.rmtree(swap_in(self.run_dir.path, old.path), ignore_errors=True)
-            lock.release()  # its lock file went with the old folder; this run's came in
-            self.run_dir, self._replacing = old, None
-            path = old.agent_path
+            self._swap_in()
+            path = self.run_dir.agent_path
         return path
+
+    def _swap_in(self) -> None:
+        """Put the new run in the old one's place (its first checkpoint is written), keeping
+        the old folder's entries no run writes. A folder that cannot be swapped (a mount
+        point) has its run's files replaced in place instead."""
+        assert self._replacing is not None and self.lock is not None
+        old, old_lock = self._replacing
+        staging = self.run_dir.path
+        try:
+            carry_over(old.path, staging, leave=old.wrote)
+            remove(swap_in(staging, old.path))
+            old_lock.release()  # its lock file went with the old folder; this run's came in
+        except OSError:
+            old.clear()
+            for entry in staging.iterdir():
+                if entry.name != LOCK_FILE and old.wrote(Path(entry.name)):
+                    os.replace(entry, old.path / entry.name)
+            self.lock.release()
+            self.lock = old_lock  # the old folder's lock, held all along
+            remove(staging)
+        self.run_dir, self._replacing = old, None
 
     # Learning -----------------------------------------------------------------
 
@@ -349,6 +369,8 @@ class Trainer:
         started = time.perf_counter() - self.wall_s
         while not self.finished():
             if stop:
+                if self._replacing is not None:  # a stop before the new run's first checkpoint
+                    raise TrainingStoppedError(stop[0], agent.iteration, self._replacing[0].path)
                 self.wall_s = time.perf_counter() - started
                 self.checkpoint()
                 raise TrainingStoppedError(stop[0], agent.iteration)

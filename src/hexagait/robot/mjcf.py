@@ -341,7 +341,14 @@ def write_model(
             (folder / name).write_text(text, encoding="utf-8")
         return {"written_by": "hexagait model", "files": [*texts, MODEL_MANIFEST]}
 
-    return write_folder(out_dir, stage, MODEL_MANIFEST, force) / SCENE_FILE
+    return write_folder(out_dir, stage, MODEL_MANIFEST, force, own=_earlier_model) / SCENE_FILE
+
+
+def _earlier_model(entry: Path) -> bool:
+    """A model file an earlier release wrote (before ``model.json``): hexagait names its
+    models, and a user's file of the same name is not one of them."""
+    names = (ROBOT_FILE, SCENE_FILE, "hexapod.urdf")
+    return entry.name in names and entry.is_file() and b'"hexagait_' in entry.read_bytes()[:400]
 
 
 def body_inertial(model: mujoco.MjModel, body: str) -> tuple[float, np.ndarray, np.ndarray]:

@@ -88,8 +88,13 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
             plot_foot_slip(evaluation, out / f"foot_slip.{suffix}")
         return {"written_by": "hexagait report", "run": str(run.path)}
 
-    out = write_folder(run.figures_dir, stage, FIGURES_MANIFEST, force=True)
+    out = write_folder(run.figures_dir, stage, FIGURES_MANIFEST, force=True, own=_is_figure)
     return {name: out / f"{name}.png" for name, _ in FIGURES if (out / f"{name}.png").is_file()}
+
+
+def _is_figure(entry: Path) -> bool:
+    """A file an earlier release's report drew into ``figures/`` (before its manifest)."""
+    return entry.suffix in (".png", ".svg")
 
 
 def _fault_sentence(faults: list[str]) -> str:
