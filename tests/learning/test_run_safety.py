@@ -69,7 +69,7 @@ def test_two_trainings_into_one_folder_one_refuses_and_the_other_is_intact(tmp_p
 
 def test_a_run_killed_before_its_first_checkpoint_starts_over_on_resume(tmp_path):
     run = tmp_path / "run"
-    process = start_training(run, "--iterations", "1024")
+    process = start_training(run, "--iterations", "4096")  # its only checkpoint at the end
     process.kill()
     process.wait()
     assert not (run / "agent.npz").exists()
@@ -77,8 +77,8 @@ def test_a_run_killed_before_its_first_checkpoint_starts_over_on_resume(tmp_path
     trainer = Trainer.resume(run)
     assert trainer.lock.stale_pid == process.pid  # the killed writer, reported as such
     assert not list(run.glob(".*.tmp"))
-    assert trainer.run().iterations == 1024
-    assert RunDir(run).load_config().iterations == 1024
+    assert trainer.run().iterations == 4096
+    assert RunDir(run).load_config().iterations == 4096
 
 
 def test_the_lock_is_released_when_a_run_ends(tmp_path):
