@@ -62,16 +62,6 @@ def read_manifest(folder: Path, manifest: str) -> dict[str, Any] | None:
     return data if isinstance(data, dict) and isinstance(data.get(FILES_KEY), list) else None
 
 
-def edited_files(folder: Path, manifest: str) -> list[str]:
-    """The files of ``folder`` whose sha256 differs from the one its manifest records."""
-    hashes = (read_manifest(folder, manifest) or {}).get(HASHES_KEY) or {}
-    return [
-        name
-        for name, expected in sorted(hashes.items())
-        if (folder / name).is_file() and sha256_file(folder / name) != expected
-    ]
-
-
 def check_belongs(path: Path, manifest: str) -> None:
     """Raise a ValueError where the manifest beside ``path`` records another sha256 for it:
     the file was edited, or comes from another write than the files beside it."""
@@ -96,15 +86,12 @@ def _listed(out: Path, manifest: str, own: Callable[[Path], bool]) -> set[str]:
     return listed | {entry.name for entry in out.iterdir() if own(entry)}
 
 
-def _not_ours(
-    out: Path, manifest: str, editable: frozenset[str], own: Callable[[Path], bool]
-) -> list[str]:
-    """The entries of ``out`` that the writer did not put there, or that were edited since."""
+def _not_ours(out: Path, manifest: str, editable: frozenset[str], listed: set[str]) -> list[str]:
+    """The entries of ``out`` that the writer did not put there (not among ``listed``), or
+    that were edited since."""
     if not out.is_dir():
         return []
-    recorded = read_manifest(out, manifest)
-    listed = _listed(out, manifest, own)
-    hashes = (recorded or {}).get(HASHES_KEY) or {}
+    hashes = (read_manifest(out, manifest) or {}).get(HASHES_KEY) or {}
     problems = []
     for entry in sorted(out.iterdir(), key=lambda p: p.name):
         if entry.name not in listed:
@@ -252,8 +239,8 @@ def write_folder(
         raise ValueError(f"{option} {out} is a file, not a folder")
     with _parent_lock(out):
         _clear_leftovers(out)
-        problems = _not_ours(out, manifest, editable, own)
         previous = _listed(out, manifest, own)  # the writer's own: replaced, or gone
+        problems = _not_ours(out, manifest, editable, previous)
         if problems and not force:
             more = f" and {len(problems) - 4} more" if problems[4:] else ""
             shown = ", ".join(problems[:4]) + more

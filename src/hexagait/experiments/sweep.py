@@ -260,13 +260,13 @@ def run_sweep(
     """
     if backend not in ("local", "ray"):
         raise ValueError(f"unknown backend {backend!r}; local or ray")
-    spec.tasks()  # a bad grid is refused before the folder is made
+    tasks = spec.tasks()  # a bad grid is refused before the folder is made
     with RunDir(out_dir).lock():  # a second sweep into the folder is refused, not run beside
-        return _run_sweep(spec, Path(out_dir), backend, workers, address, task, on_finished)
+        return _run_sweep(tasks, Path(out_dir), backend, workers, address, task, on_finished)
 
 
 def _run_sweep(
-    spec: SweepSpec,
+    tasks: list[tuple[str, TrainConfig]],
     out: Path,
     backend: str,
     workers: int | None,
@@ -274,7 +274,6 @@ def _run_sweep(
     task: Callable[..., dict],
     on_finished: Callable[[dict[str, object], int, int], None] | None,
 ) -> tuple[list[dict[str, object]], int]:
-    tasks = spec.tasks()
     rows: dict[str, dict[str, object]] = {}
     pending = []
     for name, config in tasks:

@@ -29,7 +29,7 @@ from hexagait.hardware.replay import Replay, replay
 from hexagait.hardware.trajectory import ServoTrajectory, gait_trajectory
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
-from hexagait.learning.rundir import EXPORT_MANIFEST, RunDir
+from hexagait.learning.rundir import RunDir
 from hexagait.outputs import check_belongs, write_folder
 from hexagait.robot import names
 from hexagait.scenario import Scenario
@@ -42,7 +42,7 @@ CSV_FILE = "gait.csv"
 YAML_FILE = "gait.yaml"
 HEADER_FILE = "gait_poses.h"
 CALIBRATION_FILE = "calibration.toml"
-SUMMARY_FILE = EXPORT_MANIFEST
+SUMMARY_FILE = "export.json"
 POSE_ENGINE_RATE_HZ = 30.0
 """The Bioloid pose engine's interpolation rate: the header's poses are no denser."""
 MAX_EXPORT_CYCLES = 1_000
