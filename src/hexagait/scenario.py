@@ -150,6 +150,19 @@ PHYSICS_RANGES: dict[str, PhysicsRange] = {
 }
 """Each physics factor's documented range (drawn by domain randomisation) and hard bounds."""
 
+SENSING_RANGES: dict[str, PhysicsRange] = {
+    "height_noise_m": PhysicsRange(
+        0.0,
+        0.005,
+        (0.0, 0.05),
+        "standard deviation of a ground height measured at a foothold (a depth camera's "
+        "at under a metre); set per scenario, not drawn by domain randomisation",
+    ),
+}
+"""Noise of the ground map a robot senses its footholds on: a factor of the world, like
+the physics, but not drawn, so that domain randomisation draws what it drew before."""
+_FACTORS = PHYSICS_RANGES | SENSING_RANGES
+
 
 @dataclass(frozen=True)
 class Physics:
@@ -168,6 +181,9 @@ class Physics:
     sensor_noise_n:
         Standard deviation of the noise on each foot's touch reading when the
         state is sensed.
+    height_noise_m:
+        Standard deviation of the noise on each ground height the robot senses
+        at its candidate footholds (``hexagait.sim.ground``).
     """
 
     friction: float = 1.0
@@ -175,9 +191,10 @@ class Physics:
     strength: float = 1.0
     latency_s: float = 0.0
     sensor_noise_n: float = 0.0
+    height_noise_m: float = 0.0
 
     def __post_init__(self) -> None:
-        for name, span in PHYSICS_RANGES.items():
+        for name, span in _FACTORS.items():
             value = getattr(self, name)
             low, high = span.bounds
             if not (isinstance(value, int | float) and low <= value <= high):
@@ -190,9 +207,9 @@ class Physics:
         for item in (part.strip() for part in text.split(",") if part.strip()):
             name, sep, value = item.partition("=")
             name = name.strip()
-            if not sep or name not in PHYSICS_RANGES:
+            if not sep or name not in _FACTORS:
                 raise ValueError(
-                    f"physics is NAME=VALUE[,NAME=VALUE] with names {', '.join(PHYSICS_RANGES)}; "
+                    f"physics is NAME=VALUE[,NAME=VALUE] with names {', '.join(_FACTORS)}; "
                     f"got {item!r}"
                 )
             if name in values:
@@ -218,9 +235,7 @@ class Physics:
     def __str__(self) -> str:
         nominal = Physics()
         changed = [
-            f"{n}={getattr(self, n):g}"
-            for n in PHYSICS_RANGES
-            if getattr(self, n) != getattr(nominal, n)
+            f"{n}={getattr(self, n):g}" for n in _FACTORS if getattr(self, n) != getattr(nominal, n)
         ]
         return ",".join(changed) or "nominal"
 
@@ -398,7 +413,12 @@ class Scenario:
         tables: dict[str, object] = {
             "faults": list(self.fault_strings),
             "geometry": dataclasses.asdict(self.geometry),
-            "physics": dataclasses.asdict(self.physics),
+            # Noiseless ground sensing (every run before it) says nothing.
+            "physics": {
+                k: v
+                for k, v in dataclasses.asdict(self.physics).items()
+                if k in PHYSICS_RANGES or v
+            },
             # An untrimmed command's table is as before trims.
             "command": {k: v for k, v in dataclasses.asdict(self.command).items() if k != "trim"}
             | ({"trim": self.command.trim} if self.command.trim else {}),
@@ -418,10 +438,8 @@ class Scenario:
             raise ValueError(f"{source}: scenario.faults must be a list of LEG:KIND strings")
         geometry = _geometry_from_dict(data.get("geometry", {}), source)
         physics = data.get("physics", {})
-        if not isinstance(physics, Mapping) or set(physics) - set(PHYSICS_RANGES):
-            raise ValueError(
-                f"{source}: scenario.physics is a table of {', '.join(PHYSICS_RANGES)}"
-            )
+        if not isinstance(physics, Mapping) or set(physics) - set(_FACTORS):
+            raise ValueError(f"{source}: scenario.physics is a table of {', '.join(_FACTORS)}")
         command = data.get("command", {})  # absent in runs made before commands
         if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw", "trim"}:
             raise ValueError(f"{source}: scenario.command is a table of vx, vy, yaw and trim")

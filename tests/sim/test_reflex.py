@@ -3,10 +3,8 @@ import itertools
 import numpy as np
 import pytest
 
-import hexagait.terrain as terrain_module
 from hexagait import states as st
 from hexagait.gaits import GAITS, cycle_states
-from hexagait.robot import mjcf
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.legs import LegState
@@ -17,22 +15,6 @@ from hexagait.sim.simulator import TransitionSimulator
 
 L1_LIFTED, STAND = st.parse_state("LBFBFB"), st.parse_state("FBFBFB")
 L1_FRONT = foot_targets_m(G)[0, LegState.FRONT]  # where L1 lands, from the origin
-
-
-def crafted_ground(monkeypatch, *blocks):
-    """A scenario whose heightfield is flat but for ``(x0, x1, y0, y1, z)`` blocks."""
-
-    def heights(terrain, body_height_m):
-        x, y = terrain_module.cell_centres_m()
-        xx, yy = np.meshgrid(x, y)
-        z = np.zeros_like(xx)
-        for x0, x1, y0, y1, height in blocks:
-            z[(xx >= x0) & (xx <= x1) & (yy >= y0) & (yy <= y1)] = height
-        return z
-
-    monkeypatch.setattr(terrain_module, "_heights", heights)
-    monkeypatch.setattr(mjcf, "PLATFORM_HALF_M", 0.01)  # the feet stand on the crafted field
-    return Scenario.build(terrain="rough:0.5")  # any kind but flat: the heights are crafted
 
 
 def around_l1_front(z):
@@ -52,8 +34,8 @@ def depth_below_ground_m(sim, leg=0):
     return ground_z - sim.reflex.feet_m[0, leg, 2]
 
 
-def test_a_foot_over_a_hollow_lowers_until_it_touches(monkeypatch):
-    scenario = crafted_ground(monkeypatch, around_l1_front(-0.03))
+def test_a_foot_over_a_hollow_lowers_until_it_touches(crafted_ground):
+    scenario = crafted_ground(around_l1_front(-0.03))
     sim, m = land_l1(scenario, "on")
     assert st.state_string(m.sensed_state[0])[0] == "F"  # L1 found the hollow's floor
     assert depth_below_ground_m(sim) == pytest.approx(0.03, abs=0.005)
@@ -61,8 +43,8 @@ def test_a_foot_over_a_hollow_lowers_until_it_touches(monkeypatch):
     assert st.state_string(without.sensed_state[0])[0] == "L"  # in the air over it
 
 
-def test_a_foot_over_a_bump_stops_on_it_instead_of_driving_into_it(monkeypatch):
-    scenario = crafted_ground(monkeypatch, around_l1_front(0.02))
+def test_a_foot_over_a_bump_stops_on_it_instead_of_driving_into_it(crafted_ground):
+    scenario = crafted_ground(around_l1_front(0.02))
     sim, m = land_l1(scenario, "on")
     assert st.state_string(m.sensed_state[0]) == "FBFBFB"
     assert depth_below_ground_m(sim) == pytest.approx(-0.02, abs=0.006)
@@ -82,7 +64,7 @@ def test_on_flat_ground_the_reflex_changes_little_and_off_changes_nothing():
     assert runs["on"] == pytest.approx(runs["off"], rel=0.05)
 
 
-def test_the_touch_window_reads_feet_only_where_they_find_the_floor(monkeypatch):
+def test_the_touch_window_reads_feet_only_where_they_find_the_floor(crafted_ground):
     tripod = cycle_states(GAITS["tripod"])
 
     def walk(reflex, window_s, scenario=None):
@@ -94,7 +76,7 @@ def test_the_touch_window_reads_feet_only_where_they_find_the_floor(monkeypatch)
     for plain, windowed in zip(walk("auto", 0.0), walk("auto", 0.05), strict=True):
         np.testing.assert_array_equal(plain.foot_force_n, windowed.foot_force_n)
     # With it, a foot's force is the largest reading of the window's steps.
-    scenario = crafted_ground(monkeypatch, around_l1_front(-0.03))
+    scenario = crafted_ground(around_l1_front(-0.03))
     sim = TransitionSimulator(1, SimConfig(reflex="on"), scenario)
     sim.reset(np.array([0]), np.array([L1_LIFTED]))
     m = sim.step(np.array([STAND]))

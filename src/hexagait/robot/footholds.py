@@ -18,6 +18,13 @@ from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
 
 _SCALE_STEPS = 40  # bisection steps of the stroke's workspace scale
 
+FOOTHOLD_SHARES = (0.0, 0.25, -0.25, 0.45, -0.45)
+"""Where a landing foot may be placed, as shares of the stroke along it from its state's
+foothold, in order of preference: the paper's (0), then nearer to it first, farther ahead
+before behind. Within the reach of every leg of the default robot (about +-0.58 of its
+stroke); kept under half a stroke so that a foot placed nearer stays on its side of the
+neutral point and is sensed in the state it was commanded to."""
+
 
 def _targets(geometry: HexapodGeometry, strokes_m: np.ndarray) -> np.ndarray:
     neutral = geometry.neutral_feet_m()
@@ -70,6 +77,22 @@ def foot_targets_m(geometry: HexapodGeometry, command: WalkCommand = FORWARD) ->
     """
     vectors = stroke_vectors(geometry, command)
     return _targets(geometry, stroke_scale(geometry, command) * geometry.stroke_m * vectors)
+
+
+@functools.cache
+def candidate_footholds_m(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> np.ndarray:
+    """Every foothold a leg may land on in each leg state, body frame, read-only, shape
+    (6, 3, K, 3): ``[leg, leg_state, choice, xyz]``, the choices of
+    :data:`FOOTHOLD_SHARES` along the leg's stroke (BACK to FRONT); a LIFTED leg's
+    choices are all its lifted point."""
+    targets = foot_targets_m(geometry, command)
+    stroke = targets[:, LegState.FRONT] - targets[:, LegState.BACK]  # (6, 3), z is 0
+    shares = np.array(FOOTHOLD_SHARES)
+    candidates = np.repeat(targets[:, :, None, :], len(shares), axis=2)
+    for state in (LegState.FRONT, LegState.BACK):
+        candidates[:, state] += shares[None, :, None] * stroke[:, None, :]
+    candidates.setflags(write=False)
+    return candidates
 
 
 @functools.cache

@@ -19,6 +19,9 @@ _INTEGRATORS = {
 }
 REFLEXES = ("auto", "on", "off")
 """When feet find the floor (``hexagait.sim.reflex``): auto, on ground other than flat."""
+FOOTHOLDS = ("fixed", "chosen", "masked")
+"""Where a landing foot goes: the paper's foothold; one chosen off sensed holes; and, masked,
+nowhere where none is (the leg is held lifted)."""
 MAX_TIME_S = 10.0
 """The longest phase of a transition, in simulated seconds (one transition's trajectory is
 held in memory at the physics rate: a billion seconds would take 1.5 TiB)."""
@@ -69,6 +72,17 @@ class SimConfig:
         feet swing on arcs, and each leg's move is timed so that its largest
         joint keeps one speed all the way. False: the paper's straight foot
         paths, the waypoints evenly in time.
+    reflex:
+        When landing feet find the floor (``hexagait.sim.reflex``): ``auto``
+        (on ground other than flat), ``on`` or ``off``.
+    footholds:
+        ``fixed``: a landing foot goes to its state's foothold (the paper's).
+        ``chosen``: it goes to the first of its candidate footholds along the
+        stroke (``robot.footholds.FOOTHOLD_SHARES``) that it senses as support
+        (``hexagait.sim.ground``), the paper's where none is. ``masked``: as
+        chosen, but a leg with no foothold sensed as support is not landed at
+        all; it is held lifted, as SafeSteps masks an infeasible foothold. Both
+        need the reflex, which they turn on.
     """
 
     move_s: Annotated[float, Field(gt=0.0, le=MAX_TIME_S)] = 0.3
@@ -86,6 +100,7 @@ class SimConfig:
     threads: Annotated[int, Field(ge=1, le=1024)] | None = None
     playback: bool = False
     reflex: str = "auto"
+    footholds: str = "fixed"
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -97,6 +112,12 @@ class SimConfig:
             raise ValueError(f"unknown cone {self.cone!r}; one of {sorted(_CONES)}")
         if self.reflex not in REFLEXES:
             raise ValueError(f"unknown reflex {self.reflex!r}; one of {', '.join(REFLEXES)}")
+        if self.footholds not in FOOTHOLDS:
+            raise ValueError(f"unknown footholds {self.footholds!r}; one of {', '.join(FOOTHOLDS)}")
+        if self.footholds != "fixed" and self.reflex == "off":
+            raise ValueError(
+                f"footholds = {self.footholds!r} needs the landing reflex; set reflex on or auto"
+            )
 
     @property
     def move_substeps(self) -> int:
@@ -124,7 +145,10 @@ class SimConfig:
         return self.substeps_per_transition * self.timestep_s
 
     def reflex_on(self, flat_ground: bool) -> bool:
-        """Whether landing feet find the floor, on flat ground or not."""
+        """Whether landing feet find the floor, on flat ground or not (always where
+        footholds are chosen: the reflex places the feet)."""
+        if self.reflex == "auto" and self.footholds != "fixed":
+            return True
         return self.reflex == "on" or (self.reflex == "auto" and not flat_ground)
 
     def thread_count(self, robots: int) -> int:

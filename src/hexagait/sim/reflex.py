@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexagait.robot.command import WalkCommand
-from hexagait.robot.footholds import foot_targets_m
+from hexagait.robot.footholds import candidate_footholds_m, foot_targets_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
@@ -154,22 +154,29 @@ class FootReflex:
         """Feet commanded to the ground that touched it at the end of the last transition."""
         self.in_contact = np.zeros((n_robots, N_LEGS), dtype=bool)
         """Feet commanded to the ground that touched it at all then."""
+        self.foothold = np.zeros((n_robots, N_LEGS), dtype=np.int8)
+        """Which of its candidate footholds (``robot.footholds.FOOTHOLD_SHARES``) each foot
+        on the ground landed on: it keeps that shift along its stroke until it lifts."""
 
     # Checkpoints ---------------------------------------------------------------
 
     def state_arrays(self) -> dict[str, np.ndarray]:
-        """The commanded feet and their support, for a checkpoint."""
+        """The commanded feet, their support and footholds, for a checkpoint."""
         return {
             "reflex_feet_m": self.feet_m,
             "reflex_support": self.support,
             "reflex_in_contact": self.in_contact,
+            "reflex_foothold": self.foothold,
         }
 
     def load_state(self, arrays: dict[str, np.ndarray]) -> None:
-        """Take what :meth:`state_arrays` saved (checked by the simulator)."""
+        """Take what :meth:`state_arrays` saved (checked by the simulator); a checkpoint
+        from before foothold choice stands on the paper's footholds."""
         self.feet_m = arrays["reflex_feet_m"].copy()
         self.support = arrays["reflex_support"].copy()
         self.in_contact = arrays["reflex_in_contact"].copy()
+        saved = arrays.get("reflex_foothold")
+        self.foothold = np.zeros_like(self.foothold) if saved is None else saved.copy()
 
     def reset(self, robots: np.ndarray, legs: np.ndarray, commands: list[WalkCommand]) -> None:
         """Feet of ``robots`` at their leg states' footholds (``legs``: (M, 6))."""
@@ -179,22 +186,33 @@ class FootReflex:
             ]
         self.support[robots] = legs != LegState.LIFTED
         self.in_contact[robots] = legs != LegState.LIFTED
+        self.foothold[robots] = 0
 
     # One transition --------------------------------------------------------------
 
     def _aims(
-        self, src: np.ndarray, dst: np.ndarray, commands: list[WalkCommand]
+        self,
+        src: np.ndarray,
+        dst: np.ndarray,
+        commands: list[WalkCommand],
+        footholds: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Where each foot aims (N, 6, 3); the nominal ground's height (N, 1) and the
         reachable depths below it (N, 2), for each robot's command.
 
         A leg staying on the ground keeps the height it found, less the ground's
         plane under the supporting feet (:func:`ground_plane`); a landing leg
-        aims at the nominal ground; any other at its state's pose.
+        aims at the nominal ground; any other at its state's pose. Each on the
+        foothold of ``footholds`` (N, 6).
         """
-        targets = np.stack([foot_targets_m(self.geometry, c) for c in commands])  # (N, 6, 3, 3)
         n = len(dst)
-        aim = targets[np.arange(n)[:, None], np.arange(N_LEGS)[None, :], dst].copy()
+        rows, legs = np.arange(n)[:, None], np.arange(N_LEGS)[None, :]
+        targets = np.stack([foot_targets_m(self.geometry, c) for c in commands])  # (N, 6, 3, 3)
+        if footholds.any():
+            candidates = np.stack([candidate_footholds_m(self.geometry, c) for c in commands])
+            aim = candidates[rows, legs, dst, footholds].copy()
+        else:  # the paper's footholds
+            aim = targets[rows, legs, dst].copy()
         ground_z = targets[:, :1, LegState.FRONT, 2]  # every foothold of a command is level
         depths = np.array([depth_range_m(self.geometry, c) for c in commands])
         depth = ground_z - self.feet_m[:, :, 2]  # below the nominal ground: positive
@@ -236,8 +254,11 @@ class FootReflex:
         touch: np.ndarray,
         foot_position: np.ndarray,
         support_threshold_n: float,
+        footholds: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Carry out one transition of every robot, leg states ``src`` -> ``dst`` (N, 6).
+        """Carry out one transition of every robot, leg states ``src`` -> ``dst`` (N, 6),
+        each landing foot on its chosen foothold (``footholds`` (N, 6), indices into
+        ``robot.footholds.FOOTHOLD_SHARES``; the paper's where not given).
 
         ``run(controls, substeps, revised)`` rolls the robots on through
         ``substeps`` of the ``controls`` (N, K, 18) as the servos carry them out
@@ -247,7 +268,11 @@ class FootReflex:
         feet. Returns the whole transition's trajectories and
         sensor data.
         """
-        aim, ground_z, depths = self._aims(src, dst, commands)
+        placed = (src == LegState.LIFTED) & (dst != LegState.LIFTED)
+        if footholds is not None:  # a landing foot takes its new one; a standing foot keeps its
+            self.foothold = np.where(placed, footholds, self.foothold).astype(np.int8)
+        self.foothold[dst == LegState.LIFTED] = 0
+        aim, ground_z, depths = self._aims(src, dst, commands, self.foothold)
         # A leg told to stay down where it is, but touching nothing, lowers to find the floor.
         holding = (src == dst) & (dst != LegState.LIFTED) & ~self.in_contact
         landing = ((src == LegState.LIFTED) & (dst != LegState.LIFTED)) | holding

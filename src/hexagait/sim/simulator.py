@@ -23,14 +23,16 @@ from mujoco import rollout
 from hexagait.checkpoint import check_arrays
 from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.command import WalkCommand
+from hexagait.robot.footholds import FOOTHOLD_SHARES, candidate_footholds_m, foot_targets_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.kinematics import leg_fk
-from hexagait.robot.legs import N_LEGS
+from hexagait.robot.legs import N_LEGS, LegState
 from hexagait.robot.mjcf import HOME_STATE, load_model
 from hexagait.robot.tables import ARC_WAYPOINTS, ik_table, transition_table
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.faults import apply_faults, stuck_columns
+from hexagait.sim.ground import choose_footholds, held_off_holes, sense_ground, stance_plane
 from hexagait.sim.reflex import Chunking, FootReflex
 from hexagait.sim.sensing import (
     Measurements,
@@ -137,6 +139,7 @@ class TransitionSimulator:
         """The terrain of each robot's own model (physics of its own), or None: shared."""
         self._latency = np.full(n_robots, latency_steps(scenario.physics, config.timestep_s))
         self._noise_n = np.full(n_robots, scenario.physics.sensor_noise_n)
+        self._height_noise_m = np.full(n_robots, scenario.physics.height_noise_m)
         self._foot_friction = np.full(n_robots, foot_friction(self.model))
         self._stuck = stuck_columns(scenario)
         self.substeps_per_transition = config.substeps_per_transition
@@ -201,8 +204,9 @@ class TransitionSimulator:
                 f"{source}: checkpoint has {len(saved)} robots, the run has {self.n_robots}"
             )
         shapes = {name: value.shape for name, value in self.state_arrays().items()}
-        if "simulator_steps" not in arrays:  # checkpoints written before sensor noise
-            shapes.pop("simulator_steps")
+        for name in ("simulator_steps", "reflex_foothold"):  # before sensor noise, footholds
+            if name not in arrays:
+                shapes.pop(name, None)
         check_arrays(arrays, shapes, source)
         self.physics = arrays["robot_physics"].copy()
         self.commanded = arrays["robot_commanded"].copy()
@@ -219,6 +223,7 @@ class TransitionSimulator:
             self.physics_of[robot] = physics
             self._latency[robot] = latency_steps(physics, self.config.timestep_s)
             self._noise_n[robot] = physics.sensor_noise_n
+            self._height_noise_m[robot] = physics.height_noise_m
             self._assign_model(robot)
 
     def set_terrain(self, robots: np.ndarray, terrains: list[Terrain]) -> None:
@@ -453,6 +458,18 @@ class TransitionSimulator:
         self.sensed[robots] = sensed
         return sensed
 
+    def _checked_footholds(self, footholds: np.ndarray) -> np.ndarray:
+        """Foothold choices (N, 6) as integers, refused where they cannot be carried out."""
+        chosen = np.asarray(footholds)
+        k = len(FOOTHOLD_SHARES)
+        if chosen.shape != (self.n_robots, N_LEGS) or not np.issubdtype(chosen.dtype, np.integer):
+            raise ValueError(f"footholds are integers of shape ({self.n_robots}, {N_LEGS})")
+        if np.any((chosen < 0) | (chosen >= k)):
+            raise ValueError(f"footholds are choices in 0..{k - 1} (FOOTHOLD_SHARES)")
+        if self.reflex is None and chosen.any():
+            raise ValueError("footholds other than the paper's need the landing reflex")
+        return chosen
+
     def _add_sensor_noise(self, sensordata: np.ndarray) -> None:
         """Noise on the foot touch readings the state is sensed from (the last substep's).
 
@@ -499,7 +516,56 @@ class TransitionSimulator:
             controls[:, :, self._stuck] = self.physics[:, None, 1 + 7 + self._stuck]
         return controls
 
-    def _reflex_step(self, driven: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # Ground where the feet land ------------------------------------------------------
+
+    def ground_ahead(self, actions: np.ndarray) -> np.ndarray:
+        """What each robot senses under every candidate foothold of the states ``actions``
+        commands (N, 6, K) int8 (``hexagait.sim.ground.Ground``), where they will be once
+        the transition's stance moves are done.
+
+        The body's move is foreseen from the stance feet (on the ground before and
+        after): it goes against their mean move in its frame. The height noise is
+        drawn from a counter-based generator keyed by the seed and the step count,
+        apart from the touch noise, so that a resumed run senses what an
+        uninterrupted one would.
+        """
+        legs = state_legs_table()
+        src, dst = legs[self.commanded], legs[self.scenario.pin(np.asarray(actions))]
+        commands = self.command_of
+        unique = {
+            c: (foot_targets_m(self.geometry, c), candidate_footholds_m(self.geometry, c))
+            for c in set(commands)
+        }
+        targets = np.stack([unique[c][0] for c in commands])  # (N, 6, 3, 3)
+        candidates = np.stack([unique[c][1] for c in commands])  # (N, 6, 3, K, 3)
+        rows, columns = np.arange(self.n_robots)[:, None], np.arange(N_LEGS)[None, :]
+        stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
+        moved = targets[rows, columns, dst] - targets[rows, columns, src]  # (N, 6, 3)
+        body_move = (moved * stance[..., None]).sum(axis=1) / np.maximum(stance.sum(axis=1), 1)[
+            :, None
+        ]
+        footholds = candidates[rows, columns, dst] - body_move[:, None, None, :]
+        if self.reflex is not None:
+            feet_m, support = self.reflex.feet_m, self.reflex.support
+        else:  # the plane: the commanded feet stand on it
+            feet_m, support = targets[rows, columns, src], src != LegState.LIFTED
+        qpos = self.physics[:, 1:8]
+        plane = stance_plane(list(self.terrain_of), qpos, feet_m, support, self.geometry)
+        rng = np.random.Generator(np.random.Philox(key=self.seed, counter=[0, 0, 1, self.steps]))
+        return sense_ground(
+            list(self.terrain_of),
+            qpos,
+            footholds,
+            plane,
+            self.geometry,
+            self.scenario.command,
+            self._height_noise_m,
+            rng,
+        )
+
+    def _reflex_step(
+        self, driven: np.ndarray, footholds: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """One transition in chunks, the landing feet finding the floor between them."""
         assert self.reflex is not None
         legs = state_legs_table()
@@ -525,13 +591,17 @@ class TransitionSimulator:
             self._layout.foot_touch,
             self._layout.foot_position,
             self.config.contact_force_threshold_n,
+            footholds,
         )
 
-    def step(self, actions: np.ndarray) -> Measurements:
+    def step(self, actions: np.ndarray, footholds: np.ndarray | None = None) -> Measurements:
         """Carry out one transition per robot to the commanded ``actions`` (state indices).
 
-        A robot whose physics diverged comes back ``unstable``, its state as
-        MuJoCo left it: reset it before stepping it again.
+        Each landing foot goes to the foothold ``footholds`` (N, 6) gives it, an
+        index into ``robot.footholds.FOOTHOLD_SHARES`` (needs the reflex); where
+        not given, to the one ``SimConfig.footholds`` chooses. A robot whose
+        physics diverged comes back ``unstable``, its state as MuJoCo left it:
+        reset it before stepping it again.
         """
         actions = np.asarray(actions, dtype=np.int64)
         if actions.shape != (self.n_robots,):
@@ -540,6 +610,13 @@ class TransitionSimulator:
             raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
         start = self.physics
         driven = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
+        if footholds is None and self.config.footholds != "fixed":
+            ground = self.ground_ahead(driven)
+            if self.config.footholds == "masked":
+                driven = held_off_holes(self.commanded, driven, ground)
+            footholds = choose_footholds(ground)
+        if footholds is not None:
+            footholds = self._checked_footholds(footholds)
         if self.reflex is None:
             footings = (
                 None if self._uniform else list(zip(self._footing_of, self.command_of, strict=True))
@@ -547,7 +624,7 @@ class TransitionSimulator:
             controls = self._as_carried_out(self.controls(self.commanded, driven, footings))
             trajectory, sensordata = self._rollout(self._models, start, controls, reuse=True)
         else:
-            trajectory, sensordata = self._reflex_step(driven)
+            trajectory, sensordata = self._reflex_step(driven, footholds)
         self._add_sensor_noise(sensordata)
         self.steps += 1
         end_time = start[:, 0] + self.substeps_per_transition * self.config.timestep_s
