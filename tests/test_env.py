@@ -349,3 +349,24 @@ def test_a_robot_that_walks_at_the_success_pace_moves_up_a_level():
     assert list(env.terrain_levels) == [1, 0]
     assert [t.difficulty for t in env.simulator.terrain_of] == [0.2, 0.0]
     env.close()
+
+
+def test_the_commanded_state_is_observed_where_the_config_asks_and_check_env_passes():
+    from hexagait.sim.config import SimConfig
+
+    commanded = SimConfig(state="commanded")
+    env = HexapodGaitEnv(config=commanded, faults=["L2:missing"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+    stand, step = parse_state("FBFBFB"), parse_state("BFBFBF")
+    observed, info = env.reset(options={"state": stand})
+    # the missing leg never touches: its feet sense it LIFTED, the state is the one commanded
+    assert observed == stand and st.state_string(info["sensed_state"]) == "FLFBFB"
+    observed, _, _, _, info = env.step(step)
+    assert observed == step and st.state_string(info["sensed_state"])[1] == "L"
+    vector = HexapodGaitVectorEnv(2, config=commanded)
+    vector.reset(seed=0)
+    targets = np.array([stand, step])
+    observed, *_ = vector.step(targets)
+    np.testing.assert_array_equal(observed, targets)

@@ -209,7 +209,7 @@ def reward_eval_command(
 @app.command()
 def train(
     out: Annotated[Path | None, opt("Run directory to create.")] = None,
-    preset: Annotated[str | None, opt("paper or default (default).")] = None,
+    preset: Annotated[str | None, opt("paper, default (default) or free.")] = None,
     config: Annotated[Path | None, opt("TOML with [train], [sim], [scenario] tables.")] = None,
     iterations: Annotated[int | None, opt("Iteration budget.")] = None,
     robots: Annotated[int | None, opt("Robots sharing the table.")] = None,
@@ -520,6 +520,9 @@ def terrain(
         bool, opt("Also walk each scripted gait played back at servo speed.", "--playback")
     ] = False,
     servo_margin: MarginOption = None,
+    footholds: Annotated[
+        str, opt("Footholds of the scripted gaits, comma-separated: fixed, chosen, masked.")
+    ] = "fixed",
     out: Annotated[Path, opt("Folder for terrain.json, terrain.md and terrain.png.")] = Path(
         "terrain"
     ),
@@ -528,11 +531,12 @@ def terrain(
     from hexagait.analysis import robustness as rb
     from hexagait.analysis import terrain as tr
     from hexagait.atomic import atomic_write_text
+    from hexagait.sim.config import FOOTHOLDS
     from hexagait.terrain import DRAWN_KINDS, Terrain
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.terrain import plot_terrain_table
 
-    with user_errors("seeds", "transitions", "levels", "servo_margin"):
+    with user_errors("seeds", "transitions", "levels", "servo_margin", "footholds"):
         if transitions < 1:
             raise ValueError(f"transitions must be at least 1, got {transitions}")
         kinds = tuple(kind or DRAWN_KINDS)
@@ -545,7 +549,11 @@ def terrain(
             raise ValueError(f"levels must be numbers in [0, 1], got {levels!r}") from None
         for difficulty in difficulties:  # before the bar, not at the first walk
             Terrain(kinds[0], difficulty)
-        gaits = [rb.scripted_gait(g) for g in gait or ["tripod", "wave"]]
+        ways = [w.strip() for w in footholds.split(",") if w.strip()]
+        unknown = [w for w in ways if w not in FOOTHOLDS]
+        if unknown or not ways:
+            raise ValueError(f"footholds are {', '.join(FOOTHOLDS)}, got {footholds!r}")
+        gaits = [rb.scripted_gait(g, footholds=w) for g in gait or ["tripod", "wave"] for w in ways]
         if playback:
             played = _playback(servo_margin)
             gaits += [rb.played_gait(g, played) for g in gait or ["tripod", "wave"]]
@@ -564,7 +572,7 @@ def terrain(
 @app.command()
 def library(
     out: Annotated[Path, opt("Folder for a run a gait and library.json.")] = Path("library"),
-    preset: Annotated[str, opt("paper or default (default).")] = "default",
+    preset: Annotated[str, opt("paper, default (default) or free.")] = "default",
     seed: Annotated[int, opt("Random seed.")] = 0,
     iterations: Annotated[int | None, opt("Iteration budget of each gait.")] = None,
     command: Annotated[

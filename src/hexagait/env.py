@@ -69,6 +69,14 @@ def _report_diverged_as_s0(simulator: TransitionSimulator, m: Measurements) -> N
         m.yaw_deg[diverged] = np.degrees(yaw_rad_from_quat(qpos[:, 3:7]))
 
 
+def _observed(simulator: TransitionSimulator, m: Measurements) -> np.ndarray:
+    """The robots' states after a step as they know them (``SimConfig.state``); a diverged
+    robot's is s0's, where it is put back."""
+    if simulator.config.state == "sensed":
+        return m.sensed_state.copy()
+    return np.where(m.unstable, 0, simulator.commanded)
+
+
 def _with_masks(values: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
     """A vector env's ``info``: each key with its mask ``_key`` of the robots that have it."""
     return values | {f"_{key}": mask for key in values}
@@ -100,7 +108,9 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
     ``Discrete(729)``: the sensed state (a foot is on the ground when its touch
     force exceeds ``SimConfig.contact_force_threshold_n``; FRONT or BACK by its
     position relative to its neutral point along its stroke: the body's x axis
-    for the forward command).
+    for the forward command); with ``SimConfig.state = "commanded"``, the
+    target the servos were last commanded to (``info["sensed_state"]`` still
+    reports what the feet sensed).
 
     ## Walking Command
     The scenario's ``command`` (``hexagait.robot.command.WalkCommand``: a body
@@ -221,18 +231,18 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         else:
             command = self.scenario.command
         self.simulator.set_command(np.array([0]), [command])
-        sensed = self.simulator.reset(np.array([0]), np.array([state]))
+        observed = self.simulator.reset(np.array([0]), np.array([state]))
         qpos = self.simulator.physics[0, 1:8]
         info = {
             "x": float(qpos[0]),
             "y": float(qpos[1]),
             "yaw_deg": float(np.degrees(yaw_rad_from_quat(qpos[3:7]))),
-            "sensed_state": int(sensed[0]),
+            "sensed_state": int(self.simulator.sensed[0]),
             "commanded_state": state,
             "command": str(command),
             "command_twist": _twist(command),
         }
-        return np.int64(sensed[0]), info
+        return np.int64(observed[0]), info
 
     @property
     def command(self) -> WalkCommand:
@@ -259,7 +269,7 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         terminated = bool(m.fallen[0] or m.unstable[0])
         if self.render_mode == "human":
             self.render()
-        return np.int64(m.sensed_state[0]), float(reward[0]), terminated, False, info
+        return np.int64(_observed(self.simulator, m)[0]), float(reward[0]), terminated, False, info
 
     def render(self) -> np.ndarray | None:
         """The robot as it is now: a frame (``rgb_array``), or the viewer updated (``human``)."""
@@ -397,9 +407,9 @@ class HexapodGaitVectorEnv(VectorEnv):
         if self.terrain_curriculum is not None:
             self.terrain_levels[:] = 0
             self._draw_terrain(robots)
-        sensed = self.simulator.reset(robots, np.full(self.num_envs, state))
+        observed = self.simulator.reset(robots, np.full(self.num_envs, state))
         self.episode_steps[:] = 0
-        return sensed.copy(), {"sensed_state": sensed.copy()}
+        return observed.copy(), {"sensed_state": self.simulator.sensed.copy()}
 
     def step(
         self, actions: np.ndarray
@@ -423,7 +433,7 @@ class HexapodGaitVectorEnv(VectorEnv):
         values = {f: getattr(m, f) for f in m.__dataclass_fields__} | parts
         values["command_twist"] = self.simulator.command_twists
         info = _with_masks(values, np.ones(self.num_envs, dtype=bool))
-        observations = m.sensed_state.copy()
+        observations = _observed(self.simulator, m)
         done = terminated | truncated
         if np.any(done):
             robots = np.flatnonzero(done)

@@ -55,10 +55,15 @@ class GaitUnderTest:
     """The state it starts in at rest (s0: on its belly)."""
 
 
-def scripted_gait(name: str = "tripod", scenario: Scenario | None = None) -> GaitUnderTest:
-    """A scripted gait from s0, open loop (``gaits.gait_from_s0``), on every robot."""
+def scripted_gait(
+    name: str = "tripod", scenario: Scenario | None = None, footholds: str = "fixed"
+) -> GaitUnderTest:
+    """A scripted gait from s0, open loop (``gaits.gait_from_s0``), on every robot; its
+    landing feet on the paper's footholds, or placed off sensed holes (``footholds``:
+    ``SimConfig.footholds``), its leg order kept."""
     if name not in GAITS:
         raise ValueError(f"unknown gait {name!r}; one of {', '.join(GAITS)}")
+    sim = SimConfig(footholds=footholds)
 
     def make() -> Controller:
         script = gait_from_s0(name)
@@ -68,7 +73,8 @@ def scripted_gait(name: str = "tripod", scenario: Scenario | None = None) -> Gai
 
         return act
 
-    return GaitUnderTest(f"scripted {name}", scenario or Scenario(), make)
+    label = f"scripted {name}" + ("" if footholds == "fixed" else f", footholds {footholds}")
+    return GaitUnderTest(label, scenario or Scenario(), make, sim)
 
 
 def played_gait(name: str = "tripod", playback: Playback | None = None) -> GaitUnderTest:
@@ -110,7 +116,8 @@ def closed_loop(make_policy: Callable[[], Callable[[int], int]]) -> Callable[[],
 
 
 def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
-    """A run's greedy policy, closed loop on each robot's sensed state."""
+    """A run's greedy policy, closed loop on each robot's state as it knows it (sensed, or
+    the target last commanded: the run's ``SimConfig.state``)."""
     agent, config = RunDir(run_dir).load_agent()
     own_space = PRESETS.get(config.preset, {}).get("space", "reduced")
     changed = list(config.scenario.fault_strings)  # the robot first: it matters most

@@ -107,7 +107,7 @@ def _walk_alike(
                 [act(step, sensed[i : i + 1]) for i, act in enumerate(controllers)]
             )
             m = simulator.step(actions)
-            sensed = m.sensed_state
+            sensed = simulator.observed.copy()
             alive &= ~(m.fallen | m.unstable)
             if m.unstable.any():  # diverged physics is not stepped again: the walk is over
                 diverged = np.flatnonzero(m.unstable)

@@ -48,7 +48,7 @@ class TrainConfig:
     Attributes
     ----------
     preset:
-        Name of the preset the run started from (``paper`` or ``default``).
+        Name of the preset the run started from (``paper``, ``default`` or ``free``).
     iterations:
         Budget of iterations; one iteration is one transition of one robot
         (so that counts compare with the paper's).
@@ -408,6 +408,15 @@ PRESETS: dict[str, dict[str, object]] = {
         "horizon": 40,
         "planner": "auto",
     },
+}
+# The free gait's frame: the default's levers, with the target last commanded as the
+# state (it holds the pose the sensed state loses: the body sagging on five legs, a foot
+# over a hollow) and landing feet placed off sensed holes, or held up where every
+# foothold is one. The learner alone, no planner.
+PRESETS["free"] = PRESETS["default"] | {
+    "preset": "free",
+    "planner": "none",
+    "sim": SimConfig(state="commanded", footholds="masked"),
 }
 
 

@@ -19,6 +19,9 @@ _INTEGRATORS = {
 }
 REFLEXES = ("auto", "on", "off")
 """When feet find the floor (``hexagait.sim.reflex``): auto, on ground other than flat."""
+STATES = ("sensed", "commanded")
+"""What a robot knows as its state: the leg states its feet sense (the paper's), or the
+target its servos were last commanded to (what an open-loop walker knows)."""
 FOOTHOLDS = ("fixed", "chosen", "masked")
 """Where a landing foot goes: the paper's foothold; one chosen off sensed holes; and, masked,
 nowhere where none is (the leg is held lifted)."""
@@ -75,14 +78,21 @@ class SimConfig:
     reflex:
         When landing feet find the floor (``hexagait.sim.reflex``): ``auto``
         (on ground other than flat), ``on`` or ``off``.
+    state:
+        The robot's state as its learner and policies see it: ``sensed``, the
+        leg states its feet report (the paper's), or ``commanded``, the target
+        its servos were last commanded to (after stuck legs and masked
+        landings), which holds the pose the robot walks in where the sensed
+        state loses it (a body sagging on five legs, a foot over a hollow).
     footholds:
         ``fixed``: a landing foot goes to its state's foothold (the paper's).
         ``chosen``: it goes to the first of its candidate footholds along the
         stroke (``robot.footholds.FOOTHOLD_SHARES``) that it senses as support
-        (``hexagait.sim.ground``), the paper's where none is. ``masked``: as
-        chosen, but a leg with no foothold sensed as support is not landed at
-        all; it is held lifted, as SafeSteps masks an infeasible foothold. Both
-        need the reflex, which they turn on.
+        (``hexagait.sim.ground``; else the first that is not a hole), the
+        paper's where none is. ``masked``: as chosen, but a leg whose every
+        foothold is a sensed hole is not landed at all; it is held lifted, as
+        SafeSteps masks an infeasible foothold. Off flat ground both need the
+        reflex (on flat ground every foothold is support, the paper's chosen).
     """
 
     move_s: Annotated[float, Field(gt=0.0, le=MAX_TIME_S)] = 0.3
@@ -101,6 +111,7 @@ class SimConfig:
     playback: bool = False
     reflex: str = "auto"
     footholds: str = "fixed"
+    state: str = "sensed"
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -112,6 +123,8 @@ class SimConfig:
             raise ValueError(f"unknown cone {self.cone!r}; one of {sorted(_CONES)}")
         if self.reflex not in REFLEXES:
             raise ValueError(f"unknown reflex {self.reflex!r}; one of {', '.join(REFLEXES)}")
+        if self.state not in STATES:
+            raise ValueError(f"unknown state {self.state!r}; one of {', '.join(STATES)}")
         if self.footholds not in FOOTHOLDS:
             raise ValueError(f"unknown footholds {self.footholds!r}; one of {', '.join(FOOTHOLDS)}")
         if self.footholds != "fixed" and self.reflex == "off":
@@ -145,10 +158,7 @@ class SimConfig:
         return self.substeps_per_transition * self.timestep_s
 
     def reflex_on(self, flat_ground: bool) -> bool:
-        """Whether landing feet find the floor, on flat ground or not (always where
-        footholds are chosen: the reflex places the feet)."""
-        if self.reflex == "auto" and self.footholds != "fixed":
-            return True
+        """Whether landing feet find the floor, on flat ground or not."""
         return self.reflex == "on" or (self.reflex == "auto" and not flat_ground)
 
     def thread_count(self, robots: int) -> int:

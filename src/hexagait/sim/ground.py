@@ -150,18 +150,25 @@ def sense_ground(
 
 def choose_footholds(classes: np.ndarray) -> np.ndarray:
     """Each leg's foothold (N, 6): the first candidate in order of preference sensed as
-    support, or the paper's (0) where none is (the foot then lands as a blind one would)."""
+    support; where none is, the first that is not a hole (ground too high: the reflex
+    stops the foot on it); where every one is a hole, the paper's (0), where a blind
+    foot would land."""
     support = classes == Ground.SUPPORT
-    first = np.argmax(support, axis=-1)
-    return np.where(support.any(axis=-1), first, 0)
+    not_hole = classes != Ground.HOLE
+    return np.where(
+        support.any(axis=-1),
+        np.argmax(support, axis=-1),
+        np.where(not_hole.any(axis=-1), np.argmax(not_hole, axis=-1), 0),
+    )
 
 
 def held_off_holes(commanded: np.ndarray, targets: np.ndarray, classes: np.ndarray) -> np.ndarray:
-    """Target states (N,) with every leg that would land where none of its footholds is
-    support (``classes`` (N, 6, K) for those targets) held lifted instead: the mask of a
-    foothold a foot must not be put on, applied to a command."""
+    """Target states (N,) with every leg that would land where each of its footholds is a
+    hole (``classes`` (N, 6, K) for those targets) held lifted instead: the mask of a
+    foothold a foot must not be put on, applied to a command. Ground too high is not
+    masked: a foot stops on it, and holding the leg up would not bring it nearer."""
     legs = state_legs_table()
     src, dst = legs[commanded], legs[targets].copy()
     landing = (src == LegState.LIFTED) & (dst != LegState.LIFTED)
-    dst[landing & ~(classes == Ground.SUPPORT).any(axis=-1)] = LegState.LIFTED
+    dst[landing & (classes == Ground.HOLE).all(axis=-1)] = LegState.LIFTED
     return dst @ DIGIT_WEIGHTS

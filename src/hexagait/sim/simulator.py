@@ -434,8 +434,18 @@ class TransitionSimulator:
         sensed = np.array([self._rest[key][1] for key in keys], dtype=np.int64)
         return rests, sensed
 
+    @property
+    def observed(self) -> np.ndarray:
+        """Each robot's state as it knows it (N,), read-only: the sensed state, or with
+        ``SimConfig.state = "commanded"`` the target its servos were last commanded to."""
+        states = self.commanded if self.config.state == "commanded" else self.sensed
+        view = states.view()
+        view.setflags(write=False)
+        return view
+
     def reset(self, robots: np.ndarray, states: np.ndarray) -> np.ndarray:
-        """Put ``robots`` at rest at the origin in ``states``; return their sensed states."""
+        """Put ``robots`` at rest at the origin in ``states``; return their states as they
+        know them (:attr:`observed`)."""
         robots = np.asarray(robots, dtype=np.int64)
         states = np.asarray(states, dtype=np.int64)
         if np.any((states < 0) | (states >= N_STATES)):
@@ -456,7 +466,7 @@ class TransitionSimulator:
         self.physics[robots] = physics
         self.commanded[robots] = states
         self.sensed[robots] = sensed
-        return sensed
+        return self.observed[robots]
 
     def _checked_footholds(self, footholds: np.ndarray) -> np.ndarray:
         """Foothold choices (N, 6) as integers, refused where they cannot be carried out."""
