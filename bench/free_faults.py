@@ -10,7 +10,8 @@ no 4-hour planned sweep beside it). "Met": the free gait's target, the
 median seed at 0.9 or more of the planner's speed, the worst at 0.8 or more,
 every seed within 5 deg of drift and without a fall.
 
-    hexagait sweep --out runs/free-faults --preset free --seeds 0,1,2,3,4 --workers 2 --fault none ...
+    hexagait sweep --out runs/free-faults --preset free --seeds 0,1,2,3,4 --workers 2 \\
+      --fault none ...    # the 29 robots of the final planner table
     python bench/free_faults.py runs/free-faults
 """
 

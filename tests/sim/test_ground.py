@@ -24,6 +24,12 @@ def front_candidates():
     return candidate_footholds_m(G)[None, :, FRONT]
 
 
+def sensed_upright(terrain, noise=None, rng=None):
+    """The ground under every FRONT foothold of an upright body at the origin, (1, 6, K)."""
+    command = Scenario().command
+    return sense_ground([terrain], UPRIGHT, front_candidates(), LEVEL, G, command, noise, rng)
+
+
 def test_candidate_footholds_lie_along_the_stroke_the_paper_s_first():
     candidates = candidate_footholds_m(G)
     assert candidates.shape == (6, 3, len(FOOTHOLD_SHARES), 3)
@@ -38,20 +44,19 @@ def test_a_hole_under_a_foothold_is_sensed_as_a_hole_and_flat_ground_as_support(
     x, y = front_candidates()[0, L1, 0, :2]
     # a hole 3 cm along x under L1's own foothold, deeper than the leg reaches
     scenario = crafted_ground((x - 0.015, x + 0.015, y - 0.05, y + 0.05, -0.2))
-    ground = sense_ground([scenario.terrain], UPRIGHT, front_candidates(), LEVEL, G, scenario.command)
+    ground = sensed_upright(scenario.terrain)
     assert ground[0, L1, 0] == Ground.HOLE
     # the farthest choice, 2.7 cm ahead, is off the hole; every other leg stands on support
     assert ground[0, L1, FOOTHOLD_SHARES.index(0.45)] == Ground.SUPPORT
     assert np.all(ground[0, 1:] == Ground.SUPPORT)
     assert choose_footholds(ground)[0, L1] == FOOTHOLD_SHARES.index(0.45)
-    flat = sense_ground([Terrain()], UPRIGHT, front_candidates(), LEVEL, G, scenario.command)
-    assert np.all(flat == Ground.SUPPORT)
+    assert np.all(sensed_upright(Terrain()) == Ground.SUPPORT)
 
 
 def test_ground_higher_than_a_lifted_foot_clears_is_sensed_as_high(crafted_ground):
     x, y = front_candidates()[0, L1, 0, :2]
     scenario = crafted_ground((x - 0.1, x + 0.1, y - 0.05, y + 0.05, 0.06))  # a 6 cm block
-    ground = sense_ground([scenario.terrain], UPRIGHT, front_candidates(), LEVEL, G, scenario.command)
+    ground = sensed_upright(scenario.terrain)
     assert np.all(ground[0, L1] == Ground.HIGH)
     assert choose_footholds(ground)[0, L1] == 0  # none is support: the paper's foothold
 
@@ -61,15 +66,12 @@ def test_noisy_heights_are_the_same_for_the_same_seed_and_keep_flat_ground_suppo
     noise = np.array([0.005])
 
     def sensed(seed):
-        rng = np.random.default_rng(seed)
-        return sense_ground(
-            [scenario.terrain], UPRIGHT, front_candidates(), LEVEL, G, scenario.command, noise, rng
-        )
+        return sensed_upright(scenario.terrain, noise, np.random.default_rng(seed))
 
     np.testing.assert_array_equal(sensed(3), sensed(3))
     assert np.all(sensed(3) == Ground.SUPPORT)  # 5 mm of noise against 5 cm margins
     with pytest.raises(ValueError, match="generator"):
-        sense_ground([scenario.terrain], UPRIGHT, front_candidates(), LEVEL, G, scenario.command, noise)
+        sensed_upright(scenario.terrain, noise)
 
 
 def test_the_simulator_senses_the_ground_ahead_the_same_for_the_same_seed(crafted_ground):
@@ -148,7 +150,7 @@ def walk_tripod(footholds: str, terrain: Terrain, transitions: int) -> tuple[flo
 
 def test_the_masked_tripod_crosses_a_10_cm_gap_that_the_blind_tripod_steps_into():
     gap = Terrain("gaps", 0.625, 0)  # 10 cm gaps, the first from 0.43 to 0.53 m
-    x_blind, in_gap_blind = walk_tripod("fixed", gap, 40)
+    _, in_gap_blind = walk_tripod("fixed", gap, 40)
     x_masked, in_gap_masked = walk_tripod("masked", gap, 40)
     assert in_gap_blind > 0
     assert in_gap_masked == 0
