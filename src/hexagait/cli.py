@@ -708,7 +708,7 @@ def sweep(
     seeds: Annotated[str, opt("Comma-separated seeds, e.g. 0,1,2,3,4.")] = "0,1,2,3,4",
     preset: Annotated[list[str] | None, opt("A preset (repeatable).")] = None,
     fault: Annotated[list[str] | None, opt("none, or LEG:KIND[,LEG:KIND] (repeatable).")] = None,
-    reward: Annotated[list[str] | None, opt("A reward (repeatable).")] = None,
+    reward: Annotated[list[str] | None, opt("A reward (repeatable); default the preset's.")] = None,
     space: Annotated[list[str] | None, opt("A space (repeatable); default the preset's.")] = None,
     epsilon: Annotated[
         list[float] | None, opt("An exploration rate (repeatable); default the preset's.")
@@ -741,7 +741,7 @@ def sweep(
         overrides = {"iterations": iterations, "robots": robots, "kalman": kalman or None}
         overrides |= {"randomize_physics": randomize_physics or None}
         overrides |= {"planner": planner, "neighbour_optimism": neighbour_optimism}
-        grid = [preset or ["default"], fault or ["none"], reward or ["fuzzy"], space or [None]]
+        grid = [preset or ["default"], fault or ["none"], reward or [None], space or [None]]
         spec = sw.SweepSpec.from_text(
             seeds,
             *grid,

@@ -69,13 +69,13 @@ ROW_FIELDS = (
 @dataclass(frozen=True)
 class SweepSpec:
     """The grid. ``faults`` holds fault sets (each a list of ``LEG:KIND``, [] for healthy);
-    ``spaces`` may hold ``None`` for each preset's own space, ``epsilons`` ``None`` for its
-    own exploration rate; ``overrides`` apply to every run."""
+    ``rewards`` and ``spaces`` may hold ``None`` for each preset's own reward and space,
+    ``epsilons`` ``None`` for its own exploration rate; ``overrides`` apply to every run."""
 
     seeds: Sequence[int]
     presets: Sequence[str] = ("default",)
     faults: Sequence[Sequence[str]] = ((),)
-    rewards: Sequence[str] = ("fuzzy",)
+    rewards: Sequence[str | None] = (None,)
     spaces: Sequence[str | None] = (None,)
     overrides: dict[str, object] = field(default_factory=dict)
     epsilons: Sequence[float | None] = (None,)
@@ -87,7 +87,7 @@ class SweepSpec:
         seeds: str,
         presets: Sequence[str] = ("default",),
         faults: Sequence[str] = ("none",),
-        rewards: Sequence[str] = ("fuzzy",),
+        rewards: Sequence[str | None] = (None,),
         spaces: Sequence[str | None] = (None,),
         overrides: dict[str, object] | None = None,
         epsilons: Sequence[float | None] = (None,),
@@ -137,7 +137,9 @@ class SweepSpec:
             self.seeds,
         ):
             scenario = Scenario.build(list(faults), terrain=terrain)
-            settings = {**self.overrides, "seed": int(seed), "reward": reward, "scenario": scenario}
+            settings = {**self.overrides, "seed": int(seed), "scenario": scenario}
+            if reward is not None:
+                settings["reward"] = reward
             if space is not None:
                 settings["space"] = space
             config = preset_config(preset, **settings)

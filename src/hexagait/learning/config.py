@@ -411,10 +411,12 @@ PRESETS: dict[str, dict[str, object]] = {
 }
 # The free gait's frame: the default's levers, with the target last commanded as the
 # state (it holds the pose the sensed state loses: the body sagging on five legs, a foot
-# over a hollow) and landing feet placed off sensed holes, or held up where every
-# foothold is one. The learner alone, no planner.
+# over a hollow), landing feet placed off sensed holes or held up where every foothold
+# is one, and the straight rules (a broken robot's fastest cycles turn). The learner
+# alone, no planner.
 PRESETS["free"] = PRESETS["default"] | {
     "preset": "free",
+    "reward": "straight",
     "planner": "none",
     "sim": SimConfig(state="commanded", footholds="masked"),
 }
