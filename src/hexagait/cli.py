@@ -606,7 +606,13 @@ def library(
 
 @app.command()
 def follow(
-    path: Annotated[str, typer.Argument(help="square, figure-eight or a CSV of x,y waypoints.")],
+    path: Annotated[
+        str,
+        typer.Argument(
+            help="square, figure-eight, or a CSV of x,y waypoints in metres, one a row (a header "
+            "line allowed), in the frame the robot starts in: at the origin, heading +x."
+        ),
+    ],
     library_dir: Annotated[
         Path | None,
         opt("A gait library (hexagait library); the scripted tripod without.", "--library"),
