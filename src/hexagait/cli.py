@@ -31,7 +31,8 @@ FaultOption = Annotated[
     opt("A broken leg: LEG:stuck[:L|F|B] (where found, or in that state), weak[:F], missing."),
 ]
 PhysicsOption = Annotated[
-    str | None, opt("Physics: friction=F,mass=M,strength=S,latency_s=L,sensor_noise_n=N.")
+    str | None,
+    opt("Physics: friction=F,mass=M,strength=S,latency_s=L,sensor_noise_n=N,height_noise_m=H."),
 ]
 TerrainOption = Annotated[
     str | None,
@@ -572,7 +573,7 @@ def terrain(
 @app.command()
 def library(
     out: Annotated[Path, opt("Folder for a run a gait and library.json.")] = Path("library"),
-    preset: Annotated[str, opt("paper, default (default) or free.")] = "default",
+    preset: Annotated[str, opt("paper or default (default).")] = "default",
     seed: Annotated[int, opt("Random seed.")] = 0,
     iterations: Annotated[int | None, opt("Iteration budget of each gait.")] = None,
     command: Annotated[

@@ -505,7 +505,8 @@ class HexapodGaitVectorEnv(VectorEnv):
 
     def _draw_physics(self, robots: np.ndarray) -> None:
         """Each robot's physics for its current episode, from the documented ranges."""
-        draws = [Physics.draw(self._generator(0, r)) for r in robots.tolist()]
+        own = self.scenario.physics
+        draws = [Physics.draw(self._generator(0, r), own) for r in robots.tolist()]
         self.simulator.set_physics(robots, draws)
 
     def state_arrays(self) -> dict[str, np.ndarray]:

@@ -223,9 +223,15 @@ class Physics:
         return cls(**values)
 
     @classmethod
-    def draw(cls, rng: np.random.Generator) -> Physics:
-        """A variation drawn uniformly from every factor's documented range."""
-        return cls(**{n: float(rng.uniform(r.low, r.high)) for n, r in PHYSICS_RANGES.items()})
+    def draw(cls, rng: np.random.Generator, sensing: Physics | None = None) -> Physics:
+        """A variation drawn uniformly from every factor's documented range; the ground
+        sensing's noise (:data:`SENSING_RANGES`, not drawn) is ``sensing``'s."""
+        drawn = cls(**{n: float(rng.uniform(r.low, r.high)) for n, r in PHYSICS_RANGES.items()})
+        return drawn if sensing is None else drawn.sensing_as(sensing)
+
+    def sensing_as(self, other: Physics) -> Physics:
+        """This physics with ``other``'s ground sensing (:data:`SENSING_RANGES`)."""
+        return dataclasses.replace(self, **{n: getattr(other, n) for n in SENSING_RANGES})
 
     @property
     def nominal(self) -> bool:

@@ -26,8 +26,8 @@ def front_candidates():
 
 def sensed_upright(terrain, noise=None, rng=None):
     """The ground under every FRONT foothold of an upright body at the origin, (1, 6, K)."""
-    command = Scenario().command
-    return sense_ground([terrain], UPRIGHT, front_candidates(), LEVEL, G, command, noise, rng)
+    commands = [Scenario().command]
+    return sense_ground([terrain], UPRIGHT, front_candidates(), LEVEL, G, commands, noise, rng)
 
 
 def test_candidate_footholds_lie_along_the_stroke_the_paper_s_first():
@@ -155,3 +155,45 @@ def test_the_masked_tripod_crosses_a_10_cm_gap_that_the_blind_tripod_steps_into(
     assert in_gap_blind > 0
     assert in_gap_masked == 0
     assert x_masked > 0.53 + 0.21  # its hind feet, 0.21 m behind its centre, are past it
+
+
+def test_a_checkpoint_keeps_each_foot_on_its_foothold_and_an_older_one_stands_on_the_papers():
+    scenario = Scenario.build(terrain="rough:0.2:3")
+    config = SimConfig(footholds="chosen")
+    robots = np.arange(2)
+
+    def simulator():
+        made = TransitionSimulator(2, config, scenario, seed=1)
+        made.reset(robots, np.full(2, STAND))
+        return made
+
+    first = simulator()
+    first.step(np.full(2, L1_LIFTED))
+    first.step(np.full(2, STAND), footholds=np.array([[3, 0, 0, 0, 0, 0], [4, 0, 0, 0, 0, 0]]))
+    arrays = first.state_arrays()
+    assert arrays["reflex_foothold"][:, L1].tolist() == [3, 4]
+    restored = simulator()
+    restored.load_state(arrays)
+    for walker in (first, restored):
+        walker.step(np.full(2, st.parse_state("BFBFBF")))  # L1 strokes on its chosen foothold
+    np.testing.assert_array_equal(first.physics, restored.physics)
+    older = simulator()
+    older.load_state({k: v for k, v in arrays.items() if k != "reflex_foothold"})
+    assert not older.reflex.foothold.any()
+    for made in (first, restored, older):
+        made.close()
+
+
+def test_noisy_heights_on_flat_ground_move_no_foot_and_mask_none():
+    """Without the reflex (flat ground) the feet land where the paper puts them, however
+    the noise makes the ground look."""
+    noisy = Scenario(physics=Physics(height_noise_m=0.05))
+    simulator = TransitionSimulator(1, SimConfig(footholds="masked"), noisy, seed=4)
+    simulator.reset(np.array([0]), np.array([STAND]))
+    try:
+        for target in ("BLBLBL", "BFBFBF", "LBLBLB", "FBFBFB") * 2:
+            simulator.step(np.array([st.parse_state(target)]))
+            assert st.state_string(int(simulator.commanded[0])) == target
+    finally:
+        simulator.close()
+    assert simulator.reflex is None

@@ -146,7 +146,7 @@ def transition_graph(
             m = simulator.step(act)
             value = total_reward(rewarder(m))
             for key, column in (
-                ("target", m.sensed_state),
+                ("target", simulator.observed.copy()),
                 ("forward_m", m.forward),
                 ("turn_deg", m.turn_deg),
                 ("tilt_deg", m.tilt_deg),

@@ -148,7 +148,8 @@ def walk_variations(
     whether it fell, and its transitions walked before a fall.
     """
     check_count("transitions", transitions, MAX_TRANSITIONS, "minutes of walking a variation")
-    physics = [gait.scenario.physics, *variations]
+    own = gait.scenario.physics  # the variations keep its ground sensing
+    physics = [own, *(v.sensing_as(own) for v in variations)]
     env = HexapodGaitVectorEnv(len(physics), "forward", gait.sim, gait.scenario)
     sensed, _ = env.reset(seed=seed, options={"physics": physics})
     yaw0 = yaw_rad_from_quat(env.simulator.physics[:, 4:8])

@@ -354,7 +354,7 @@ def _act(
     """One transition of the damaged robot, its command and outcome kept for the diagnosis."""
     observation, _, _, _, info = robot.step(action)
     commanded.append(action)
-    sensed.append(int(observation))
+    sensed.append(int(info["sensed_state"]))  # what the feet sensed, whatever the policy sees
     forward.append(float(info["forward"]))
     return int(observation), info
 

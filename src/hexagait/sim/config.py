@@ -91,8 +91,9 @@ class SimConfig:
         (``hexagait.sim.ground``; else the first that is not a hole), the
         paper's where none is. ``masked``: as chosen, but a leg whose every
         foothold is a sensed hole is not landed at all; it is held lifted, as
-        SafeSteps masks an infeasible foothold. Off flat ground both need the
-        reflex (on flat ground every foothold is support, the paper's chosen).
+        SafeSteps masks an infeasible foothold. Both act through the reflex,
+        which places the feet: where it is off (flat ground, unless ``reflex``
+        is on), feet land on the paper's footholds and nothing is masked.
     """
 
     move_s: Annotated[float, Field(gt=0.0, le=MAX_TIME_S)] = 0.3

@@ -105,7 +105,7 @@ def sense_ground(
     footholds_m: np.ndarray,
     plane: np.ndarray,
     geometry: HexapodGeometry,
-    command: WalkCommand,
+    commands: list[WalkCommand],
     noise_m: np.ndarray | None = None,
     rng: np.random.Generator | None = None,
 ) -> np.ndarray:
@@ -115,8 +115,9 @@ def sense_ground(
     frame, whose pose in the world is ``body_qpos`` (N, 7: position and
     quaternion w, x, y, z); ``plane`` (N, 3): the ground the robot stands on
     (:func:`stance_plane`), which each height is measured from; ``terrains``:
-    each robot's ground; ``noise_m`` (N,): the standard deviation of each
-    robot's height readings, drawn from ``rng`` where any is above 0.
+    each robot's ground; ``commands``: each robot's walking command (its
+    legs' reach); ``noise_m`` (N,): the standard deviation of each robot's
+    height readings, drawn from ``rng`` where any is above 0.
     """
     n, legs, k, _ = footholds_m.shape
     if all(t.flat for t in terrains) and (noise_m is None or not np.any(noise_m > 0)):
@@ -141,7 +142,8 @@ def sense_ground(
         + plane[:, None, None, None, 2] * xy[..., 1]
     )
     depth = stood_on - ground  # below the ground stood on: positive
-    deepest, highest = reach_m(geometry, command)
+    reach = np.array([reach_m(geometry, c) for c in commands])  # (N, 2)
+    deepest, highest = reach[:, 0, None, None, None], reach[:, 1, None, None, None]
     classes = np.full((n, legs, k), Ground.SUPPORT, dtype=np.int8)
     classes[(depth < -highest).any(axis=-1)] = Ground.HIGH
     classes[(depth > deepest).any(axis=-1)] = Ground.HOLE

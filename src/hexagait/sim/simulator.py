@@ -468,6 +468,15 @@ class TransitionSimulator:
         self.sensed[robots] = sensed
         return self.observed[robots]
 
+    def _checked_actions(self, actions: np.ndarray) -> np.ndarray:
+        """Actions (N,) as state indices, refused in one sentence where they are not."""
+        actions = np.asarray(actions, dtype=np.int64)
+        if actions.shape != (self.n_robots,):
+            raise ValueError(f"expected {self.n_robots} actions, got shape {actions.shape}")
+        if np.any((actions < 0) | (actions >= N_STATES)):
+            raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
+        return actions
+
     def _checked_footholds(self, footholds: np.ndarray) -> np.ndarray:
         """Foothold choices (N, 6) as integers, refused where they cannot be carried out."""
         chosen = np.asarray(footholds)
@@ -539,8 +548,9 @@ class TransitionSimulator:
         apart from the touch noise, so that a resumed run senses what an
         uninterrupted one would.
         """
+        actions = self._checked_actions(actions)
         legs = state_legs_table()
-        src, dst = legs[self.commanded], legs[self.scenario.pin(np.asarray(actions))]
+        src, dst = legs[self.commanded], legs[self.scenario.pin(actions)]
         commands = self.command_of
         unique = {
             c: (foot_targets_m(self.geometry, c), candidate_footholds_m(self.geometry, c))
@@ -561,14 +571,15 @@ class TransitionSimulator:
             feet_m, support = targets[rows, columns, src], src != LegState.LIFTED
         qpos = self.physics[:, 1:8]
         plane = stance_plane(list(self.terrain_of), qpos, feet_m, support, self.geometry)
-        rng = np.random.Generator(np.random.Philox(key=self.seed, counter=[0, 0, 1, self.steps]))
+        # A stream of its own: word 0 is 0 in the touch noise's and the env's draws.
+        rng = np.random.Generator(np.random.Philox(key=self.seed, counter=[1, 0, 0, self.steps]))
         return sense_ground(
             list(self.terrain_of),
             qpos,
             footholds,
             plane,
             self.geometry,
-            self.scenario.command,
+            list(commands),
             self._height_noise_m,
             rng,
         )
@@ -613,14 +624,10 @@ class TransitionSimulator:
         physics diverged comes back ``unstable``, its state as MuJoCo left it:
         reset it before stepping it again.
         """
-        actions = np.asarray(actions, dtype=np.int64)
-        if actions.shape != (self.n_robots,):
-            raise ValueError(f"expected {self.n_robots} actions, got shape {actions.shape}")
-        if np.any((actions < 0) | (actions >= N_STATES)):
-            raise ValueError(f"actions must be states in 0..{N_STATES - 1}")
+        actions = self._checked_actions(actions)
         start = self.physics
         driven = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
-        if footholds is None and self.config.footholds != "fixed":
+        if footholds is None and self.config.footholds != "fixed" and self.reflex is not None:
             ground = self.ground_ahead(driven)
             if self.config.footholds == "masked":
                 driven = held_off_holes(self.commanded, driven, ground)

@@ -194,6 +194,11 @@ def train_library(
     or with ``force`` replaced, as ``train --out`` does.
     """
     check_library(out, names, force)
+    if TrainConfig.resolve(preset).sim.state != "sensed":
+        raise ValueError(
+            f"the {preset} preset's gaits act on the state last commanded; a library's are "
+            "followed closed loop on the sensed state (hexagait follow): use default or paper"
+        )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
