@@ -74,7 +74,7 @@ def _observed(simulator: TransitionSimulator, m: Measurements) -> np.ndarray:
     robot's is s0's, where it is put back."""
     if simulator.config.state == "sensed":
         return m.sensed_state.copy()
-    return np.where(m.unstable, 0, simulator.commanded)
+    return np.where(m.unstable, 0, simulator.observed)
 
 
 def _with_masks(values: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:

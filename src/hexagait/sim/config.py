@@ -21,7 +21,7 @@ REFLEXES = ("auto", "on", "off")
 """When feet find the floor (``hexagait.sim.reflex``): auto, on ground other than flat."""
 STATES = ("sensed", "commanded")
 """What a robot knows as its state: the leg states its feet sense (the paper's), or the
-target its servos were last commanded to (what an open-loop walker knows)."""
+target it was last told to go to (what an open-loop walker knows)."""
 FOOTHOLDS = ("fixed", "chosen", "masked")
 """Where a landing foot goes: the paper's foothold; one chosen off sensed holes; and, masked,
 nowhere where none is (the leg is held lifted)."""
@@ -81,9 +81,10 @@ class SimConfig:
     state:
         The robot's state as its learner and policies see it: ``sensed``, the
         leg states its feet report (the paper's), or ``commanded``, the target
-        its servos were last commanded to (after stuck legs and masked
-        landings), which holds the pose the robot walks in where the sensed
-        state loses it (a body sagging on five legs, a foot over a hollow).
+        it was last told to go to (stuck legs pinned; a landing the mask held
+        up is the reflex's own, as a slipped foot is the sensors'), which
+        holds the pose the robot walks in where the sensed state loses it (a
+        body sagging on five legs, a foot over a hollow).
     footholds:
         ``fixed``: a landing foot goes to its state's foothold (the paper's).
         ``chosen``: it goes to the first of its candidate footholds along the

@@ -166,6 +166,11 @@ class TransitionSimulator:
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
         self.last_sensordata = np.zeros((n_robots, 0, self.model.nsensordata))
         self.commanded = np.zeros(n_robots, dtype=np.int64)
+        """The state each robot's servos were last commanded to (stuck legs pinned, masked
+        landings held up): where its next transition starts."""
+        self.target = np.zeros(n_robots, dtype=np.int64)
+        """The state each robot was last told to go to, its stuck legs pinned: what its
+        policy commanded, before any landing was masked."""
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reflex: FootReflex | None = None
         if config.reflex_on(scenario.terrain.flat):
@@ -194,6 +199,8 @@ class TransitionSimulator:
         }
         if self.reflex is not None:
             arrays |= self.reflex.state_arrays()
+        if self.config.state == "commanded":  # what the robots know as their state
+            arrays["robot_target"] = self.target
         return arrays
 
     def load_state(self, arrays: Mapping[str, np.ndarray], source: str = "checkpoint") -> None:
@@ -204,12 +211,14 @@ class TransitionSimulator:
                 f"{source}: checkpoint has {len(saved)} robots, the run has {self.n_robots}"
             )
         shapes = {name: value.shape for name, value in self.state_arrays().items()}
-        for name in ("simulator_steps", "reflex_foothold"):  # before sensor noise, footholds
+        # absent from checkpoints made before sensor noise, footholds and commanded states
+        for name in ("simulator_steps", "reflex_foothold", "robot_target"):
             if name not in arrays:
                 shapes.pop(name, None)
         check_arrays(arrays, shapes, source)
         self.physics = arrays["robot_physics"].copy()
         self.commanded = arrays["robot_commanded"].copy()
+        self.target = arrays.get("robot_target", self.commanded).copy()
         self.sensed = arrays["robot_sensed"].copy()
         self.steps = int(arrays.get("simulator_steps", 0))
         if self.reflex is not None:
@@ -437,8 +446,10 @@ class TransitionSimulator:
     @property
     def observed(self) -> np.ndarray:
         """Each robot's state as it knows it (N,), read-only: the sensed state, or with
-        ``SimConfig.state = "commanded"`` the target its servos were last commanded to."""
-        states = self.commanded if self.config.state == "commanded" else self.sensed
+        ``SimConfig.state = "commanded"`` the target it was last told to go to
+        (:attr:`target`: a landing the mask held up is the reflex's, as a foot that
+        slipped is the sensors')."""
+        states = self.target if self.config.state == "commanded" else self.sensed
         view = states.view()
         view.setflags(write=False)
         return view
@@ -465,6 +476,7 @@ class TransitionSimulator:
             self.reflex.reset(robots, state_legs_table()[states], commands)
         self.physics[robots] = physics
         self.commanded[robots] = states
+        self.target[robots] = states
         self.sensed[robots] = sensed
         return self.observed[robots]
 
@@ -627,6 +639,7 @@ class TransitionSimulator:
         actions = self._checked_actions(actions)
         start = self.physics
         driven = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
+        target = driven
         if footholds is None and self.config.footholds != "fixed" and self.reflex is not None:
             ground = self.ground_ahead(driven)
             if self.config.footholds == "masked":
@@ -669,6 +682,7 @@ class TransitionSimulator:
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
         self.physics = trajectory[:, -1].copy()
         self.commanded = driven.copy()
+        self.target = np.array(target, dtype=np.int64)
         if not self._uniform:  # the legs now stand on their commands' footholds
             self._footing_of = list(self.command_of)
             self._update_uniform()
