@@ -197,3 +197,20 @@ def test_noisy_heights_on_flat_ground_move_no_foot_and_mask_none():
     finally:
         simulator.close()
     assert simulator.reflex is None
+
+
+def test_a_landing_held_up_is_the_reflexs_own_and_the_state_stays_the_target_told():
+    config = SimConfig(footholds="masked", state="commanded")
+    simulator = TransitionSimulator(1, config, Scenario(terrain=Terrain("gaps", 0.625, 0)))
+    observed = simulator.reset(np.array([0]), np.array([0]))
+    policy, held = tripod_from_s0(), 0
+    try:
+        for _ in range(30):
+            action = policy(int(observed[0]))
+            simulator.step(np.array([action]))
+            observed = simulator.observed
+            assert observed[0] == action
+            held += int(simulator.commanded[0] != action)  # the servos: the leg held up
+    finally:
+        simulator.close()
+    assert held > 0
