@@ -60,6 +60,16 @@ def config(name, text):
     return str(path)
 
 
+def user_file_kept(folder, name, text, *args):
+    """``args`` run with ``--out`` a folder holding a user's file ``name``: the exit code and
+    the last line, and whether the file was kept."""
+    (WORK / folder).mkdir()
+    (WORK / folder / name).write_text(text)
+    code, msg = cli(*args, "--out", str(WORK / folder))
+    kept = (WORK / folder / name).read_text() == text
+    return code, msg[:120] + (" [kept]" if kept else " [REPLACED]")
+
+
 rows = []
 
 
@@ -188,36 +198,16 @@ def main() -> None:
         "export over an edited calibration.toml",
         (code, f"edits {'kept' if kept else 'LOST'}; " + msg),
     )
-    # export --out a folder of user files
-    (WORK / "mine").mkdir()
-    (WORK / "mine" / "gait.csv").write_text("my own trajectory")
-    code, msg = cli("export", str(WORK / "run"), "--cycles", "1", "--out", str(WORK / "mine"))
+    # export --out and model --out a folder of a user's files
     row(
         "export --out a folder holding a user's gait.csv",
-        (
-            code,
-            msg
-            + (
-                " [user file kept]"
-                if (WORK / "mine" / "gait.csv").read_text() == "my own trajectory"
-                else " [user file REPLACED]"
-            ),
+        user_file_kept(
+            "mine", "gait.csv", "my own trajectory", "export", str(WORK / "run"), "--cycles", "1"
         ),
     )
-    (WORK / "mm").mkdir()
-    (WORK / "mm" / "scene.xml").write_text("<mujoco/>")
-    code, msg = cli("model", "--out", str(WORK / "mm"))
     row(
         "model --out a folder holding a user's scene.xml",
-        (
-            code,
-            msg[:120]
-            + (
-                " [kept]"
-                if (WORK / "mm" / "scene.xml").read_text() == "<mujoco/>"
-                else " [REPLACED]"
-            ),
-        ),
+        user_file_kept("mm", "scene.xml", "<mujoco/>", "model"),
     )
     # refused train leaves no .lock
     (WORK / "u").mkdir()
