@@ -17,7 +17,7 @@ import numpy as np
 
 from hexagait.outputs import write_folder
 from hexagait.robot import names
-from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
 from hexagait.robot.legs import LEGS
 from hexagait.robot.tables import ik_table
 from hexagait.terrain import (
@@ -57,10 +57,25 @@ def _range(deg: tuple[float, float]) -> str:
 
 def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
     """MJCF of the robot alone: bodies, joints, actuators and foot touch sensors."""
-    g = geometry
     root = ET.Element("mujoco", model="hexagait_hexapod")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    _add_defaults(root, geometry)
+    torso = _add_torso(ET.SubElement(root, "worldbody"), geometry)
+    for leg, mount in zip(LEGS, geometry.mounts, strict=True):
+        _add_leg(torso, leg, mount, geometry)
+    _add_actuators(root)
+    _add_sensors(root)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
 
+
+def _add_defaults(root: ET.Element, g: HexapodGeometry) -> None:
+    """Add the default classes: the servos' joint and actuator settings, each leg part's
+    axis and range, and the colliding foot and torso.
+
+    The bodies then name a class instead of repeating these attributes, so
+    that one servo or collider figure of the geometry is written in one place.
+    """
     default = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": "hexapod"})
     ET.SubElement(default, "geom", contype="0", conaffinity="0", group="1", rgba="0.25 0.3 0.35 1")
     ET.SubElement(
@@ -102,7 +117,14 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
     torso_class = ET.SubElement(default, "default", {"class": "torso"})
     ET.SubElement(torso_class, "geom", type="box", rgba="0.8 0.45 0.1 1", **collider)
 
-    world = ET.SubElement(root, "worldbody")
+
+def _add_torso(world: ET.Element, g: HexapodGeometry) -> ET.Element:
+    """Add the free-floating torso with its tracking camera, box and belly touch site;
+    return the torso body, which the legs hang from.
+
+    The belly site is the box grown by a margin, so that its touch sensor
+    holds the contact points of the belly on the floor.
+    """
     torso = ET.SubElement(
         world, "body", name=names.TORSO, pos=_fmt(0, 0, g.body_height_m), childclass="hexapod"
     )
@@ -135,36 +157,49 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
         ),
         rgba="0 0 0 0",
     )
+    return torso
+
+
+def _add_leg(torso: ET.Element, leg: str, mount: LegMount, g: HexapodGeometry) -> None:
+    """Add one leg to the torso at its mount: coxa, femur and tibia bodies, each child at
+    the end of its parent's link, and the foot's collider and touch site at the tibia's end.
+    """
     lengths = {"coxa": g.coxa_length_m, "femur": g.femur_length_m, "tibia": g.tibia_length_m}
     masses = {"coxa": g.coxa_mass_kg, "femur": g.femur_mass_kg, "tibia": g.tibia_mass_kg}
-    for leg, mount in zip(LEGS, g.mounts, strict=True):
-        parent = torso
-        pos = _fmt(mount.x_m, mount.y_m, 0.0)
-        for part in names.LEG_PARTS:
-            attrs = {"name": names.link(leg, part), "pos": pos}
-            if part == "coxa":
-                attrs["euler"] = _fmt(0, 0, np.radians(mount.yaw_deg))
-            parent = ET.SubElement(parent, "body", attrs)
-            ET.SubElement(parent, "joint", {"class": part}, name=names.joint(leg, part))
-            ET.SubElement(
-                parent,
-                "geom",
-                type="capsule",
-                fromto=_fmt(0, 0, 0, lengths[part], 0, 0),
-                size=_fmt(g.link_radius_m),
-                mass=_fmt(masses[part]),
-            )
-            pos = _fmt(lengths[part], 0, 0)
-        ET.SubElement(parent, "geom", {"class": "foot"}, name=names.foot_geom(leg), pos=pos)
-        ET.SubElement(parent, "site", {"class": "foot"}, name=names.foot_site(leg), pos=pos)
+    parent = torso
+    pos = _fmt(mount.x_m, mount.y_m, 0.0)
+    for part in names.LEG_PARTS:
+        attrs = {"name": names.link(leg, part), "pos": pos}
+        if part == "coxa":
+            attrs["euler"] = _fmt(0, 0, np.radians(mount.yaw_deg))
+        parent = ET.SubElement(parent, "body", attrs)
+        ET.SubElement(parent, "joint", {"class": part}, name=names.joint(leg, part))
+        ET.SubElement(
+            parent,
+            "geom",
+            type="capsule",
+            fromto=_fmt(0, 0, 0, lengths[part], 0, 0),
+            size=_fmt(g.link_radius_m),
+            mass=_fmt(masses[part]),
+        )
+        pos = _fmt(lengths[part], 0, 0)
+    ET.SubElement(parent, "geom", {"class": "foot"}, name=names.foot_geom(leg), pos=pos)
+    ET.SubElement(parent, "site", {"class": "foot"}, name=names.foot_site(leg), pos=pos)
 
+
+def _add_actuators(root: ET.Element) -> None:
+    """Add a position servo on every joint, leg by leg, each named after its joint."""
     actuator = ET.SubElement(root, "actuator")
     for leg in LEGS:
         for part in names.LEG_PARTS:
             joint = names.joint(leg, part)
             ET.SubElement(actuator, "position", {"class": part}, name=joint, joint=joint)
-    # Sensors are read by name (hexagait.sim.sensing): foot touch, belly touch, foot
-    # positions, then each servo's force and velocity (for the work it does).
+
+
+def _add_sensors(root: ET.Element) -> None:
+    """Add the sensors, read by name (``hexagait.sim.sensing``): foot touch, belly touch,
+    foot positions in the torso frame, then each servo's force and velocity (for the work
+    it does)."""
     sensor = ET.SubElement(root, "sensor")
     for leg in LEGS:
         ET.SubElement(sensor, "touch", name=names.foot_touch(leg), site=names.foot_site(leg))
@@ -182,8 +217,6 @@ def robot_xml(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
     for joint in names.JOINTS:
         ET.SubElement(sensor, "actuatorfrc", name=names.actuator_force(joint), actuator=joint)
         ET.SubElement(sensor, "actuatorvel", name=names.actuator_velocity(joint), actuator=joint)
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
 
 
 def scene_xml(
