@@ -324,22 +324,49 @@ def sense_states(
     return legs @ DIGIT_WEIGHTS
 
 
+@dataclass(frozen=True)
+class SensingSettings:
+    """What reading a transition's trajectories takes besides the trajectories: the same
+    for every transition of a simulator.
+
+    Attributes
+    ----------
+    layout:
+        Where each sensor's values sit in the sensor data.
+    contact_force_threshold_n, body_contact_threshold_n:
+        Touch readings above which a foot carries load and the belly touches.
+    fall_tilt_deg:
+        Tilt beyond which a robot has fallen.
+    timestep_s:
+        The physics step, for the work done and lost.
+    uneven:
+        The ground is not flat: the tilt the reward sees is taken beyond its slope.
+    geometry:
+        The robot, whose servo figures give the electrical energy.
+    contact_substeps:
+        The last physics steps whose largest touch reading is a foot's force,
+        which the state is sensed from (``SimConfig.contact_window_s``).
+    """
+
+    layout: SensorLayout
+    contact_force_threshold_n: float
+    body_contact_threshold_n: float
+    fall_tilt_deg: float
+    timestep_s: float
+    uneven: bool = False
+    geometry: HexapodGeometry = DEFAULT_GEOMETRY
+    contact_substeps: int = 1
+
+
 def measure(
     start_qpos: np.ndarray,
     qpos: np.ndarray,
     sensordata: np.ndarray,
     commanded: np.ndarray,
     completed: np.ndarray,
-    layout: SensorLayout,
     frame: StrokeFrame,
-    contact_force_threshold_n: float,
-    body_contact_threshold_n: float,
-    fall_tilt_deg: float,
-    timestep_s: float,
     foot_friction: np.ndarray,
-    uneven: bool = False,
-    geometry: HexapodGeometry = DEFAULT_GEOMETRY,
-    contact_substeps: int = 1,
+    settings: SensingSettings,
 ) -> Measurements:
     """Measurements of N transitions from their simulated trajectories.
 
@@ -353,41 +380,82 @@ def measure(
         Commanded target states, (N,).
     completed:
         False where the physics diverged, (N,).
-    timestep_s, foot_friction:
-        The physics step, and each robot's sliding friction between foot and
-        floor, (N,): for the work done and lost.
-    uneven:
-        The ground is not flat: the tilt the reward sees is taken beyond its slope.
-    geometry:
-        The robot, whose servo figures give the electrical energy.
-    contact_substeps:
-        The last physics steps whose largest touch reading is a foot's force,
-        which the state is sensed from (``SimConfig.contact_window_s``).
+    frame:
+        Each robot's stroke frame: its footholds and its command.
+    foot_friction:
+        Each robot's sliding friction between foot and floor, (N,): for the
+        work lost.
+    settings:
+        The sensors, thresholds and physics step of the simulator.
     """
+    layout = settings.layout
     end_qpos = qpos[:, -1]
+    end_sensors = sensordata[:, -1]
+    foot_force = sensordata[:, -settings.contact_substeps :, layout.foot_touch].max(axis=1)
+    foot_xy = end_sensors[:, layout.foot_position[:, :2]]
+    net_work, positive_work, electrical = servo_work_j(
+        sensordata, layout, settings.timestep_s, settings.geometry
+    )
+    return Measurements(
+        **_motion_fields(start_qpos, end_qpos, completed, frame),
+        **_tilt_fields(start_qpos, qpos, end_sensors, foot_force, completed, settings),
+        **_contact_fields(qpos, sensordata, foot_friction, settings),
+        height=end_qpos[:, 2].copy(),
+        min_height=qpos[:, :, 2].min(axis=1),
+        sensed_state=sense_states(foot_force, foot_xy, frame, settings.contact_force_threshold_n),
+        commanded_state=np.asarray(commanded).copy(),
+        unstable=~completed,
+        foot_force_n=foot_force,
+        actuator_work_j=net_work,
+        positive_work_j=positive_work,
+        electrical_energy_j=electrical,
+    )
+
+
+def _motion_fields(
+    start_qpos: np.ndarray, end_qpos: np.ndarray, completed: np.ndarray, frame: StrokeFrame
+) -> dict[str, np.ndarray]:
+    """The body's pose at the end and its motion during the transition, in the world, in
+    its starting heading's frame and against the command (:class:`Measurements`' fields).
+
+    A diverged transition (not ``completed``) reports no motion: its pose is
+    what MuJoCo left, not where the robot walked.
+    """
     yaw0 = yaw_rad_from_quat(start_qpos[:, 3:7])
     yaw1 = yaw_rad_from_quat(end_qpos[:, 3:7])
     dx = np.where(completed, end_qpos[:, 0] - start_qpos[:, 0], 0.0)
     dy = np.where(completed, end_qpos[:, 1] - start_qpos[:, 1], 0.0)
     cos0, sin0 = np.cos(yaw0), np.sin(yaw0)
     turn_deg = np.where(completed, wrap_deg(np.degrees(yaw1 - yaw0)), 0.0)
-    tilt_deg = np.maximum(
-        tilt_deg_from_quat(start_qpos[:, 3:7]), tilt_deg_from_quat(qpos[:, :, 3:7]).max(axis=1)
-    )
-    end_sensors = sensordata[:, -1]
-    foot_force = sensordata[:, -contact_substeps:, layout.foot_touch].max(axis=1)
-    foot_xy = end_sensors[:, layout.foot_position[:, :2]]
-    sensed = sense_states(foot_force, foot_xy, frame, contact_force_threshold_n)
-    foot_touch_n = sensordata[:, :, layout.foot_touch]
-    slid = loaded_steps_m(
-        qpos, sensordata[:, :, layout.foot_position], foot_touch_n > contact_force_threshold_n
-    )
-    net_work, positive_work, electrical = servo_work_j(sensordata, layout, timestep_s, geometry)
-    belly_touch = sensordata[:, :, layout.belly_touch] > body_contact_threshold_n
-    belly = belly_touch.any(axis=1)
-    on_floor = belly_touch[:, -1] | (belly & ~belly_touch[:, 0])
     forward = cos0 * dx + sin0 * dy
     sideways = -sin0 * dx + cos0 * dy
+    return {
+        "x": end_qpos[:, 0].copy(),
+        "y": end_qpos[:, 1].copy(),
+        "yaw_deg": np.degrees(yaw1),
+        "dx": dx,
+        "dy": dy,
+        "forward": forward,
+        "sideways": sideways,
+        "turn_deg": turn_deg,
+        **_command_fields(forward, sideways, turn_deg, yaw1, completed, frame),
+    }
+
+
+def _command_fields(
+    forward: np.ndarray,
+    sideways: np.ndarray,
+    turn_deg: np.ndarray,
+    yaw1: np.ndarray,
+    completed: np.ndarray,
+    frame: StrokeFrame,
+) -> dict[str, np.ndarray]:
+    """The motion along the walking command and off it: ``progress``, ``drift``,
+    ``turn_error_deg`` and ``heading_error_deg`` (:class:`Measurements`).
+
+    The turn counts as an arc at the frame's turn radius, so that a turn and a
+    translation are judged in the same metres.
+    """
     cx, cy, c_turn = np.moveaxis(frame.twist, -1, 0)
     arc = frame.turn_radius_m * np.radians(turn_deg)
     progress = cx * forward + cy * sideways + c_turn * arc
@@ -396,46 +464,69 @@ def measure(
     turn_error_deg = turn_deg - np.degrees(progress * c_turn / frame.turn_radius_m)
     holds_heading = completed & (c_turn == 0.0)
     heading_error_deg = np.where(holds_heading, wrap_deg(np.degrees(yaw1)), 0.0)
-    return Measurements(
-        x=end_qpos[:, 0].copy(),
-        y=end_qpos[:, 1].copy(),
-        yaw_deg=np.degrees(yaw1),
-        dx=dx,
-        dy=dy,
-        forward=forward,
-        sideways=sideways,
-        turn_deg=turn_deg,
-        progress=progress,
-        drift=drift,
-        turn_error_deg=turn_error_deg,
-        heading_error_deg=heading_error_deg,
-        tilt_deg=tilt_deg,
-        ground_tilt_deg=(
-            np.maximum(
-                tilt_deg
-                - ground_slope_deg(
-                    end_qpos,
-                    end_sensors[:, layout.foot_position],
-                    foot_force > contact_force_threshold_n,
-                ),
-                0.0,
-            )
-            if uneven
-            else tilt_deg
-        ),
-        height=end_qpos[:, 2].copy(),
-        min_height=qpos[:, :, 2].min(axis=1),
-        body_contact=belly,
-        body_on_floor=on_floor,
-        sensed_state=sensed,
-        commanded_state=np.asarray(commanded).copy(),
-        fallen=completed & (tilt_deg > fall_tilt_deg),
-        unstable=~completed,
-        foot_force_n=foot_force,
-        foot_slip_m=slid.sum(axis=1),
-        actuator_work_j=net_work,
-        positive_work_j=positive_work,
-        electrical_energy_j=electrical,
-        friction_work_j=np.asarray(foot_friction)
-        * np.sum(np.maximum(foot_touch_n[:, 1:], 0.0) * slid, axis=(1, 2)),
+    return {
+        "progress": progress,
+        "drift": drift,
+        "turn_error_deg": turn_error_deg,
+        "heading_error_deg": heading_error_deg,
+    }
+
+
+def _tilt_fields(
+    start_qpos: np.ndarray,
+    qpos: np.ndarray,
+    end_sensors: np.ndarray,
+    foot_force: np.ndarray,
+    completed: np.ndarray,
+    settings: SensingSettings,
+) -> dict[str, np.ndarray]:
+    """The body's largest tilt, the tilt beyond the ground's slope, and whether it fell
+    (:class:`Measurements`' ``tilt_deg``, ``ground_tilt_deg`` and ``fallen``).
+
+    On uneven ground the slope is that of the plane under the feet loaded at
+    the end (``foot_force`` (N, 6)), whose positions ``end_sensors`` gives.
+    """
+    tilt_deg = np.maximum(
+        tilt_deg_from_quat(start_qpos[:, 3:7]), tilt_deg_from_quat(qpos[:, :, 3:7]).max(axis=1)
     )
+    if settings.uneven:
+        slope_deg = ground_slope_deg(
+            qpos[:, -1],
+            end_sensors[:, settings.layout.foot_position],
+            foot_force > settings.contact_force_threshold_n,
+        )
+        ground_tilt_deg = np.maximum(tilt_deg - slope_deg, 0.0)
+    else:
+        ground_tilt_deg = tilt_deg
+    return {
+        "tilt_deg": tilt_deg,
+        "ground_tilt_deg": ground_tilt_deg,
+        "fallen": completed & (tilt_deg > settings.fall_tilt_deg),
+    }
+
+
+def _contact_fields(
+    qpos: np.ndarray,
+    sensordata: np.ndarray,
+    foot_friction: np.ndarray,
+    settings: SensingSettings,
+) -> dict[str, np.ndarray]:
+    """The belly's contacts, how far the loaded feet slid and the work friction took
+    (:class:`Measurements`' ``body_contact``, ``body_on_floor``, ``foot_slip_m`` and
+    ``friction_work_j``), from the touch readings of every physics step."""
+    layout = settings.layout
+    foot_touch_n = sensordata[:, :, layout.foot_touch]
+    slid = loaded_steps_m(
+        qpos,
+        sensordata[:, :, layout.foot_position],
+        foot_touch_n > settings.contact_force_threshold_n,
+    )
+    belly_touch = sensordata[:, :, layout.belly_touch] > settings.body_contact_threshold_n
+    belly = belly_touch.any(axis=1)
+    return {
+        "body_contact": belly,
+        "body_on_floor": belly_touch[:, -1] | (belly & ~belly_touch[:, 0]),
+        "foot_slip_m": slid.sum(axis=1),
+        "friction_work_j": np.asarray(foot_friction)
+        * np.sum(np.maximum(foot_touch_n[:, 1:], 0.0) * slid, axis=(1, 2)),
+    }

@@ -36,6 +36,7 @@ from hexagait.sim.ground import choose_footholds, held_off_holes, sense_ground, 
 from hexagait.sim.reflex import Chunking, FootReflex
 from hexagait.sim.sensing import (
     Measurements,
+    SensingSettings,
     SensorLayout,
     StrokeFrame,
     measure,
@@ -119,52 +120,14 @@ class TransitionSimulator:
             raise ValueError(f"n_robots must be at least 1, got {n_robots}")
         config = config or SimConfig()
         scenario = scenario or Scenario()
-        geometry = scenario.geometry
         self.n_robots = n_robots
         self.config = config
         self.scenario = scenario
-        # options, faults and terrain, nominal physics
-        self._built = load_model(geometry, config.timestep_s, scenario.terrain)
-        config.apply(self._built)
-        apply_faults(self._built, scenario)
-        self.model = varied_copy(self._built, scenario.physics)
         self.seed = seed
         self.steps = 0
-        self.physics_of: list[Physics] = [scenario.physics] * n_robots
-        self.terrain_of: list[Terrain] = [scenario.terrain] * n_robots
-        self._built_of: dict[Terrain, mujoco.MjModel] = {scenario.terrain: self._built}
-        self._shared_of: dict[Terrain, mujoco.MjModel] = {scenario.terrain: self.model}
-        self._models = [self.model] * n_robots
-        self._private_of: list[Terrain | None] = [None] * n_robots
-        """The terrain of each robot's own model (physics of its own), or None: shared."""
-        self._latency = np.full(n_robots, latency_steps(scenario.physics, config.timestep_s))
-        self._noise_n = np.full(n_robots, scenario.physics.sensor_noise_n)
-        self._height_noise_m = np.full(n_robots, scenario.physics.height_noise_m)
-        self._foot_friction = np.full(n_robots, foot_friction(self.model))
-        self._stuck = stuck_columns(scenario)
-        self.substeps_per_transition = config.substeps_per_transition
-        self._layout = SensorLayout.of(self.model)
-        self._frame = stroke_frame(geometry, scenario.command)
-        self._controls = leg_control_table(
-            geometry,
-            scenario.command,
-            config.move_substeps,
-            config.settle_substeps,
-            playback=config.playback,
-        )
-        self.command_of: list[WalkCommand] = [scenario.command] * n_robots
-        self._footing_of: list[WalkCommand] = [scenario.command] * n_robots
-        self._uniform = True
-        self._twists: np.ndarray | None = None
-        self._nstate = mujoco.mj_stateSize(self.model, _FULL)
-        self._threads = config.thread_count(n_robots)
-        self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
-        self._runner: rollout.Rollout | None = None
-        self._outputs: tuple[np.ndarray, np.ndarray] | None = None
-        self._rest: dict[tuple[int, Physics, WalkCommand, Terrain], tuple[np.ndarray, int]] = {}
-        self.physics = np.zeros((n_robots, self._nstate))
-        self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
-        self.last_sensordata = np.zeros((n_robots, 0, self.model.nsensordata))
+        self._init_models(n_robots)
+        self._init_commands(n_robots)
+        self._init_rollout(n_robots)
         self.commanded = np.zeros(n_robots, dtype=np.int64)
         """The state each robot's servos were last commanded to (stuck legs pinned, masked
         landings held up): where its next transition starts."""
@@ -174,8 +137,66 @@ class TransitionSimulator:
         self.sensed = np.zeros(n_robots, dtype=np.int64)
         self.reflex: FootReflex | None = None
         if config.reflex_on(scenario.terrain.flat):
-            self.reflex = FootReflex(geometry, n_robots, self._standing_press_m(), config.playback)
+            self.reflex = FootReflex(
+                scenario.geometry, n_robots, self._standing_press_m(), config.playback
+            )
         self.reset(np.arange(n_robots), np.zeros(n_robots, dtype=np.int64))
+
+    def _init_models(self, n_robots: int) -> None:
+        """Build the scenario's model (options, faults and terrain, nominal physics), shared
+        by every robot, and each robot's physics taken from the scenario's.
+
+        Models are cached by terrain (:meth:`_built_for`, :meth:`_model_for`),
+        so that robots given ground or physics of their own later compile each
+        scene once.
+        """
+        scenario = self.scenario
+        self._built_of: dict[Terrain, mujoco.MjModel] = {}
+        self._shared_of: dict[Terrain, mujoco.MjModel] = {}
+        self._built = self._built_for(scenario.terrain)
+        self.model = self._model_for(scenario.terrain, scenario.physics)
+        self.physics_of: list[Physics] = [scenario.physics] * n_robots
+        self.terrain_of: list[Terrain] = [scenario.terrain] * n_robots
+        self._models = [self.model] * n_robots
+        self._private_of: list[Terrain | None] = [None] * n_robots
+        """The terrain of each robot's own model (physics of its own), or None: shared."""
+        self._latency = np.full(n_robots, latency_steps(scenario.physics, self.config.timestep_s))
+        self._noise_n = np.full(n_robots, scenario.physics.sensor_noise_n)
+        self._height_noise_m = np.full(n_robots, scenario.physics.height_noise_m)
+        self._foot_friction = np.full(n_robots, foot_friction(self.model))
+        self._stuck = stuck_columns(scenario)
+
+    def _init_commands(self, n_robots: int) -> None:
+        """Set every robot walking the scenario's command on its footholds, with the sensing
+        and the servo targets of that command (the fast path while all robots share it)."""
+        config, scenario = self.config, self.scenario
+        self.substeps_per_transition = config.substeps_per_transition
+        self._layout = SensorLayout.of(self.model)
+        self._frame = stroke_frame(scenario.geometry, scenario.command)
+        self._controls = leg_control_table(
+            scenario.geometry,
+            scenario.command,
+            config.move_substeps,
+            config.settle_substeps,
+            playback=config.playback,
+        )
+        self.command_of: list[WalkCommand] = [scenario.command] * n_robots
+        self._footing_of: list[WalkCommand] = [scenario.command] * n_robots
+        self._uniform = True
+        self._twists: np.ndarray | None = None
+
+    def _init_rollout(self, n_robots: int) -> None:
+        """Set up the rollout's threads and MuJoCo data, the rest-state cache, and each
+        robot's physics state and last trajectory, all empty until the first reset."""
+        self._nstate = mujoco.mj_stateSize(self.model, _FULL)
+        self._threads = self.config.thread_count(n_robots)
+        self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
+        self._runner: rollout.Rollout | None = None
+        self._outputs: tuple[np.ndarray, np.ndarray] | None = None
+        self._rest: dict[tuple[int, Physics, WalkCommand, Terrain], tuple[np.ndarray, int]] = {}
+        self.physics = np.zeros((n_robots, self._nstate))
+        self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
+        self.last_sensordata = np.zeros((n_robots, 0, self.model.nsensordata))
 
     @property
     def layout(self) -> SensorLayout:
@@ -638,15 +659,8 @@ class TransitionSimulator:
         """
         actions = self._checked_actions(actions)
         start = self.physics
-        driven = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
-        target = driven
-        if footholds is None and self.config.footholds != "fixed" and self.reflex is not None:
-            ground = self.ground_ahead(driven)
-            if self.config.footholds == "masked":
-                driven = held_off_holes(self.commanded, driven, ground)
-            footholds = choose_footholds(ground)
-        if footholds is not None:
-            footholds = self._checked_footholds(footholds)
+        target = self.scenario.pin(actions)  # a leg stuck in a state is driven to it
+        driven, footholds = self._landings(target, footholds)
         if self.reflex is None:
             footings = (
                 None if self._uniform else list(zip(self._footing_of, self.command_of, strict=True))
@@ -657,27 +671,7 @@ class TransitionSimulator:
             trajectory, sensordata = self._reflex_step(driven, footholds)
         self._add_sensor_noise(sensordata)
         self.steps += 1
-        end_time = start[:, 0] + self.substeps_per_transition * self.config.timestep_s
-        # A diverged rollout repeats its last state: time stops short of the end.
-        completed = trajectory[:, -1, 0] > end_time - 0.5 * self.config.timestep_s
-        nq = self.model.nq
-        result = measure(
-            start[:, 1 : 1 + nq],
-            trajectory[:, :, 1 : 1 + nq],
-            sensordata,
-            actions,
-            completed,
-            self._layout,
-            self._frame_of(np.arange(self.n_robots)),
-            self.config.contact_force_threshold_n,
-            self.config.body_contact_threshold_n,
-            self.config.fall_tilt_deg,
-            self.config.timestep_s,
-            self._foot_friction,
-            uneven=not self.scenario.terrain.flat,
-            geometry=self.scenario.geometry,
-            contact_substeps=1 if self.reflex is None else self.config.contact_substeps,
-        )
+        result = self._measure(start, trajectory, sensordata, actions)
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
         self.physics = trajectory[:, -1].copy()
@@ -688,3 +682,58 @@ class TransitionSimulator:
             self._update_uniform()
         self.sensed = result.sensed_state.copy()
         return result
+
+    def _landings(
+        self, target: np.ndarray, footholds: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """The states the legs are driven to from the ``target`` states (N,), and the
+        footholds the landing feet go to (N, 6), checked; None: the paper's.
+
+        Where ``SimConfig.footholds`` chooses them and none are given, they are
+        chosen from the ground ahead, and with ``masked`` a landing the ground
+        cannot carry is held up (its leg stays lifted).
+        """
+        driven = target
+        if footholds is None and self.config.footholds != "fixed" and self.reflex is not None:
+            ground = self.ground_ahead(driven)
+            if self.config.footholds == "masked":
+                driven = held_off_holes(self.commanded, driven, ground)
+            footholds = choose_footholds(ground)
+        if footholds is not None:
+            footholds = self._checked_footholds(footholds)
+        return driven, footholds
+
+    def _measure(
+        self, start: np.ndarray, trajectory: np.ndarray, sensordata: np.ndarray, actions: np.ndarray
+    ) -> Measurements:
+        """Measurements of the transitions from the physics states ``start`` (N, nstate) to
+        the end of ``trajectory``, the robots having been commanded ``actions``.
+
+        A diverged rollout repeats its last state, so its time stops short of
+        the transition's end: that is how a transition that did not complete is
+        told apart.
+        """
+        config = self.config
+        end_time = start[:, 0] + self.substeps_per_transition * config.timestep_s
+        completed = trajectory[:, -1, 0] > end_time - 0.5 * config.timestep_s
+        nq = self.model.nq
+        settings = SensingSettings(
+            self._layout,
+            config.contact_force_threshold_n,
+            config.body_contact_threshold_n,
+            config.fall_tilt_deg,
+            config.timestep_s,
+            uneven=not self.scenario.terrain.flat,
+            geometry=self.scenario.geometry,
+            contact_substeps=1 if self.reflex is None else config.contact_substeps,
+        )
+        return measure(
+            start[:, 1 : 1 + nq],
+            trajectory[:, :, 1 : 1 + nq],
+            sensordata,
+            actions,
+            completed,
+            self._frame_of(np.arange(self.n_robots)),
+            self._foot_friction,
+            settings,
+        )
