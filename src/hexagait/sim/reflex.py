@@ -273,17 +273,8 @@ class FootReflex:
             self.foothold = np.where(placed, footholds, self.foothold).astype(np.int8)
         self.foothold[dst == LegState.LIFTED] = 0
         aim, ground_z, depths = self._aims(src, dst, commands, self.foothold)
-        # A leg told to stay down where it is, but touching nothing, lowers to find the floor.
-        holding = (src == dst) & (dst != LegState.LIFTED) & ~self.in_contact
-        landing = ((src == LegState.LIFTED) & (dst != LegState.LIFTED)) | holding
+        feet = _LandingFeet.start(aim, src, dst, placed, self.in_contact)
         controls = self._move(aim, src, dst, chunking)
-        nominal_aim = aim.copy()
-        found = ~landing  # a landing foot is found once it touches
-        stopped = np.zeros_like(found)  # ... and stopped there, short of its target
-        stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
-        # With no leg staying on the ground (standing up from the belly), the landing
-        # feet lift the body: they touch the floor early and must go on down.
-        supported = stance.any(axis=1)
         states, sensors = [], []
         bounds = chunking.bounds
         revised = True
@@ -293,49 +284,138 @@ class FootReflex:
             sensors.append(sensordata)
             if number == len(bounds) - 1:
                 break
-            # A landing foot that touched stops where it is, pressed as a standing one.
-            force = sensordata[:, :, touch].max(axis=1)
-            # Found: a landing foot once it carries load, a holding one at its first contact.
-            loaded = force > np.where(holding, 0.0, support_threshold_n)
-            touched = landing & ~found & loaded
-            if end < chunking.move_substeps:
-                touched &= supported[:, None]
-            feet = sensordata[:, -1, foot_position]  # (N, 6, 3), body frame
-            # A touch is a bump when it is higher than the ground the standing feet are on
-            # (their plane, in the body's frame, so a low or tilted body does not fool it).
-            # A landing foot stops on a bump; on ordinary ground it goes on to its target,
-            # pressed in as on flat ground. A holding foot stops where it finds the floor.
-            last_force = sensordata[:, -1, touch]
-            standing = stance & (last_force > support_threshold_n)
-            plane_z = ground_plane(feet[..., :2], feet[..., 2], standing)
-            early = touched & (holding | (feet[..., 2] > plane_z + BUMP_M))
-            # A foot stopped on a bump that has lost it (the body rose off it) heads for
-            # its target again.
-            lost = stopped & (last_force <= 0.0)
-            aim = np.where(lost[..., None], nominal_aim, aim)
-            aim = np.where(early[..., None], feet - [0.0, 0.0, self.press_m], aim)
-            found = (found & ~lost) | touched
-            stopped = (stopped & ~lost) | early
-            changed = early | lost
-            if end >= chunking.move_substeps:  # the move is done: lower what is in the air
-                lower = landing & ~found
-                # A step below where the foot is: the command leads the foot by one step,
-                # and never pulls back a foot the servo has not yet brought to its aim.
-                step_m = LOWER_M_S * (end - first) * chunking.timestep_s
-                deeper = np.minimum(aim[..., 2], feet[..., 2] - step_m)
-                aim[..., 2] = np.where(lower, deeper, aim[..., 2])
-                changed |= lower
+            moving = end < chunking.move_substeps
+            changed, positions_m = self._answer_touches(
+                feet, sensordata, touch, foot_position, support_threshold_n, moving
+            )
+            if not moving:  # the move is done: lower what is in the air
+                changed |= feet.lower(positions_m, LOWER_M_S * (end - first) * chunking.timestep_s)
             revised = bool(changed.any())
             if revised:
-                aim = _within_reach(aim, ground_z, depths)
-                held = leg_angles(self.geometry, aim)  # (N, 18)
+                feet.aim = _within_reach(feet.aim, ground_z, depths)
+                held = leg_angles(self.geometry, feet.aim)  # (N, 18)
                 columns = np.repeat(changed, 3, axis=1)[:, None, :]  # (N, 1, 18)
                 controls[:, end:] = np.where(columns, held[:, None, :], controls[:, end:])
-        self.feet_m = aim
+        self.feet_m = feet.aim
         last = sensors[-1][:, -1]
         self.support = (dst != LegState.LIFTED) & (last[:, touch] > support_threshold_n)
         self.in_contact = (dst != LegState.LIFTED) & (last[:, touch] > 0.0)
         return np.concatenate(states, axis=1), np.concatenate(sensors, axis=1)
+
+    def _answer_touches(
+        self,
+        feet: _LandingFeet,
+        sensordata: np.ndarray,
+        touch: np.ndarray,
+        foot_position: np.ndarray,
+        support_threshold_n: float,
+        moving: bool,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Answer one chunk's touches (``sensordata`` (N, K, nsensordata)): a landing foot
+        that touched a bump stops where it is, pressed as a standing one; one stopped on a
+        bump it has lost heads for its target again. Return which feet's aims changed
+        (N, 6), and where the feet are at the chunk's end (N, 6, 3), body frame.
+
+        While the move is under way (``moving``), a touch counts only where a
+        leg stays on the ground: otherwise the landing feet lift the body.
+        """
+        force = sensordata[:, :, touch].max(axis=1)
+        # Found: a landing foot once it carries load, a holding one at its first contact.
+        loaded = force > np.where(feet.holding, 0.0, support_threshold_n)
+        touched = feet.landing & ~feet.found & loaded
+        if moving:
+            touched &= feet.supported[:, None]
+        positions_m = sensordata[:, -1, foot_position]  # (N, 6, 3), body frame
+        # A touch is a bump when it is higher than the ground the standing feet are on
+        # (their plane, in the body's frame, so a low or tilted body does not fool it).
+        # A landing foot stops on a bump; on ordinary ground it goes on to its target,
+        # pressed in as on flat ground. A holding foot stops where it finds the floor.
+        last_force = sensordata[:, -1, touch]
+        standing = feet.stance & (last_force > support_threshold_n)
+        plane_z = ground_plane(positions_m[..., :2], positions_m[..., 2], standing)
+        early = touched & (feet.holding | (positions_m[..., 2] > plane_z + BUMP_M))
+        # A foot stopped on a bump that has lost it (the body rose off it) heads for
+        # its target again.
+        lost = feet.stopped & (last_force <= 0.0)
+        feet.aim = np.where(lost[..., None], feet.nominal_aim, feet.aim)
+        feet.aim = np.where(early[..., None], positions_m - [0.0, 0.0, self.press_m], feet.aim)
+        feet.found = (feet.found & ~lost) | touched
+        feet.stopped = (feet.stopped & ~lost) | early
+        return early | lost, positions_m
+
+
+@dataclass
+class _LandingFeet:
+    """The feet of one transition as the reflex follows them from chunk to chunk, (N, 6)
+    each but ``aim`` (N, 6, 3) and ``supported`` (N,).
+
+    Attributes
+    ----------
+    aim, nominal_aim:
+        Where each foot is commanded now, and its target (body frame).
+    landing:
+        Feet that come down to find the floor: landing legs, and ``holding`` ones.
+    holding:
+        Legs told to stay down where they are that touched nothing at the end
+        of the last transition: they lower to find the floor.
+    stance:
+        Legs on the ground at both ends of the transition.
+    supported:
+        Robots with a leg staying on the ground.
+    found:
+        Feet that are not landing, or have touched.
+    stopped:
+        Found feet stopped on a bump, short of their target.
+    """
+
+    aim: np.ndarray
+    nominal_aim: np.ndarray
+    landing: np.ndarray
+    holding: np.ndarray
+    stance: np.ndarray
+    supported: np.ndarray
+    found: np.ndarray
+    stopped: np.ndarray
+
+    @classmethod
+    def start(
+        cls,
+        aim: np.ndarray,
+        src: np.ndarray,
+        dst: np.ndarray,
+        placed: np.ndarray,
+        in_contact: np.ndarray,
+    ) -> _LandingFeet:
+        """The feet at a transition's start, aiming at ``aim``, leg states ``src`` ->
+        ``dst``; ``placed``: the legs that land, ``in_contact``: the feet that touched the
+        floor at the end of the last transition."""
+        # A leg told to stay down where it is, but touching nothing, lowers to find the floor.
+        holding = (src == dst) & (dst != LegState.LIFTED) & ~in_contact
+        landing = placed | holding
+        found = ~landing  # a landing foot is found once it touches
+        stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
+        return cls(
+            aim=aim,
+            nominal_aim=aim.copy(),
+            landing=landing,
+            holding=holding,
+            stance=stance,
+            # With no leg staying on the ground (standing up from the belly), the landing
+            # feet lift the body: they touch the floor early and must go on down.
+            supported=stance.any(axis=1),
+            found=found,
+            stopped=np.zeros_like(found),  # ... and stopped there, short of its target
+        )
+
+    def lower(self, positions_m: np.ndarray, step_m: float) -> np.ndarray:
+        """Lower the landing feet still in the air, at ``positions_m`` (N, 6, 3), by ``step_m``
+        (the move is done: they look for the floor below it); return which (N, 6)."""
+        lower = self.landing & ~self.found
+        # A step below where the foot is: the command leads the foot by one step,
+        # and never pulls back a foot the servo has not yet brought to its aim.
+        deeper = np.minimum(self.aim[..., 2], positions_m[..., 2] - step_m)
+        self.aim[..., 2] = np.where(lower, deeper, self.aim[..., 2])
+        return lower
 
 
 def ground_plane(feet_xy_m: np.ndarray, depth_m: np.ndarray, support: np.ndarray) -> np.ndarray:
