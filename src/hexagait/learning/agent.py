@@ -239,18 +239,7 @@ class QAgent:
         terminal: np.ndarray,
     ) -> float:
         """Apply Eq. 4 to a batch of transitions (module docstring); return the largest |change|."""
-        s, a, n = np.asarray(states), np.asarray(actions), np.asarray(next_states)
-        r, done = np.asarray(rewards, dtype=float), np.asarray(terminal, dtype=bool)
-        if self.mirror:
-            mirror = mirror_states()
-            s, a, n = (
-                np.concatenate([s, mirror[s]]),
-                np.concatenate([a, mirror[a]]),
-                np.concatenate([n, mirror[n]]),
-            )
-            r, done = np.concatenate([r, r]), np.concatenate([done, done])
-        allowed = self.mask[s, a]  # a mirrored pair may fall outside the space
-        s, a, n, r, done = s[allowed], a[allowed], n[allowed], r[allowed], done[allowed]
+        s, a, n, r, done = self._batch(states, actions, rewards, next_states, terminal)
         # Every target bootstraps from the table as it was before the batch.
         targets = r + np.where(done, 0.0, self.gamma * self.q[n].max(axis=1))
         old = self.q[s, a]
@@ -270,6 +259,55 @@ class QAgent:
                 targets[flat == pair],
             )
         largest = float(np.abs(self.q[s, a] - old).max(initial=0.0))
+        self._record(s, a, n, r, done, flat, first)
+        if self.neighbour_optimism:
+            self._raise_neighbours(s[first], a[first])
+        self.iteration += len(states)
+        if self.planning_sweeps:
+            largest = max(largest, self.plan(self.planning_sweeps))
+        return largest
+
+    def _batch(
+        self,
+        states: np.ndarray,
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        next_states: np.ndarray,
+        terminal: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The batch's transitions as arrays ``(s, a, s', R, terminal)``, with ``mirror``
+        their mirror images after them, less the pairs outside the space (a mirrored
+        pair may fall outside it)."""
+        s, a, n = np.asarray(states), np.asarray(actions), np.asarray(next_states)
+        r, done = np.asarray(rewards, dtype=float), np.asarray(terminal, dtype=bool)
+        if self.mirror:
+            mirror = mirror_states()
+            s, a, n = (
+                np.concatenate([s, mirror[s]]),
+                np.concatenate([a, mirror[a]]),
+                np.concatenate([n, mirror[n]]),
+            )
+            r, done = np.concatenate([r, r]), np.concatenate([done, done])
+        allowed = self.mask[s, a]
+        return s[allowed], a[allowed], n[allowed], r[allowed], done[allowed]
+
+    def _record(
+        self,
+        s: np.ndarray,
+        a: np.ndarray,
+        n: np.ndarray,
+        r: np.ndarray,
+        done: np.ndarray,
+        flat: np.ndarray,
+        first: np.ndarray,
+    ) -> None:
+        """Count the batch's visits and keep its outcomes in the Dyna-Q model: reward sums
+        and counts, and each pair's last sensed next state and terminal flag.
+
+        ``flat`` is each transition's pair as ``s * 729 + a``, ``first`` the
+        index of each distinct pair's first transition: pairs modelled for the
+        first time join the modelled pairs in that order.
+        """
         fresh = first[self.model_count[s[first], a[first]] == 0]
         fresh.sort()
         count = len(fresh)
@@ -280,17 +318,9 @@ class QAgent:
         np.add.at(self.visits, (s, a), 1)
         np.add.at(self.model_reward_sum, (s, a), r)
         np.add.at(self.model_count, (s, a), 1)
-        last = (
-            len(flat) - 1 - np.unique(flat[::-1], return_index=True)[1]
-        )  # last occurrence of each
+        last = len(flat) - 1 - np.unique(flat[::-1], return_index=True)[1]  # each pair's last
         self.model_next[s[last], a[last]] = n[last]
         self.model_terminal[s[last], a[last]] = done[last]
-        if self.neighbour_optimism:
-            self._raise_neighbours(s[first], a[first])
-        self.iteration += len(states)
-        if self.planning_sweeps:
-            largest = max(largest, self.plan(self.planning_sweeps))
-        return largest
 
     @property
     def good_reward(self) -> float:
