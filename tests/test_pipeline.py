@@ -8,6 +8,7 @@ from typer.testing import CliRunner
 from hexagait import pipeline
 from hexagait.cli import app
 from hexagait.learning.config import preset_config
+from hexagait.learning.planning import PlannerConfig
 
 runner = CliRunner()
 SMALL = {"robots": 8, "iterations": 512, "eval_every": 256, "checkpoint_every": 512}
@@ -55,11 +56,11 @@ def test_the_default_plans_a_broken_robot_and_leaves_a_healthy_one_as_learned(
 
     monkeypatch.setattr(planner, "plan", plan)
     healthy = preset_config("default", **SMALL)
-    assert (healthy.planner, healthy.planner_used) == ("auto", "none")
+    assert (healthy.planner.kind, healthy.planner_used) == ("auto", "none")
     assert pipeline.run(healthy, tmp_path / "healthy").plan is None
     broken = preset_config("default", **SMALL, scenario=Scenario.build(["L3:missing"]))
     assert broken.planner_used == "search"
-    given = dataclasses.replace(broken, planner="search")
+    given = dataclasses.replace(broken, planner=PlannerConfig(kind="search"))
     assert configuration_label(broken) == configuration_label(given)  # named as --planner search
     with pytest.raises(PlannedError, match="L3:missing"):
         pipeline.run(broken, tmp_path / "broken")

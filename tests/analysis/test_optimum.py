@@ -162,7 +162,8 @@ def test_a_walk_that_agrees_with_its_prediction_ends_the_search_at_once(five_leg
     query = opt.SearchQuery(scenario=L2_MISSING, fault_aware=True, repeats=5)
     found = opt.refined_best(five_legs, query, "reward")
     assert found is not None and found.rounds == 1 and found.agrees
-    assert found.walked.speed_m_s == pytest.approx(found.cycle.speed_m_s, rel=opt.AGREEMENT)
+    agreement = query.search.agreement
+    assert found.walked.speed_m_s == pytest.approx(found.cycle.speed_m_s, rel=agreement)
 
 
 def test_one_walk_gives_the_cycles_walk_and_the_outcomes_the_simulator_meets(five_legs) -> None:

@@ -6,6 +6,7 @@ import pytest
 from hexagait.analysis.optimum import OptimalCycle, TransitionGraph
 from hexagait.analysis.planner import Candidate, choose, toward_cycle
 from hexagait.learning.agent import QAgent
+from hexagait.learning.planning import PlannerConfig
 from hexagait.states import N_STATES
 from hexagait.walk import Walk
 
@@ -173,6 +174,9 @@ def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkey
     assert planner.plan(agent, config)[0].trim == 0.0 and trims == [0.0]
     assert planner.trims(-10.0, 120) == [0.01, 0.03, 0.04]
     assert planner.trims(0.5, 120) == [] and planner.trims(-400.0, 60) == [1.0]
+    # The run's [planner] table sets the ladder: coarser steps, other shares.
+    coarse = PlannerConfig(trim_step=0.05, trim_shares=(1.0, 2.0))
+    assert planner.trims(40.0, 120, coarse) == [-0.1, -0.2]
 
 
 def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypatch):

@@ -264,7 +264,7 @@ def test_a_domain_randomised_planned_sweep_names_its_runs_apart_from_nominal_one
         "0", faults=["L3:missing"], overrides={"randomize_physics": True, "planner": "search"}
     )
     (name, config), *rest = spec.tasks()
-    assert not rest and config.randomize_physics and config.planner == "search"
+    assert not rest and config.randomize_physics and config.planner.kind == "search"
     assert name == "default-fuzzy-reduced-L3-missing-dr-search-seed0"
 
 

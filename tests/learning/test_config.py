@@ -60,3 +60,31 @@ def test_faults_from_the_flags_keep_the_files_geometry(tmp_path):
     preset_config("default", scenario=Scenario(geometry=longer)).save(path)
     config = TrainConfig.resolve(None, path, faults=["L2:missing"])
     assert config.scenario == Scenario.build(["L2:missing"], longer)
+
+
+def test_the_planners_numbers_are_recorded_and_a_set_reaches_them(tmp_path):
+    from hexagait.learning.planning import PlannerConfig
+
+    sets = ["planner.physics_draws=32", "planner.search.refine_rounds=5", "planner=search"]
+    config = TrainConfig.resolve("default", sets=sets)
+    assert config.planner == PlannerConfig(
+        kind="search",
+        physics_draws=32,
+        search=dataclasses.replace(PlannerConfig().search, refine_rounds=5),
+    )
+    assert TrainConfig.resolve("default", sets=["planner.trim_step=0.02"]).planner.kind == "auto"
+    config.save(tmp_path / "config.toml")
+    text = (tmp_path / "config.toml").read_text()
+    assert "[planner]" in text and "physics_draws = 32" in text and "[planner.search]" in text
+    assert TrainConfig.load(tmp_path / "config.toml") == config
+    with pytest.raises(ValueError, match=r"unknown setting planner\.draws"):
+        TrainConfig.resolve("default", sets=["planner.draws=3"])
+    with pytest.raises(ValueError, match=r"planner\.search\.agreement must be at most 1\.0"):
+        TrainConfig.resolve("default", sets=["planner.search.agreement=2.0"])
+
+
+def test_a_config_written_before_the_planner_table_reads_its_kind(tmp_path):
+    text = preset_config("default").to_toml().split("[planner]")[0]
+    assert TrainConfig.loads(
+        text.replace("[train]\n", '[train]\nplanner = "search"\n')
+    ).planner == (dataclasses.replace(preset_config("default").planner, kind="search"))

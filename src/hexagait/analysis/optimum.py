@@ -11,12 +11,12 @@ learner sees each transition from wherever the walk left the robot rather
 than from rest, so the cycle is then walked on the dynamic model to measure
 what it really does.
 
-Where the walk's speed and the prediction differ by more than 10% (a cycle
+Where the walk's speed and the prediction differ by more than 10% (``agreement``; a cycle
 that tilts or slides starts its transitions from poses unlike rest), the
 cycle's transitions are measured again from the poses the walk visits (its
 steady repeats, each position's outcomes averaged), those edges of the graph
 take the measured outcomes, and the search runs again; a few rounds at most
-(``REFINE_ROUNDS``). Each reported cycle says whether its walk and its
+(``SearchSettings.refine_rounds``). Each reported cycle says whether its walk and its
 prediction agree.
 """
 
@@ -35,6 +35,7 @@ from hexagait.analysis.gait import analyse_cycle
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_states, scripted_policy
+from hexagait.learning.planning import SearchSettings
 from hexagait.learning.spaces import SPACES, action_mask
 from hexagait.reward.base import total as total_reward
 from hexagait.reward.choice import check_reward, resolve_reward
@@ -48,19 +49,6 @@ from hexagait.walk import STRAIGHT_TURN_DEG, Walk, WalkSummary, summarize, walk_
 WEIGHTS = ("forward", "reward", "straight")
 """What a cycle maximises per transition: forward progress (m), the reward, or forward
 progress among cycles that turn at most ``STRAIGHT_TURN_DEG`` a transition."""
-
-TURN_PRICES_M_PER_DEG = np.geomspace(1e-4, 1e-1, 16)
-"""Prices of a degree of turn, each sign, in metres of progress (a transition advances
-about 0.03 m and turns a few tenths of a degree), for the straight search."""
-
-AGREEMENT = 0.10
-"""A walk agrees with its cycle's prediction when their speeds differ by at most this share."""
-REFINE_ROUNDS = 20
-"""Searches at most for a cycle whose walk agrees with its prediction (each costs a walk)."""
-STRAIGHT_REFINE_ROUNDS = 40
-"""The same for the straight weight, which goes on past a walk that agrees but is slower
-than a straight walk before it: with R1 missing the fastest straight cycle it walks is
-found in round 37 (docs/results.md)."""
 
 
 @dataclass(frozen=True)
@@ -277,40 +265,42 @@ def ranked_cycles(
     weight: str = "forward",
     max_tilt_deg: float = np.inf,
     transition_s: float = SimConfig().transition_s,
+    search: SearchSettings | None = None,
 ) -> list[OptimalCycle]:
     """The best cycles by ``weight``, best first, among the safe transitions (those tilting
     at most ``max_tilt_deg``; where several actions lead from one state to the same sensed
     state, the heaviest counts): the one of greatest mean weight for ``forward`` and
     ``reward`` (none where the safe transitions hold no cycle), and for ``straight``
     every cycle the relaxation finds (the straight ones fastest first, then the others
-    least turning first)."""
+    least turning first; ``search`` prices the straight search's turns)."""
     if weight not in WEIGHTS:
         raise ValueError(f"unknown weight {weight!r}; one of {', '.join(WEIGHTS)}")
     if weight == "straight":
-        return _straight_cycles(graph, max_tilt_deg, transition_s)
+        prices = (search or SearchSettings()).turn_prices_m_per_deg
+        return _straight_cycles(graph, max_tilt_deg, transition_s, prices)
     values = graph.forward_m if weight == "forward" else graph.reward
     cycle = _heaviest_cycle(graph, values, weight, max_tilt_deg, transition_s)
     return [] if cycle is None else [cycle]
 
 
 def _straight_cycles(
-    graph: TransitionGraph, max_tilt_deg: float, transition_s: float
+    graph: TransitionGraph, max_tilt_deg: float, transition_s: float, prices_m_per_deg: np.ndarray
 ) -> list[OptimalCycle]:
     """Cycles found turning at most ``STRAIGHT_TURN_DEG`` a transition, fastest first,
     then the others, least turning first.
 
-    A constrained maximum mean cycle, by Lagrangian relaxation: for each price
-    of a degree of turn, either sign, the cycle of greatest mean progress less
-    its priced turn (each finds a cycle on the hull of mean turn against mean
-    progress, from the fastest to the most turning either way), and for each
-    price of a degree of turn in any one transition, the cycle of greatest
-    progress less that (cycles that turn little at every step). A straight
-    cycle that is neither can be missed: the search says what its walk did.
+    A constrained maximum mean cycle, by Lagrangian relaxation: for each price of a
+    degree of turn (``prices_m_per_deg``), either sign, the cycle of greatest mean
+    progress less its priced turn (each finds a cycle on the hull of mean turn
+    against mean progress, from the fastest to the most turning either way), and for
+    each price of a degree of turn in any one transition, the cycle of greatest
+    progress less that (cycles that turn little at every step). A straight cycle that
+    is neither can be missed: the search says what its walk did.
     """
     found: dict[tuple[tuple[int, ...], tuple[int, ...]], OptimalCycle] = {}
-    prices = np.concatenate([-TURN_PRICES_M_PER_DEG[::-1], [0.0], TURN_PRICES_M_PER_DEG])
+    prices = np.concatenate([-prices_m_per_deg[::-1], [0.0], prices_m_per_deg])
     priced_turns = [graph.forward_m - price * graph.turn_deg for price in prices] + [
-        graph.forward_m - price * np.abs(graph.turn_deg) for price in TURN_PRICES_M_PER_DEG
+        graph.forward_m - price * np.abs(graph.turn_deg) for price in prices_m_per_deg
     ]
     for priced in priced_turns:
         cycle = _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
@@ -465,11 +455,13 @@ def remeasured(
     return dataclasses.replace(graph, **changed)
 
 
-def agrees(cycle: OptimalCycle, walked: WalkSummary) -> bool:
-    """Whether a walk's speed is within ``AGREEMENT`` of its cycle's prediction, and for
-    a straight cycle whether the walk is straight too."""
+def agrees(
+    cycle: OptimalCycle, walked: WalkSummary, agreement: float = SearchSettings.agreement
+) -> bool:
+    """Whether a walk's speed is within ``agreement`` (a share) of its cycle's prediction,
+    and for a straight cycle whether the walk is straight too."""
     scale = max(abs(walked.speed_m_s), abs(cycle.speed_m_s), 1e-9)
-    speed_agrees = abs(walked.speed_m_s - cycle.speed_m_s) <= AGREEMENT * scale
+    speed_agrees = abs(walked.speed_m_s - cycle.speed_m_s) <= agreement * scale
     return speed_agrees and (cycle.weight != "straight" or walked.straight)
 
 
@@ -520,8 +512,8 @@ def refined_best(
     walks: CycleWalks | None = None,
 ) -> Found | None:
     """The best cycle by ``weight``, searched again with its edges re-measured along its
-    walk until the walk agrees with the prediction (at most ``rounds`` searches:
-    ``REFINE_ROUNDS``, or ``STRAIGHT_REFINE_ROUNDS`` for ``straight``).
+    walk until the walk agrees with the prediction (at most ``rounds`` searches, by
+    default the query's ``SearchSettings.rounds``).
 
     The straight search ends only at a walk that agrees and is the fastest
     straight walk so far: a prediction from rest can rank a cycle above a
@@ -540,8 +532,9 @@ def refined_best(
         walks = CycleWalks(query, config)
     elif (walks.query, walks.config) != (query, config):
         raise ValueError("walks must be of the same query and simulator configuration")
+    settings = query.search
     if rounds is None:
-        rounds = STRAIGHT_REFINE_ROUNDS if weight == "straight" else REFINE_ROUNDS
+        rounds = settings.rounds(weight)
     tilt = np.inf if query.max_tilt_deg is None else query.max_tilt_deg
     transition_s = (config or SimConfig()).transition_s
     tried: list[tuple[tuple[float, float], Found]] = []
@@ -549,12 +542,12 @@ def refined_best(
     # This search's walks, by states and actions, as ``walks`` keys them.
     walked_before: dict[tuple[tuple[int, ...], ...], tuple[tuple[float, float], Found, dict]] = {}
     for round_ in range(1, rounds + 1):
-        ranked = ranked_cycles(graph, weight, tilt, transition_s)
+        ranked = ranked_cycles(graph, weight, tilt, transition_s, settings)
         untried = [c for c in ranked if (c.states, c.actions) not in walked_before]
         if untried:
             cycle = untried[0]
             walked, outcomes = walks(cycle)
-            found = Found(cycle, walked, round_, agrees(cycle, walked))
+            found = Found(cycle, walked, round_, agrees(cycle, walked, settings.agreement))
             if found.agrees and (weight != "straight" or walked.speed_m_s >= fastest_straight_m_s):
                 return found
             if walked.straight:
@@ -634,6 +627,8 @@ class SearchQuery:
         Leave out transitions that tilt the body more (None: keep all).
     repeats:
         Cycles each found gait is walked on the dynamic model.
+    search:
+        How each weight's best cycle is refined (a run's ``[planner.search]``).
     """
 
     space: str = "reduced"
@@ -642,6 +637,7 @@ class SearchQuery:
     fault_aware: bool = False
     max_tilt_deg: float | None = None
     repeats: int = 20
+    search: SearchSettings = field(default_factory=SearchSettings)
 
     def __post_init__(self) -> None:
         if self.space not in SPACES:
@@ -698,7 +694,7 @@ class SearchResult:
             verdict = (
                 "agrees with"
                 if found.agrees
-                else f"does NOT agree with (more than {AGREEMENT:.0%} off)"
+                else f"does NOT agree with (more than {self.query.search.agreement:.0%} off)"
             )
             lines.append(
                 f"best by {weight} ({len(cycle.states)} transitions): "

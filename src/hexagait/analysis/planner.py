@@ -49,7 +49,7 @@ trims are coarse). The kept candidate's trim goes into the plan, and
 A domain-randomised run (``TrainConfig.randomize_physics``) asks for a gait
 for physics it does not know, so there the straight candidates are ranked
 not by their walk on the nominal robot but by the mean speed along +x of
-``PHYSICS_DRAWS`` walks under physics drawn from the same ranges
+``PlannerConfig.physics_draws`` walks under physics drawn from the same ranges
 (``hexagait.analysis.robustness.expected_speed_m_s``): planned on the
 nominal model, a middle leg's missing robot kept a gait that keeps 0.8 of
 its speed under 29 % of 200 such draws (docs/results.md).
@@ -87,7 +87,8 @@ from hexagait.analysis.robustness import (
 )
 from hexagait.env import HexapodGaitEnv
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
-from hexagait.learning.config import PLANNERS, TrainConfig
+from hexagait.learning.config import TrainConfig
+from hexagait.learning.planning import PLANNERS, PlannerConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import STRAIGHT_OVER_TRANSITIONS, Walk, WalkSummary, summarize, walk_policy
@@ -102,29 +103,13 @@ CANDIDATE_NAMES = {
     "straight": "search, fastest straight",
 }
 """Each search weight's candidate, as ``plan.json`` names it."""
-WAY_TURN_COST = 1e-3
-"""Cost of a degree of turn on the way onto a cycle, against 1 for each transition: the
-least turning of the shortest ways (a way turns far less than 1000 deg)."""
-DRIFT_DEG_PER_TRIM = 360.0
-"""Heading drift over ``EVALUATION_TRANSITIONS`` that a trim of 1 takes off, about: with
-L1 stuck in front the learned gait drifts +37.3, +19.1 and +4.5 deg at trims 0, -0.05
-and -0.1 (docs/results.md)."""
-TRIM_SHARES = (0.5, 1.0, 1.5)
-"""Shares of the cancelling trim the planner tries, smallest first."""
-TRIM_STEP = 0.01
-"""Trims are multiples of this."""
-SECANT_WALKS = 3
-"""Walks of a turning candidate's own policy at other trims (``_steered``)."""
-PHYSICS_DRAWS = 16
-"""Physics variations each straight candidate of a domain-randomised run walks under."""
-PHYSICS_SEED = 2027
-"""Seed of those draws (``hexagait.analysis.robustness.draw_variations``): the same for
-every candidate and run, so that candidates meet the same physics."""
 SEARCHES_KEPT = 16
 """Searches a process keeps: a robot's, untrimmed and at the trims its seeds tried."""
 
 
-def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
+def toward_cycle(
+    graph: TransitionGraph, cycle: OptimalCycle, way_turn_cost: float = PlannerConfig.way_turn_cost
+) -> dict[int, int]:
     """A policy onto ``cycle``: its own actions on its states and, from every state the
     graph leads to it, the first action of a shortest way there, the least turning of
     the shortest (standing up from the belly can turn a broken robot 5 deg).
@@ -132,12 +117,12 @@ def toward_cycle(graph: TransitionGraph, cycle: OptimalCycle) -> dict[int, int]:
     The way uses edges without a fall or the belly on the floor, and those
     out of s0 (standing up from the belly always touches it). Dijkstra's
     algorithm from the cycle over the reversed graph, each transition costing
-    1 and each degree it turns ``WAY_TURN_COST``.
+    1 and each degree it turns ``way_turn_cost`` (``PlannerConfig.way_turn_cost``).
     """
     policy = dict(zip(cycle.states, cycle.actions, strict=True))
     usable = np.flatnonzero(graph.safe | (graph.source == 0))
     source, target = graph.source[usable], graph.target[usable]
-    cost = 1.0 + WAY_TURN_COST * np.abs(graph.turn_deg[usable])
+    cost = 1.0 + way_turn_cost * np.abs(graph.turn_deg[usable])
     # The cheapest edge of each (source, target) pair: sorted by pair, then cost.
     order = np.lexsort((cost, target, source))
     first = np.ones(len(order), dtype=bool)
@@ -261,13 +246,15 @@ def _walk(agent: QAgent, config: TrainConfig, policy: Mapping[int, int]) -> Walk
 def _expected(
     agent: QAgent, config: TrainConfig, candidates: list[Candidate]
 ) -> tuple[list[Candidate], int]:
-    """The candidates, each straight one with its speed expected under ``PHYSICS_DRAWS``
-    physics drawn from the documented ranges, and the transitions that took.
+    """The candidates, each straight one with its speed expected under
+    ``PlannerConfig.physics_draws`` physics drawn from the documented ranges, and the
+    transitions that took.
 
     Each walks as on the nominal robot: its policy imprinted, closed loop, at its
     trim, ``EVALUATION_TRANSITIONS`` from s0.
     """
-    variations = draw_variations(PHYSICS_DRAWS, PHYSICS_SEED)
+    settings = config.planner
+    variations = draw_variations(settings.physics_draws, settings.physics_seed)
     measured = []
     for candidate in candidates:
         if candidate.straight:
@@ -282,7 +269,7 @@ def _expected(
             candidate = dataclasses.replace(candidate, expected_speed_m_s=speed)
         measured.append(candidate)
     walked = sum(c.expected_speed_m_s is not None for c in measured)
-    return measured, walked * (PHYSICS_DRAWS + 1) * EVALUATION_TRANSITIONS
+    return measured, walked * (settings.physics_draws + 1) * EVALUATION_TRANSITIONS
 
 
 def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate], int]:
@@ -324,7 +311,7 @@ def _trimmed(
     candidates = list(candidates)
     simulated = 0
     drift_deg = fastest.summary.heading_drift_deg
-    for trim in trims(drift_deg, fastest.summary.transitions):
+    for trim in trims(drift_deg, fastest.summary.transitions, config.planner):
         total = float(np.clip(command.trim + trim, -1.0, 1.0))  # a user's trim, and more
         more, cost = _candidates(agent, config.with_command(command.trimmed(total)))
         candidates += more
@@ -337,15 +324,16 @@ def _trimmed(
     return candidates, simulated
 
 
-def trims(drift_deg: float, transitions: int) -> list[float]:
-    """The trims to try against a walk's heading drift, smallest first: each of
-    ``TRIM_SHARES`` of the trim that cancels it at ``DRIFT_DEG_PER_TRIM``, on
-    multiples of ``TRIM_STEP`` (a few footholds tables), none twice and none 0."""
+def trims(drift_deg: float, transitions: int, settings: PlannerConfig | None = None) -> list[float]:
+    """The trims to try against a walk's heading drift, smallest first: each of the
+    ``trim_shares`` of the trim that cancels it at ``drift_deg_per_trim``, on multiples
+    of ``trim_step`` (a few footholds tables), none twice and none 0."""
+    settings = settings or PlannerConfig()
     per_evaluation = drift_deg * EVALUATION_TRANSITIONS / max(transitions, 1)
-    cancelling = -per_evaluation / DRIFT_DEG_PER_TRIM
+    cancelling = -per_evaluation / settings.drift_deg_per_trim
     found: list[float] = []
-    for share in TRIM_SHARES:
-        trim = _on_step(share * cancelling)
+    for share in settings.trim_shares:
+        trim = _on_step(share * cancelling, settings.trim_step)
         if trim and trim not in found:
             found.append(trim)
     return found
@@ -353,9 +341,9 @@ def trims(drift_deg: float, transitions: int) -> list[float]:
 
 def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) -> list[Candidate]:
     """Each upright candidate that turns and walks faster than every straight one,
-    walked again with its own policy at up to ``SECANT_WALKS`` other trims, each the
-    secant's root of its drift against trim so far (the first at the slope
-    ``DRIFT_DEG_PER_TRIM``), until it walks straight, falls or is no faster.
+    walked again with its own policy at up to ``PlannerConfig.secant_walks`` other trims,
+    each the secant's root of its drift against trim so far (the first at the slope
+    ``drift_deg_per_trim``), until it walks straight, falls or is no faster.
 
     Walks only, no search: the ladder's trims are few and coarse, and it stops
     where a whole trim's candidates turn the other way (with L3 stuck lifted at
@@ -375,13 +363,14 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
             continue
         seen.add(key)
         tried = [candidate]
-        while len(tried) <= SECANT_WALKS:
+        while len(tried) <= config.planner.secant_walks:
             last = tried[-1]
             if last.straight or last.summary.falls:
                 break
             if last.summary.speed_m_s <= fastest_straight():
                 break
-            trim = _secant([(c.trim, c.summary.heading_drift_deg) for c in tried[-2:]])
+            points = [(c.trim, c.summary.heading_drift_deg) for c in tried[-2:]]
+            trim = _secant(points, config.planner)
             if trim is None or any(trim == c.trim for c in tried):
                 break
             walk = _walk(agent, config.with_command(command.trimmed(trim)), candidate.policy)
@@ -390,9 +379,9 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
     return steered
 
 
-def _secant(points: list[tuple[float, float]]) -> float | None:
+def _secant(points: list[tuple[float, float]], settings: PlannerConfig) -> float | None:
     """The trim where the drift should vanish, from the last one or two (trim, drift
-    per evaluation) points, on ``TRIM_STEP``; None where two drifts are equal."""
+    per evaluation) points, on ``settings.trim_step``; None where two drifts are equal."""
     (trim, drift_deg), *rest = points[::-1]
     if rest:
         (other, other_drift_deg), *_ = rest
@@ -400,14 +389,14 @@ def _secant(points: list[tuple[float, float]]) -> float | None:
             return None
         root = trim - drift_deg * (trim - other) / (drift_deg - other_drift_deg)
     else:
-        root = trim - drift_deg / DRIFT_DEG_PER_TRIM
-    return _on_step(root)
+        root = trim - drift_deg / settings.drift_deg_per_trim
+    return _on_step(root, settings.trim_step)
 
 
-def _on_step(trim: float) -> float:
-    """``trim`` on the nearest multiple of ``TRIM_STEP`` in [-1, 1] (the float as
-    written: rounded to 10 places; no -0.0)."""
-    return float(np.clip(round(TRIM_STEP * round(trim / TRIM_STEP), 10), -1.0, 1.0)) + 0.0
+def _on_step(trim: float, step: float) -> float:
+    """``trim`` on the nearest multiple of ``step`` in [-1, 1] (the float as written:
+    rounded to 10 places; no -0.0)."""
+    return float(np.clip(round(step * round(trim / step), 10), -1.0, 1.0)) + 0.0
 
 
 def _candidates(
@@ -433,7 +422,7 @@ def _candidates(
         cycle = zip(image[list(found.cycle.states)], image[list(found.cycle.actions)], strict=True)
         if not all(agent.mask[s, a] for s, a in cycle):
             continue  # the mirrored cycle leaves the learner's space
-        way = toward_cycle(graph, found.cycle).items()
+        way = toward_cycle(graph, found.cycle, config.planner.way_turn_cost).items()
         policy = {int(image[s]): int(image[a]) for s, a in way if agent.mask[image[s], image[a]]}
         name = CANDIDATE_NAMES[weight] + suffix
         candidates.append(Candidate(name, _walk(agent, config, policy), policy))
@@ -456,7 +445,9 @@ def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | Non
     key = dataclasses.replace(config, seed=0).to_toml()
     if key not in _searched:
         graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
-        query = SearchQuery(config.space, config.reward, config.scenario)
+        query = SearchQuery(
+            config.space, config.reward, config.scenario, search=config.planner.search
+        )
         walks = CycleWalks(query, config.sim)
         found = {w: refined_best(graph, query, w, config.sim, walks=walks) for w in WEIGHTS}
         while len(_searched) >= SEARCHES_KEPT:

@@ -14,6 +14,7 @@ import tomli_w
 from hexagait.atomic import atomic_write_text
 from hexagait.fields import Field, check_fields, check_table
 from hexagait.learning.agent import KalmanSettings
+from hexagait.learning.planning import PlannerConfig
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
 from hexagait.robot.command import WalkCommand
@@ -22,9 +23,8 @@ from hexagait.sim.config import SimConfig
 from hexagait.terrain import Terrain, TerrainCurriculum
 from hexagait.tomlfile import read_toml_file
 
-PLANNERS = ("none", "search", "auto")
-"""What a finished run does after learning (``hexagait.analysis.planner``): nothing, the
-search, or (``auto``, the default preset's) the search where a leg is broken."""
+TABLES = ("train", "sim", "scenario", "planner")
+"""The tables of a configuration file, as ``config.toml`` writes them."""
 
 VERSIONS_TABLE = "versions"
 """The table of a run's ``config.toml`` that records the software it was made under
@@ -79,12 +79,10 @@ class TrainConfig:
         Kalman-filtered Q-learning in place of Eq. 4's fixed alpha, and its
         variances (``hexagait.learning.agent.KalmanSettings``).
     planner:
-        ``search``: once learned, the run also searches its space and keeps
-        the search's gait where it walks straighter or better rewarded
-        (``hexagait.analysis.planner``); ``none``: the learned gait as it is;
-        ``auto``: the search where a leg is broken, where the learner alone crawls
-        (0.018 of the tripod's speed with L3 missing, against the search's 0.366),
-        and nothing on a healthy robot, where it learns the tripod.
+        What the run does once learned, and the numbers the planner and its
+        search decide by (``hexagait.learning.planning.PlannerConfig``: its
+        ``kind`` is ``search``, ``none`` or ``auto``); ``config.toml``'s
+        ``[planner]`` table.
     warm_start:
         A run directory whose Q table this run starts from, read when the run
         starts (a curriculum step: flat ground first, then terrain); empty:
@@ -138,7 +136,7 @@ class TrainConfig:
     kalman_noise_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.noise_var
     kalman_drift_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.drift_var
     kalman_prior_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.prior_var
-    planner: str = "none"
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
     warm_start: str = ""
     horizon: Annotated[int, Field(ge=0, le=MAX_ITERATIONS)] = 0
     randomize_physics: bool = False
@@ -162,10 +160,6 @@ class TrainConfig:
             ),
             (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
             (
-                self.planner in PLANNERS,
-                f"unknown planner {self.planner!r}; one of {', '.join(PLANNERS)}",
-            ),
-            (
                 not self.terrain_curriculum or self.horizon > 0,
                 "a terrain curriculum moves robots between levels at episode ends: give the "
                 "run a horizon (the default preset's is 40; [train] horizon in a --config)",
@@ -186,9 +180,9 @@ class TrainConfig:
     @property
     def planner_used(self) -> str:
         """The planner this run uses: ``auto`` is the search where a leg is broken."""
-        if self.planner == "auto":
+        if self.planner.kind == "auto":
             return "search" if self.scenario.faults else "none"
-        return self.planner
+        return self.planner.kind
 
     def with_scenario(self, scenario: Scenario) -> TrainConfig:
         """The same training of another robot or world."""
@@ -199,11 +193,14 @@ class TrainConfig:
         return self.with_scenario(self.scenario.with_command(command))
 
     def to_toml(self) -> str:
-        """The configuration as TOML: training, the simulator and the scenario in their tables."""
+        """The configuration as TOML: training, the simulator, the scenario and the planner
+        in their tables."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         sim = {k: v for k, v in dataclasses.asdict(data.pop("sim")).items() if v is not None}
         scenario = data.pop("scenario").to_dict()
-        return tomli_w.dumps({"train": data, "sim": sim, "scenario": scenario})
+        planner = data.pop("planner").to_dict()
+        tables = {"train": data, "sim": sim, "scenario": scenario, "planner": planner}
+        return tomli_w.dumps(tables)
 
     def save(self, path: str | Path) -> None:
         """Write ``config.toml`` atomically."""
@@ -230,9 +227,11 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, object], source: str = "config") -> TrainConfig:
-        """Build from the ``train``, ``sim`` and ``scenario`` tables, checking the keys."""
+        """Build from the ``train``, ``sim``, ``scenario`` and ``planner`` tables, checking
+        the keys."""
         train, sim = settings_from_dict(data, source)
-        return cls(**train, sim=SimConfig(**sim))  # type: ignore[arg-type]
+        planner = PlannerConfig.from_dict(train.pop("planner", {}))  # type: ignore[arg-type]
+        return cls(**train, sim=SimConfig(**sim), planner=planner)  # type: ignore[arg-type]
 
     @classmethod
     def resolve(
@@ -269,8 +268,15 @@ class TrainConfig:
         named = given.pop("preset", None)
         if preset is not None and named is not None and named != preset:
             raise ValueError(f"{source} gives a {named!r} configuration, not {preset!r}")
+        planner_table = given.pop("planner", {})
         base = preset_config(str(preset or named or "default"), **given)
         chosen = {k: v for k, v in overrides.items() if v is not None}
+        if isinstance(chosen.get("warm_start"), Path):
+            chosen["warm_start"] = str(chosen["warm_start"])
+        kind = chosen.pop("planner", None)
+        if planner_table or kind is not None:
+            table = merged(base.planner.to_dict(), planner_table)  # type: ignore[arg-type]
+            chosen["planner"] = PlannerConfig.from_dict(table | ({"kind": kind} if kind else {}))
         epsilon = chosen.pop("epsilon", None)
         if epsilon is not None:
             chosen.update(epsilon_settings(base, float(epsilon)))  # type: ignore[arg-type]
@@ -301,7 +307,7 @@ def settings_from_sets(sets: Sequence[str]) -> dict[str, object]:
         path = [part.strip() for part in key.split(".")]
         if not sep or not all(path):
             raise ValueError(f"--set takes KEY=VALUE, as sim.move_s=0.25, got {item!r}")
-        if path[0] not in ("train", "sim", "scenario"):
+        if path[0] not in TABLES or path == ["planner"]:  # planner=KIND: its kind
             path = ["train", *path]
         try:
             value = tomllib.loads(f"value = {text.strip()}")["value"]
@@ -352,27 +358,34 @@ def settings_from_dict(
     ``[train]`` (files written before the scenario table) is read as the
     scenario's faults.
     """
-    unknown_tables = set(data) - {"train", "sim", "scenario", VERSIONS_TABLE}
+    unknown_tables = set(data) - {*TABLES, VERSIONS_TABLE}
     if unknown_tables:
         raise ValueError(f"{source}: unknown table {', '.join(sorted(unknown_tables))}")
-    for name in ("train", "sim", "scenario"):
+    for name in TABLES:
         if not isinstance(data.get(name, {}), dict):
             raise ValueError(f"{source}: {name} is a table of settings, got {data[name]!r}")
     train = dict(data.get("train", {}))  # type: ignore[call-overload]
     sim = dict(data.get("sim", {}))  # type: ignore[call-overload]
     scenario = dict(data.get("scenario", {}))  # type: ignore[call-overload]
+    planner = dict(data.get("planner", {}))  # type: ignore[call-overload]
     if "faults" in train:
         scenario.setdefault("faults", train.pop("faults"))
-    nested = {"sim", "scenario"} & set(train)
+    if isinstance(train.get("planner"), str):  # files before the [planner] table
+        planner.setdefault("kind", train.pop("planner"))
+    nested = {"sim", "scenario", "planner"} & set(train)
     if nested:
         raise ValueError(f"{source}: unknown setting {sorted(nested)[0]} (it is a table)")
     try:
         check_table(TrainConfig, train)
         check_table(SimConfig, sim, "sim.")
+        if planner:
+            PlannerConfig.from_dict(planner)
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from None
     if "scenario" in data or scenario:
         train["scenario"] = Scenario.from_dict(scenario, source)
+    if planner:
+        train["planner"] = planner  # a table: laid over the preset's (TrainConfig.resolve)
     return train, sim
 
 
@@ -406,7 +419,7 @@ PRESETS: dict[str, dict[str, object]] = {
         "mirror": True,
         "planning_sweeps": 1,
         "horizon": 40,
-        "planner": "auto",
+        "planner": PlannerConfig(kind="auto"),
     },
 }
 # The free gait's frame: the default's levers, with the target last commanded as the
@@ -417,14 +430,19 @@ PRESETS: dict[str, dict[str, object]] = {
 PRESETS["free"] = PRESETS["default"] | {
     "preset": "free",
     "reward": "straight",
-    "planner": "none",
+    "planner": PlannerConfig(),
     "sim": SimConfig(state="commanded", footholds="masked"),
 }
 
 
 def preset_config(name: str, **overrides: object) -> TrainConfig:
-    """A preset with some settings changed (those given as None keep the preset's)."""
+    """A preset with some settings changed (those given as None keep the preset's; a
+    ``planner`` given as text is the planner's kind, its numbers the preset's)."""
     if name not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; one of {', '.join(PRESETS)}")
     settings = {**PRESETS[name], **{k: v for k, v in overrides.items() if v is not None}}
+    if isinstance(kind := settings.get("planner"), str):
+        planner = PRESETS[name].get("planner", PlannerConfig())
+        assert isinstance(planner, PlannerConfig)
+        settings["planner"] = dataclasses.replace(planner, kind=kind)
     return TrainConfig(**settings)  # type: ignore[arg-type]
