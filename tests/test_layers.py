@@ -14,6 +14,7 @@ LAYERS = (
         "hexagait.checkpoint",
         "hexagait.tomlfile",
         "hexagait.memory",
+        "hexagait.glbackend",
         "hexagait.provenance",
         "hexagait.fields",
         "hexagait.outputs",
@@ -35,7 +36,14 @@ LAYERS = (
     ),
     ("hexagait.experiments",),
     ("hexagait.viz",),
-    ("hexagait.cli", "hexagait.cli_io", "hexagait.__main__"),
+    (
+        "hexagait.cli",
+        "hexagait.cli_io",
+        "hexagait.cli_options",
+        "hexagait.cli_robot",
+        "hexagait.cli_studies",
+        "hexagait.__main__",
+    ),
 )
 """Lowest first; a module is in the layer of the longest prefix that names it."""
 

@@ -1,24 +1,11 @@
 """hexagait: a six-legged robot learns to walk by Q-learning with a fuzzy reward, in MuJoCo.
 
 Importing the package registers the Gymnasium environment ``hexagait/HexapodGait-v0``
-(and its vector entry point).
+(and its vector entry point); it sets nothing else (the command line chooses MuJoCo's
+offscreen GL backend as it starts: ``hexagait.glbackend``).
 """
 
-import ctypes.util
-import os
-import sys
 from importlib.metadata import PackageNotFoundError, version
-
-# MuJoCo picks its GL backend when it is first imported: without a display,
-# render offscreen through EGL, unless the user chose otherwise or there is no
-# libEGL (then MuJoCo's import itself would fail; rendering just says what to install).
-if (
-    sys.platform.startswith("linux")
-    and not os.environ.get("DISPLAY")
-    and "MUJOCO_GL" not in os.environ
-    and ctypes.util.find_library("EGL")
-):
-    os.environ["MUJOCO_GL"] = "egl"
 
 import gymnasium
 

@@ -26,18 +26,26 @@ a run's physics and walking command, say) with the ground replaced.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
-from hexagait.analysis.robustness import GaitUnderTest
+from hexagait.analysis.robustness import (
+    MAX_TRANSITIONS,
+    GaitUnderTest,
+    gait_of_run,
+    played_gait,
+    scripted_gait,
+)
 from hexagait.atomic import atomic_write_text
 from hexagait.fields import check_count
 from hexagait.robot.geometry import DEFAULT_GEOMETRY
 from hexagait.scenario import Scenario
-from hexagait.sim.config import SimConfig
+from hexagait.sim.config import FOOTHOLDS, SimConfig
+from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.terrain import (
@@ -70,9 +78,9 @@ def _foot_world_z(physics: np.ndarray, sensordata: np.ndarray, columns: np.ndarr
 
 def walk_terrain(
     terrain: Terrain, gaits: list[GaitUnderTest], transitions: int = TRANSITIONS
-) -> list[dict[str, Any]]:
+) -> list[TerrainWalk]:
     """Walk every gait once on ``terrain``, side by side; one outcome a gait, in order."""
-    outcomes: dict[int, dict[str, Any]] = {}
+    outcomes: dict[int, TerrainWalk] = {}
     by_way: dict[tuple[SimConfig, Scenario], list[int]] = {}
     for i, gait in enumerate(gaits):  # one simulator for the gaits carried out alike
         by_way.setdefault((gait.sim, gait.scenario), []).append(i)
@@ -82,78 +90,178 @@ def walk_terrain(
     return [outcomes[i] for i in range(len(gaits))]
 
 
+class TerrainWalk(TypedDict):
+    """One gait's walk over one draw of ground, as ``terrain.json`` records it."""
+
+    gait: str
+    success: bool
+    transitions_to_goal: int | None
+    x_m: float
+    speed_m_s: float
+    heading_drift_deg: float
+    reason: str | None
+    """What stopped it (one of ``REASONS``); None where it succeeded."""
+
+
+@dataclass(frozen=True)
+class _Trace:
+    """What decides each walk's outcome, a row a transition and a column a robot."""
+
+    x: np.ndarray
+    """Distance along +x, held where the robot fell."""
+    alive: np.ndarray
+    """(N,): never fell and the physics never diverged."""
+    belly: np.ndarray
+    in_gap: np.ndarray
+    """A foot deeper than ``PIT_DEPTH_M`` below the start."""
+    yaw_deg: np.ndarray
+    """(N,): the heading at the end (or at the fall)."""
+    transition_s: float
+
+
 def _walk_alike(
     terrain: Terrain,
     gaits: list[GaitUnderTest],
     transitions: int,
     sim: SimConfig,
     scenario: Scenario,
-) -> list[dict[str, Any]]:
+) -> list[TerrainWalk]:
     """Gaits carried out the same way, as the robots of one simulator, from rest in their
     start states at the origin."""
     simulator = TransitionSimulator(len(gaits), sim, scenario.with_terrain(terrain))
+    try:
+        trace = _traced(simulator, gaits, transitions)
+    finally:
+        simulator.close()
+    return [_outcome(gait.name, trace, i) for i, gait in enumerate(gaits)]
+
+
+def _traced(simulator: TransitionSimulator, gaits: list[GaitUnderTest], transitions: int) -> _Trace:
+    """Walk each gait as one robot of ``simulator`` for ``transitions``."""
     controllers = [g.controller() for g in gaits]
     n = len(gaits)
-    robots = np.arange(n)
-    sensed = simulator.reset(robots, np.array([g.start_state for g in gaits]))
+    sensed = simulator.reset(np.arange(n), np.array([g.start_state for g in gaits]))
     x = np.zeros((transitions, n))
     alive = np.ones(n, dtype=bool)
     belly = np.zeros((transitions, n), dtype=bool)
     in_gap = np.zeros((transitions, n), dtype=bool)
     yaw = np.zeros(n)
-    try:
-        for step in range(transitions):
-            actions = np.concatenate(
-                [act(step, sensed[i : i + 1]) for i, act in enumerate(controllers)]
-            )
-            m = simulator.step(actions)
-            sensed = simulator.observed.copy()
-            alive &= ~(m.fallen | m.unstable)
-            if m.unstable.any():  # diverged physics is not stepped again: the walk is over
-                diverged = np.flatnonzero(m.unstable)
-                sensed[diverged] = simulator.reset(diverged, np.zeros(len(diverged), dtype=int))
-            previous = x[step - 1] if step else np.zeros(n)
-            x[step] = np.where(alive, m.x, previous)
-            yaw = np.where(alive, m.yaw_deg, yaw)
-            belly[step] = m.body_contact
-            feet_z = _foot_world_z(
-                simulator.physics, simulator.last_sensordata[:, -1], simulator.layout.foot_position
-            )
-            in_gap[step] = (feet_z < -PIT_DEPTH_M).any(axis=1)
-    finally:
-        simulator.close()
-    transition_s = simulator.config.transition_s
-    outcomes = []
-    for i, gait in enumerate(gaits):
-        reached = np.flatnonzero(x[:, i] >= SUCCESS_DISTANCE_M)
-        success = bool(len(reached))
-        recent = slice(transitions - STALL_TRANSITIONS, transitions)
-        gained = x[-1, i] - x[max(transitions - STALL_TRANSITIONS - 1, 0), i]
-        stalled = gained < STALL_M
-        if success:
-            reason = None
-        elif not alive[i]:
-            reason = "fell"
-        elif stalled and in_gap[recent, i].any():
-            reason = "foot in a gap"
-        elif stalled and belly[recent, i].any():
-            reason = "stuck on its belly"
-        elif stalled:
-            reason = "blocked"
-        else:
-            reason = "too slow"
-        outcomes.append(
-            {
-                "gait": gait.name,
-                "success": success,
-                "transitions_to_goal": int(reached[0]) + 1 if success else None,
-                "x_m": float(x[-1, i]),
-                "speed_m_s": float(x[-1, i] / (transitions * transition_s)),
-                "heading_drift_deg": float(wrap_deg(np.asarray(yaw[i]))),
-                "reason": reason,
-            }
+    for step in range(transitions):
+        actions = np.concatenate(
+            [act(step, sensed[i : i + 1]) for i, act in enumerate(controllers)]
         )
-    return outcomes
+        m = simulator.step(actions)
+        sensed = simulator.observed.copy()
+        alive &= ~(m.fallen | m.unstable)
+        if m.unstable.any():  # diverged physics is not stepped again: the walk is over
+            diverged = np.flatnonzero(m.unstable)
+            sensed[diverged] = simulator.reset(diverged, np.zeros(len(diverged), dtype=int))
+        previous = x[step - 1] if step else np.zeros(n)
+        x[step] = np.where(alive, m.x, previous)
+        yaw = np.where(alive, m.yaw_deg, yaw)
+        belly[step] = m.body_contact
+        feet_z = _foot_world_z(
+            simulator.physics, simulator.last_sensordata[:, -1], simulator.layout.foot_position
+        )
+        in_gap[step] = (feet_z < -PIT_DEPTH_M).any(axis=1)
+    return _Trace(x, alive, belly, in_gap, yaw, simulator.config.transition_s)
+
+
+def _outcome(gait: str, trace: _Trace, i: int) -> TerrainWalk:
+    """Robot ``i``'s walk: whether it got ``SUCCESS_DISTANCE_M`` ahead, and else why not."""
+    x = trace.x[:, i]
+    transitions = len(x)
+    reached = np.flatnonzero(x >= SUCCESS_DISTANCE_M)
+    success = bool(len(reached))
+    return {
+        "gait": gait,
+        "success": success,
+        "transitions_to_goal": int(reached[0]) + 1 if success else None,
+        "x_m": float(x[-1]),
+        "speed_m_s": float(x[-1] / (transitions * trace.transition_s)),
+        "heading_drift_deg": float(wrap_deg(np.asarray(trace.yaw_deg[i]))),
+        "reason": None if success else _stop_reason(trace, i),
+    }
+
+
+def _stop_reason(trace: _Trace, i: int) -> str:
+    """What stopped robot ``i``'s walk short of the goal (``REASONS``, in their order)."""
+    transitions = len(trace.x)
+    recent = slice(transitions - STALL_TRANSITIONS, transitions)
+    gained = trace.x[-1, i] - trace.x[max(transitions - STALL_TRANSITIONS - 1, 0), i]
+    stalled = gained < STALL_M
+    if not trace.alive[i]:
+        return "fell"
+    if stalled and trace.in_gap[recent, i].any():
+        return "foot in a gap"
+    if stalled and trace.belly[recent, i].any():
+        return "stuck on its belly"
+    return "blocked" if stalled else "too slow"
+
+
+def study_grid(
+    kinds: Sequence[str] | None, levels: str, footholds: str
+) -> tuple[tuple[str, ...], tuple[float, ...], list[str]]:
+    """The kinds of ground (every drawn kind where none is named), the levels of a
+    comma-separated text and the footholds (``SimConfig.footholds``) that ``hexagait
+    terrain`` walks, each checked before anything is walked."""
+    chosen = tuple(kinds or DRAWN_KINDS)
+    unknown = [k for k in chosen if k not in DRAWN_KINDS]
+    if unknown:
+        raise ValueError(f"unknown kind of ground {unknown[0]!r}; flat is always walked")
+    try:
+        difficulties = tuple(float(v) for v in levels.split(","))
+    except ValueError:
+        raise ValueError(f"levels must be numbers in [0, 1], got {levels!r}") from None
+    for difficulty in difficulties:
+        Terrain(chosen[0], difficulty)
+    ways = [w.strip() for w in footholds.split(",") if w.strip()]
+    if not ways or any(w not in FOOTHOLDS for w in ways):
+        raise ValueError(f"footholds are {', '.join(FOOTHOLDS)}, got {footholds!r}")
+    return chosen, difficulties, ways
+
+
+def study_gaits(
+    scripted: Sequence[str],
+    footholds: Sequence[str],
+    playback: Playback | None = None,
+    runs: Sequence[str | Path] = (),
+) -> list[GaitUnderTest]:
+    """The gaits ``hexagait terrain`` walks: each scripted gait on each way of placing its
+    feet, each played back at servo speed where a ``playback`` is given, then each run's."""
+    gaits = [scripted_gait(g, footholds=w) for g in scripted for w in footholds]
+    if playback is not None:
+        gaits += [played_gait(g, playback) for g in scripted]
+    return gaits + [gait_of_run(run) for run in runs]
+
+
+class TerrainRow(TypedDict):
+    """One gait on one kind of ground at one level, over its draws."""
+
+    kind: str
+    difficulty: float
+    figures: dict[str, object]
+    """The level's sizes in metres (``hexagait.terrain.level_figures``)."""
+    gait: str
+    seeds: int
+    success_rate: float
+    mean_speed_m_s: float
+    mean_abs_drift_deg: float
+    failures: dict[str, int]
+    """How many walks each reason stopped (only the reasons that stopped one)."""
+    walks: list[TerrainWalk]
+
+
+class TerrainTable(TypedDict):
+    """``terrain.json``: what was walked and a row a gait, kind and level."""
+
+    transitions: int
+    success_distance_m: float
+    seeds: int
+    levels: list[float]
+    kinds: list[str]
+    gaits: list[str]
+    rows: list[TerrainRow]
 
 
 def terrain_table(
@@ -163,17 +271,12 @@ def terrain_table(
     seeds: int = 20,
     transitions: int = TRANSITIONS,
     progress: Callable[[int, int], None] | None = None,
-) -> dict[str, Any]:
+) -> TerrainTable:
     """Every gait on ``seeds`` draws of every kind at every level (and once on flat ground):
     success rates, mean speed and heading drift, and what stopped the failures."""
     check_count("seeds", seeds, MAX_SEEDS, "ten times the default's 20: about 7 hours here")
-    for gait in gaits:  # the levels are scaled to the default robot's standing height
-        default_body = gait.scenario.geometry.body_height_m == DEFAULT_GEOMETRY.body_height_m
-        if gait.scenario.faults or not default_body:
-            raise ValueError(
-                f"{gait.name}: terrains are walked by a healthy robot of the default standing "
-                f"height ({DEFAULT_GEOMETRY.body_height_m:g} m), which sets the levels' scale"
-            )
+    check_count("transitions", transitions, MAX_TRANSITIONS, "minutes of walking a draw")
+    _check_terrain_walkers(gaits)
     cells = [("flat", 0.0)] + [(k, d) for k in kinds for d in levels]
     for kind, difficulty in cells:  # every kind and level checked before any is walked
         Terrain(kind, difficulty)
@@ -181,34 +284,14 @@ def terrain_table(
     done = 0
     rows = []
     for kind, difficulty in cells:
-        walks: list[list[dict[str, Any]]] = []
+        walks: list[list[TerrainWalk]] = []
         for seed in range(1 if kind == "flat" else seeds):
             walks.append(walk_terrain(Terrain(kind, difficulty, seed), gaits, transitions))
             done += 1
             if progress is not None:
                 progress(done, total)
         for i, gait in enumerate(gaits):
-            mine = [w[i] for w in walks]
-            rows.append(
-                {
-                    "kind": kind,
-                    "difficulty": difficulty,
-                    "figures": level_figures(kind, difficulty, DEFAULT_GEOMETRY.body_height_m),
-                    "gait": gait.name,
-                    "seeds": len(mine),
-                    "success_rate": float(np.mean([w["success"] for w in mine])),
-                    "mean_speed_m_s": float(np.mean([w["speed_m_s"] for w in mine])),
-                    "mean_abs_drift_deg": float(
-                        np.mean([abs(w["heading_drift_deg"]) for w in mine])
-                    ),
-                    "failures": {
-                        r: sum(w["reason"] == r for w in mine)
-                        for r in REASONS
-                        if any(w["reason"] == r for w in mine)
-                    },
-                    "walks": mine,
-                }
-            )
+            rows.append(_row(kind, difficulty, gait.name, [w[i] for w in walks]))
     return {
         "transitions": transitions,
         "success_distance_m": SUCCESS_DISTANCE_M,
@@ -220,14 +303,46 @@ def terrain_table(
     }
 
 
-def save_terrain_table(result: dict[str, Any], path: str | Path) -> Path:
+def _check_terrain_walkers(gaits: list[GaitUnderTest]) -> None:
+    """Refuse a gait on a broken robot or one of another standing height: the levels are
+    scaled to the default robot's."""
+    for gait in gaits:
+        default_body = gait.scenario.geometry.body_height_m == DEFAULT_GEOMETRY.body_height_m
+        if gait.scenario.faults or not default_body:
+            raise ValueError(
+                f"{gait.name}: terrains are walked by a healthy robot of the default standing "
+                f"height ({DEFAULT_GEOMETRY.body_height_m:g} m), which sets the levels' scale"
+            )
+
+
+def _row(kind: str, difficulty: float, gait: str, walks: list[TerrainWalk]) -> TerrainRow:
+    """A gait's walks over one kind and level, summed up."""
+    return {
+        "kind": kind,
+        "difficulty": difficulty,
+        "figures": level_figures(kind, difficulty, DEFAULT_GEOMETRY.body_height_m),
+        "gait": gait,
+        "seeds": len(walks),
+        "success_rate": float(np.mean([w["success"] for w in walks])),
+        "mean_speed_m_s": float(np.mean([w["speed_m_s"] for w in walks])),
+        "mean_abs_drift_deg": float(np.mean([abs(w["heading_drift_deg"]) for w in walks])),
+        "failures": {
+            r: sum(w["reason"] == r for w in walks)
+            for r in REASONS
+            if any(w["reason"] == r for w in walks)
+        },
+        "walks": walks,
+    }
+
+
+def save_terrain_table(result: TerrainTable, path: str | Path) -> Path:
     """Write the result as JSON (atomically)."""
     target = Path(path)
     atomic_write_text(target, json.dumps(result, indent=1) + "\n")
     return target
 
 
-def describe_terrain_table(result: dict[str, Any]) -> list[str]:
+def describe_terrain_table(result: TerrainTable) -> list[str]:
     """A markdown table: success rate (mean speed) of each gait at each kind and level, and
     what stopped the failures."""
     gaits = result["gaits"]
@@ -235,7 +350,7 @@ def describe_terrain_table(result: dict[str, Any]) -> list[str]:
         f"| ground | level | {' | '.join(gaits)} | what stopped the failures |",
         "|---|---|" + "---|" * len(gaits) + "---|",
     ]
-    by_cell: dict[tuple[str, float], list[dict[str, Any]]] = {}
+    by_cell: dict[tuple[str, float], list[TerrainRow]] = {}
     for row in result["rows"]:
         by_cell.setdefault((row["kind"], row["difficulty"]), []).append(row)
     for (kind, difficulty), rows in by_cell.items():

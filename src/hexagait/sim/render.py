@@ -9,7 +9,8 @@ from hexagait.robot import names
 
 NO_GL = (
     "MuJoCo cannot render offscreen here: install Debian's libegl1 and libegl-mesa0 "
-    "(MUJOCO_GL=egl, the default) or libosmesa6 and set MUJOCO_GL=osmesa"
+    "(MUJOCO_GL=egl, the command line's default without a display) or libosmesa6 and set "
+    "MUJOCO_GL=osmesa; from Python, set MUJOCO_GL before MuJoCo is imported"
 )
 
 

@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hexagait.viz.style import save_figure, subplots
 
+if TYPE_CHECKING:
+    from hexagait.analysis.terrain import TerrainTable
+
 _STYLES = ("-", "--", "-.", ":")
 _MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
-def plot_terrain_table(result: dict[str, Any], path: str | Path) -> Path:
+def plot_terrain_table(result: TerrainTable, path: str | Path) -> Path:
     """One column a kind of ground: success rate (top) and mean distance walked (bottom)
     of each gait against the level, flat ground at level 0."""
     kinds = result["kinds"]
@@ -54,3 +57,18 @@ def plot_terrain_table(result: dict[str, Any], path: str | Path) -> Path:
         fontsize=10,
     )
     return save_figure(figure, path)
+
+
+def write_terrain_study(result: TerrainTable, out: str | Path) -> tuple[str, list[Path]]:
+    """Write a terrain table into ``out`` as ``terrain.json``, the markdown table
+    ``terrain.md`` and the figure ``terrain.png``; the table's text and the paths."""
+    from hexagait.analysis.terrain import describe_terrain_table, save_terrain_table
+    from hexagait.atomic import atomic_write_text
+
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    table = "\n".join(describe_terrain_table(result)) + "\n"
+    written = [save_terrain_table(result, folder / "terrain.json")]
+    written.append(atomic_write_text(folder / "terrain.md", table))
+    written.append(plot_terrain_table(result, folder / "terrain.png"))
+    return table, written
