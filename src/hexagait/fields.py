@@ -117,7 +117,7 @@ def _held(hint: Any) -> Any:
     return hint
 
 
-@functools.cache
+@functools.lru_cache(maxsize=256)
 def _schema(cls: type) -> type[pydantic.BaseModel]:
     """A pydantic model of dataclass ``cls``'s fields, types and defaults."""
     hints = typing.get_type_hints(cls, include_extras=True)
@@ -133,7 +133,7 @@ def _schema(cls: type) -> type[pydantic.BaseModel]:
     return pydantic.create_model(f"{cls.__name__}Schema", __config__=STRICT, **fields)
 
 
-@functools.cache
+@functools.lru_cache(maxsize=256)
 def _call_schema(function: Callable[..., Any]) -> type[pydantic.BaseModel]:
     """A pydantic model of a function's keyword parameters, their types and defaults."""
     hints = typing.get_type_hints(function, include_extras=True)

@@ -7,6 +7,10 @@ a 1,000,000-transition soak grew 7.7 % in resident memory while the arrays
 it held grew 2 % (docs/performance.md). Fixing the threshold keeps every
 large block mmapped and returned when freed. Python has no interface to
 malloc's settings, hence ``ctypes``; elsewhere than glibc this does nothing.
+
+The setting is the process's, not a run's: ``Trainer`` sets it when a run
+starts, and it stays for the rest of the process, where every large block
+(the user's own too) is mmapped and given back when freed.
 """
 
 from __future__ import annotations

@@ -130,7 +130,7 @@ def cell_centres_m() -> tuple[np.ndarray, np.ndarray]:
     return x, y
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)  # 64 heightfields: about 40 MB
 def _heights(terrain: Terrain, body_height_m: float) -> np.ndarray:
     x, y = cell_centres_m()
     xx, yy = np.meshgrid(x, y)

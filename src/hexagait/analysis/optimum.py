@@ -37,6 +37,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_states, scripted_policy
 from hexagait.learning.planning import SearchSettings
 from hexagait.learning.spaces import SPACES, action_mask
+from hexagait.reward.base import RewardFunction
 from hexagait.reward.base import total as total_reward
 from hexagait.reward.choice import check_reward, resolve_reward
 from hexagait.robot.legs import LEGS, LegState
@@ -112,38 +113,12 @@ def transition_graph(
         allowed = allowed & np.isin(np.arange(N_STATES), nodes)[None, :]
     sources, actions = np.nonzero(allowed)
     sources = nodes[sources]
-    n_pairs = len(sources)
     rewarder = resolve_reward(reward, scenario.geometry)
     # Every batch starts from rest: the search resets each robot itself, so a
     # diverged one (flagged unstable, so never safe) needs no environment.
-    simulator = TransitionSimulator(min(batch_size, n_pairs), config, scenario)
-    n = simulator.n_robots
-    parts: dict[str, list[np.ndarray]] = {
-        k: [] for k in ("target", "forward_m", "turn_deg", "tilt_deg", "reward", "safe")
-    }
-    robots = np.arange(n)
+    simulator = TransitionSimulator(min(batch_size, len(sources)), config, scenario)
     try:
-        for begin in range(0, n_pairs, n):
-            chunk = slice(begin, min(begin + n, n_pairs))
-            size = chunk.stop - chunk.start
-            # The last batch is padded by repeating its first pair; padding is dropped.
-            pad = np.full(n - size, chunk.start)
-            src = np.concatenate([sources[chunk], sources[pad]])
-            act = np.concatenate([actions[chunk], actions[pad]])
-            simulator.reset(robots, src)
-            m = simulator.step(act)
-            value = total_reward(rewarder(m))
-            for key, column in (
-                ("target", simulator.observed.copy()),
-                ("forward_m", m.forward),
-                ("turn_deg", m.turn_deg),
-                ("tilt_deg", m.tilt_deg),
-                ("reward", value),
-                ("safe", ~(m.fallen | m.unstable | m.body_contact)),
-            ):
-                parts[key].append(np.asarray(column)[:size])
-            if progress is not None:
-                progress(chunk.stop, n_pairs)
+        parts = _pair_outcomes(simulator, sources, actions, rewarder, progress)
     finally:
         simulator.close()
     return TransitionGraph(
@@ -152,6 +127,41 @@ def transition_graph(
         nodes=nodes,
         **{k: np.concatenate(v) if v else np.zeros(0) for k, v in parts.items()},
     )
+
+
+def _pair_outcomes(
+    simulator: TransitionSimulator,
+    sources: np.ndarray,
+    actions: np.ndarray,
+    rewarder: RewardFunction,
+    progress: Callable[[int, int], None] | None,
+) -> dict[str, list[np.ndarray]]:
+    """Each (source, action) pair's outcome from rest, a batch of the simulator's robots at
+    a time: the graph's columns (``_OUTCOMES``), a part a batch."""
+    n = simulator.n_robots
+    n_pairs = len(sources)
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in _OUTCOMES}
+    robots = np.arange(n)
+    for begin in range(0, n_pairs, n):
+        chunk = slice(begin, min(begin + n, n_pairs))
+        size = chunk.stop - chunk.start
+        # The last batch is padded by repeating its first pair; padding is dropped.
+        pad = np.full(n - size, chunk.start)
+        simulator.reset(robots, np.concatenate([sources[chunk], sources[pad]]))
+        m = simulator.step(np.concatenate([actions[chunk], actions[pad]]))
+        value = total_reward(rewarder(m))
+        for key, column in (
+            ("target", simulator.observed.copy()),
+            ("forward_m", m.forward),
+            ("turn_deg", m.turn_deg),
+            ("tilt_deg", m.tilt_deg),
+            ("reward", value),
+            ("safe", ~(m.fallen | m.unstable | m.body_contact)),
+        ):
+            parts[key].append(np.asarray(column)[:size])
+        if progress is not None:
+            progress(chunk.stop, n_pairs)
+    return parts
 
 
 def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
@@ -490,6 +500,18 @@ class CycleWalks:
         self.transitions = 0
         self._walked: dict[tuple[tuple[int, ...], ...], tuple[WalkSummary, dict]] = {}
 
+    @classmethod
+    def of(
+        cls, query: SearchQuery, config: SimConfig | None, walks: CycleWalks | None
+    ) -> CycleWalks:
+        """``walks`` where given (refused unless of the same query and configuration), else
+        walks of their own."""
+        if walks is None:
+            return cls(query, config)
+        if (walks.query, walks.config) != (query, config):
+            raise ValueError("walks must be of the same query and simulator configuration")
+        return walks
+
     def __call__(self, cycle: OptimalCycle) -> tuple[WalkSummary, dict[str, np.ndarray]]:
         """The cycle's walk and its outcomes (:func:`walk_and_outcomes`)."""
         # Keyed by states and actions: two actions can lead from a state to the same one.
@@ -528,10 +550,7 @@ def refined_best(
     ``walks``: the robot's walks so far, shared with the other weights' searches
     (the query's and ``config``'s).
     """
-    if walks is None:
-        walks = CycleWalks(query, config)
-    elif (walks.query, walks.config) != (query, config):
-        raise ValueError("walks must be of the same query and simulator configuration")
+    walks = CycleWalks.of(query, config, walks)
     settings = query.search
     if rounds is None:
         rounds = settings.rounds(weight)

@@ -9,7 +9,7 @@
     RUN/report.html       the self-contained report
     RUN/walk.mp4          the video of the learned gait (``hexagait render``)
     RUN/sweep-row.json    the row of a sweep task that finished
-    RUN/plan.json         what the planner weighed and chose (``planner = "search"``)
+    RUN/plan.json         what the planner weighed and chose (``[planner] kind = "search"``)
     RUN/export/           servo trajectories for a real robot (``hexagait export``)
     RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
                           name holds the first 16 hex digits of its sha256)

@@ -108,7 +108,7 @@ SPACES: dict[str, tuple[str, ...]] = {
 """Each space and the rules it applies."""
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def action_mask(
     space: str, geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
 ) -> np.ndarray:

@@ -218,7 +218,7 @@ def diagnose(
     return beliefs
 
 
-@functools.cache
+@functools.lru_cache(maxsize=16)
 def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> Found | None:
     """The onboard model's gait for physics it does not know (cached: the model is
     nominal, so every robot with the same belief gets the same plan): of the search's

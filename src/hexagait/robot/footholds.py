@@ -44,7 +44,7 @@ def _reachable(geometry: HexapodGeometry, targets: np.ndarray) -> bool:
     return True
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def stroke_scale(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> float:
     """Share of the geometry's stroke that the command's footholds keep, in (0, 1].
 
@@ -79,7 +79,7 @@ def foot_targets_m(geometry: HexapodGeometry, command: WalkCommand = FORWARD) ->
     return _targets(geometry, stroke_scale(geometry, command) * geometry.stroke_m * vectors)
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def candidate_footholds_m(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> np.ndarray:
     """Every foothold a leg may land on in each leg state, body frame, read-only, shape
     (6, 3, K, 3): ``[leg, leg_state, choice, xyz]``, the choices of
@@ -95,7 +95,7 @@ def candidate_footholds_m(geometry: HexapodGeometry, command: WalkCommand = FORW
     return candidates
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def leg_state_angles_rad(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
 ) -> np.ndarray:

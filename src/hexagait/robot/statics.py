@@ -17,7 +17,7 @@ from hexagait.robot.legs import N_LEGS, LegState
 _MIN_POLYGON_AREA_M2 = 1e-10  # below this the stance feet are collinear: no support
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def _leg_pose_link_centres(geometry: HexapodGeometry, command: WalkCommand) -> np.ndarray:
     """Link mass centres of each leg in each leg state, shape (6, 3 states, 3 links, 3)."""
     angles = leg_state_angles_rad(geometry, command)
@@ -85,7 +85,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def stability_margins(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
 ) -> np.ndarray:

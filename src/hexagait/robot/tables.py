@@ -35,7 +35,7 @@ SWINGS = ("line", "arc")
 """Foot paths of a leg move: straight (the paper's), or a swing arc (playback)."""
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def ik_table(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY, command: WalkCommand = FORWARD
 ) -> np.ndarray:
@@ -66,7 +66,7 @@ class TransitionTable:
         return self.waypoints_rad.shape[3]
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def transition_table(
     geometry: HexapodGeometry = DEFAULT_GEOMETRY,
     command: WalkCommand = FORWARD,

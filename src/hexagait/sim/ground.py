@@ -56,7 +56,7 @@ FOOT_SAMPLES = len(_RIM)
 """Heights read under each foot: its centre and four points on its rim."""
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def reach_m(geometry: HexapodGeometry, command: WalkCommand) -> tuple[float, float]:
     """How far below the nominal ground a foot still finds the floor, and how far above
     it a lifted foot clears with a foot's width to spare: (deepest, highest), metres."""

@@ -61,7 +61,7 @@ LOWER_M_S = 0.4
 turns the femur about 1 m/s at the foot)."""
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def depth_range_m(geometry: HexapodGeometry, command: WalkCommand) -> tuple[float, float]:
     """How far below (positive) or above (negative) the nominal ground every leg's FRONT
     and BACK footholds stay within reach and joint range, in 1 mm steps."""
@@ -83,7 +83,7 @@ def depth_range_m(geometry: HexapodGeometry, command: WalkCommand) -> tuple[floa
     return -highest, deepest
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def _shares(swing: str, n_waypoints: int) -> np.ndarray:
     """Share of each leg move done at each waypoint, (3, 3, W, 3): ``[from, to, w, xyz]``."""
     fraction = np.linspace(0.0, 1.0, n_waypoints)

@@ -247,7 +247,7 @@ class StrokeFrame:
         )
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def stroke_frame(geometry: HexapodGeometry, command: WalkCommand = FORWARD) -> StrokeFrame:
     """The stroke frame of a robot's footholds under a command."""
     targets = foot_targets_m(geometry, command)

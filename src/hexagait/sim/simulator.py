@@ -57,7 +57,7 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
 
 
-@functools.cache
+@functools.lru_cache(maxsize=64)
 def leg_control_table(
     geometry: HexapodGeometry,
     command: WalkCommand,
