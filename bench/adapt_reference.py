@@ -26,10 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import SPEED_WINDOW
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
-from hexagait.recovery.adapt import SPEED_WINDOW, unknown_physics
+from hexagait.recovery.adapt import unknown_physics
 from hexagait.scenario import Physics
 from hexagait.walk import walk_policy
 

@@ -18,14 +18,10 @@ import argparse
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import SUCCESS_DISTANCE_M, SUCCESS_TRANSITIONS
 from hexagait.gaits import gait_from_s0
 from hexagait.scenario import Scenario
-from hexagait.terrain import (
-    DRAWN_KINDS,
-    SUCCESS_DISTANCE_M,
-    SUCCESS_TRANSITIONS,
-    TerrainCurriculum,
-)
+from hexagait.terrain import DRAWN_KINDS, TerrainCurriculum
 
 EPISODE = 40
 

@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from hexagait.robot.mjcf import HOME_STATE, load_model
+from hexagait.facts import HOME_STATE
+from hexagait.robot.mjcf import load_model
 from hexagait.robot.tables import ik_table
 
 SPHERE = "<mujoco><worldbody><body><freejoint/><geom size='.1'/></body></worldbody></mujoco>"

@@ -15,6 +15,7 @@ LAYERS = (
         "hexagait.tomlfile",
         "hexagait.memory",
         "hexagait.glbackend",
+        "hexagait.facts",
         "hexagait.provenance",
         "hexagait.fields",
         "hexagait.outputs",

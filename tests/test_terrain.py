@@ -3,17 +3,11 @@ import dataclasses
 import numpy as np
 import pytest
 
+from hexagait.facts import PLATFORM_HALF_M
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.mjcf import load_model, scene_xml
 from hexagait.scenario import Scenario
-from hexagait.terrain import (
-    PLATFORM_HALF_M,
-    TERRAIN_KINDS,
-    Terrain,
-    cell_centres_m,
-    level_figures,
-    scale,
-)
+from hexagait.terrain import TERRAIN_KINDS, Terrain, cell_centres_m, level_figures, scale
 
 DRAWN = [k for k in TERRAIN_KINDS if k != "flat"]
 
@@ -72,7 +66,8 @@ def test_terrain_text_and_config_tables_round_trip():
 
 
 def test_a_curriculum_moves_a_robot_up_at_the_success_pace_and_down_under_half():
-    from hexagait.terrain import SUCCESS_DISTANCE_M, SUCCESS_TRANSITIONS, TerrainCurriculum
+    from hexagait.facts import SUCCESS_DISTANCE_M, SUCCESS_TRANSITIONS
+    from hexagait.terrain import TerrainCurriculum
 
     curriculum = TerrainCurriculum(("rough",))
     pace_m = SUCCESS_DISTANCE_M / SUCCESS_TRANSITIONS * 40  # 0.67 m in 40 transitions
@@ -87,7 +82,8 @@ def test_a_curriculum_moves_a_robot_up_at_the_success_pace_and_down_under_half()
 
 
 def test_a_held_curriculum_keeps_every_robot_at_its_difficulty():
-    from hexagait.terrain import SUCCESS_DISTANCE_M, TerrainCurriculum
+    from hexagait.facts import SUCCESS_DISTANCE_M
+    from hexagait.terrain import TerrainCurriculum
 
     held = TerrainCurriculum.parse("steps,gaps@0.8")
     assert held.levels == (0.8,) and str(held) == "steps,gaps@0.8"

@@ -38,8 +38,9 @@ def test_one_summary_serves_the_scripted_gaits_too():
 
 
 def test_cost_of_transport_is_the_positive_work_per_weight_and_distance():
+    from hexagait.facts import GRAVITY_M_S2
     from hexagait.scenario import Physics, Scenario
-    from hexagait.walk import GRAVITY_M_S2, cost_of_transport
+    from hexagait.walk import cost_of_transport
 
     env = HexapodGaitEnv()
     walk = walk_policy(env, scripted_policy(TRIPOD), 8, TRIPOD[-1])

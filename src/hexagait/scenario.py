@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hexagait.facts import DEFAULT_WEAK_FRACTION
 from hexagait.robot.codec import DIGIT_WEIGHTS, state_legs_table
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
@@ -35,7 +36,6 @@ from hexagait.robot.legs import LEGS, LegState
 from hexagait.terrain import Terrain
 
 FAULT_KINDS = ("stuck", "weak", "missing")
-DEFAULT_WEAK_FRACTION = 0.2
 STUCK_STATES = {"L": LegState.LIFTED, "F": LegState.FRONT, "B": LegState.BACK}
 """The leg states a leg can be stuck in, by letter."""
 

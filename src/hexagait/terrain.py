@@ -23,24 +23,22 @@ from typing import Any
 
 import numpy as np
 
+from hexagait.facts import (
+    CELL_M,
+    HALF_WIDTH_M,
+    LEGGED_GYM_BASE_HEIGHT_M,
+    LEVELS,
+    PIT_DEPTH_M,
+    PLATFORM_HALF_M,
+    SUCCESS_DISTANCE_M,
+    SUCCESS_TRANSITIONS,
+    X_RANGE_M,
+)
+
 TERRAIN_KINDS = ("flat", "rough", "steps", "slope", "obstacles", "gaps", "stones")
 """Kinds of ground, in order of the tables."""
 DRAWN_KINDS = TERRAIN_KINDS[1:]
 """The kinds drawn as heightfields at a difficulty: every kind but flat."""
-
-LEGGED_GYM_BASE_HEIGHT_M = 0.5
-"""ANYmal C's nominal base height in legged_gym (``base_height_target``): the scale's unit."""
-
-CELL_M = 0.01
-"""Heightfield cell: the foot's radius, so that a stone or a gap edge is resolved."""
-X_RANGE_M = (-0.8, 3.2)
-"""The heightfield's extent along +x: behind the start, and past the 2 m goal."""
-HALF_WIDTH_M = 1.0
-"""The heightfield's half extent along y."""
-PLATFORM_HALF_M = 0.35
-"""Half side of the flat start platform at height 0 (the robot's feet reach 0.26 m)."""
-PIT_DEPTH_M = 0.2
-"""Depth of a gap or of the pit between stones: deeper than any leg reaches."""
 
 
 @dataclass(frozen=True)
@@ -211,14 +209,6 @@ def _stones(xx: np.ndarray, yy: np.ndarray, f: dict, rng) -> np.ndarray:
     along = (xx - X_RANGE_M[0] + offsets[row]) % pitch < f["size_m"]
     z[in_row & along] = 0.0
     return z
-
-
-LEVELS = (0.2, 0.4, 0.6, 0.8, 1.0)
-"""The difficulties the terrain table walks (level 0 of a kind is nearly flat)."""
-SUCCESS_DISTANCE_M = 2.0
-"""A walk over a terrain succeeds when the body's centre gets this far along +x ..."""
-SUCCESS_TRANSITIONS = 120
-"""... within this many transitions, without a fall: 0.56 of the tripod's flat speed."""
 
 
 @dataclass(frozen=True)

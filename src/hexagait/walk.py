@@ -16,6 +16,12 @@ from typing import Any
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import (
+    GRAVITY_M_S2,
+    MIN_TRANSPORT_M,
+    STRAIGHT_RADIUS_M,
+    STRAIGHT_TURN_DEG,
+)
 from hexagait.fields import check_count
 from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cycle
 from hexagait.robot.command import FORWARD, WalkCommand
@@ -23,20 +29,9 @@ from hexagait.robot.footholds import stroke_scale
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.states import state_string
 
-GRAVITY_M_S2 = 9.81
-"""Standard gravity: MuJoCo's default, which the scene keeps."""
-
 Policy = Callable[[int], int]
 """A policy maps the sensed state to the commanded one."""
 
-STRAIGHT_DRIFT_DEG = 5.0
-STRAIGHT_OVER_TRANSITIONS = 120
-"""A straight walk: at most this heading drift over this many transitions (issue 12)."""
-STRAIGHT_TURN_DEG = STRAIGHT_DRIFT_DEG / STRAIGHT_OVER_TRANSITIONS
-"""Mean turn a transition that a straight walk allows."""
-STRAIGHT_RADIUS_M = 5.0
-"""Turning radius from which a walk counts as straight: a crawl that goes nowhere
-turns a tight circle, however few degrees it turns."""
 
 MAX_WALK_CYCLES = 5_000
 """The longest scripted walk, in cycles (``hexagait gait``)."""
@@ -314,10 +309,6 @@ def summarize(walk: Walk) -> WalkSummary:
         cycle=gait_cycle(walk.sensed, walk.start),
         **walk_energy(walk, distance_m),
     )
-
-
-MIN_TRANSPORT_M = 0.01
-"""Distance under which a walk has no cost of transport (it went nowhere)."""
 
 
 def cost_of_transport(work_j: float, mass_kg: float, distance_m: float) -> float | None:

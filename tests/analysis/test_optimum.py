@@ -7,6 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
+from hexagait import facts
 from hexagait.analysis import optimum as opt
 from hexagait.analysis.gait import analyse_cycle
 from hexagait.gaits import GAITS
@@ -259,7 +260,7 @@ def test_the_straight_search_finds_the_fastest_cycle_that_does_not_turn() -> Non
     # right turners' mix is faster at zero turn): the per-step price finds them.
     ranked = opt.ranked_cycles(graph, "straight")
     assert ranked[0].states == (9,)
-    assert all(abs(c.mean_turn_deg) > opt.STRAIGHT_TURN_DEG for c in ranked[1:])
+    assert all(abs(c.mean_turn_deg) > facts.STRAIGHT_TURN_DEG for c in ranked[1:])
     assert best_cycle(_hand_graph(turning + alternating), "straight").states == (7, 8)
     # With no straight cycle, the least turning comes first.
     assert best_cycle(_hand_graph(turning), "straight").states == (4, 5)

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from hexagait import facts
 from hexagait.gaits import GAITS, cycle_states
 from hexagait.learning.config import preset_config
 from hexagait.learning.trainer import Trainer
@@ -33,7 +34,7 @@ def test_the_unknown_physics_is_seeded_and_within_its_span():
     assert ad.unknown_physics(3) == drawn[3]
     for physics in drawn:
         for value in (physics.friction, physics.mass, physics.strength):
-            assert ad.UNKNOWN_SPAN[0] <= value <= ad.UNKNOWN_SPAN[1]
+            assert facts.UNKNOWN_SPAN[0] <= value <= facts.UNKNOWN_SPAN[1]
     assert len({p.friction for p in drawn}) == 20
 
 
@@ -55,7 +56,7 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     again = ad.adapt(tripod_run, "L2:missing", budget=60, seed=0)
     assert first.steps == again.steps and first.plan == again.plan
     assert first.believed in ("L2:missing", "L2:stuck:L")
-    assert [s.phase for s in first.steps].count("diagnose") == ad.DIAGNOSIS_TRANSITIONS
+    assert [s.phase for s in first.steps].count("diagnose") == facts.DIAGNOSIS_TRANSITIONS
     assert len(first.steps) == 60
     # Walking the plan, the robot moves on: over its last 40 transitions at least a
     # quarter of the healthy tripod's speed (the plan is the five-legged gait, 0.39).

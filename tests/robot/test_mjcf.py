@@ -2,11 +2,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from hexagait.facts import HOME_STATE
 from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.kinematics import leg_fk
 from hexagait.robot.legs import LEGS
-from hexagait.robot.mjcf import HOME_STATE, load_model, write_model
+from hexagait.robot.mjcf import load_model, write_model
 from hexagait.robot.tables import ik_table
 
 

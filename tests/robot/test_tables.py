@@ -1,15 +1,11 @@
 import numpy as np
 
 from hexagait import states as st
+from hexagait.facts import ARC_WAYPOINTS
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.kinematics import leg_fk
-from hexagait.robot.tables import (
-    ARC_WAYPOINTS,
-    ik_table,
-    leg_state_angles_rad,
-    transition_table,
-)
+from hexagait.robot.tables import ik_table, leg_state_angles_rad, transition_table
 
 MAX_WAYPOINT_STEP_RAD = np.radians(5.0)
 """Continuity bound: no joint moves more than 5 degrees between waypoints."""

@@ -2,9 +2,10 @@ import numpy as np
 import pytest
 
 from hexagait import states as st
-from hexagait.analysis.terrain import PIT_DEPTH_M, _foot_world_z
+from hexagait.analysis.terrain import _foot_world_z
+from hexagait.facts import FOOTHOLD_SHARES, GAP_FOOT_DEPTH_M
 from hexagait.gaits import tripod_from_s0
-from hexagait.robot.footholds import FOOTHOLD_SHARES, candidate_footholds_m
+from hexagait.robot.footholds import candidate_footholds_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.legs import LegState
 from hexagait.scenario import Physics, Scenario
@@ -142,7 +143,7 @@ def walk_tripod(footholds: str, terrain: Terrain, transitions: int) -> tuple[flo
                 simulator.physics, simulator.last_sensordata[:, -1], simulator.layout.foot_position
             )
             down = legs[simulator.commanded] != LegState.LIFTED
-            in_gap += int(((feet_z < -PIT_DEPTH_M) & down).sum())
+            in_gap += int(((feet_z < -GAP_FOOT_DEPTH_M) & down).sum())
     finally:
         simulator.close()
     return float(m.x[0]), in_gap

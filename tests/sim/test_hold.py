@@ -5,16 +5,11 @@ import numpy as np
 import pytest
 
 from hexagait import states as st
+from hexagait.facts import STAND_MAX_SAG_M, STAND_MAX_TILT_DEG
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.mjcf import load_model
-from hexagait.sim.hold import (
-    STAND_MAX_SAG_M,
-    STAND_MAX_TILT_DEG,
-    hold_state,
-    stand_check,
-    tilt_deg_from_quat,
-)
+from hexagait.sim.hold import hold_state, stand_check, tilt_deg_from_quat
 
 MIN_MARGIN_M = 0.01
 UNLOADED_SHARE = 0.05

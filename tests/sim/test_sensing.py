@@ -43,7 +43,7 @@ def test_foot_slip_is_zero_holding_a_pose_and_a_dragged_foot_slides():
     import numpy as np
 
     from hexagait import states as st
-    from hexagait.analysis.gait import SLIP_THRESHOLD_M
+    from hexagait.facts import SLIP_THRESHOLD_M
     from hexagait.sim.simulator import TransitionSimulator
 
     sim = TransitionSimulator(2)

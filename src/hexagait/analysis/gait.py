@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from hexagait.facts import SLIP_THRESHOLD_M
 from hexagait.robot.legs import LEGS, LegState
 from hexagait.states import stability_margins, state_legs_table
 
@@ -133,17 +134,6 @@ def stride(
     if not _swing_matrix(cycle).any():
         return None, period_s
     return speed_m_s * period_s, period_s
-
-
-SLIP_THRESHOLD_M = 0.020
-"""A foot slips in a transition when it moves more than this along the ground while loaded.
-
-Measured (``Measurements.foot_slip_m``): a planted foot of the scripted gaits
-moves at most 8 mm a transition (tripod and wave; 11 mm in the tetrapod), the
-sphere foot rolling and the contacts giving a little; a foot dragged on the
-ground while the others hold (FBFBFB -> FFFBFB drags L2) moves 31 to 32 mm.
-20 mm lies between the two with room on both sides.
-"""
 
 
 def foot_slip(slip_m: np.ndarray, cycle_length: int) -> dict[str, object]:

@@ -34,6 +34,7 @@ import numpy as np
 from hexagait.analysis.gait import analyse_cycle
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import STRAIGHT_TURN_DEG
 from hexagait.gaits import GAITS, cycle_states, scripted_policy
 from hexagait.learning.planning import SearchSettings
 from hexagait.learning.spaces import SPACES, action_mask
@@ -45,7 +46,7 @@ from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, state_legs_table, state_string
-from hexagait.walk import STRAIGHT_TURN_DEG, Walk, WalkSummary, summarize, walk_policy
+from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
 WEIGHTS = ("forward", "reward", "straight")
 """What a cycle maximises per transition: forward progress (m), the reward, or forward

@@ -86,12 +86,13 @@ from hexagait.analysis.robustness import (
     expected_speed_m_s,
 )
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import STRAIGHT_OVER_TRANSITIONS
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.planning import PLANNERS, PlannerConfig
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.states import N_STATES, state_string
-from hexagait.walk import STRAIGHT_OVER_TRANSITIONS, Walk, WalkSummary, summarize, walk_policy
+from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
 __all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle", "trims"]
 

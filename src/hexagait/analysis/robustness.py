@@ -21,6 +21,7 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
+from hexagait.facts import SUCCESS_DRIFT_DEG, SUCCESS_SPEED_RATIO
 from hexagait.fields import check_count
 from hexagait.gaits import GAITS, cycle_states, gait_from_s0
 from hexagait.learning.agent import greedy_policy
@@ -35,8 +36,6 @@ MAX_VARIATIONS = 10_000
 """The most physics variations one test draws (each walks every gait)."""
 MAX_TRANSITIONS = 10_000
 """The longest walk of a variation, in transitions."""
-SUCCESS_SPEED_RATIO = 0.8
-SUCCESS_DRIFT_DEG = 10.0
 
 Controller = Callable[[int, np.ndarray], np.ndarray]
 """Actions (N,) of a step, from the step's index and the sensed states (N,)."""

@@ -7,7 +7,7 @@ with the landing reflex. A walk succeeds when the body's centre gets
 is put down to what stopped it, measured, in this order:
 
 - ``fell``: the body tilted past the fall angle;
-- ``foot in a gap``: a foot ended a transition deeper than ``PIT_DEPTH_M``
+- ``foot in a gap``: a foot ended a transition deeper than ``GAP_FOOT_DEPTH_M``
   below the start (only gaps and the pit between stones go that deep) in the
   last ``STALL_TRANSITIONS`` and the walk stalled;
 - ``stuck on its belly``: it stalled with its belly on the ground;
@@ -41,6 +41,8 @@ from hexagait.analysis.robustness import (
     scripted_gait,
 )
 from hexagait.atomic import atomic_write_text
+from hexagait.facts import GAP_FOOT_DEPTH_M, LEVELS, STALL_M, STALL_TRANSITIONS, SUCCESS_DISTANCE_M
+from hexagait.facts import SUCCESS_TRANSITIONS as TRANSITIONS
 from hexagait.fields import check_count
 from hexagait.robot.geometry import DEFAULT_GEOMETRY
 from hexagait.scenario import Scenario
@@ -48,19 +50,8 @@ from hexagait.sim.config import FOOTHOLDS, SimConfig
 from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg
 from hexagait.sim.simulator import TransitionSimulator
-from hexagait.terrain import (
-    DRAWN_KINDS,
-    LEVELS,
-    SUCCESS_DISTANCE_M,
-    Terrain,
-    level_figures,
-)
-from hexagait.terrain import SUCCESS_TRANSITIONS as TRANSITIONS
+from hexagait.terrain import DRAWN_KINDS, Terrain, level_figures
 
-STALL_TRANSITIONS = 30
-STALL_M = 0.05
-PIT_DEPTH_M = 0.06
-"""A foot this far below the start is in a gap (obstacles and rough ground reach 0.04 m)."""
 REASONS = ("fell", "foot in a gap", "stuck on its belly", "blocked", "too slow")
 
 MAX_SEEDS = 200
@@ -113,7 +104,7 @@ class _Trace:
     """(N,): never fell and the physics never diverged."""
     belly: np.ndarray
     in_gap: np.ndarray
-    """A foot deeper than ``PIT_DEPTH_M`` below the start."""
+    """A foot deeper than ``GAP_FOOT_DEPTH_M`` below the start."""
     yaw_deg: np.ndarray
     """(N,): the heading at the end (or at the fall)."""
     transition_s: float
@@ -163,7 +154,7 @@ def _traced(simulator: TransitionSimulator, gaits: list[GaitUnderTest], transiti
         feet_z = _foot_world_z(
             simulator.physics, simulator.last_sensordata[:, -1], simulator.layout.foot_position
         )
-        in_gap[step] = (feet_z < -PIT_DEPTH_M).any(axis=1)
+        in_gap[step] = (feet_z < -GAP_FOOT_DEPTH_M).any(axis=1)
     return _Trace(x, alive, belly, in_gap, yaw, simulator.config.transition_s)
 
 

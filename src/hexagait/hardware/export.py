@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import POSE_ENGINE_RATE_HZ
 from hexagait.fields import check_count
 from hexagait.hardware import formats
 from hexagait.hardware.calibration import Calibration
@@ -43,8 +44,6 @@ YAML_FILE = "gait.yaml"
 HEADER_FILE = "gait_poses.h"
 CALIBRATION_FILE = "calibration.toml"
 SUMMARY_FILE = "export.json"
-POSE_ENGINE_RATE_HZ = 30.0
-"""The Bioloid pose engine's interpolation rate: the header's poses are no denser."""
 MAX_EXPORT_CYCLES = 1_000
 """The most gait cycles an export writes."""
 _WALK_TRANSITIONS = 120

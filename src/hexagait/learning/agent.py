@@ -57,16 +57,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hexagait.checkpoint import check_arrays
+from hexagait.facts import IMPRINT_MARGIN
 from hexagait.learning.spaces import action_mask
 from hexagait.robot.legs import N_LEGS
 from hexagait.states import DIGIT_WEIGHTS, N_STATES, state_legs_table
 
 if TYPE_CHECKING:
     from hexagait.learning.config import TrainConfig
-
-
-IMPRINT_MARGIN = 1.0
-"""How far an imprinted action's value is set above its state's best (``QAgent.imprint``)."""
 
 
 @functools.cache

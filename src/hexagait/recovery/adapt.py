@@ -68,6 +68,16 @@ from hexagait.analysis.optimum import (
 from hexagait.analysis.robustness import GaitUnderTest, expected_speed_m_s
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import (
+    DIAGNOSIS_TRANSITIONS,
+    MAX_REVISIONS,
+    REVISE_BELOW,
+    ROBUST_DRAWS,
+    ROBUST_SEED,
+    ROBUST_TRANSITIONS,
+    SPEED_WINDOW,
+    UNKNOWN_SPAN,
+)
 from hexagait.gaits import cycle_actions, scripted_policy
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import TrainConfig
@@ -77,24 +87,6 @@ from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import state_string
-
-UNKNOWN_SPAN = (0.7, 1.3)
-"""The damaged robot's friction, mass and servo strength, as shares of nominal."""
-DIAGNOSIS_TRANSITIONS = 12
-"""Transitions of the healthy gait the diagnosis watches."""
-SPEED_WINDOW = 40
-"""Transitions over which the walking speed is measured."""
-REVISE_BELOW = 0.5
-"""A plan walking less than this share of its predicted speed drops the belief behind it."""
-MAX_REVISIONS = 3
-"""Beliefs the robot may drop."""
-ROBUST_DRAWS = 8
-"""Physics the onboard model walks each candidate plan under (drawn as the robot's are)."""
-ROBUST_SEED = 1000
-"""The first of those draws' seeds (the study's robots use seeds from 0)."""
-ROBUST_TRANSITIONS = 300
-"""The length of those walks from s0: the default budget, so that a plan that slowly
-turns away from +x scores what it would walk."""
 
 
 def unknown_physics(seed: int) -> Physics:

@@ -11,19 +11,13 @@ import functools
 
 import numpy as np
 
+from hexagait.facts import FOOTHOLD_SHARES
 from hexagait.robot.command import FORWARD, WalkCommand, stroke_vectors
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
 
 _SCALE_STEPS = 40  # bisection steps of the stroke's workspace scale
-
-FOOTHOLD_SHARES = (0.0, 0.25, -0.25, 0.45, -0.45)
-"""Where a landing foot may be placed, as shares of the stroke along it from its state's
-foothold, in order of preference: the paper's (0), then nearer to it first, farther ahead
-before behind. Within the reach of every leg of the default robot (about +-0.58 of its
-stroke); kept under half a stroke so that a foot placed nearer stays on its side of the
-neutral point and is sensed in the state it was commanded to."""
 
 
 def _targets(geometry: HexapodGeometry, strokes_m: np.ndarray) -> np.ndarray:

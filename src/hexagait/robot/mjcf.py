@@ -15,19 +15,13 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from hexagait.facts import CELL_M, HALF_WIDTH_M, HOME_STATE, PLATFORM_HALF_M, X_RANGE_M
 from hexagait.outputs import write_folder
 from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
 from hexagait.robot.legs import LEGS
 from hexagait.robot.tables import ik_table
-from hexagait.terrain import (
-    CELL_M,
-    HALF_WIDTH_M,
-    PLATFORM_HALF_M,
-    X_RANGE_M,
-    Terrain,
-    cell_centres_m,
-)
+from hexagait.terrain import Terrain, cell_centres_m
 
 ROBOT_FILE = "hexapod.xml"
 SCENE_FILE = "scene.xml"
@@ -35,8 +29,6 @@ MODEL_MANIFEST = "model.json"
 """The file that lists a model folder's files and their sha256 (``hexagait.outputs``)."""
 DEFAULT_TIMESTEP_S = 0.005
 """Physics timestep written into the scene (docs/performance.md: why 5 ms)."""
-HOME_STATE = 455
-"""State of the ``home`` keyframe: FBFBFB, standing, the tripod gait's first state."""
 
 # Collision bits: robot colliders touch the floor and nothing else, the floor only the robot.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1

@@ -17,19 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexagait.facts import DEFAULT_WAYPOINTS
 from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import foot_targets_m, leg_state_angles_rad
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
-
-DEFAULT_WAYPOINTS = 16
-"""Waypoints per leg move, both ends included."""
-
-ARC_WAYPOINTS = 32
-"""Waypoints of a swing arc's move: twice the line's, since the arc turns joints faster
-near its ends."""
 
 SWINGS = ("line", "arc")
 """Foot paths of a leg move: straight (the paper's), or a swing arc (playback)."""

@@ -88,7 +88,7 @@ class SimConfig:
     footholds:
         ``fixed``: a landing foot goes to its state's foothold (the paper's).
         ``chosen``: it goes to the first of its candidate footholds along the
-        stroke (``robot.footholds.FOOTHOLD_SHARES``) that it senses as support
+        stroke (``hexagait.facts.FOOTHOLD_SHARES``) that it senses as support
         (``hexagait.sim.ground``; else the first that is not a hole), the
         paper's where none is. ``masked``: as chosen, but a leg whose every
         foothold is a sensed hole is not landed at all; it is held lifted, as

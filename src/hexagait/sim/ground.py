@@ -32,13 +32,14 @@ from enum import IntEnum
 
 import numpy as np
 
+from hexagait.facts import CELL_M, HALF_WIDTH_M, X_RANGE_M
 from hexagait.robot.codec import DIGIT_WEIGHTS, state_legs_table
 from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.legs import LegState
 from hexagait.sim.reflex import depth_range_m
 from hexagait.sim.sensing import plane_fit, rotate_by_quat
-from hexagait.terrain import CELL_M, HALF_WIDTH_M, X_RANGE_M, Terrain
+from hexagait.terrain import Terrain
 
 
 class Ground(IntEnum):

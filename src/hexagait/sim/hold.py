@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from hexagait.facts import STAND_MAX_SAG_M, STAND_MAX_TILT_DEG
 from hexagait.robot import names
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
@@ -20,11 +21,6 @@ from hexagait.robot.legs import LEGS
 from hexagait.robot.mjcf import load_model
 from hexagait.robot.statics import stability_margins
 from hexagait.robot.tables import ik_table
-
-STAND_MAX_TILT_DEG = 2.0
-"""A held pose stands when the body tilts less than this..."""
-STAND_MAX_SAG_M = 0.005
-"""...and its centre is within this of the nominal body height."""
 
 
 @dataclass(frozen=True)

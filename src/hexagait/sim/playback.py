@@ -22,9 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexagait.facts import ARC_WAYPOINTS
 from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import HexapodGeometry
-from hexagait.robot.tables import ARC_WAYPOINTS, transition_table
+from hexagait.robot.tables import transition_table
 from hexagait.scenario import Scenario
 from hexagait.sim.config import SimConfig
 

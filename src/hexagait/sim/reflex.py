@@ -41,24 +41,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexagait.facts import ARC_WAYPOINTS, BUMP_M, LOWER_M_S, REFLEX_S
 from hexagait.robot.command import WalkCommand
 from hexagait.robot.footholds import candidate_footholds_m, foot_targets_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.kinematics import leg_ik
 from hexagait.robot.legs import N_LEG_STATES, N_LEGS, LegState
-from hexagait.robot.tables import ARC_WAYPOINTS, _path_shares
+from hexagait.robot.tables import _path_shares
 from hexagait.sim.sensing import plane_fit
 from hexagait.sim.timing import interpolation_matrix, servo_timing
-
-REFLEX_S = 0.01
-"""How soon the reflex answers a touch, or its absence: the rollouts of a move's second
-half (where a landing foot comes down) and of the settle last about this long."""
-BUMP_M = 0.01
-"""A landing foot's touch is a bump (where it stops) when it is this much higher than the
-plane of the standing feet: the foot's radius; lower touches are ordinary ground."""
-LOWER_M_S = 0.4
-"""How fast a foot still in the air lowers after its move (the AX-12A's no-load speed
-turns the femur about 1 m/s at the foot)."""
 
 
 @functools.lru_cache(maxsize=64)
@@ -155,7 +146,7 @@ class FootReflex:
         self.in_contact = np.zeros((n_robots, N_LEGS), dtype=bool)
         """Feet commanded to the ground that touched it at all then."""
         self.foothold = np.zeros((n_robots, N_LEGS), dtype=np.int8)
-        """Which of its candidate footholds (``robot.footholds.FOOTHOLD_SHARES``) each foot
+        """Which of its candidate footholds (``hexagait.facts.FOOTHOLD_SHARES``) each foot
         on the ground landed on: it keeps that shift along its stroke until it lifts."""
 
     # Checkpoints ---------------------------------------------------------------
@@ -258,7 +249,7 @@ class FootReflex:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Carry out one transition of every robot, leg states ``src`` -> ``dst`` (N, 6),
         each landing foot on its chosen foothold (``footholds`` (N, 6), indices into
-        ``robot.footholds.FOOTHOLD_SHARES``; the paper's where not given).
+        ``hexagait.facts.FOOTHOLD_SHARES``; the paper's where not given).
 
         ``run(controls, substeps, revised)`` rolls the robots on through
         ``substeps`` of the ``controls`` (N, K, 18) as the servos carry them out

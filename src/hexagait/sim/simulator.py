@@ -21,14 +21,15 @@ import numpy as np
 from mujoco import rollout
 
 from hexagait.checkpoint import check_arrays
+from hexagait.facts import ARC_WAYPOINTS, FOOTHOLD_SHARES, HOME_STATE
 from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.command import WalkCommand
-from hexagait.robot.footholds import FOOTHOLD_SHARES, candidate_footholds_m, foot_targets_m
+from hexagait.robot.footholds import candidate_footholds_m, foot_targets_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.kinematics import leg_fk
 from hexagait.robot.legs import N_LEGS, LegState
-from hexagait.robot.mjcf import HOME_STATE, load_model
-from hexagait.robot.tables import ARC_WAYPOINTS, ik_table, transition_table
+from hexagait.robot.mjcf import load_model
+from hexagait.robot.tables import ik_table, transition_table
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.faults import apply_faults, stuck_columns
@@ -652,7 +653,7 @@ class TransitionSimulator:
         """Carry out one transition per robot to the commanded ``actions`` (state indices).
 
         Each landing foot goes to the foothold ``footholds`` (N, 6) gives it, an
-        index into ``robot.footholds.FOOTHOLD_SHARES`` (needs the reflex); where
+        index into ``hexagait.facts.FOOTHOLD_SHARES`` (needs the reflex); where
         not given, to the one ``SimConfig.footholds`` chooses. A robot whose
         physics diverged comes back ``unstable``, its state as MuJoCo left it:
         reset it before stepping it again.

@@ -30,6 +30,7 @@ import numpy as np
 from hexagait import pipeline
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
+from hexagait.facts import HELD_TRANSITIONS
 from hexagait.learning.agent import greedy_policy, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
@@ -39,7 +40,6 @@ from hexagait.steering.follow import STANDING, follow_path, line_path, playback_
 from hexagait.walk import share_text
 
 LIBRARY_FILE = "library.json"
-HELD_TRANSITIONS = 120
 
 PLAN: tuple[tuple[str, str | None, str | None], ...] = (
     ("forward", None, None),

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.colors import LogNorm, Normalize
 from matplotlib.patches import Polygon, Rectangle
 
-from hexagait.analysis.gait import SLIP_THRESHOLD_M
+from hexagait.facts import SLIP_THRESHOLD_M
 from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS, LegState

@@ -15,15 +15,11 @@ from pathlib import Path
 from typing import Any
 
 from hexagait.atomic import atomic_write_text
+from hexagait.facts import HELD_TRANSITIONS
 from hexagait.learning.rundir import REPORT_FILE, RunDir
 from hexagait.sim.playback import Playback
 from hexagait.steering.follow import PATH_PRESETS, PathWalk
-from hexagait.steering.library import (
-    HELD_TRANSITIONS,
-    library_gaits,
-    library_tracks,
-    load_library,
-)
+from hexagait.steering.library import library_gaits, library_tracks, load_library
 from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
 from hexagait.viz.steering import plot_library, walk_path
 from hexagait.walk import share_text
