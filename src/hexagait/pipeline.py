@@ -22,6 +22,7 @@ import numpy as np
 from hexagait.analysis.evaluate import evaluate_run
 from hexagait.analysis.planner import plan_run
 from hexagait.learning.config import TrainConfig
+from hexagait.learning.records import Evaluation, PlanRecord
 from hexagait.learning.rundir import RunDir
 from hexagait.learning.trainer import Progress, Trainer, TrainResult
 
@@ -44,9 +45,9 @@ class RunResult:
     path: Path
     training: TrainResult | None
     """None where the run had learned (and been planned) before this call."""
-    plan: dict[str, Any] | None
+    plan: PlanRecord | None
     """``plan.json``'s record where the configuration plans, else None."""
-    evaluation: dict[str, Any] | None
+    evaluation: Evaluation | None
     """``evaluation.json``'s content where the call evaluated, else None."""
 
 

@@ -11,7 +11,6 @@ state, as an exported gait runs on a robot. The result is the run's
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -20,6 +19,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import GAITS, cycle_actions, cycle_states, scripted_policy, tripod_from_s0
 from hexagait.learning.agent import QAgent, greedy_policy
 from hexagait.learning.config import TrainConfig
+from hexagait.learning.records import Evaluation, PlaybackEvaluation
 from hexagait.learning.rundir import RunDir
 from hexagait.provenance import software_versions
 from hexagait.scenario import Scenario
@@ -100,7 +100,7 @@ def play_cycle(
 
 def evaluate_playback(
     cycle: tuple[int, ...], config: TrainConfig, playback: Playback, transitions: int
-) -> dict[str, Any]:
+) -> PlaybackEvaluation:
     """The learned cycle and the healthy robot's tripod played back at servo speed."""
     timed = playback.config(config.scenario, config.sim)
     learned = play_cycle(cycle_actions(cycle), config, playback, transitions)
@@ -125,7 +125,7 @@ def evaluate_agent(
     transitions: int = 120,
     starts: int = 0,
     playback: Playback | None = None,
-) -> dict[str, Any]:
+) -> Evaluation:
     """Greedy policy from s0 (and from ``starts`` random stable states) and the scripted
     tripod; the learned cycle and the tripod played back (``playback``, by default
     :class:`Playback`'s defaults)."""
@@ -172,7 +172,7 @@ def evaluate_run(
     transitions: int = 120,
     starts: int = 0,
     playback: Playback | None = None,
-) -> dict[str, Any]:
+) -> Evaluation:
     """Evaluate a run's trained agent; writes its ``evaluation.json`` and returns it.
 
     It records the software it walked under, and how that differs from the
@@ -193,7 +193,7 @@ def evaluate_run(
     return evaluation
 
 
-def describe_evaluation(evaluation: dict[str, Any]) -> list[str]:
+def describe_evaluation(evaluation: Evaluation) -> list[str]:
     """An evaluation in lines a person reads: the learned gait, the tripod, other starts."""
     learned, tripod = evaluation["learned"], evaluation["tripod"]
     lines = [

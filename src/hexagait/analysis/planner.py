@@ -90,6 +90,7 @@ from hexagait.facts import STRAIGHT_OVER_TRANSITIONS
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.planning import PLANNERS, PlannerConfig
+from hexagait.learning.records import CandidateRecord, PlanRecord
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
@@ -205,7 +206,7 @@ class Candidate:
         """Mean reward over the walk's second half."""
         return float(np.mean(self.walk.reward[len(self.walk.reward) // 2 :]))
 
-    def record(self) -> dict[str, Any]:
+    def record(self) -> CandidateRecord:
         """Plain values, for ``plan.json``."""
         summary = self.summary
         record = {
@@ -500,7 +501,7 @@ def plan_text(record: Mapping[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def plan_run(run_dir: str | Path) -> dict[str, Any] | None:
+def plan_run(run_dir: str | Path) -> PlanRecord | None:
     """Plan a finished run whose configuration asks for it: imprint the chosen gait into
     its checkpoint, with the record (``PLAN_KEY``) in the same atomic write, and write
     ``plan.json``. None where the run has no planner; a run planned already keeps its

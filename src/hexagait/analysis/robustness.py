@@ -15,7 +15,7 @@ import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
@@ -187,13 +187,47 @@ def expected_speed_m_s(gait: GaitUnderTest, variations: list[Physics], transitio
     return float(np.mean(np.where(walked["fallen"], 0.0, walked["speed_m_s"])[1:]))
 
 
+class GaitRobustness(TypedDict):
+    """One gait over the variations: its nominal walk, its rates, and each variation's walk."""
+
+    gait: str
+    nominal_speed_m_s: float
+    nominal_heading_drift_deg: float
+    nominal_fallen: bool
+    success_rate: float
+    fall_rate: float
+    slow_rate: float
+    """Under ``SUCCESS_SPEED_RATIO`` of the nominal walk's speed."""
+    drift_rate: float
+    """Beyond ``SUCCESS_DRIFT_DEG`` of heading."""
+    median_speed_ratio: float | None
+    success: list[bool]
+    speed_m_s: list[float]
+    heading_drift_deg: list[float]
+    fallen: list[bool]
+
+
+class Robustness(TypedDict):
+    """``robustness.json``: the draws, what success is, and a record a gait."""
+
+    variations: int
+    seed: int
+    transitions: int
+    success: dict[str, float | bool]
+    ranges: dict[str, dict[str, float | str]]
+    """Each factor's documented range (``PHYSICS_RANGES``): low, high, source."""
+    factors: dict[str, list[float]]
+    """Each factor's value in each variation."""
+    gaits: list[GaitRobustness]
+
+
 def robustness(
     gaits: list[GaitUnderTest], count: int = 200, seed: int = 0, transitions: int = 120
-) -> dict[str, Any]:
+) -> Robustness:
     """Success of every gait over the same ``count`` variations; the JSON a figure reads."""
     variations = draw_variations(count, seed)
     factors = {name: [getattr(p, name) for p in variations] for name in PHYSICS_RANGES}
-    results = []
+    results: list[GaitRobustness] = []
     for gait in gaits:
         walked = walk_variations(gait, variations, transitions, seed)
         nominal = float(walked["speed_m_s"][0])
@@ -238,7 +272,7 @@ def robustness(
     }
 
 
-def breaking_factor(result: dict[str, Any], gait: dict[str, Any]) -> tuple[str, float]:
+def breaking_factor(result: Robustness, gait: GaitRobustness) -> tuple[str, float]:
     """The factor whose worst fifth of its range loses the most successes, and that rate."""
     success = np.array(gait["success"], dtype=bool)
     worst: tuple[str, float] = ("", 1.0)
@@ -253,14 +287,14 @@ def breaking_factor(result: dict[str, Any], gait: dict[str, Any]) -> tuple[str, 
     return worst
 
 
-def save_robustness(result: dict[str, Any], path: str | Path) -> Path:
+def save_robustness(result: Robustness, path: str | Path) -> Path:
     """Write the result as JSON (atomically)."""
     target = Path(path)
     atomic_write_text(target, json.dumps(result, indent=1) + "\n")
     return target
 
 
-def describe_robustness(result: dict[str, Any]) -> list[str]:
+def describe_robustness(result: Robustness) -> list[str]:
     """One line a gait: success, what failed, and the factor that breaks it most."""
     lines = [
         f"{result['variations']} physics variations (seed {result['seed']}), "

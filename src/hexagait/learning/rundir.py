@@ -42,6 +42,7 @@ from hexagait.atomic import atomic_write, atomic_write_text
 from hexagait.checkpoint import load_checkpoint, save_checkpoint
 from hexagait.learning.agent import QAgent, make_agent
 from hexagait.learning.config import VERSIONS_TABLE, TrainConfig
+from hexagait.learning.records import Evaluation, PlanRecord
 from hexagait.outputs import remove, restore_aside
 from hexagait.provenance import software_versions, version_differences
 from hexagait.tomlfile import read_toml_file
@@ -401,21 +402,21 @@ class RunDir:
         """Whether ``evaluation.json`` exists."""
         return self.evaluation_path.is_file()
 
-    def load_evaluation(self) -> dict[str, Any]:
+    def load_evaluation(self) -> Evaluation:
         """``evaluation.json``, or a ValueError saying to evaluate first."""
         if not self.has_evaluation():
             raise ValueError(f"{self.path} has no {EVALUATION_FILE}: run hexagait evaluate first")
         return json.loads(self.evaluation_path.read_text(encoding="utf-8"))
 
-    def save_evaluation(self, evaluation: dict[str, Any]) -> Path:
+    def save_evaluation(self, evaluation: Evaluation) -> Path:
         """Write ``evaluation.json`` atomically."""
         return atomic_write_text(self.evaluation_path, json.dumps(evaluation, indent=2) + "\n")
 
-    def save_plan(self, plan: dict[str, Any]) -> Path:
+    def save_plan(self, plan: PlanRecord) -> Path:
         """Write ``plan.json`` atomically."""
         return atomic_write_text(self.plan_path, json.dumps(plan, indent=2) + "\n")
 
-    def load_plan(self) -> dict[str, Any] | None:
+    def load_plan(self) -> PlanRecord | None:
         """The planner's record, None where the run was not planned."""
         if not self.plan_path.is_file():
             return None

@@ -23,7 +23,7 @@ import json
 import math
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 import numpy as np
 
@@ -33,6 +33,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.facts import HELD_TRANSITIONS
 from hexagait.learning.agent import greedy_policy, mirror_states
 from hexagait.learning.config import TrainConfig
+from hexagait.learning.records import Evaluation
 from hexagait.learning.rundir import RunDir
 from hexagait.robot.command import COMMAND_NAMES, turn_radius_m
 from hexagait.sim.playback import Playback
@@ -70,7 +71,61 @@ def reused_table(q: np.ndarray, how: str) -> np.ndarray:
     raise ValueError(f"unknown symmetry {how!r}; mirror or reverse")
 
 
-def _held(run: Path, config: TrainConfig, playback: Playback | None = None) -> dict | None:
+class HeldWalk(TypedDict):
+    """A translation's gait held on its heading by the path follower."""
+
+    transition_s: float
+    speed_m_s: float
+    """Along the command's heading."""
+    heading_drift_deg: float
+    cross_track_share: float
+    """How far it strayed across the heading, as a share of how far it got along it."""
+    max_tilt_deg: float
+    falls: int
+
+
+class PlayedWalk(TypedDict):
+    """A gait's cycle played back at servo speed, open loop (from its run's evaluation)."""
+
+    transition_s: float
+    speed_m_s: float
+    yaw_rate_deg_s: float
+    heading_drift_deg: float
+    stride_efficiency: float | None
+    max_tilt_deg: float
+    falls: int
+    centre_moved_per_turn_m: NotRequired[float]
+    """Turning in place: how far the centre moved a full turn."""
+
+
+class LibraryRow(TypedDict):
+    """One library gait, as ``library.json`` records it: how it was learned and walks."""
+
+    command: str
+    twist: list[float]
+    reused_from: str | None
+    symmetry: str | None
+    """How its table came from ``reused_from``'s: ``mirror`` or ``reverse``."""
+    iterations: int
+    converged_at: int | None
+    train_wall_s: float
+    cycle: str
+    gait_class: str | None
+    speed_m_s: float
+    heading_drift_deg: float
+    yaw_rate_deg_s: float
+    sideways_drift_m: float
+    falls: int
+    max_tilt_deg: float
+    tripod_speed_m_s: float
+    centre_moved_per_turn_m: NotRequired[float]
+    turn_radius_m: NotRequired[float]
+    held: HeldWalk | None
+    playback: PlayedWalk | None
+    held_playback: HeldWalk | None
+
+
+def _held(run: Path, config: TrainConfig, playback: Playback | None = None) -> HeldWalk | None:
     """The run's gait held on its heading by the follower, for a translation; at the
     paper's pace from s0, or played back at servo speed from standing."""
     command = config.scenario.command
@@ -108,7 +163,7 @@ def _centre_per_turn(walked: dict[str, Any]) -> float:
     return float(math.hypot(x, y) / max(turns, 1e-9))
 
 
-def _played(evaluation: dict[str, Any]) -> dict[str, Any] | None:
+def _played(evaluation: Evaluation) -> PlayedWalk | None:
     """The run's cycle played back at servo speed, open loop (from its evaluation)."""
     played = evaluation.get("playback")
     if not played:
@@ -125,13 +180,21 @@ def _played(evaluation: dict[str, Any]) -> dict[str, Any] | None:
 
 def library_row(
     name: str, source: str | None, how: str | None, run: Path, wall_s: float
-) -> dict[str, Any]:
+) -> LibraryRow:
     """One library gait: how it was learned and how it walks."""
     evaluation = RunDir(run).load_evaluation()
     config = RunDir(run).load_config()
     learned = evaluation["learned"]
     command = config.scenario.command
-    row: dict[str, Any] = {
+    turns_in_place = bool(command.yaw and not command.translates)
+    in_place = {}
+    if turns_in_place:
+        in_place["centre_moved_per_turn_m"] = _centre_per_turn(learned)
+        in_place["turn_radius_m"] = turn_radius_m(config.scenario.geometry)
+    playback = _played(evaluation)
+    if turns_in_place and playback:
+        playback["centre_moved_per_turn_m"] = _centre_per_turn(evaluation["playback"]["learned"])
+    return {
         "command": name,
         "twist": [command.vx, command.vy, command.yaw],
         "reused_from": source,
@@ -148,19 +211,11 @@ def library_row(
         "falls": learned["falls"],
         "max_tilt_deg": learned["max_tilt_deg"],
         "tripod_speed_m_s": evaluation["tripod"]["speed_m_s"],
+        **in_place,  # type: ignore[typeddict-item]
+        "held": _held(run, config),
+        "playback": playback,
+        "held_playback": _held(run, config, Playback()),
     }
-    turns_in_place = command.yaw and not command.translates
-    if turns_in_place:
-        row["centre_moved_per_turn_m"] = _centre_per_turn(learned)
-        row["turn_radius_m"] = turn_radius_m(config.scenario.geometry)
-    row["held"] = _held(run, config)
-    row["playback"] = _played(evaluation)
-    if turns_in_place and row["playback"]:
-        row["playback"]["centre_moved_per_turn_m"] = _centre_per_turn(
-            evaluation["playback"]["learned"]
-        )
-    row["held_playback"] = _held(run, config, Playback())
-    return row
 
 
 def check_library(out: str | Path, names: tuple[str, ...], force: bool = False) -> None:
@@ -184,9 +239,9 @@ def train_library(
     seed: int = 0,
     iterations: int | None = None,
     names: tuple[str, ...] = COMMAND_NAMES,
-    on_gait: Callable[[dict[str, Any]], None] | None = None,
+    on_gait: Callable[[LibraryRow], None] | None = None,
     force: bool = False,
-) -> list[dict[str, Any]]:
+) -> list[LibraryRow]:
     """Learn every library gait into ``out/<command>`` and write ``library.json``.
 
     A command whose source is not in ``names`` is learned from scratch. A
@@ -201,7 +256,7 @@ def train_library(
         )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    rows: list[dict[str, Any]] = []
+    rows: list[LibraryRow] = []
     learned: dict[str, Path] = {}
     for name, source, how in PLAN:
         if name not in names:
@@ -227,7 +282,7 @@ def train_library(
     return rows
 
 
-def describe_row(row: dict[str, Any], forward_speed_m_s: float) -> str:
+def describe_row(row: LibraryRow, forward_speed_m_s: float) -> str:
     """One library gait in a line."""
     reuse = f"{row['symmetry']} of {row['reused_from']}" if row["reused_from"] else "scratch"
     text = (
@@ -257,7 +312,7 @@ def describe_row(row: dict[str, Any], forward_speed_m_s: float) -> str:
     return text
 
 
-def _held_text(held: dict[str, Any], forward_speed_m_s: float | None) -> str:
+def _held_text(held: HeldWalk, forward_speed_m_s: float | None) -> str:
     share = "" if forward_speed_m_s is None else f" ({held['speed_m_s'] / forward_speed_m_s:.3f})"
     return (
         f"{held['speed_m_s']:.4f} m/s{share}, yaw {held['heading_drift_deg']:+.2f} deg, "
@@ -279,7 +334,7 @@ def library_gaits(library: str | Path) -> dict[str, Callable[[int], int]]:
     return gaits
 
 
-def load_library(library: str | Path) -> list[dict[str, Any]]:
+def load_library(library: str | Path) -> list[LibraryRow]:
     """The rows of a library's ``library.json``."""
     path = Path(library) / LIBRARY_FILE
     if not path.is_file():
@@ -288,7 +343,7 @@ def load_library(library: str | Path) -> list[dict[str, Any]]:
 
 
 def library_tracks(
-    library: str | Path, rows: list[dict[str, Any]]
+    library: str | Path, rows: list[LibraryRow]
 ) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Each gait's open-loop body-centre track from its evaluation: (command, x, y)."""
     tracks = []

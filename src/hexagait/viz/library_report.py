@@ -12,14 +12,20 @@ from __future__ import annotations
 import base64
 import html
 from pathlib import Path
-from typing import Any
 
 from hexagait.atomic import atomic_write_text
 from hexagait.facts import HELD_TRANSITIONS
 from hexagait.learning.rundir import REPORT_FILE, RunDir
 from hexagait.sim.playback import Playback
 from hexagait.steering.follow import PATH_PRESETS, PathWalk
-from hexagait.steering.library import library_gaits, library_tracks, load_library
+from hexagait.steering.library import (
+    HeldWalk,
+    LibraryRow,
+    PlayedWalk,
+    library_gaits,
+    library_tracks,
+    load_library,
+)
 from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
 from hexagait.viz.steering import plot_library, walk_path
 from hexagait.walk import share_text
@@ -38,7 +44,7 @@ COLUMNS = (
 )
 
 
-def _held_cell(held: dict[str, Any] | None) -> str:
+def _held_cell(held: HeldWalk | None) -> str:
     if not held:
         return "-"
     return (
@@ -47,7 +53,7 @@ def _held_cell(held: dict[str, Any] | None) -> str:
     )
 
 
-def _played_cell(played: dict[str, Any] | None) -> str:
+def _played_cell(played: PlayedWalk | None) -> str:
     if not played:
         return "-"
     return (
@@ -57,7 +63,7 @@ def _played_cell(played: dict[str, Any] | None) -> str:
     )
 
 
-def _cells(row: dict[str, Any], forward_m_s: float) -> tuple[str, ...]:
+def _cells(row: LibraryRow, forward_m_s: float) -> tuple[str, ...]:
     reuse = f"{row['symmetry']} of {row['reused_from']}" if row["reused_from"] else "scratch"
     turn = f" ({row['yaw_rate_deg_s']:+.2f} deg/s)" if row["yaw_rate_deg_s"] else ""
     return (
@@ -74,7 +80,7 @@ def _cells(row: dict[str, Any], forward_m_s: float) -> tuple[str, ...]:
     )
 
 
-def _diagram(library: Path, row: dict[str, Any]) -> str:
+def _diagram(library: Path, row: LibraryRow) -> str:
     return gait_diagram_html(
         RunDir(library / row["command"]).load_evaluation(),
         f"{row['command']}: {row['cycle'] or 'no cycle'}",

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hexagait.viz.style import save_figure, subplots
+
+if TYPE_CHECKING:
+    from hexagait.analysis.robustness import GaitRobustness, Robustness
 
 _BINS = 5
 _STYLES = ("-", "--", "-.", ":")
@@ -26,13 +29,13 @@ MAX_LINES = 8
 colours instead (a row a gait)."""
 
 
-def _edges(result: dict[str, Any], name: str) -> np.ndarray:
+def _edges(result: Robustness, name: str) -> np.ndarray:
     """The bins' edges across a factor's documented range."""
     span = result["ranges"][name]
     return np.linspace(span["low"], span["high"], _BINS + 1)
 
 
-def _bin_rates(result: dict[str, Any], name: str, gait: dict[str, Any]) -> list[float]:
+def _bin_rates(result: Robustness, name: str, gait: GaitRobustness) -> list[float]:
     """A gait's success rate in each bin of a factor (NaN where no draw fell in it)."""
     values = np.asarray(result["factors"][name])
     which = np.clip(np.digitize(values, _edges(result, name)) - 1, 0, _BINS - 1)
@@ -40,7 +43,7 @@ def _bin_rates(result: dict[str, Any], name: str, gait: dict[str, Any]) -> list[
     return [success[which == b].mean() if np.any(which == b) else np.nan for b in range(_BINS)]
 
 
-def _title(result: dict[str, Any]) -> str:
+def _title(result: Robustness) -> str:
     return (
         f"Success over {result['variations']} physics variations "
         f"(no fall, {result['success']['speed_ratio']:g} of nominal speed, "
@@ -48,7 +51,7 @@ def _title(result: dict[str, Any]) -> str:
     )
 
 
-def plot_robustness(result: dict[str, Any], path: str | Path) -> Path:
+def plot_robustness(result: Robustness, path: str | Path) -> Path:
     """One panel a factor: success rate of each gait in five bins across its documented
     range; over ``MAX_LINES`` gaits, the same rates as a grid of colours."""
     if len(result["gaits"]) > MAX_LINES:
@@ -89,7 +92,7 @@ def _short_names(names: list[str]) -> list[str]:
     return short if len(set(short)) == len(short) else names
 
 
-def _plot_grid(result: dict[str, Any], path: str | Path) -> Path:
+def _plot_grid(result: Robustness, path: str | Path) -> Path:
     """A row a gait: its success rate in each factor's bins (low to high), and overall."""
     factors = list(result["factors"])
     gaits = result["gaits"]
