@@ -6,7 +6,7 @@ states are nodes, each transition an edge to the state it was sensed to reach,
 weighted by its forward progress or its reward. The cycle of greatest mean
 weight is the fastest (or most rewarded) gait of the space, a ceiling for what
 Q-learning can find there; the ``straight`` weight is the fastest cycle that
-turns at most 5 deg in 120 transitions (the fault issue's straight walk). The
+turns at most 5 deg in 120 transitions (a broken robot's straight walk). The
 learner sees each transition from wherever the walk left the robot rather
 than from rest, so the cycle is then walked on the dynamic model to measure
 what it really does.

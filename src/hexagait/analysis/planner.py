@@ -23,7 +23,7 @@ learner keeps
    of heading drift in 120 transitions and a turning radius of 5 m or more: the
    cycle-level turn term a per-transition reward cannot give, since a
    spiral's turn of a few tenths of a degree a transition stays under the
-   rule base's turn penalty), the fastest: what the fault issue asks of a
+   rule base's turn penalty), the fastest: what is asked of a
    broken robot's gait;
 2. where none is straight, the one that met the most reward over the walk's
    second half (the learner's own objective, measured on the robot).
