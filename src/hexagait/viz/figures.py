@@ -7,7 +7,9 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.colors import LogNorm, Normalize
+from matplotlib.figure import Figure
 from matplotlib.patches import Polygon, Rectangle
 
 from hexagait.analysis.gait import SLIP_THRESHOLD_M
@@ -66,10 +68,26 @@ def plot_q_table(
     figure = new_figure(figsize=(2 * _PANEL_IN + 2.5, _PANEL_IN + 3.2))
     grid = figure.add_gridspec(2, 2, height_ratios=[_PANEL_IN, 2.2], hspace=0.25, wspace=0.28)
     left, right = figure.add_subplot(grid[0, 0]), figure.add_subplot(grid[0, 1])
-    left.imshow(q_table_rgba(q, visits, mask), interpolation="nearest")
+    _draw_q_values(figure, left, q, visits, mask)
+    _draw_visits(figure, right, visits, mask)
+    pairs = np.array(cycle_pairs or [], dtype=int).reshape(-1, 2)
+    for axes in (left, right):
+        _label_pair_table(axes, pairs)
+    _draw_greedy_values(figure.add_subplot(grid[1, :]), q, visits, mask, pairs)
+    return save_figure(figure, path)
+
+
+def _draw_q_values(
+    figure: Figure, axes: Axes, q: np.ndarray, visits: np.ndarray, mask: np.ndarray
+) -> None:
+    """The Q panel: explored values coloured, with their scale and a legend for the rest.
+
+    The legend names the grey and white pixels, which the colour bar cannot.
+    """
+    axes.imshow(q_table_rgba(q, visits, mask), interpolation="nearest")
     colours = matplotlib.cm.ScalarMappable(q_value_norm(q, visits), Q_COLORMAP)
-    figure.colorbar(colours, ax=left, label="Q(s, a) of explored pairs", fraction=0.04)
-    left.legend(
+    figure.colorbar(colours, ax=axes, label="Q(s, a) of explored pairs", fraction=0.04)
+    axes.legend(
         handles=[
             Rectangle((0, 0), 1, 1, color=UNEXPLORED_RGBA, label="allowed, never tried"),
             Rectangle(
@@ -80,33 +98,51 @@ def plot_q_table(
         fontsize=8,
         framealpha=0.9,
     )
-    left.set_title("Q values (the paper's Fig. 7)")
+    axes.set_title("Q values (the paper's Fig. 7)")
+
+
+def _draw_visits(figure: Figure, axes: Axes, visits: np.ndarray, mask: np.ndarray) -> None:
+    """The visits panel: N(s, a) on a log scale (pairs never tried left blank), and how
+    many of the allowed pairs were explored."""
     counts = np.where(visits > 0, visits, np.nan)
     norm = LogNorm(vmin=1, vmax=max(2, int(visits.max())))
-    image = right.imshow(counts, cmap="plasma", norm=norm, interpolation="nearest")
-    figure.colorbar(image, ax=right, label="visits N(s, a) (log scale)", fraction=0.04)
+    image = axes.imshow(counts, cmap="plasma", norm=norm, interpolation="nearest")
+    figure.colorbar(image, ax=axes, label="visits N(s, a) (log scale)", fraction=0.04)
     explored = int((visits > 0).sum())
-    right.set_title(
+    axes.set_title(
         f"explored pairs: {explored:,} of {int(mask.sum()):,} allowed "
         f"({N_STATES * N_STATES:,} in all)"
     )
-    pairs = np.array(cycle_pairs or [], dtype=int).reshape(-1, 2)
-    for axes in (left, right):
-        axes.set_xlabel("action: target state index (Eq. 1)")
-        axes.set_ylabel("state index (Eq. 1)")
-        if len(pairs):
-            axes.scatter(
-                pairs[:, 1],
-                pairs[:, 0],
-                s=90,
-                facecolors="none",
-                edgecolors="black",
-                linewidths=1.4,
-                label="learned cycle",
-            )
-    summary = figure.add_subplot(grid[1, :])
+
+
+def _label_pair_table(axes: Axes, pairs: np.ndarray) -> None:
+    """A state-action table's axis labels, and the learned cycle's ``pairs`` (K, 2)
+    circled on it."""
+    axes.set_xlabel("action: target state index (Eq. 1)")
+    axes.set_ylabel("state index (Eq. 1)")
+    if len(pairs):
+        axes.scatter(
+            pairs[:, 1],
+            pairs[:, 0],
+            s=90,
+            facecolors="none",
+            edgecolors="black",
+            linewidths=1.4,
+            label="learned cycle",
+        )
+
+
+def _draw_greedy_values(
+    axes: Axes, q: np.ndarray, visits: np.ndarray, mask: np.ndarray, pairs: np.ndarray
+) -> None:
+    """The greedy value max_a Q(s, a) of each visited state, the cycle's states marked
+    and named.
+
+    Only allowed actions count, and states never visited are left out: their
+    value is only the initial one.
+    """
     values = np.where(visits.any(axis=1), np.where(mask, q, -np.inf).max(axis=1), np.nan)
-    summary.plot(
+    axes.plot(
         np.arange(N_STATES),
         values,
         ".",
@@ -115,7 +151,7 @@ def plot_q_table(
         label="max_a Q(s, a), states visited",
     )
     if len(pairs):
-        summary.plot(
+        axes.plot(
             pairs[:, 0],
             values[pairs[:, 0]],
             "o",
@@ -125,19 +161,18 @@ def plot_q_table(
             label="learned cycle's states",
         )
         for state in pairs[:, 0]:
-            summary.annotate(
+            axes.annotate(
                 state_string(int(state)),
                 (state, values[state]),
                 textcoords="offset points",
                 xytext=(4, 6),
                 fontsize=8,
             )
-    summary.set_xlim(-5, N_STATES + 5)
-    summary.set_xlabel("state index (Eq. 1)")
-    summary.set_ylabel("greedy value")
-    summary.grid(alpha=0.3)
-    summary.legend(loc="lower right", fontsize=8)
-    return save_figure(figure, path)
+    axes.set_xlim(-5, N_STATES + 5)
+    axes.set_xlabel("state index (Eq. 1)")
+    axes.set_ylabel("greedy value")
+    axes.grid(alpha=0.3)
+    axes.legend(loc="lower right", fontsize=8)
 
 
 def cycle_pairs(evaluation: dict) -> list[tuple[int, int]]:
@@ -212,48 +247,19 @@ def plot_gait_diagram(
     )  # (T, 6) stance at each transition end
     figure, axes = subplots(figsize=(10, 3.2))
     for row in range(len(LEGS)):
-        # Stance during a transition: on the ground at both of its ends.
-        previous = np.concatenate([[False], legs[:-1, row]])
-        spans = [
-            (t * transition_s, transition_s)
-            for t in range(len(sensed))
-            if legs[t, row] and previous[t]
-        ]
-        axes.broken_barh(spans, (len(LEGS) - 1 - row - 0.35, 0.7), color="tab:green")
+        band = (len(LEGS) - 1 - row - 0.35, 0.7)
+        axes.broken_barh(_stance_spans(legs[:, row], transition_s), band, color="tab:green")
         if slip_m is not None:
-            slipped = [
-                (t * transition_s, transition_s)
-                for t, step in enumerate(slip_m[: len(sensed)])
-                if step[row] > SLIP_THRESHOLD_M
-            ]
             axes.broken_barh(
-                slipped,
-                (len(LEGS) - 1 - row - 0.35, 0.7),
+                _slip_spans(slip_m[: len(sensed)], row, transition_s),
+                band,
                 facecolor="tab:red",
                 edgecolor="darkred",
                 hatch="///",
                 alpha=0.8,
             )
     if slip_m is not None:
-        axes.legend(
-            handles=[
-                Rectangle((0, 0), 1, 1, color="tab:green", label="stance"),
-                Rectangle(
-                    (0, 0),
-                    1,
-                    1,
-                    facecolor="tab:red",
-                    hatch="///",
-                    label=f"foot slides > {SLIP_THRESHOLD_M * 1e3:.0f} mm",
-                ),
-            ],
-            # Above the plot, beside the title: inside it would hide the last bars.
-            loc="lower right",
-            bbox_to_anchor=(1.0, 1.0),
-            ncol=2,
-            fontsize=8,
-            frameon=False,
-        )
+        _gait_legend(axes)
     axes.set_yticks(range(len(LEGS)), list(reversed(LEGS)))
     axes.set_xlabel("time (s)")
     axes.set_ylabel("leg")
@@ -261,6 +267,54 @@ def plot_gait_diagram(
     axes.set_title(f"{title} (bars: stance)", loc="left" if slip_m is not None else "center")
     axes.grid(axis="x", alpha=0.3)
     return save_figure(figure, path)
+
+
+def _stance_spans(stance: np.ndarray, transition_s: float) -> list[tuple[float, float]]:
+    """The (start, duration) of each transition one leg spends in stance, from its
+    ``stance`` (T,) at each transition's end.
+
+    A leg is in stance during a transition when it is on the ground at both
+    of its ends.
+    """
+    previous = np.concatenate([[False], stance[:-1]])
+    return [
+        (t * transition_s, transition_s) for t in range(len(stance)) if stance[t] and previous[t]
+    ]
+
+
+def _slip_spans(
+    slip_m: list[list[float]], row: int, transition_s: float
+) -> list[tuple[float, float]]:
+    """The (start, duration) of each transition in which leg ``row``'s foot slides more
+    than ``SLIP_THRESHOLD_M``."""
+    return [
+        (t * transition_s, transition_s)
+        for t, step in enumerate(slip_m)
+        if step[row] > SLIP_THRESHOLD_M
+    ]
+
+
+def _gait_legend(axes: Axes) -> None:
+    """What the green and the red bars mean, above the plot beside the title: inside it
+    would hide the last bars."""
+    axes.legend(
+        handles=[
+            Rectangle((0, 0), 1, 1, color="tab:green", label="stance"),
+            Rectangle(
+                (0, 0),
+                1,
+                1,
+                facecolor="tab:red",
+                hatch="///",
+                label=f"foot slides > {SLIP_THRESHOLD_M * 1e3:.0f} mm",
+            ),
+        ],
+        loc="lower right",
+        bbox_to_anchor=(1.0, 1.0),
+        ncol=2,
+        fontsize=8,
+        frameon=False,
+    )
 
 
 def plot_foot_slip(evaluation: dict, path: str | Path) -> Path:
