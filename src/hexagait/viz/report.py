@@ -238,15 +238,46 @@ def _plan_text(plan: dict | None) -> str:
 
 
 def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
+    """The report page of ``run``, its figures ``pngs`` embedded, written atomically."""
     evaluation = run.load_evaluation()
     video = _video_html(run, embed_video)
     playback = _playback_html(run, evaluation, embed_video)
     export = _export_html(run)
     converged = run.converged_at()
+    learned = evaluation["learned"]
+    faults = evaluation.get("faults") or []
+    key_numbers = _key_numbers(run, evaluation, converged)
+    paper = _convergence_text(converged, evaluation["iterations"])
+    config_text = run.config_path.read_text(encoding="utf-8")
+    figures_html = _figures_html(pngs)
+    cycle = " &rarr; ".join(html.escape(s) for s in learned["cycle"]) or "no cycle"
+    body = f"""<h1>hexagait run <code>{html.escape(run.path.name)}</code></h1>
+<p>A six-legged robot learned to walk by tabular Q-learning with a fuzzy reward
+(the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
+each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
+on the floor).{html.escape(_fault_sentence(faults))}</p>
+<h2>Key numbers</h2>{key_table(key_numbers)}
+<h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
+<p>Convergence: {html.escape(paper)}.</p>
+<h2>The learned gait, walking</h2>{video}
+<h2>Played back at servo speed</h2>
+<p>The learned cycle run open loop as one servo trajectory, from standing: feet swung on
+arcs, each transition as fast as its slowest leg move allows, no pause to settle.</p>{playback}
+<h2>On a real PhantomX</h2>{export}
+<h2>Figures</h2>{figures_html}
+<h2>What was run</h2><pre>{html.escape(config_text)}</pre>"""
+    style = ".cycle { font-family: monospace; font-size: 1.2em; } code { background: #f4f4f4; }"
+    page = html_page(f"hexagait run {run.path.name}", body, width_px=1100, style=style)
+    return atomic_write_text(run.report_path, page)
+
+
+def _key_numbers(run: RunDir, evaluation: dict, converged: int | None) -> list[tuple[str, object]]:
+    """The report's table of key numbers: the ground, speeds, convergence, the gait's
+    shape, energy, drift and foot slip, learned gait beside the scripted tripod."""
     learned, tripod = evaluation["learned"], evaluation["tripod"]
     gait = learned.get("gait", {})
     faults = evaluation.get("faults") or []
-    key_numbers = [
+    return [
         ("broken legs", ", ".join(faults) or "none"),
         ("ground", evaluation.get("terrain", "flat")),
         ("learned / tripod speed (from s0)", f"{evaluation['speed_ratio']:.4f}"),
@@ -285,40 +316,26 @@ def _write_page(run: RunDir, pngs: dict[str, Path], embed_video: bool) -> Path:
             f"mean {gait['mean_margin_m'] * 1e3:.0f} mm",
         ),
     ]
+
+
+def _convergence_text(converged: int | None, iterations: int) -> str:
+    """When the run converged (or that it did not in ``iterations``), against the paper's
+    ``PAPER_CONVERGENCE_ITERATIONS``."""
     paper_iterations = f"{PAPER_CONVERGENCE_ITERATIONS:,}"
     if converged is not None:
         share = converged / PAPER_CONVERGENCE_ITERATIONS
-        paper = (
+        return (
             f"{converged:,} iterations against the paper's about {paper_iterations} ({share:.0%})"
         )
-    else:
-        paper = (
-            f"not converged in {evaluation['iterations']:,} iterations "
-            f"(the paper: about {paper_iterations})"
-        )
-    config_text = run.config_path.read_text(encoding="utf-8")
-    figures_html = "".join(
+    return f"not converged in {iterations:,} iterations (the paper: about {paper_iterations})"
+
+
+def _figures_html(pngs: dict[str, Path]) -> str:
+    """The figures drawn, in ``FIGURES``' order, embedded as PNG with their captions, so
+    that the page stays one file."""
+    return "".join(
         f"<figure><img alt='{html.escape(caption)}' src='data:image/png;base64,"
         f"{base64.b64encode(pngs[name].read_bytes()).decode()}'><figcaption>{html.escape(caption)}</figcaption></figure>"
         for name, caption in FIGURES
         if name in pngs
     )
-    cycle = " &rarr; ".join(html.escape(s) for s in learned["cycle"]) or "no cycle"
-    body = f"""<h1>hexagait run <code>{html.escape(run.path.name)}</code></h1>
-<p>A six-legged robot learned to walk by tabular Q-learning with a fuzzy reward
-(the SiWaReL model), in MuJoCo. The learned greedy policy and the scripted tripod
-each walked {learned["transitions"]} transitions from s0 (all legs lifted, the body
-on the floor).{html.escape(_fault_sentence(faults))}</p>
-<h2>Key numbers</h2>{key_table(key_numbers)}
-<h2>The learned gait cycle</h2><p class="cycle">{cycle}</p>
-<p>Convergence: {html.escape(paper)}.</p>
-<h2>The learned gait, walking</h2>{video}
-<h2>Played back at servo speed</h2>
-<p>The learned cycle run open loop as one servo trajectory, from standing: feet swung on
-arcs, each transition as fast as its slowest leg move allows, no pause to settle.</p>{playback}
-<h2>On a real PhantomX</h2>{export}
-<h2>Figures</h2>{figures_html}
-<h2>What was run</h2><pre>{html.escape(config_text)}</pre>"""
-    style = ".cycle { font-family: monospace; font-size: 1.2em; } code { background: #f4f4f4; }"
-    page = html_page(f"hexagait run {run.path.name}", body, width_px=1100, style=style)
-    return atomic_write_text(run.report_path, page)
