@@ -24,7 +24,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.fields import check_count
 from hexagait.hardware import formats
 from hexagait.hardware.calibration import Calibration
-from hexagait.hardware.limits import clip, kinematic_violations, torque_check
+from hexagait.hardware.limits import TorqueCheck, clip, kinematic_violations, torque_check
 from hexagait.hardware.replay import Replay, replay
 from hexagait.hardware.trajectory import ServoTrajectory, gait_trajectory
 from hexagait.learning.agent import QAgent, greedy_policy
@@ -237,6 +237,41 @@ def export_run(
     frame is beyond a limit and ``allow_clip`` is off, or when a servo would
     be held at stall.
     """
+    _check_export_request(rate_hz, cycles)
+    run = RunDir(run_dir)
+    agent, config = run.load_agent()
+    out = Path(out_dir) if out_dir is not None else run.export_dir
+    calibration = export_calibration(out, calibration_path)
+    standup, cycle = learned_gait(agent, config)
+    scenario, sim = config.scenario, config.sim
+    header_rate = min(rate_hz, POSE_ENGINE_RATE_HZ)
+    rates = {rate_hz, header_rate}
+    gaits = {r: gait_trajectory(standup, cycle, cycles, r, scenario, sim, playback) for r in rates}
+    trajectories, clipped = _within_limits(gaits, calibration, allow_clip)
+    trajectory = trajectories[rate_hz]
+    trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim, playback)
+    torques = _without_stall(trip, calibration)
+    summary = {
+        "run": str(run.path),
+        "standup": [state_string(s) for s in standup],
+        "cycle": [state_string(s) for s in cycle],
+        "cycles": cycles,
+        "playback": _playback_record(playback, scenario, sim),
+        "rate_hz": rate_hz,
+        "pose_header_rate_hz": header_rate,
+        "frames": trajectory.frames,
+        "duration_s": trajectory.duration_s,
+        **_checks_record(trajectory, calibration, clipped, torques, trip),
+        "files": [CSV_FILE, YAML_FILE, HEADER_FILE, CALIBRATION_FILE, SUMMARY_FILE],
+    }
+    _write_export(
+        run, out, trajectory, trajectories[header_rate], calibration, cycle, summary, force
+    )
+    return summary | {"out": str(out)}
+
+
+def _check_export_request(rate_hz: float, cycles: int) -> None:
+    """Refuse a rate or a number of cycles no robot plays, before any walk is simulated."""
     if not 1.0 <= rate_hz <= 1000.0:
         raise ValueError(f"rate must be within 1..1000 Hz, got {rate_hz:g}")
     check_count(
@@ -245,46 +280,30 @@ def export_run(
         MAX_EXPORT_CYCLES,
         "a tripod's thousand cycles walk for 13 minutes, longer than a PhantomX's battery lasts",
     )
-    run = RunDir(run_dir)
-    agent, config = run.load_agent()
-    out = Path(out_dir) if out_dir is not None else run.export_dir
-    calibration = export_calibration(out, calibration_path)
-    standup, cycle = learned_gait(agent, config)
-    scenario, sim = config.scenario, config.sim
-    header_rate = min(rate_hz, POSE_ENGINE_RATE_HZ)
-    trajectories, clipped = _within_limits(
-        {
-            rate: gait_trajectory(standup, cycle, cycles, rate, scenario, sim, playback)
-            for rate in {rate_hz, header_rate}
-        },
-        calibration,
-        allow_clip,
-    )
-    trajectory = trajectories[rate_hz]
-    trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim, playback)
+
+
+def _without_stall(trip: RoundTrip, calibration: Calibration) -> TorqueCheck:
+    """The servo loads of the replayed walk; refused where a servo would be held at stall
+    longer than the calibration's ``servo.max_stall_s``."""
     torques = torque_check(trip.replayed, calibration)
     if torques.stalled:
         raise ValueError(
             f"{torques.stalled[0]}; nothing was written (a calibration with a larger "
             "servo.max_stall_s accepts it)"
         )
-    title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
-    summary = {
-        "run": str(run.path),
-        "standup": [state_string(s) for s in standup],
-        "cycle": [state_string(s) for s in cycle],
-        "cycles": cycles,
-        "playback": None
-        if playback is None
-        else {
-            "servo_margin": playback.servo_margin,
-            "lift_m": playback.lift_m,
-            "transition_s": playback.config(scenario, sim).transition_s,
-        },
-        "rate_hz": rate_hz,
-        "pose_header_rate_hz": header_rate,
-        "frames": trajectory.frames,
-        "duration_s": trajectory.duration_s,
+    return torques
+
+
+def _checks_record(
+    trajectory: ServoTrajectory,
+    calibration: Calibration,
+    clipped: dict[float, list[int]],
+    torques: TorqueCheck,
+    trip: RoundTrip,
+) -> dict[str, Any]:
+    """What ``export.json`` records of the checks: the calibration and its servo, the
+    frames clipped at each rate, joint speeds, servo loads and the round trip."""
+    return {
         "calibration": calibration.source,
         "servo": _servo_record(calibration),
         "clipped_frames": {f"{rate:g} Hz": frames for rate, frames in clipped.items()},
@@ -292,21 +311,50 @@ def export_run(
         "torques": torques.rows,
         "over_continuous_torque": torques.over_continuous,
         "round_trip": trip.as_dict(),
-        "files": [CSV_FILE, YAML_FILE, HEADER_FILE, CALIBRATION_FILE, SUMMARY_FILE],
     }
+
+
+def _playback_record(
+    playback: Playback | None, scenario: Scenario, sim: SimConfig
+) -> dict[str, float] | None:
+    """How ``export.json`` records a playback at servo speed (None: the paper's pace)."""
+    if playback is None:
+        return None
+    return {
+        "servo_margin": playback.servo_margin,
+        "lift_m": playback.lift_m,
+        "transition_s": playback.config(scenario, sim).transition_s,
+    }
+
+
+def _write_export(
+    run: RunDir,
+    out: Path,
+    trajectory: ServoTrajectory,
+    header: ServoTrajectory,
+    calibration: Calibration,
+    cycle: list[int],
+    summary: dict[str, Any],
+    force: bool,
+) -> None:
+    """Write the export's files into ``out`` as one unit, ``summary`` as its ``export.json``.
+
+    ``header`` is the trajectory at the pose engine's rate; the header's title
+    names the run and the gait ``cycle``. A folder inside the run is written
+    under the run's lock, so that no trainer writes the run meanwhile.
+    """
+    title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
 
     def stage(folder: Path) -> dict[str, Any]:
         formats.write_csv(folder / CSV_FILE, trajectory, calibration)
         formats.write_yaml(folder / YAML_FILE, trajectory)
-        header = trajectories[header_rate]
         formats.write_pose_header(folder / HEADER_FILE, header, calibration, title)
         (folder / CALIBRATION_FILE).write_text(calibration.text, encoding="utf-8")
         return summary
 
     inside = out.absolute().is_relative_to(run.path.absolute())
-    with run.lock() if inside else contextlib.nullcontext():  # no trainer writes it meanwhile
+    with run.lock() if inside else contextlib.nullcontext():
         write_folder(out, stage, SUMMARY_FILE, force, frozenset({CALIBRATION_FILE}), own=_own)
-    return summary | {"out": str(out)}
 
 
 def describe_export(summary: dict[str, Any]) -> list[str]:
