@@ -244,6 +244,10 @@ class PathWalk:
         )
 
 
+_TRACKED = ("x", "y", "yaw_deg", "tilt_deg", "fallen")
+"""What :func:`follow_path` keeps of each transition's info, besides its command."""
+
+
 def follow_path(
     env: HexapodGaitEnv,
     path: np.ndarray,
@@ -262,32 +266,24 @@ def follow_path(
     ``max_transitions``.
     """
     steering = steering or Steering()
-    path = np.asarray(path, dtype=float)
-    if path.ndim != 2 or path.shape[1] != 2 or len(path) < 2:
-        raise ValueError("a path is at least two x,y waypoints")
+    path = _checked_path(path)
     length_m = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
     policies = _policies(gaits)
     observation, info = env.reset(options={"state": start_state})
     sensed = int(observation)
     x, y, yaw = info["x"], info["y"], info["yaw_deg"]
     hold_yaw = yaw
-    rows: dict[str, list] = {k: [] for k in ("x", "y", "yaw_deg", "tilt_deg", "fallen", "command")}
+    rows: dict[str, list] = {k: [] for k in (*_TRACKED, "command")}
     reached = False
     arc = 0.0
     for step in range(max_transitions):
         here = np.array([x, y])
         # Progress along the path only moves on, by at most a little more than a stroke.
         arc, _ = _project(path, here, (arc - 0.02, arc + steering.lookahead_m + 0.1))
-        goal = path[-1]
-        if (
-            arc >= length_m - steering.lookahead_m
-            and np.hypot(*(goal - here)) < steering.goal_tolerance_m
-        ):
+        if _at_goal(path, length_m, arc, here, steering):
             reached = True
             break
-        target = _point_at(path, arc + steering.lookahead_m)
-        if arc >= length_m - steering.lookahead_m:
-            target = goal
+        target = _pursuit_target(path, length_m, arc, steering)
         world_deg = math.degrees(math.atan2(target[1] - y, target[0] - x))
         command = steering.command(world_deg - yaw, float(wrap_deg(np.array(hold_yaw - yaw))))
         env.steer(command)
@@ -295,11 +291,49 @@ def follow_path(
         observation, _, _, _, info = env.step(action)
         sensed = int(observation)
         x, y, yaw = info["x"], info["y"], info["yaw_deg"]
-        for key in ("x", "y", "yaw_deg", "tilt_deg", "fallen"):
+        for key in _TRACKED:
             rows[key].append(info[key])
         rows["command"].append(str(command))
         if on_step is not None:
             on_step(step, command)
+    return _path_walk(path, rows, env.config.transition_s, reached)
+
+
+def _checked_path(path: np.ndarray) -> np.ndarray:
+    """``path`` as an (M, 2) float array of at least two waypoints, or a ValueError."""
+    path = np.asarray(path, dtype=float)
+    if path.ndim != 2 or path.shape[1] != 2 or len(path) < 2:
+        raise ValueError("a path is at least two x,y waypoints")
+    return path
+
+
+def _at_goal(
+    path: np.ndarray, length_m: float, arc: float, here: np.ndarray, steering: Steering
+) -> bool:
+    """Whether the walk, at arc length ``arc`` along ``path`` and at ``here``, is within
+    the goal tolerance of the path's last point on its last lookahead stretch."""
+    goal = path[-1]
+    return bool(
+        arc >= length_m - steering.lookahead_m
+        and np.hypot(*(goal - here)) < steering.goal_tolerance_m
+    )
+
+
+def _pursuit_target(
+    path: np.ndarray, length_m: float, arc: float, steering: Steering
+) -> np.ndarray:
+    """The point the follower aims at: ``lookahead_m`` ahead of arc length ``arc`` on
+    ``path``, or the goal itself once the lookahead passes the path's end."""
+    target = _point_at(path, arc + steering.lookahead_m)
+    if arc >= length_m - steering.lookahead_m:
+        target = path[-1]
+    return target
+
+
+def _path_walk(
+    path: np.ndarray, rows: dict[str, list], transition_s: float, reached: bool
+) -> PathWalk:
+    """The walk of ``path`` from the per-transition ``rows`` :func:`follow_path` kept."""
     return PathWalk(
         path=path,
         x=np.array(rows["x"]),
@@ -308,7 +342,7 @@ def follow_path(
         tilt_deg=np.array(rows["tilt_deg"]),
         falls=int(np.sum(rows["fallen"])),
         commands=tuple(rows["command"]),
-        transition_s=env.config.transition_s,
+        transition_s=transition_s,
         reached=reached,
     )
 
