@@ -3,7 +3,14 @@ import pytest
 
 from hexagait.env import HexapodGaitEnv
 from hexagait.robot.command import WalkCommand
-from hexagait.steering.follow import Steering, follow_path, load_path, preset_path, read_path
+from hexagait.steering.follow import (
+    PathWalk,
+    Steering,
+    follow_path,
+    load_path,
+    preset_path,
+    read_path,
+)
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +34,22 @@ def test_a_square_is_followed_within_centimetres(env):
     summary = walk.summary()
     assert walk.reached and summary["falls"] == 0
     assert summary["mean_path_error_m"] < 0.02
-    assert max(summary["corner_errors_m"]) < 0.05
+    assert len(summary["waypoint_errors_m"]) == len(walk.path)  # every waypoint reported
+    assert summary["max_waypoint_error_m"] < 0.05 and summary["end_error_m"] < 0.05
+
+
+def test_a_waypoint_is_judged_on_its_own_visit_not_where_the_walk_passed_it_at_another_time():
+    square = np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5], [0.0, 0.0]])
+    # Round the square, ending 4 cm short of the goal, which it passed at its start.
+    x = np.array([0.01, 0.25, 0.50, 0.50, 0.50, 0.25, 0.02, 0.00, 0.00])
+    y = np.array([0.00, 0.00, 0.00, 0.25, 0.47, 0.50, 0.50, 0.25, 0.04])
+    progress = np.array([0.01, 0.25, 0.50, 0.75, 0.97, 1.25, 1.48, 1.75, 1.96])
+    walk = PathWalk(
+        square, x, y, np.zeros(9), np.zeros(9), 0, ("forward",) * 9, 0.4, True, progress
+    )
+    errors = walk.waypoint_errors_m()
+    assert errors == pytest.approx([0.0, 0.0, 0.03, 0.02, 0.04])
+    assert walk.summary()["end_error_m"] == pytest.approx(0.04)
 
 
 def test_steering_rounds_the_command_and_turns_against_the_yaw_error():

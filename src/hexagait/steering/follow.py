@@ -181,6 +181,10 @@ class PathWalk:
     commands: tuple[str, ...]
     transition_s: float
     reached: bool
+    progress_m: np.ndarray
+    """The follower's progress along the path after each transition (arc length)."""
+    start_xy: tuple[float, float] = (0.0, 0.0)
+    """Where the walk started (the path's frame: the robot at its origin, heading +x)."""
 
     @property
     def transitions(self) -> int:
@@ -197,18 +201,35 @@ class PathWalk:
         points = np.stack([self.x, self.y], axis=1)
         return np.array([_project(self.path, p)[1] for p in points])
 
-    def corner_errors_m(self) -> np.ndarray:
-        """For each inner waypoint where the path turns, the walk's closest approach."""
-        points = np.stack([self.x, self.y], axis=1)
-        edges = np.diff(self.path, axis=0)
-        turns = np.abs(wrap_deg(np.degrees(np.diff(np.arctan2(edges[:, 1], edges[:, 0])))))
-        corners = [*self.path[1:-1][turns > 30.0], self.path[-1]]
-        return np.array([np.min(np.hypot(*(points - c).T)) for c in corners])
+    def waypoint_errors_m(self) -> np.ndarray:
+        """For every waypoint, the walk's closest approach to it during its own visit.
+
+        A waypoint's visit is the stretch of the walk whose progress along the
+        path lies between the middles of the path's edges either side of it (the
+        start pose included, at the path's start); where the walk's progress
+        jumped over that stretch, the poses either side of the jump. A closed
+        path's last waypoint is judged on the walk's end, not on its start.
+        """
+        points = np.concatenate([[self.start_xy], np.stack([self.x, self.y], axis=1)])
+        progress = np.concatenate([[0.0], self.progress_m])
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.path, axis=0).T))])
+        middles = (arc[:-1] + arc[1:]) / 2
+        low = np.concatenate([[-np.inf], middles])
+        high = np.concatenate([middles, [np.inf]])
+        errors = []
+        for waypoint, lo, hi in zip(self.path, low, high, strict=True):
+            visit = np.flatnonzero((progress >= lo) & (progress <= hi))
+            if not len(visit):  # jumped over: the last pose before and the first after
+                before = np.flatnonzero(progress < lo)
+                visit = np.array([before[-1], min(before[-1] + 1, len(progress) - 1)])
+            errors.append(float(np.min(np.hypot(*(points[visit] - waypoint).T))))
+        return np.array(errors)
 
     def summary(self) -> dict[str, object]:
-        """Path errors, corners, time, speed and yaw, for JSON and the CLI."""
+        """Path errors, each waypoint's error in its visit, time, speed and yaw, for JSON and
+        the CLI."""
         errors = self.errors_m()
-        corners = self.corner_errors_m()
+        waypoints = self.waypoint_errors_m()
         steps = np.hypot(
             np.diff(np.concatenate([[0.0], self.x])), np.diff(np.concatenate([[0.0], self.y]))
         )
@@ -219,7 +240,12 @@ class PathWalk:
             "reached_goal": self.reached,
             "mean_path_error_m": float(errors.mean()),
             "max_path_error_m": float(errors.max()),
-            "corner_errors_m": corners.tolist(),
+            "waypoint_errors_m": waypoints.tolist(),
+            "mean_waypoint_error_m": float(waypoints.mean()),
+            "max_waypoint_error_m": float(waypoints.max()),
+            "end_error_m": float(
+                np.hypot(self.x[-1] - self.path[-1, 0], self.y[-1] - self.path[-1, 1])
+            ),
             "walked_m": float(steps.sum()),
             "speed_m_s": float(steps.sum() / duration_s),
             "max_yaw_error_deg": float(np.max(np.abs(wrap_deg(self.yaw_deg - self.yaw_deg[0])))),
@@ -231,18 +257,31 @@ class PathWalk:
     def describe(self) -> str:
         """The walk in a few lines a person reads."""
         s = self.summary()
-        corners = ", ".join(f"{c * 100:.1f}" for c in s["corner_errors_m"])  # type: ignore[union-attr]
+        waypoints: list[float] = s["waypoint_errors_m"]  # type: ignore[assignment]
+        each = (
+            f" ({', '.join(f'{e * 100:.1f}' for e in waypoints)} cm)"
+            if len(waypoints) <= MAX_WAYPOINTS_SHOWN
+            else ""
+        )
         return (
             f"walked {s['walked_m']:.2f} m in {s['transitions']} transitions "
             f"({s['duration_s']:.0f} s, {s['speed_m_s']:.4f} m/s); "
             f"goal {'reached' if s['reached_goal'] else 'NOT reached'}\n"
             f"  distance from the planned path: mean {s['mean_path_error_m'] * 100:.2f} cm, "
-            f"max {s['max_path_error_m'] * 100:.2f} cm; corners and goal within {corners} cm\n"
+            f"max {s['max_path_error_m'] * 100:.2f} cm\n"
+            f"  {len(waypoints)} waypoints, each in its visit: mean "
+            f"{s['mean_waypoint_error_m'] * 100:.2f} cm, max "
+            f"{s['max_waypoint_error_m'] * 100:.2f} cm{each}; end {s['end_error_m'] * 100:.2f} cm "
+            "from the goal\n"
             f"  yaw held within {s['max_yaw_error_deg']:.2f} deg, "
             f"max tilt {s['max_tilt_deg']:.2f} deg, falls {s['falls']}, "
             f"{s['commands_used']} distinct commands"
         )
 
+
+MAX_WAYPOINTS_SHOWN = 12
+"""A path of more waypoints (a preset's, a dense curve) is described by its mean and max
+error alone; ``path.json`` has every waypoint's."""
 
 _TRACKED = ("x", "y", "yaw_deg", "tilt_deg", "fallen")
 """What :func:`follow_path` keeps of each transition's info, besides its command."""
@@ -273,13 +312,11 @@ def follow_path(
     sensed = int(observation)
     x, y, yaw = info["x"], info["y"], info["yaw_deg"]
     hold_yaw = yaw
-    rows: dict[str, list] = {k: [] for k in (*_TRACKED, "command")}
+    rows: dict[str, list] = {k: [] for k in (*_TRACKED, "command", "progress_m")}
     reached = False
-    arc = 0.0
+    start = here = np.array([x, y])
+    arc = _progress(path, here, 0.0, steering)
     for step in range(max_transitions):
-        here = np.array([x, y])
-        # Progress along the path only moves on, by at most a little more than a stroke.
-        arc, _ = _project(path, here, (arc - 0.02, arc + steering.lookahead_m + 0.1))
         if _at_goal(path, length_m, arc, here, steering):
             reached = True
             break
@@ -291,12 +328,23 @@ def follow_path(
         observation, _, _, _, info = env.step(action)
         sensed = int(observation)
         x, y, yaw = info["x"], info["y"], info["yaw_deg"]
+        here = np.array([x, y])
+        arc = _progress(path, here, arc, steering)
         for key in _TRACKED:
             rows[key].append(info[key])
         rows["command"].append(str(command))
+        rows["progress_m"].append(arc)
         if on_step is not None:
             on_step(step, command)
-    return _path_walk(path, rows, env.config.transition_s, reached)
+    return _path_walk(path, rows, env.config.transition_s, reached, start)
+
+
+def _progress(path: np.ndarray, here: np.ndarray, arc: float, steering: Steering) -> float:
+    """The follower's progress along ``path`` at ``here``, from its progress ``arc`` before:
+    it only moves on, by at most a little more than a stroke (a closed path passes its
+    start twice)."""
+    progress, _ = _project(path, here, (arc - 0.02, arc + steering.lookahead_m + 0.1))
+    return progress
 
 
 def _checked_path(path: np.ndarray) -> np.ndarray:
@@ -331,7 +379,11 @@ def _pursuit_target(
 
 
 def _path_walk(
-    path: np.ndarray, rows: dict[str, list], transition_s: float, reached: bool
+    path: np.ndarray,
+    rows: dict[str, list],
+    transition_s: float,
+    reached: bool,
+    start: np.ndarray,
 ) -> PathWalk:
     """The walk of ``path`` from the per-transition ``rows`` :func:`follow_path` kept."""
     return PathWalk(
@@ -344,6 +396,8 @@ def _path_walk(
         commands=tuple(rows["command"]),
         transition_s=transition_s,
         reached=reached,
+        progress_m=np.array(rows["progress_m"]),
+        start_xy=(float(start[0]), float(start[1])),
     )
 
 
