@@ -233,9 +233,12 @@ def test_replay_refuses_files_of_two_exports_and_reads_the_calibration_beside(tr
     with pytest.raises(ValueError, match=r"calibration\.toml is not the file"):
         replay_file(second / "gait.csv")
     export_run(tripod_run, second, rate_hz=20.0, cycles=1)  # made again from the edited copy
-    assert replay_file(second / "gait.csv").distance_m == (
-        replay_file(second / "gait.csv", copy).distance_m
-    )
+    beside = replay_file(second / "gait.csv")
+    assert beside.distance_m == replay_file(second / "gait.csv", copy).distance_m
+    assert beside.calibration == str(copy)  # and says so
+    said = runner.invoke(app, ["replay", str(second / "gait.csv")])
+    assert said.exit_code == 0 and f"ticks read through {copy}" in said.output
+    assert replay_file(second / "gait.yaml").calibration == ""  # radians: none needed
 
 
 def test_an_export_into_a_folder_of_other_files_is_refused_unless_forced(tripod_run, tmp_path):

@@ -14,6 +14,7 @@ Nothing is written unless every check passes (or ``clip`` is asked for).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -456,7 +457,8 @@ def replay_file(
             check_belongs(Path(read), SUMMARY_FILE)
     calibration = Calibration.load(calibration_path)
     trajectory, speeds = read_trajectory(path, calibration, from_angles)
-    return replay(trajectory, scenario, None, speeds)
+    used = "" if not ticks else str(calibration_path or "the PhantomX defaults")
+    return dataclasses.replace(replay(trajectory, scenario, None, speeds), calibration=used)
 
 
 def describe_replay(replayed: Replay) -> str:
@@ -467,4 +469,5 @@ def describe_replay(replayed: Replay) -> str:
         f"sideways {replayed.sideways_m:+.3f} m, max tilt {replayed.max_tilt_deg:.1f} deg, "
         f"{'fell' if replayed.fallen else 'no fall'}; "
         f"largest RMS torque {replayed.rms_torque_nm.max():.2f} N·m"
+        + (f"; ticks read through {replayed.calibration}" if replayed.calibration else "")
     )

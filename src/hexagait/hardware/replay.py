@@ -60,6 +60,9 @@ class Replay:
     """Longest unbroken time at the whole force range: a servo that stays there is stalled."""
     max_tracking_error_deg: np.ndarray
     """Largest gap between a servo's target and where its joint is."""
+    calibration: str = ""
+    """The calibration a file's servo ticks were read through (its path, or the PhantomX
+    defaults); empty where none was (a trajectory in radians)."""
 
     @property
     def speed_m_s(self) -> float:
