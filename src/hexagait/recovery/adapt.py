@@ -48,7 +48,7 @@ import json
 import math
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -265,6 +265,21 @@ def most_robust(
     return cycles[int(np.argmax(speeds))]
 
 
+_Belief = tuple[str, float, Scenario, tuple[str, ...]]
+"""A belief as :func:`diagnose` gives it: label, agreement, scenario, the hypotheses tied."""
+
+
+@dataclass
+class _RobotRecord:
+    """What the damaged robot has done so far: its steps, and every command with what its
+    feet sensed and its forward progress, which the diagnosis replays on the onboard model."""
+
+    steps: list[Step] = field(default_factory=list)
+    commanded: list[int] = field(default_factory=list)
+    sensed: list[int] = field(default_factory=list)
+    forward: list[float] = field(default_factory=list)
+
+
 def adapt(
     run_dir: str | Path,
     fault: str,
@@ -281,50 +296,14 @@ def adapt(
         Scenario.build([fault], geometry=config.scenario.geometry), physics=physics
     )
     robot = HexapodGaitEnv(config.reward, config.sim, damaged)
-    steps: list[Step] = []
-    commanded: list[int] = []
-    sensed: list[int] = []
-    forward: list[float] = []
+    record = _RobotRecord()
     try:
         state = int(robot.reset(options={"state": 0})[0])
         gait = greedy_policy(agent, config.seed)
-        for t in range(diagnosis):  # 1. the healthy gait, watched
-            action = gait(state)
-            state, info = _act(robot, action, commanded, sensed, forward)
-            steps.append(_step(t, "diagnose", "?", 0.0, action, state, info))
-        beliefs = diagnose(commanded, sensed, forward, config.sim)
-        steps = [
-            dataclasses.replace(step, belief=belief, agreement=agreement)
-            for step, (belief, agreement, _, _) in zip(steps, beliefs, strict=True)
-        ]
-        believed, _, onboard, tied = beliefs[-1]
-        # 2. A plan on the onboard model, in the run's own space and reward.
-        found = _plan(onboard, config.space, config.reward, config.sim)
-        if found is None:
-            raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
-        cycle = found.cycle
-        plan = _policy(cycle)
-        agreement, started, rejected = beliefs[-1][1], diagnosis, []
-        for t in range(diagnosis, budget):  # 3. the plan, walked and checked
-            action = plan(state)
-            state, info = _act(robot, action, commanded, sensed, forward)
-            steps.append(_step(t, "walk", believed, agreement, action, state, info))
-            walked = t + 1 - started
-            span = 2 * len(cycle.states)
-            if (
-                walked >= span + 1
-                and walked % len(cycle.states) == 1
-                and len(rejected) < MAX_REVISIONS
-                and _speed(steps, span, config.sim.transition_s) < REVISE_BELOW * cycle.speed_m_s
-            ):
-                rejected.append(believed)
-                believed, agreement, onboard, tied = diagnose(
-                    commanded, sensed, forward, config.sim, frozenset(rejected)
-                )[-1]
-                found = _plan(onboard, config.space, config.reward, config.sim)
-                if found is None:
-                    raise ValueError(f"the onboard model with {believed} has no safe gait")
-                cycle, plan, started = found.cycle, _policy(found.cycle), t + 1
+        state, belief = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
+        believed, tied, rejected, found = _walk_plan(
+            robot, state, belief, range(diagnosis, budget), record, config
+        )
     finally:
         robot.close()
     return Adaptation(
@@ -335,27 +314,104 @@ def adapt(
         believed=believed,
         indistinguishable=tied,
         rejected=tuple(rejected),
-        plan=tuple(state_string(s) for s in cycle.states),
-        plan_predicted_m_s=cycle.speed_m_s,
+        plan=tuple(state_string(s) for s in found.cycle.states),
+        plan_predicted_m_s=found.cycle.speed_m_s,
         plan_agrees=found.agrees,
-        steps=tuple(steps),
+        steps=tuple(record.steps),
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
     )
 
 
-def _act(
+def _diagnosis_walk(
     robot: HexapodGaitEnv,
-    action: int,
-    commanded: list[int],
-    sensed: list[int],
-    forward: list[float],
-) -> tuple[int, dict[str, Any]]:
+    state: int,
+    gait: Callable[[int], int],
+    transitions: int,
+    record: _RobotRecord,
+    config: SimConfig,
+) -> tuple[int, _Belief]:
+    """Step 1: the healthy ``gait`` walked for ``transitions`` and watched.
+
+    Each step is labelled with the belief after it; returns the state the
+    robot is in and the belief after the last step.
+    """
+    for t in range(transitions):
+        action = gait(state)
+        state, info = _act(robot, action, record)
+        record.steps.append(_step(t, "diagnose", "?", 0.0, action, state, info))
+    beliefs = diagnose(record.commanded, record.sensed, record.forward, config)
+    record.steps = [
+        dataclasses.replace(step, belief=belief, agreement=agreement)
+        for step, (belief, agreement, _, _) in zip(record.steps, beliefs, strict=True)
+    ]
+    return state, beliefs[-1]
+
+
+def _walk_plan(
+    robot: HexapodGaitEnv,
+    state: int,
+    belief: _Belief,
+    transitions: range,
+    record: _RobotRecord,
+    config: TrainConfig,
+) -> tuple[str, tuple[str, ...], list[str], Found]:
+    """Steps 2 and 3: a plan on the onboard model, in the run's own space and reward, for
+    ``belief``, walked for ``transitions`` and checked every cycle.
+
+    A plan walking too slowly (:func:`_plan_too_slow`) drops its belief: the
+    other hypotheses are ranked again on every transition so far and the
+    robot plans anew. Returns the last belief, the hypotheses tied with it,
+    the beliefs dropped and the last plan.
+    """
+    believed, agreement, onboard, tied = belief
+    found = _plan(onboard, config.space, config.reward, config.sim)
+    if found is None:
+        raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
+    plan, started, rejected = _policy(found.cycle), transitions.start, []
+    for t in transitions:
+        action = plan(state)
+        state, info = _act(robot, action, record)
+        record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
+        walked = t + 1 - started
+        if _plan_too_slow(record.steps, walked, found.cycle, len(rejected), config.sim):
+            rejected.append(believed)
+            believed, agreement, onboard, tied = diagnose(
+                record.commanded, record.sensed, record.forward, config.sim, frozenset(rejected)
+            )[-1]
+            found = _plan(onboard, config.space, config.reward, config.sim)
+            if found is None:
+                raise ValueError(f"the onboard model with {believed} has no safe gait")
+            plan, started = _policy(found.cycle), t + 1
+    return believed, tied, rejected, found
+
+
+def _plan_too_slow(
+    steps: list[Step], walked: int, cycle: OptimalCycle, revisions: int, config: SimConfig
+) -> bool:
+    """Whether the plan ``cycle``, ``walked`` transitions in, fails its check.
+
+    It is checked from its second cycle on, at each cycle's first transition,
+    while fewer than ``MAX_REVISIONS`` beliefs were dropped; it fails when its
+    last two cycles walked less than ``REVISE_BELOW`` of the speed it predicted.
+    """
+    span = 2 * len(cycle.states)
+    return (
+        walked >= span + 1
+        and walked % len(cycle.states) == 1
+        and revisions < MAX_REVISIONS
+        and _speed(steps, span, config.transition_s) < REVISE_BELOW * cycle.speed_m_s
+    )
+
+
+def _act(robot: HexapodGaitEnv, action: int, record: _RobotRecord) -> tuple[int, dict[str, Any]]:
     """One transition of the damaged robot, its command and outcome kept for the diagnosis."""
     observation, _, _, _, info = robot.step(action)
-    commanded.append(action)
-    sensed.append(int(info["sensed_state"]))  # what the feet sensed, whatever the policy sees
-    forward.append(float(info["forward"]))
+    record.commanded.append(action)
+    record.sensed.append(
+        int(info["sensed_state"])
+    )  # what the feet sensed, whatever the policy sees
+    record.forward.append(float(info["forward"]))
     return int(observation), info
 
 
