@@ -227,7 +227,7 @@ def test_train_takes_every_reward_kind(tmp_path):
 
 def test_help_shows_bracketed_words():
     result = runner.invoke(app, ["train", "--help"])
-    assert "[train], [sim], [scenario]" in result.output
+    assert "[train], [learning], [curriculum]" in result.output and "[scenario]" in result.output
 
 
 def test_printed_paths_and_messages_are_not_read_as_markup(tmp_path):

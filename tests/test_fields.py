@@ -1,5 +1,3 @@
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -22,7 +20,7 @@ from hexagait.sim.config import SimConfig
 )
 def test_a_training_field_of_the_wrong_type_is_one_sentence(key, value, message):
     with pytest.raises(ValueError, match=message):
-        dataclasses.replace(preset_config("default"), **{key: value})
+        preset_config("default").replaced(**{key: value})
 
 
 def test_a_string_boolean_in_a_config_file_is_refused_not_taken_as_true(tmp_path):
@@ -34,12 +32,12 @@ def test_a_string_boolean_in_a_config_file_is_refused_not_taken_as_true(tmp_path
     with pytest.raises(ValueError, match="fall_tilt_deg must be a finite number, got nan"):
         TrainConfig.resolve(file=file)
     file.write_text("[train]\nmirror = false\n")
-    assert TrainConfig.resolve(file=file).mirror is False
+    assert TrainConfig.resolve(file=file).learning.mirror is False
 
 
 def test_numbers_of_the_declared_kind_pass_numpy_s_among_them():
-    config = dataclasses.replace(preset_config("default"), seed=np.int64(3), alpha=np.float64(0.5))
-    assert config.seed == 3 and config.alpha == 0.5
+    config = preset_config("default").replaced(seed=np.int64(3), alpha=np.float64(0.5))
+    assert config.seed == 3 and config.learning.alpha == 0.5
     assert SimConfig(threads=None, move_s=1).move_s == 1  # an int is a number
     with pytest.raises(ValueError, match="solver_iterations must be a whole number"):
         SimConfig(solver_iterations=2.0)
@@ -141,7 +139,7 @@ def test_set_reaches_any_key_of_the_tables_and_is_checked_as_a_file_is():
     config = TrainConfig.resolve(
         sets=["alpha=0.3", "sim.move_s=0.25", "scenario.geometry.stroke_m=0.05", "mirror=false"]
     )
-    assert (config.alpha, config.sim.move_s, config.mirror) == (0.3, 0.25, False)
+    assert (config.learning.alpha, config.sim.move_s, config.learning.mirror) == (0.3, 0.25, False)
     assert config.scenario.geometry.stroke_m == 0.05
     for sets, message in (
         (["mirror=nope"], "--set: mirror must be true or false"),
@@ -160,4 +158,4 @@ def test_set_lies_over_a_config_file_and_under_the_flags(tmp_path):
     file = tmp_path / "c.toml"
     file.write_text("[train]\nalpha = 0.2\ngamma = 0.8\n")
     config = TrainConfig.resolve(file=file, sets=["alpha=0.3"], gamma=0.7)
-    assert (config.alpha, config.gamma) == (0.3, 0.7)
+    assert (config.learning.alpha, config.learning.gamma) == (0.3, 0.7)

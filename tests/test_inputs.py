@@ -86,7 +86,7 @@ def refusal(**given_inputs) -> str | None:
     for field in dataclasses.fields(config.sim):  # what was accepted is what it declares
         value = getattr(config.sim, field.name)
         assert not isinstance(value, float) or math.isfinite(value)
-    assert isinstance(config.mirror, bool) and isinstance(config.seed, int)
+    assert isinstance(config.learning.mirror, bool) and isinstance(config.seed, int)
     return None
 
 

@@ -21,6 +21,7 @@ from hexagait.cli_io import console, opt, say, user_errors
 from hexagait.cli_options import (
     SETTINGS,
     CommandOption,
+    ConfigOption,
     FaultOption,
     ForceOption,
     MarginOption,
@@ -50,9 +51,7 @@ app = typer.Typer(
 def train(
     out: Annotated[Path | None, opt("Run directory to create.")] = None,
     preset: Annotated[str | None, opt("paper, default (default) or free.")] = None,
-    config: Annotated[
-        Path | None, opt("TOML with [train], [sim], [scenario], [planner] tables.")
-    ] = None,
+    config: ConfigOption = None,
     fault: FaultOption = None,
     physics: PhysicsOption = None,
     command: CommandOption = None,

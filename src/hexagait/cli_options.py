@@ -46,6 +46,13 @@ MarginOption = Annotated[
     float | None,
     opt("Playback: the largest joint's share of the AX-12A's no-load speed (default 0.6)."),
 ]
+ConfigOption = Annotated[
+    Path | None,
+    opt(
+        "TOML with [train], [learning], [curriculum], [evaluation], [planner], [sim] "
+        "and [scenario] tables."
+    ),
+]
 ForceOption = Annotated[
     bool, opt("Write into an --out holding other files (those of the same names replaced).")
 ]

@@ -301,7 +301,7 @@ def test_a_domain_randomised_run_keeps_the_straight_walk_that_holds_up_under_dra
     assert "drawn physics" not in planner.plan_text(
         {"planning_transitions": 1, "chosen": "x", "candidates": [c.record() for c in candidates]}
     )
-    randomised = dataclasses.replace(config, randomize_physics=True)
+    randomised = config.replaced(randomize_physics=True)
     chosen, candidates, simulated_dr = planner.plan(agent, randomised)
     assert chosen.name == "learned" and chosen.expected_speed_m_s == 0.04
     assert expected == [("learned", 16, 120), ("search, most reward", 16, 120)]
@@ -323,7 +323,7 @@ def test_the_speed_expected_under_drawn_physics_is_measured_under_them():
     from hexagait.learning.config import preset_config
     from hexagait.states import parse_state
 
-    config = dataclasses.replace(preset_config("default"), randomize_physics=True)
+    config = preset_config("default").replaced(randomize_physics=True)
     cycle = cycle_states(GAITS["tripod"])
     policy = dict(zip(cycle, [*cycle[1:], cycle[0]], strict=True)) | {0: parse_state("FBFBFB")}
     agent = QAgent(np.ones((N_STATES, N_STATES), bool))

@@ -225,9 +225,11 @@ def test_an_epsilon_axis_names_its_runs_and_sets_a_constant_rate_where_the_prese
     spec = SweepSpec.from_text("0", presets=["paper", "default"], epsilons=[None, 0.05, 0.4])
     tasks = dict(spec.tasks())
     paper = tasks["paper-fuzzy-full-healthy-eps0.05-seed0"]
-    assert paper.epsilon_start == paper.epsilon_end == 0.05  # the paper's is constant
+    assert (
+        paper.learning.epsilon_start == paper.learning.epsilon_end == 0.05
+    )  # the paper's is constant
     default = tasks["default-fuzzy-reduced-healthy-eps0.4-seed0"]
-    assert default.epsilon_start == 0.4 and default.epsilon_end == 0.0  # still decays
+    assert default.learning.epsilon_start == 0.4 and default.learning.epsilon_end == 0.0  # decays
     assert "paper-fuzzy-full-healthy-seed0" in tasks  # the preset's own rate: today's name
     assert len(tasks) == 6
     with pytest.raises(ValueError, match="exploration rate is in"):
@@ -255,7 +257,7 @@ def test_a_terrain_axis_puts_each_run_on_its_ground_and_names_it():
 def test_neighbour_optimism_is_set_on_every_run_and_named():
     spec = SweepSpec.from_text("0", spaces=["full"], overrides={"neighbour_optimism": 0.5})
     (name, config), *rest = spec.tasks()
-    assert not rest and config.neighbour_optimism == 0.5
+    assert not rest and config.learning.neighbour_optimism == 0.5
     assert name == "default-fuzzy-full-healthy-nb0.5-seed0"
 
 
@@ -264,7 +266,7 @@ def test_a_domain_randomised_planned_sweep_names_its_runs_apart_from_nominal_one
         "0", faults=["L3:missing"], overrides={"randomize_physics": True, "planner": "search"}
     )
     (name, config), *rest = spec.tasks()
-    assert not rest and config.randomize_physics and config.planner.kind == "search"
+    assert not rest and config.curriculum.randomize_physics and config.planner.kind == "search"
     assert name == "default-fuzzy-reduced-L3-missing-dr-search-seed0"
 
 

@@ -1,6 +1,8 @@
 import dataclasses
+import tomllib
 
 import pytest
+import tomli_w
 
 from hexagait.learning.config import PRESETS, TrainConfig, preset_config
 from hexagait.scenario import Scenario
@@ -12,7 +14,7 @@ def test_a_partial_file_keeps_the_presets_other_settings(tmp_path):
     config = TrainConfig.resolve(None, path)
     expected = preset_config("default", stop_on_convergence=False, iterations=100_000)
     assert config == expected and config.preset == "default"
-    assert config.alpha == PRESETS["default"]["alpha"] and config.mirror
+    assert config.learning.alpha == PRESETS["default"]["alpha"] and config.learning.mirror
 
 
 def test_a_file_names_its_preset_and_flags_come_last(tmp_path):
@@ -26,9 +28,9 @@ def test_a_file_names_its_preset_and_flags_come_last(tmp_path):
 
 
 def test_epsilon_sets_the_end_rate_only_where_the_preset_does_not_decay():
-    assert TrainConfig.resolve("paper", epsilon=0.4).epsilon_end == 0.4
+    assert TrainConfig.resolve("paper", epsilon=0.4).learning.epsilon_end == 0.4
     default = TrainConfig.resolve("default", epsilon=0.4)
-    assert default.epsilon_start == 0.4 and default.epsilon_end == 0.0
+    assert default.learning.epsilon_start == 0.4 and default.learning.epsilon_end == 0.0
 
 
 def test_the_scenario_is_written_and_read_with_the_config(tmp_path):
@@ -88,3 +90,28 @@ def test_a_config_written_before_the_planner_table_reads_its_kind(tmp_path):
     assert TrainConfig.loads(
         text.replace("[train]\n", '[train]\nplanner = "search"\n')
     ).planner == (dataclasses.replace(preset_config("default").planner, kind="search"))
+
+
+def test_the_settings_come_in_groups_and_a_flat_name_or_an_older_file_reaches_them(tmp_path):
+    config = preset_config("default", alpha=0.3, horizon=10, eval_every=1024)
+    assert (config.learning.alpha, config.curriculum.horizon) == (0.3, 10)
+    assert config.evaluation.eval_every == 1024 and config.learning.mirror  # the rest kept
+    text = config.to_toml()
+    assert "[learning]" in text and "[curriculum]" in text and "[evaluation]" in text
+    assert TrainConfig.loads(text) == config
+    # A run written before the groups has them in [train]; --set takes either name.
+    tables = tomllib.loads(text)
+    for group in ("learning", "curriculum", "evaluation"):
+        tables["train"] |= tables.pop(group)
+    assert TrainConfig.loads(tomli_w.dumps(tables)) == config
+    flat = tmp_path / "flat.toml"
+    flat.write_text("[train]\nalpha = 0.3\nhorizon = 10\neval_every = 1024\n")
+    assert TrainConfig.resolve("default", flat) == config
+    assert TrainConfig.resolve("default", sets=["learning.alpha=0.3", "horizon=10"]) == (
+        preset_config("default", alpha=0.3, horizon=10)
+    )
+    with pytest.raises(ValueError, match=r"alpha is given in \[train\] and in \[learning\]"):
+        TrainConfig.loads("[train]\nalpha = 0.3\n[learning]\nalpha = 0.4\n")
+    with pytest.raises(ValueError, match=r"unknown setting learning\.alfa"):
+        TrainConfig.loads("[learning]\nalfa = 0.3\n")
+    assert config.replaced(alpha=0.4).learning == dataclasses.replace(config.learning, alpha=0.4)

@@ -1,5 +1,4 @@
 import csv
-import dataclasses
 import os
 import signal
 import subprocess
@@ -69,7 +68,7 @@ def test_a_run_resumed_after_it_converged_trains_no_further(tmp_path):
     assert (run / "agent.npz").read_bytes() == saved
     assert len(read_metrics(run)) == 1 + 2  # the header and its two evaluations
     onward = Trainer.resume(run)  # where the run goes on past convergence, it trains on
-    onward.config = dataclasses.replace(onward.config, stop_on_convergence=False)
+    onward.config = onward.config.replaced(stop_on_convergence=False)
     assert onward.run().iterations == 1024
 
 
@@ -95,7 +94,7 @@ def test_resume_of_a_terrain_curriculum_run_equals_an_uninterrupted_one(tmp_path
     whole, split = tmp_path / "whole", tmp_path / "split"
     assert (whole / "agent.npz").read_bytes() == (split / "agent.npz").read_bytes()
     assert load_checkpoint(whole / "agent.npz")["terrain_level"].shape == (8,)
-    assert TrainConfig.load(whole / "config.toml").curriculum.kinds == ("rough", "steps")
+    assert TrainConfig.load(whole / "config.toml").curriculum.terrains.kinds == ("rough", "steps")
     with pytest.raises(ValueError, match="give the run a horizon"):
         small(terrain_curriculum="rough", horizon=0)
 
@@ -173,7 +172,7 @@ def test_default_preset_learns_the_tripod_from_s0(tmp_path):
 )
 def test_mirror_images_are_learned_only_while_the_robot_is_symmetric(faults, mirrored):
     config = preset_config("default", scenario=Scenario.build(faults))
-    assert config.mirror
+    assert config.learning.mirror
     assert make_agent(config).mirror is mirrored
 
 

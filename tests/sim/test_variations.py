@@ -83,7 +83,7 @@ def test_physics_strings_and_bounds():
 
 def test_the_scenario_carries_physics_into_config_toml(tmp_path):
     config = TrainConfig.resolve("default", physics="friction=0.6", randomize_physics=True)
-    assert config.scenario.physics == Physics(friction=0.6) and config.randomize_physics
+    assert config.scenario.physics == Physics(friction=0.6) and config.curriculum.randomize_physics
     path = tmp_path / "config.toml"
     config.save(path)
     assert TrainConfig.load(path) == config

@@ -46,7 +46,7 @@ only: a robot's drift against trim is steep and its own, and the ladder's
 trims are coarse). The kept candidate's trim goes into the plan, and
 ``RunDir.load_agent`` walks the run with it.
 
-A domain-randomised run (``TrainConfig.randomize_physics``) asks for a gait
+A domain-randomised run (``CurriculumConfig.randomize_physics``) asks for a gait
 for physics it does not know, so there the straight candidates are ranked
 not by their walk on the nominal robot but by the mean speed along +x of
 ``PlannerConfig.physics_draws`` walks under physics drawn from the same ranges
@@ -298,7 +298,7 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     if not (fastest is None or fastest.straight or command.yaw):
         candidates, cost = _trimmed(agent, config, candidates, fastest)
         simulated += cost
-    if config.randomize_physics:
+    if config.curriculum.randomize_physics:
         candidates, cost = _expected(agent, config, candidates)
         simulated += cost
     return choose(candidates), candidates, simulated

@@ -122,9 +122,13 @@ def gait_of_run(run_dir: str | Path, name: str | None = None) -> GaitUnderTest:
     changed = list(config.scenario.fault_strings)  # the robot first: it matters most
     changed += [f"{config.space} space"] if config.space != own_space else []
     changed += [f"{Path(config.reward).stem} reward"] if config.reward != "fuzzy" else []
-    changed += ["domain-randomised"] if config.randomize_physics else []
-    changed += ["Kalman"] if config.kalman else []
-    changed += [f"{config.terrain_curriculum} curriculum"] if config.terrain_curriculum else []
+    changed += ["domain-randomised"] if config.curriculum.randomize_physics else []
+    changed += ["Kalman"] if config.learning.kalman else []
+    changed += (
+        [f"{config.curriculum.terrain_curriculum} curriculum"]
+        if config.curriculum.terrain_curriculum
+        else []
+    )
     changed += [f"{config.planner_used} planner"] if config.planner_used != "none" else []
     name = name or f"{', '.join([f'{config.preset} preset', *changed])} ({run_dir})"
     make = closed_loop(lambda: greedy_policy(agent, config.seed))

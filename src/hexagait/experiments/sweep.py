@@ -29,11 +29,12 @@ from hexagait.atomic import atomic_write_text
 from hexagait.experiments.pool import call_unless_stopped, stoppable_pool
 from hexagait.fields import seed_list
 from hexagait.learning.config import PRESETS, TrainConfig, epsilon_settings, preset_config
+from hexagait.learning.groups import LearningConfig
 from hexagait.learning.rundir import RunDir
 from hexagait.scenario import Scenario
 from hexagait.terrain import Terrain
 
-_DEFAULT_EPSILON = TrainConfig.__dataclass_fields__["epsilon_start"].default
+_DEFAULT_EPSILON = LearningConfig.epsilon_start
 POLL_S = 2.0
 """How often a local sweep looks for tasks its workers finished (their saved rows)."""
 SWEEP_FILE = "sweep.csv"
@@ -144,7 +145,7 @@ class SweepSpec:
                 settings["space"] = space
             config = preset_config(preset, **settings)
             if epsilon is not None:
-                config = dataclasses.replace(config, **epsilon_settings(config, epsilon))
+                config = config.replaced(**epsilon_settings(config, epsilon))
             out.append((f"{configuration_label(config)}-seed{seed}", config))
         return out
 
@@ -166,14 +167,16 @@ def configuration_label(config: TrainConfig) -> str:
     label = f"{config.preset}-{Path(config.reward).stem}-{config.space}-{faults}"
     if not config.scenario.terrain.flat:
         label += "-" + str(config.scenario.terrain).replace(":", "-")
-    if config.epsilon_start != PRESETS[config.preset].get("epsilon_start", _DEFAULT_EPSILON):
-        label += f"-eps{config.epsilon_start:g}"
-    if config.kalman:
+    if config.learning.epsilon_start != PRESETS[config.preset].get(
+        "epsilon_start", _DEFAULT_EPSILON
+    ):
+        label += f"-eps{config.learning.epsilon_start:g}"
+    if config.learning.kalman:
         label += "-kalman"
-    if config.randomize_physics:
+    if config.curriculum.randomize_physics:
         label += "-dr"
-    if config.neighbour_optimism != PRESETS[config.preset].get("neighbour_optimism", 0.0):
-        label += f"-nb{config.neighbour_optimism:g}"
+    if config.learning.neighbour_optimism != PRESETS[config.preset].get("neighbour_optimism", 0.0):
+        label += f"-nb{config.learning.neighbour_optimism:g}"
     if config.planner_used != "none":
         label += f"-{config.planner_used}"
     return label
@@ -215,7 +218,7 @@ def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
         "friction_work_j": learned["friction_work_j"],
         "falls": learned["falls"],
         "gait_class": learned.get("gait", {}).get("gait_class", "-"),
-        "epsilon": config.epsilon_start,
+        "epsilon": config.learning.epsilon_start,
         "explored_pairs": int((agent.visits > 0).sum()),
         "wall_s": round(time.perf_counter() - started, 1),
         "error": "",

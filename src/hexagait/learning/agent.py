@@ -462,21 +462,25 @@ def make_agent(config: TrainConfig) -> QAgent:
     """
     return QAgent(
         action_mask(config.space, config.scenario.geometry, config.scenario.command),
-        alpha=config.alpha,
-        gamma=config.gamma,
+        alpha=config.learning.alpha,
+        gamma=config.learning.gamma,
         epsilon=EpsilonSchedule(
-            config.epsilon_start, config.epsilon_end, config.epsilon_decay_iterations
+            config.learning.epsilon_start,
+            config.learning.epsilon_end,
+            config.learning.epsilon_decay_iterations,
         ),
         seed=config.seed,
-        initial_q=config.initial_q,
-        mirror=config.mirror and config.scenario.left_right_symmetric,
-        planning_sweeps=config.planning_sweeps,
-        neighbour_optimism=config.neighbour_optimism,
+        initial_q=config.learning.initial_q,
+        mirror=config.learning.mirror and config.scenario.left_right_symmetric,
+        planning_sweeps=config.learning.planning_sweeps,
+        neighbour_optimism=config.learning.neighbour_optimism,
         kalman=(
             KalmanSettings(
-                config.kalman_noise_var, config.kalman_drift_var, config.kalman_prior_var
+                config.learning.kalman_noise_var,
+                config.learning.kalman_drift_var,
+                config.learning.kalman_prior_var,
             )
-            if config.kalman
+            if config.learning.kalman
             else None
         ),
     )

@@ -13,17 +13,24 @@ import tomli_w
 
 from hexagait.atomic import atomic_write_text
 from hexagait.fields import Field, check_fields, check_table
-from hexagait.learning.agent import KalmanSettings
+from hexagait.learning.groups import (
+    GROUP_OF,
+    GROUPS,
+    MAX_ITERATIONS,
+    CurriculumConfig,
+    EvaluationConfig,
+    LearningConfig,
+)
 from hexagait.learning.planning import PlannerConfig
 from hexagait.learning.spaces import SPACES
 from hexagait.reward.choice import check_reward
 from hexagait.robot.command import WalkCommand
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
-from hexagait.terrain import Terrain, TerrainCurriculum
+from hexagait.terrain import Terrain
 from hexagait.tomlfile import read_toml_file
 
-TABLES = ("train", "sim", "scenario", "planner")
+TABLES = ("train", *GROUPS, "sim", "scenario", "planner")
 """The tables of a configuration file, as ``config.toml`` writes them."""
 
 VERSIONS_TABLE = "versions"
@@ -33,17 +40,15 @@ VERSIONS_TABLE = "versions"
 MAX_ROBOTS = 4096
 """Robots one run simulates together, at most (about 300 MB of trajectories a step)."""
 
-MAX_ITERATIONS = 10_000_000
-"""The longest run: about 14 hours on two cores at the default's 200 iterations a second
-(the paper's convergence takes 150,000)."""
-
-MAX_EVAL_TRANSITIONS = 10_000
-"""The longest greedy evaluation, in transitions (about a minute of simulation each time)."""
-
 
 @dataclass(frozen=True)
 class TrainConfig:
     """Everything a training run depends on; saved as the run's ``config.toml``.
+
+    The run's own settings are ``config.toml``'s ``[train]`` table; the rest
+    come in groups, each a table of its own. A grouped setting can be given by
+    its flat name (:meth:`of`, ``--set alpha=0.3``, a file written before the
+    groups), which says its group (``hexagait.learning.groups.GROUP_OF``).
 
     Attributes
     ----------
@@ -58,59 +63,21 @@ class TrainConfig:
         State-action space (``hexagait.learning.spaces.SPACES``).
     reward:
         A reward kind (``hexagait.reward.REWARD_KINDS``) or a rule file's path.
-    epsilon_start, epsilon_end, epsilon_decay_iterations:
-        Exploration: linear decay from start to end; decay 0 keeps it at start.
-    alpha, gamma:
-        Learning rate and discount of Eq. 4.
     seed:
         Seeds exploration, tie-breaking and nothing else (the physics is deterministic).
-    initial_q:
-        Initial value of every allowed pair (optimism explores).
-    mirror:
-        Learn each transition's left-right mirror image too (only while the
-        faults leave the robot left-right symmetric).
-    planning_sweeps:
-        Dyna-Q sweeps over the learned model after each step (0: plain Q-learning).
-    neighbour_optimism:
-        How far above ``initial_q`` an untried pair next to a good one is raised,
-        so that exploration follows what it found (0: off;
-        ``hexagait.learning.agent``).
-    kalman, kalman_noise_var, kalman_drift_var, kalman_prior_var:
-        Kalman-filtered Q-learning in place of Eq. 4's fixed alpha, and its
-        variances (``hexagait.learning.agent.KalmanSettings``).
+    learning:
+        How the table learns: exploration, Eq. 4's rates, optimism, mirror
+        images, Dyna-Q, neighbour optimism, Kalman filtering (``[learning]``).
+    curriculum:
+        What the robots train on besides the scenario from s0: episodes, drawn
+        physics, terrain tiles, a warm start (``[curriculum]``).
+    evaluation:
+        When the greedy gait is measured, checkpoints written and learning
+        counted converged (``[evaluation]``).
     planner:
         What the run does once learned, and the numbers the planner and its
         search decide by (``hexagait.learning.planning.PlannerConfig``: its
-        ``kind`` is ``search``, ``none`` or ``auto``); ``config.toml``'s
-        ``[planner]`` table.
-    warm_start:
-        A run directory whose Q table this run starts from, read when the run
-        starts (a curriculum step: flat ground first, then terrain); empty:
-        the preset's initial values.
-    horizon:
-        Transitions after which a robot is reset to s0 (0: only on a fall or divergence).
-    randomize_physics:
-        Domain randomisation: every robot's physics is drawn anew from the
-        documented ranges (``hexagait.scenario.PHYSICS_RANGES``) at each
-        episode start (see ``horizon``).
-    terrain_curriculum:
-        Kinds of ground (``rough,gaps``, or ``all``) each robot trains on, a
-        tile of its own at a level of its own, moving up as it walks
-        (``hexagait.terrain.TerrainCurriculum``; needs a ``horizon``); empty:
-        the scenario's ground for every robot. The greedy evaluations walk
-        the scenario's ground.
-    eval_every:
-        Iterations between greedy-gait evaluations and metrics rows.
-    checkpoint_every:
-        Iterations between checkpoints (a multiple of ``eval_every``).
-    eval_transitions:
-        Transitions of each greedy-gait evaluation, from s0.
-    patience:
-        Convergence: evaluations in a row with the same greedy cycle...
-    convergence_tol:
-        ...whose pairs' Q values moved by less than this between evaluations.
-    stop_on_convergence:
-        End the run once converged.
+        ``kind`` is ``search``, ``none`` or ``auto``; ``[planner]``).
     scenario:
         The robot and its world: geometry and broken legs (``hexagait.scenario``).
     sim:
@@ -122,60 +89,41 @@ class TrainConfig:
     robots: Annotated[int, Field(ge=1)] = 64
     space: str = "reduced"
     reward: str = "fuzzy"
-    epsilon_start: Annotated[float, Field(ge=0.0, le=1.0)] = 0.2
-    epsilon_end: Annotated[float, Field(ge=0.0, le=1.0)] = 0.2
-    epsilon_decay_iterations: Annotated[int, Field(ge=0, le=MAX_ITERATIONS)] = 0
-    alpha: Annotated[float, Field(gt=0.0, le=1.0)] = 0.1
-    gamma: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.9
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
-    initial_q: float = 0.0
-    mirror: bool = False
-    planning_sweeps: Annotated[int, Field(ge=0, le=100)] = 0
-    neighbour_optimism: Annotated[float, Field(ge=0.0)] = 0.0
-    kalman: bool = False
-    kalman_noise_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.noise_var
-    kalman_drift_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.drift_var
-    kalman_prior_var: Annotated[float, Field(gt=0.0)] = KalmanSettings.prior_var
+    learning: LearningConfig = field(default_factory=LearningConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
-    warm_start: str = ""
-    horizon: Annotated[int, Field(ge=0, le=MAX_ITERATIONS)] = 0
-    randomize_physics: bool = False
-    terrain_curriculum: str = ""
-    eval_every: Annotated[int, Field(ge=1, le=MAX_ITERATIONS)] = 2048
-    checkpoint_every: Annotated[int, Field(ge=1, le=MAX_ITERATIONS)] = 8192
-    eval_transitions: Annotated[int, Field(ge=8, le=MAX_EVAL_TRANSITIONS)] = 24
-    patience: Annotated[int, Field(ge=1, le=1000)] = 4
-    convergence_tol: Annotated[float, Field(ge=0.0)] = 0.05
-    stop_on_convergence: bool = True
     scenario: Scenario = field(default_factory=Scenario)
     sim: SimConfig = field(default_factory=SimConfig)
 
     def __post_init__(self) -> None:
         check_fields(self)
-        checks = [
-            (
-                self.robots <= MAX_ROBOTS,
+        if self.robots > MAX_ROBOTS:
+            raise ValueError(
                 f"robots must be at most {MAX_ROBOTS:,}, got {self.robots:,} (a robot's "
-                "transition trajectory takes about 70 KB: 100,000 robots took 7.2 GB)",
-            ),
-            (self.space in SPACES, f"unknown space {self.space!r}; one of {', '.join(SPACES)}"),
-            (
-                not self.terrain_curriculum or self.horizon > 0,
-                "a terrain curriculum moves robots between levels at episode ends: give the "
-                "run a horizon (the default preset's is 40; [train] horizon in a --config)",
-            ),
-            (
-                self.checkpoint_every >= self.eval_every
-                and self.checkpoint_every % self.eval_every == 0,
-                "checkpoint_every must be a multiple of eval_every",
-            ),
-        ]
-        for ok, message in checks:
-            if not ok:
-                raise ValueError(message)
-        if self.terrain_curriculum:
-            TerrainCurriculum.parse(self.terrain_curriculum)
+                "transition trajectory takes about 70 KB: 100,000 robots took 7.2 GB)"
+            )
+        if self.space not in SPACES:
+            raise ValueError(f"unknown space {self.space!r}; one of {', '.join(SPACES)}")
         check_reward(self.reward)
+
+    @classmethod
+    def of(cls, **settings: object) -> TrainConfig:
+        """A configuration from settings by their flat names: a grouped one (``alpha``)
+        goes into its group, laid over the group given whole (``learning=...``) or its
+        defaults; the others are the run's own."""
+        own = {k: v for k, v in settings.items() if k not in GROUP_OF}
+        for table, kind in GROUPS.items():
+            flat = {k: v for k, v in settings.items() if GROUP_OF.get(k) == table}
+            if flat:
+                own[table] = dataclasses.replace(own.get(table, kind()), **flat)
+        return cls(**own)  # type: ignore[arg-type]
+
+    def replaced(self, **settings: object) -> TrainConfig:
+        """The same configuration with some settings changed, by their flat names."""
+        own = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return TrainConfig.of(**(own | settings))
 
     @property
     def planner_used(self) -> str:
@@ -193,13 +141,14 @@ class TrainConfig:
         return self.with_scenario(self.scenario.with_command(command))
 
     def to_toml(self) -> str:
-        """The configuration as TOML: training, the simulator, the scenario and the planner
-        in their tables."""
+        """The configuration as TOML: the run's own settings in ``[train]``, then each group,
+        the simulator, the scenario and the planner in tables of their own."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        tables: dict[str, object] = {"train": data}
+        tables |= {table: dataclasses.asdict(data.pop(table)) for table in GROUPS}
         sim = {k: v for k, v in dataclasses.asdict(data.pop("sim")).items() if v is not None}
-        scenario = data.pop("scenario").to_dict()
-        planner = data.pop("planner").to_dict()
-        tables = {"train": data, "sim": sim, "scenario": scenario, "planner": planner}
+        tables |= {"sim": sim, "scenario": data.pop("scenario").to_dict()}
+        tables["planner"] = data.pop("planner").to_dict()
         return tomli_w.dumps(tables)
 
     def save(self, path: str | Path) -> None:
@@ -220,18 +169,13 @@ class TrainConfig:
             raise ValueError(f"{source}: cannot read the configuration ({exc})") from None
         return cls.from_dict(data, source=source)
 
-    @property
-    def curriculum(self) -> TerrainCurriculum | None:
-        """The terrain curriculum the robots train on, if any."""
-        return TerrainCurriculum.parse(self.terrain_curriculum) if self.terrain_curriculum else None
-
     @classmethod
     def from_dict(cls, data: dict[str, object], source: str = "config") -> TrainConfig:
         """Build from the ``train``, ``sim``, ``scenario`` and ``planner`` tables, checking
         the keys."""
         train, sim = settings_from_dict(data, source)
         planner = PlannerConfig.from_dict(train.pop("planner", {}))  # type: ignore[arg-type]
-        return cls(**train, sim=SimConfig(**sim), planner=planner)  # type: ignore[arg-type]
+        return cls.of(**train, sim=SimConfig(**sim), planner=planner)
 
     @classmethod
     def resolve(
@@ -250,6 +194,8 @@ class TrainConfig:
         then the flags.
 
         The preset is ``preset``, else the one the file names, else ``default``.
+        A grouped setting is named flat, here and in ``sets`` (``alpha=0.3``) as in a
+        file's ``[train]``, or in its group's table (``learning.alpha=0.3``).
         ``faults`` replace the scenario's broken legs and ``physics``
         (``"friction=0.7,mass=1.2"``) its physics, ``command`` (``"turn-left"``,
         ``"heading=45"``) its walking command, ``terrain`` (``"rough:0.4"``) its
@@ -282,25 +228,38 @@ class TrainConfig:
             chosen.update(epsilon_settings(base, float(epsilon)))  # type: ignore[arg-type]
         if sim:
             chosen["sim"] = SimConfig(**{**dataclasses.asdict(base.sim), **sim})
-        scenario = base.scenario
-        if faults is not None:
-            scenario = dataclasses.replace(scenario, faults=Scenario.build(faults).faults)
-        if physics is not None:
-            scenario = scenario.with_physics(Physics.parse(physics))
-        if command is not None:
-            scenario = scenario.with_command(WalkCommand.parse(command))
-        if terrain is not None:
-            scenario = scenario.with_terrain(Terrain.parse(terrain))
+        scenario = _scenario_given(base.scenario, faults, physics, command, terrain)
         if scenario != base.scenario:
             chosen["scenario"] = scenario
-        return dataclasses.replace(base, **chosen)
+        return base.replaced(**chosen)
+
+
+def _scenario_given(
+    scenario: Scenario,
+    faults: list[str] | None,
+    physics: str | None,
+    command: str | None,
+    terrain: str | None,
+) -> Scenario:
+    """``scenario`` with the broken legs, physics, command and ground that are given as
+    text (the flags'); its geometry stays."""
+    if faults is not None:
+        scenario = dataclasses.replace(scenario, faults=Scenario.build(faults).faults)
+    if physics is not None:
+        scenario = scenario.with_physics(Physics.parse(physics))
+    if command is not None:
+        scenario = scenario.with_command(WalkCommand.parse(command))
+    if terrain is not None:
+        scenario = scenario.with_terrain(Terrain.parse(terrain))
+    return scenario
 
 
 def settings_from_sets(sets: Sequence[str]) -> dict[str, object]:
     """``KEY=VALUE`` texts as the tables of a configuration file: ``alpha=0.3`` (a
-    ``[train]`` key), ``sim.move_s=0.25``, ``scenario.geometry.stroke_m=0.05``. A value
-    is read as TOML (``true``, ``0.25``, ``[1, 2]``, ``"text"``), else as text; the
-    schema checks it as it checks a file's. A key given twice is refused."""
+    ``[train]`` key, which is the ``[learning]`` group's), ``sim.move_s=0.25``,
+    ``scenario.geometry.stroke_m=0.05``. A value is read as TOML (``true``, ``0.25``,
+    ``[1, 2]``, ``"text"``), else as text; the schema checks it as it checks a file's. A
+    key given twice is refused."""
     tables: dict[str, object] = {}
     for item in sets:
         key, sep, text = item.partition("=")
@@ -339,7 +298,7 @@ def epsilon_settings(base: TrainConfig, epsilon: float) -> dict[str, float]:
     """The settings that make ``epsilon`` a configuration's exploration rate: the start
     rate, and the end rate too where the configuration does not decay it."""
     settings = {"epsilon_start": epsilon}
-    if base.epsilon_decay_iterations == 0:
+    if base.learning.epsilon_decay_iterations == 0:
         settings["epsilon_end"] = epsilon
     return settings
 
@@ -354,7 +313,9 @@ def settings_from_dict(
     """The training settings (the scenario among them) and the simulator settings of a file.
 
     Unknown tables and keys are an error naming them; a run's ``[versions]`` is
-    not a setting, and is passed over. A ``faults`` key in
+    not a setting, and is passed over. The groups' tables (``[learning]``,
+    ``[curriculum]``, ``[evaluation]``) come back as flat settings, as a file
+    written before them gives them in ``[train]``. A ``faults`` key in
     ``[train]`` (files written before the scenario table) is read as the
     scenario's faults.
     """
@@ -372,11 +333,12 @@ def settings_from_dict(
         scenario.setdefault("faults", train.pop("faults"))
     if isinstance(train.get("planner"), str):  # files before the [planner] table
         planner.setdefault("kind", train.pop("planner"))
-    nested = {"sim", "scenario", "planner"} & set(train)
+    nested = {"sim", "scenario", "planner", *GROUPS} & set(train)
     if nested:
         raise ValueError(f"{source}: unknown setting {sorted(nested)[0]} (it is a table)")
     try:
-        check_table(TrainConfig, train)
+        check_table(TrainConfig, {k: v for k, v in train.items() if k not in GROUP_OF})
+        train |= _grouped_settings(data, train)
         check_table(SimConfig, sim, "sim.")
         if planner:
             PlannerConfig.from_dict(planner)
@@ -387,6 +349,22 @@ def settings_from_dict(
     if planner:
         train["planner"] = planner  # a table: laid over the preset's (TrainConfig.resolve)
     return train, sim
+
+
+def _grouped_settings(data: dict[str, object], train: dict[str, object]) -> dict[str, object]:
+    """The groups' settings of a file, flat: those its ``[train]`` names (checked under
+    their flat names) and its groups' tables (under ``table.name``); one given in both is
+    refused."""
+    flat: dict[str, object] = {}
+    for table, kind in GROUPS.items():
+        check_table(kind, {k: v for k, v in train.items() if GROUP_OF.get(k) == table})
+        given = data.get(table, {})
+        check_table(kind, given, f"{table}.")  # type: ignore[arg-type]
+        twice = sorted(set(given) & set(train))  # type: ignore[arg-type]
+        if twice:
+            raise ValueError(f"{twice[0]} is given in [train] and in [{table}]")
+        flat |= given  # type: ignore[arg-type]
+    return flat
 
 
 PRESETS: dict[str, dict[str, object]] = {
@@ -445,4 +423,4 @@ def preset_config(name: str, **overrides: object) -> TrainConfig:
         planner = PRESETS[name].get("planner", PlannerConfig())
         assert isinstance(planner, PlannerConfig)
         settings["planner"] = dataclasses.replace(planner, kind=kind)
-    return TrainConfig(**settings)  # type: ignore[arg-type]
+    return TrainConfig.of(**settings)

@@ -175,8 +175,8 @@ class Trainer:
         self.config = config
         self.run_dir = RunDir(run_dir)
         self.agent = make_agent(config)
-        if config.warm_start:  # a resumed run's checkpoint replaces these values
-            source = RunDir(config.warm_start)
+        if config.curriculum.warm_start:  # a resumed run's checkpoint replaces these values
+            source = RunDir(config.curriculum.warm_start)
             self.agent.start_from(source.load_agent()[0].q, str(source.agent_path))
         self.env = HexapodGaitVectorEnv(
             num_envs=config.robots,
@@ -184,13 +184,15 @@ class Trainer:
             config=config.sim,
             scenario=config.scenario,
             reset_state=0,
-            max_episode_steps=config.horizon or None,
-            randomize_physics=config.randomize_physics,
-            terrain_curriculum=config.curriculum,
+            max_episode_steps=config.curriculum.horizon or None,
+            randomize_physics=config.curriculum.randomize_physics,
+            terrain_curriculum=config.curriculum.terrains,
         )
         self.evaluator = HexapodGaitEnv(config.reward, config.sim, config.scenario)
         self.monitor = ConvergenceMonitor(
-            config.patience, config.convergence_tol, mirror_states() if self.agent.mirror else None
+            config.evaluation.patience,
+            config.evaluation.convergence_tol,
+            mirror_states() if self.agent.mirror else None,
         )
         self.window = MetricsWindow()
         self.observations = self.env.reset(seed=config.seed)[0]
@@ -325,11 +327,16 @@ class Trainer:
         the Q values of the cycle's (state, greedy action) pairs, and whether each of
         those pairs has been tried."""
         policy = greedy_policy(self.agent, self.config.seed)
-        walk = walk_policy(self.evaluator, policy, self.config.eval_transitions)
+        walk = walk_policy(self.evaluator, policy, self.config.evaluation.eval_transitions)
         cycle = gait_cycle(walk.sensed)
         values = np.array([self.agent.q[s, policy(s)] for s in cycle])
         tried = all(self.agent.visits[s, policy(s)] > 0 for s in cycle)
-        return cycle, walk.speed_m_s(skip=self.config.eval_transitions // 2), values, tried
+        return (
+            cycle,
+            walk.speed_m_s(skip=self.config.evaluation.eval_transitions // 2),
+            values,
+            tried,
+        )
 
     def run(self, on_progress: Callable[[Progress], None] | None = None) -> TrainResult:
         """Train until the budget is spent (or convergence, if configured).
@@ -356,7 +363,9 @@ class Trainer:
         it stops at convergence. Checked before every step, so a run resumed after it
         converged (a sweep's worker killed before the evaluation) trains no further, as
         the uninterrupted run did not."""
-        converged = self.monitor.converged_at is not None and self.config.stop_on_convergence
+        converged = (
+            self.monitor.converged_at is not None and self.config.evaluation.stop_on_convergence
+        )
         return converged or self.agent.iteration >= self.config.iterations
 
     def _train(
@@ -387,7 +396,10 @@ class Trainer:
             window.rewards.append(float(reward.mean()))
             window.falls += int(terminated.sum())
             before = agent.iteration - len(states)
-            if agent.iteration // config.eval_every > before // config.eval_every:
+            if (
+                agent.iteration // config.evaluation.eval_every
+                > before // config.evaluation.eval_every
+            ):
                 cycle, speed, values, tried = self.evaluate_greedy()
                 monitor.observe(agent.iteration, cycle, values, speed, tried)
                 log(self._metrics_row(started))
@@ -403,7 +415,10 @@ class Trainer:
                         )
                     )
                 self.window = window = MetricsWindow()
-                if agent.iteration // config.checkpoint_every > before // config.checkpoint_every:
+                if (
+                    agent.iteration // config.evaluation.checkpoint_every
+                    > before // config.evaluation.checkpoint_every
+                ):
                     self.checkpoint()
         self.wall_s = time.perf_counter() - started
         self.checkpoint()
