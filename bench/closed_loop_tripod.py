@@ -25,11 +25,12 @@ import argparse
 import numpy as np
 
 from hexagait.analysis.robustness import GaitUnderTest, scripted_gait
-from hexagait.analysis.terrain import describe_terrain_table, terrain_table
+from hexagait.analysis.terrain import terrain_table
 from hexagait.gaits import GAITS, cycle_states, gait_from_s0
 from hexagait.learning.spaces import action_mask
 from hexagait.scenario import Scenario
 from hexagait.states import N_STATES, state_legs_table
+from hexagait.viz.text import describe_terrain_table
 
 
 def closed_loop_tripod(space: str | None) -> np.ndarray:

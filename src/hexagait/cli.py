@@ -124,8 +124,9 @@ def _watch(trainer: Trainer) -> Iterator[Callable[[Progress], None]]:
 
 def _run_training(start: Callable[[], RunResult], where: Path) -> None:
     """Run the pipeline and say what it did; a stop signal leaves a checkpoint to resume."""
-    from hexagait.analysis.planner import plan_text
     from hexagait.learning.trainer import TrainingStoppedError
+    from hexagait.viz import text
+    from hexagait.viz.text import plan_text
 
     try:
         with user_errors():
@@ -137,7 +138,7 @@ def _run_training(start: Callable[[], RunResult], where: Path) -> None:
             say(f"{stopped}; checkpoint saved, continue: hexagait train --resume {where}")
         raise typer.Exit(128 + stopped.signum) from None
     if result.training is not None:
-        say(result.training.describe())
+        say(text.describe_training(result.training))
     if result.plan is not None:
         say(plan_text(result.plan))
     say(f"run: {result.path}; against the scripted tripod: hexagait evaluate {result.path}")
@@ -150,8 +151,9 @@ def evaluate(
     starts: Annotated[int, opt("Also walk from this many random stable states.")] = 0,
 ) -> None:
     """Walk the learned greedy policy and the scripted tripod from s0; write evaluation.json."""
-    from hexagait.analysis.evaluate import describe_evaluation, evaluate_run
+    from hexagait.analysis.evaluate import evaluate_run
     from hexagait.learning.rundir import RunDir
+    from hexagait.viz.text import describe_evaluation
 
     with user_errors("transitions", "starts"):
         evaluation = evaluate_run(run, transitions, starts)
@@ -165,13 +167,13 @@ def report(
     run: RunOrSweep, embed_video: Annotated[bool, opt("Put walk.mp4 inside the page.")] = False
 ) -> None:
     """Write a run's figures (PNG, SVG) and a self-contained report.html, or a sweep's page."""
-    from hexagait.analysis.evaluate import describe_evaluation
     from hexagait.experiments.sweep import SWEEP_FILE
     from hexagait.learning.rundir import RunDir
     from hexagait.steering.library import LIBRARY_FILE
     from hexagait.viz.library_report import write_library_report
     from hexagait.viz.report import write_report
     from hexagait.viz.sweep_report import write_sweep_report
+    from hexagait.viz.text import describe_evaluation
 
     if (run / SWEEP_FILE).is_file():
         with user_errors(), console.status("the sweep's report"):
@@ -243,7 +245,8 @@ def export(
     force: ForceOption = False,
 ) -> None:
     """Write the learned gait as servo trajectories (CSV, ROS 2 YAML, ArbotiX poses), checked."""
-    from hexagait.hardware.export import describe_export, export_run
+    from hexagait.hardware.export import export_run
+    from hexagait.viz.text import describe_export
 
     with (
         user_errors("rate", "cycles", "servo_margin"),
@@ -266,7 +269,8 @@ def replay(
     fault: FaultOption = None,
 ) -> None:
     """Play an exported trajectory on the dynamic model from s0, frame by frame at its rate."""
-    from hexagait.hardware.export import describe_replay, replay_file
+    from hexagait.hardware.export import replay_file
+    from hexagait.viz.text import describe_replay
 
     with user_errors(), console.status(f"replaying {trajectory}"):
         replayed = replay_file(trajectory, calibration, Scenario.build(fault), from_angles)

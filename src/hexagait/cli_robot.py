@@ -36,8 +36,9 @@ def model(
 ) -> None:
     """Write the MuJoCo model (robot and scene) that stock MuJoCo opens, and a URDF for ROS."""
     from hexagait.robot.geometry import DEFAULT_GEOMETRY
-    from hexagait.robot.mjcf import DEFAULT_TIMESTEP_S, describe_model, write_model
+    from hexagait.robot.mjcf import DEFAULT_TIMESTEP_S, write_model
     from hexagait.terrain import Terrain
+    from hexagait.viz.text import describe_model
 
     with user_errors("terrain"):
         ground = Terrain.parse(terrain) if terrain is not None else None
@@ -54,6 +55,8 @@ def states(
     as_csv: Annotated[bool, opt("CSV on stdout.", "--csv")] = False,
 ) -> None:
     """Show a state's legs, stance set and static stability margin, or the whole table."""
+    from hexagait.viz import text
+
     with user_errors():
         if all_states == (state is not None):
             raise ValueError("give either a state or --all")
@@ -61,9 +64,9 @@ def states(
     if as_csv:
         sys.stdout.write(st.states_csv(indices))
     elif all_states:
-        say(st.states_table(indices))
+        say(text.states_table(indices))
     else:
-        say(st.describe_state(indices[0]))
+        say(text.describe_state(indices[0]))
 
 
 @app.command()
@@ -74,11 +77,12 @@ def stand(
 ) -> None:
     """Hold every stable state's pose in MuJoCo and report whether the robot stands."""
     from hexagait.sim.hold import stand_check
+    from hexagait.viz import text
 
     with user_errors("duration_s", "command"), console.status("holding the stable states' poses"):
         walking = Scenario.build(command=command)
         check = stand_check(min_margin_m, duration_s, walking.geometry, walking.command)
-    say(check.describe())
+    say(text.describe_stand_check(check))
 
 
 @app.command()
@@ -98,6 +102,7 @@ def gait(
     import json
 
     from hexagait.env import HexapodGaitEnv
+    from hexagait.viz import text
     from hexagait.walk import walk_gait
 
     with (
@@ -115,7 +120,7 @@ def gait(
     if as_json:
         print(json.dumps(walked.as_dict(), indent=2))
     else:
-        say(walked.describe())
+        say(text.describe_gait_walk(walked))
 
 
 reward_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Inspect rule bases.")
@@ -135,12 +140,14 @@ def reward_surface_command(
     """Draw the reward over two inputs (forward x tilt: the paper's Fig. 4)."""
     from hexagait.reward import load_rules
     from hexagait.reward.explain import parse_assignments
+    from hexagait.viz import text
     from hexagait.viz.reward_surface import write_reward_surface
 
     with user_errors("points", "out", "fix"):
         held = parse_assignments(fix or [], "fix")
         surface = write_reward_surface(load_rules(rules), out, x, y, held, points, csv_path)
-    say(f"wrote {out}" + (f" and {csv_path}" if csv_path else "") + f"\n{surface.describe()}")
+    wrote = f"wrote {out}" + (f" and {csv_path}" if csv_path else "")
+    say(f"{wrote}\n{text.describe_reward_surface(surface)}")
 
 
 @reward_app.command("eval")
@@ -151,6 +158,8 @@ def reward_eval_command(
     """Evaluate the reward of one set of inputs and show which rules fired."""
     from hexagait.reward import load_rules
     from hexagait.reward.explain import explain, parse_assignments
+    from hexagait.viz import text
 
     with user_errors():
-        say(explain(load_rules(rules), parse_assignments(values, "an input")).describe())
+        explanation = explain(load_rules(rules), parse_assignments(values, "an input"))
+        say(text.describe_explanation(explanation))

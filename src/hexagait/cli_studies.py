@@ -40,6 +40,7 @@ def robustness(
 ) -> None:
     """Walk the scripted tripod and each run's gait under many physics variations."""
     from hexagait.analysis import robustness as rb
+    from hexagait.viz import text
     from hexagait.viz.robustness import plot_robustness
 
     with user_errors("variations", "transitions"), console.status("walking the variations"):
@@ -48,7 +49,7 @@ def robustness(
         out.mkdir(parents=True, exist_ok=True)
         rb.save_robustness(result, out / "robustness.json")
         plot_robustness(result, out / "robustness.png")
-    for line in rb.describe_robustness(result):
+    for line in text.describe_robustness(result):
         say(line)
     say(f"wrote {out / 'robustness.json'} and {out / 'robustness.png'}")
 
@@ -107,6 +108,7 @@ def library(
     images and reversals start from the gait they are a symmetry of."""
     from hexagait.robot.command import COMMAND_NAMES
     from hexagait.steering import library as lib
+    from hexagait.viz import text
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.steering import plot_library
 
@@ -118,7 +120,7 @@ def library(
 
         def show(row: dict) -> None:
             rows.append(row)
-            say(lib.describe_row(row, rows[0]["speed_m_s"]))
+            say(text.describe_row(row, rows[0]["speed_m_s"]))
             progress(len(rows), len(names))
 
         progress(0, len(names))
@@ -148,6 +150,7 @@ def follow(
 ) -> None:
     """Walk a path closed loop: the robot aims ahead on the path, holding its heading."""
     from hexagait.steering.library import library_gaits
+    from hexagait.viz import text
     from hexagait.viz.steering import walk_path
 
     with user_errors("max_transitions", "servo_margin"), console.status(f"walking {path}"):
@@ -163,7 +166,7 @@ def follow(
             )
         except RuntimeError as exc:  # no GL: the message says what to install
             raise ValueError(str(exc)) from None
-    say(walk.describe())
+    say(text.describe_path_walk(walk))
     say(f"wrote {' and '.join(str(p) for p in written)}")
 
 
@@ -183,8 +186,9 @@ def adapt(
 
     from hexagait import fields
     from hexagait.atomic import atomic_write_text
-    from hexagait.recovery.adapt import adaptation_study, describe_adaptation
+    from hexagait.recovery.adapt import adaptation_study
     from hexagait.viz.adapt import plot_adaptation
+    from hexagait.viz.text import describe_adaptation
 
     with user_errors("budget", "seeds"):
         seed_list = fields.seed_list(seeds, most=100)
@@ -218,13 +222,14 @@ def optimum(
     """Search a space for its fastest, most rewarded and fastest straight gait cycle (a
     ceiling for learning)."""
     from hexagait.analysis.optimum import SearchQuery
+    from hexagait.viz import text
     from hexagait.viz.progress import run_search
 
     with user_errors("repeats", "max_tilt_deg", "command"):
         scenario = Scenario.build(fault, command=command)
         query = SearchQuery(space, reward, scenario, fault_aware, max_tilt_deg, repeats)
         result = run_search(console, query)
-        for line in result.describe():
+        for line in text.describe_search(result):
             say(line)
         if out is not None:
             result.save(out)
@@ -258,6 +263,7 @@ def sweep(
 ) -> None:
     """Train and evaluate a grid of runs in parallel; write sweep.csv and sweep.png."""
     from hexagait.experiments import sweep as sw
+    from hexagait.viz import text
 
     with user_errors("seeds", "fault", "epsilon", "terrain"):
         grid = [preset or ["default"], fault or ["none"], reward or [None], space or [None]]
@@ -270,11 +276,11 @@ def sweep(
         )
         spec.tasks()  # check the whole grid before anything runs
         rows, ran = _swept(spec, out, backend, workers, address)
-    say(sw.summary_table(rows))
+    say(text.summary_table(rows))
     say(f"{len(rows)} runs ({ran} run now, {len(rows) - ran} before); see {out / sw.SWEEP_FILE}")
     failed = [r for r in rows if r["status"] != "done"]
     for row in failed:
-        say(sw.finished_text(row))
+        say(text.finished_text(row))
     if failed:
         raise typer.Exit(1)
 
@@ -286,13 +292,14 @@ def _swept(
     the runs run now. A stop signal leaves every run's checkpoint to go on from."""
     from hexagait.experiments import sweep as sw
     from hexagait.experiments.pool import PoolStoppedError
+    from hexagait.viz import text
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.sweep import plot_sweep
 
     with counting_bar(console, "runs ended") as progress:
 
         def on_finished(row: dict[str, object], ended: int, total: int) -> None:
-            say(sw.finished_text(row))
+            say(text.finished_text(row))
             progress(ended, total)
 
         try:

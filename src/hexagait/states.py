@@ -43,7 +43,6 @@ __all__ = [
     "StateInfo",
     "center_of_mass_m",
     "decode",
-    "describe_state",
     "encode",
     "parse_state",
     "stability_margin",
@@ -53,7 +52,6 @@ __all__ = [
     "state_legs_table",
     "state_string",
     "states_csv",
-    "states_table",
     "support_polygon",
 ]
 
@@ -78,21 +76,6 @@ def state_info(index: int, geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> Stat
     )
 
 
-def _margin_text(margin_m: float) -> str:
-    return "no support" if margin_m == float("-inf") else f"{margin_m * 1e3:.1f} mm"
-
-
-def describe_state(index: int) -> str:
-    """A state's legs, stance set and stability margin, in a few lines."""
-    row = state_info(index)
-    legs = "  ".join(f"{leg} {s.name}" for leg, s in zip(LEGS, decode(index), strict=True))
-    return (
-        f"state {row.index}  {row.legs}\n  {legs}\n"
-        f"  stance: {' '.join(row.stance) or '-'} ({len(row.stance)} legs)\n"
-        f"  static stability margin: {_margin_text(row.stability_margin_m)}"
-    )
-
-
 def states_csv(indices: Iterable[int]) -> str:
     """States as CSV: index, letters, each leg, stance count and legs, margin."""
     buffer = io.StringIO()
@@ -111,12 +94,3 @@ def states_csv(indices: Iterable[int]) -> str:
             ]
         )
     return buffer.getvalue()
-
-
-def states_table(indices: Iterable[int]) -> str:
-    """States as an aligned text table (L lifted, F front, B back)."""
-    lines = [f"{'state':>5}  {'legs':6}  {'stance legs':>11}  margin"]
-    for row in map(state_info, indices):
-        margin = _margin_text(row.stability_margin_m)
-        lines.append(f"{row.index:>5}  {row.legs:6}  {len(row.stance):>11}  {margin}")
-    return "\n".join(lines)

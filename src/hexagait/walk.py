@@ -9,7 +9,7 @@ walk is summarised, and written to JSON, by :class:`WalkSummary`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
@@ -343,21 +343,6 @@ class GaitWalk:
     stride_efficiency: float | None
     """Distance over the strokes the cycles command (1.0: every stroke carries the body)."""
 
-    def describe(self) -> str:
-        """The walk in a few lines a person reads."""
-        s = self.summary
-        return (
-            f"{self.gait}, walking {s.command}: {self.cycles} cycles, {s.transitions} transitions\n"
-            f"  distance {s.distance_m:+.3f} m along the command, speed {s.speed_m_s:+.4f} m/s, "
-            f"{self.body_lengths_per_cycle:+.3f} body lengths a cycle\n"
-            f"  stride efficiency {share_text(self.stride_efficiency)}, heading drift "
-            f"{s.heading_drift_deg:+.2f} deg ({s.yaw_rate_deg_s:+.2f} deg/s), "
-            f"sideways drift {s.sideways_drift_m:+.3f} m\n"
-            f"  max tilt {s.max_tilt_deg:.2f} deg, falls {s.falls}, "
-            f"sensed != commanded {s.sensed_mismatches} times\n"
-            f"  {energy_text(s.as_dict())}"
-        )
-
     def as_dict(self) -> dict[str, object]:
         """Plain values, for JSON."""
         return {
@@ -390,28 +375,6 @@ def walk_gait(env: HexapodGaitEnv, name: str, cycles: int = 20, reverse: bool = 
         # A reversed cycle's strokes are the forward cycle's, run backwards.
         stride_efficiency=stride_efficiency(walk, cycle_states(GAITS[name]), summary.distance_m),
     )
-
-
-def energy_text(summary: Mapping[str, Any]) -> str:
-    """A walk summary's (``WalkSummary.as_dict``) energy in one line a person reads."""
-    cot = summary["cost_of_transport"]
-    text = (
-        f"cost of transport {'-' if cot is None else f'{cot:.2f}'} (servos' positive work "
-        f"{summary['positive_work_j']:.1f} J, lost to foot friction "
-        f"{summary['friction_work_j']:.1f} J)"
-    )
-    if "electrical_energy_j" in summary:  # evaluations written before the motor model lack it
-        drawn = summary["electrical_cost_of_transport"]
-        text += (
-            f", electrical {summary['electrical_energy_j']:.1f} J (cost of transport "
-            f"{'-' if drawn is None else f'{drawn:.2f}'})"
-        )
-    return text
-
-
-def share_text(value: float | None) -> str:
-    """A share such as a stride efficiency to three places, or "-" where there is none."""
-    return "-" if value is None else f"{value:.3f}"
 
 
 def stride_efficiency(walk: Walk, cycle: Sequence[int], distance_m: float) -> float | None:

@@ -8,6 +8,7 @@ from hexagait.analysis.planner import Candidate, choose, toward_cycle
 from hexagait.learning.agent import QAgent
 from hexagait.learning.planning import PlannerConfig
 from hexagait.states import N_STATES
+from hexagait.viz.text import plan_text
 from hexagait.walk import Walk
 
 
@@ -298,7 +299,7 @@ def test_a_domain_randomised_run_keeps_the_straight_walk_that_holds_up_under_dra
     config = preset_config("default")
     chosen, candidates, simulated = planner.plan(agent, config)
     assert chosen.name == "search, most reward" and expected == []
-    assert "drawn physics" not in planner.plan_text(
+    assert "drawn physics" not in plan_text(
         {"planning_transitions": 1, "chosen": "x", "candidates": [c.record() for c in candidates]}
     )
     randomised = config.replaced(randomize_physics=True)
@@ -308,9 +309,7 @@ def test_a_domain_randomised_run_keeps_the_straight_walk_that_holds_up_under_dra
     assert simulated_dr == simulated + 2 * 17 * 120
     records = [c.record() for c in candidates]
     assert [r["expected_speed_m_s"] for r in records] == [0.04, 0.01]
-    text = planner.plan_text(
-        {"planning_transitions": 1, "chosen": "learned", "candidates": records}
-    )
+    text = plan_text({"planning_transitions": 1, "chosen": "learned", "candidates": records})
     assert "0.0100 m/s under drawn physics" in text
     # A walk that is not straight is not walked again: nothing ranks it by speed.
     spiral = Candidate("spiral", _walk(0.03 * steps, 0.0 * steps, 1.0 * steps, 0.1), {})
@@ -338,7 +337,7 @@ def test_the_speed_expected_under_drawn_physics_is_measured_under_them():
 
 
 def test_the_plan_says_why_it_kept_its_gait():
-    from hexagait.analysis.planner import choice_reason
+    from hexagait.viz.text import choice_reason
 
     learned = {"name": "learned", "straight": False}
     search = {"name": "search, straight", "straight": True}

@@ -3,12 +3,9 @@ import pytest
 
 import hexagait.terrain as terrain_module
 from hexagait.analysis.robustness import scripted_gait
-from hexagait.analysis.terrain import (
-    describe_terrain_table,
-    terrain_table,
-    walk_terrain,
-)
+from hexagait.analysis.terrain import terrain_table, walk_terrain
 from hexagait.terrain import Terrain
+from hexagait.viz.text import describe_terrain_table
 
 
 def test_a_step_higher_than_a_leg_lifts_stops_the_robot_without_a_fall(monkeypatch):

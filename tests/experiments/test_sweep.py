@@ -1,13 +1,8 @@
 import matplotlib.image
 import pytest
 
-from hexagait.experiments.sweep import (
-    SweepSpec,
-    _attempt,
-    finished_text,
-    robot_batches,
-    run_sweep,
-)
+from hexagait.experiments.sweep import SweepSpec, _attempt, robot_batches, run_sweep
+from hexagait.viz.text import finished_text
 
 SMALL = {
     "robots": 8,
@@ -180,7 +175,7 @@ def test_bad_sweep_specifications(spec, message):
 
 
 def test_summary_table_has_a_row_a_configuration(local_sweep):
-    from hexagait.experiments.sweep import summary_table
+    from hexagait.viz.text import summary_table
 
     _, rows, _ = local_sweep
     table = summary_table(rows).splitlines()

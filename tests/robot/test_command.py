@@ -16,6 +16,7 @@ from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.legs import LegState
 from hexagait.robot.tables import ik_table
 from hexagait.sim.hold import stand_check
+from hexagait.viz.text import describe_stand_check
 
 
 def test_translation_strokes_are_parallel_and_equal():
@@ -61,7 +62,7 @@ def test_every_library_commands_table_keeps_every_stable_state_standing():
     for name in COMMAND_NAMES:
         check = stand_check(min_margin_m=0.01, duration_s=0.5, command=WalkCommand.parse(name))
         assert check.checked > 400, name
-        assert check.standing == check.checked, (name, check.describe())
+        assert check.standing == check.checked, (name, describe_stand_check(check))
 
 
 def test_commands_parse_and_refuse_in_one_sentence():

@@ -10,6 +10,7 @@ from hexagait.robot.footholds import foot_targets_m
 from hexagait.robot.geometry import DEFAULT_GEOMETRY as G
 from hexagait.robot.mjcf import load_model
 from hexagait.sim.hold import hold_state, stand_check, tilt_deg_from_quat
+from hexagait.viz.text import describe_stand_check
 
 MIN_MARGIN_M = 0.01
 UNLOADED_SHARE = 0.05
@@ -58,7 +59,7 @@ def test_the_stand_check_counts_the_states_that_stand():
     check = stand_check(min_margin_m=0.1, duration_s=0.5)
     assert check.checked == int((st.stability_margins() > 0.1).sum()) > 0
     assert check.standing == check.checked and check.worst_tilt_deg < 2.0
-    assert "stand (tilt < 2 deg" in check.describe()
+    assert "stand (tilt < 2 deg" in describe_stand_check(check)
     with pytest.raises(ValueError, match="duration_s must be positive"):
         stand_check(duration_s=0.0)
 

@@ -2,8 +2,9 @@ import json
 
 import pytest
 
-from hexagait.steering.library import LIBRARY_FILE, describe_row, train_library
+from hexagait.steering.library import LIBRARY_FILE, train_library
 from hexagait.viz.library_report import COLUMNS, write_library_report
+from hexagait.viz.text import describe_row
 
 
 @pytest.fixture(scope="module")

@@ -27,8 +27,6 @@ from hexagait.sim.playback import Playback
 from hexagait.states import stability_margins, state_string
 from hexagait.walk import (
     Walk,
-    energy_text,
-    share_text,
     stride_efficiency,
     summarize,
     walk_policy,
@@ -191,42 +189,3 @@ def evaluate_run(
     with run.lock():
         run.save_evaluation(evaluation)
     return evaluation
-
-
-def describe_evaluation(evaluation: Evaluation) -> list[str]:
-    """An evaluation in lines a person reads: the learned gait, the tripod, other starts."""
-    learned, tripod = evaluation["learned"], evaluation["tripod"]
-    lines = [
-        f"learned: {learned['speed_m_s']:.4f} m/s, {learned['distance_m']:+.3f} m in "
-        f"{learned['transitions']} transitions, heading drift "
-        f"{learned['heading_drift_deg']:+.2f} deg, falls {learned['falls']}; gait "
-        f"{learned.get('gait', {}).get('gait_class', '-')}: "
-        f"{evaluation['learned_cycle_text'] or '-'}",
-        f"tripod:  {tripod['speed_m_s']:.4f} m/s; "
-        f"learned / tripod speed {evaluation['speed_ratio']:.3f}",
-        f"energy: learned {energy_text(learned)}; tripod {energy_text(tripod)}",
-    ]
-    differences = evaluation.get("version_differences")
-    if differences:
-        lines.append(
-            "warning: this machine's software is not the run's ("
-            + ", ".join(differences)
-            + "): its walks here may differ from training's (docs/results.md, Reproducibility)"
-        )
-    played = evaluation.get("playback")
-    if played:
-        lines.append(
-            f"playback at servo speed ({played['servo_margin']:g} of no-load, "
-            f"{played['transition_s']:.3f} s a transition): learned "
-            f"{played['learned']['speed_m_s']:.4f} m/s "
-            f"({played['learned']['yaw_rate_deg_s']:+.2f} deg/s), stride efficiency "
-            f"{share_text(played['learned']['stride_efficiency'])}, max tilt "
-            f"{played['learned']['max_tilt_deg']:.2f} deg, falls {played['learned']['falls']}; "
-            f"tripod {played['tripod']['speed_m_s']:.4f} m/s"
-        )
-    for other in evaluation["from_random_stable_states"]:
-        lines.append(
-            f"  from {other['start']}: {other['speed_m_s']:.4f} m/s, falls {other['falls']}, "
-            f"cycle {'>'.join(other['cycle']) or '-'}"
-        )
-    return lines

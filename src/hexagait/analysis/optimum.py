@@ -699,36 +699,6 @@ class SearchResult:
         }
         return out
 
-    def describe(self) -> list[str]:
-        """What was found, in lines a person reads."""
-        lines = [
-            f"{self.transitions_simulated:,} transitions from {self.start_states} states "
-            f"in {self.graph_s:.1f} s"
-        ]
-        for weight, found in self.best.items():
-            if found is None:
-                lines.append(f"{weight}: no safe cycle")
-                continue
-            cycle, walked = found.cycle, found.walked
-            basis = "from rest" if found.rounds == 1 else f"after {found.rounds} searches"
-            verdict = (
-                "agrees with"
-                if found.agrees
-                else f"does NOT agree with (more than {self.query.search.agreement:.0%} off)"
-            )
-            lines.append(
-                f"best by {weight} ({len(cycle.states)} transitions): "
-                f"{'>'.join(state_string(s) for s in cycle.states)}\n"
-                f"  predicted ({basis}) {cycle.speed_m_s:.4f} m/s, mean reward "
-                f"{cycle.mean_reward:+.3f}; walked {self.query.repeats} cycles: "
-                f"{walked.speed_m_s:.4f} m/s = "
-                f"{walked.speed_m_s / self.tripod.speed_m_s:.3f} of the healthy tripod, "
-                f"heading drift {walked.heading_drift_deg:+.2f} deg, "
-                f"max tilt {walked.max_tilt_deg:.1f} deg, falls {walked.falls}; "
-                f"the walk {verdict} the prediction"
-            )
-        return lines
-
     def save(self, path: str | Path) -> Path:
         """Write :meth:`as_dict` as JSON, atomically."""
         return atomic_write_text(path, json.dumps(self.as_dict(), indent=2) + "\n")

@@ -63,7 +63,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -95,7 +94,7 @@ from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
-__all__ = ["PLANNERS", "choose", "plan", "plan_run", "plan_text", "toward_cycle", "trims"]
+__all__ = ["PLANNERS", "choose", "plan", "plan_run", "toward_cycle", "trims"]
 
 EVALUATION_TRANSITIONS = STRAIGHT_OVER_TRANSITIONS
 """Walked from s0 by every candidate: the evaluation's length."""
@@ -466,39 +465,6 @@ def choose(candidates: list[Candidate]) -> Candidate:
     if straight:
         return max(straight, key=lambda c: c.ranking_speed_m_s)
     return max(candidates, key=lambda c: c.steady_reward)
-
-
-def choice_reason(record: Mapping[str, Any]) -> str:
-    """Why the planner kept its choice, as :func:`choose` decided it."""
-    straight = [c for c in record["candidates"] if c["straight"]]
-    if not straight:
-        return "no candidate walks straight, so the one that met the most reward"
-    measure = "under drawn physics" if "expected_speed_m_s" in straight[0] else "from s0"
-    walked = len(record["candidates"])
-    return f"the fastest straight walk {measure} ({len(straight)} of {walked} walk straight)"
-
-
-def plan_text(record: Mapping[str, Any]) -> str:
-    """What the planner chose, in lines a person reads."""
-    trim = record.get("trim", 0.0)
-    lines = [
-        f"planner ({record['planning_transitions']:,} transitions simulated): "
-        f"kept {record['chosen']}"
-        + (f", walking with trim {trim:+.2f}" if trim else "")
-        + f": {choice_reason(record)}"
-    ]
-    for c in record["candidates"]:
-        lines.append(
-            f"  {c['name']}: {c['speed_m_s']:.4f} m/s, heading drift "
-            f"{c['heading_drift_deg']:+.1f} deg, falls {c['falls']}, steady reward "
-            f"{c['steady_reward']:+.3f}{'' if c['straight'] else ' (not straight)'}"
-            + (
-                f", {c['expected_speed_m_s']:.4f} m/s under drawn physics"
-                if "expected_speed_m_s" in c
-                else ""
-            )
-        )
-    return "\n".join(lines)
 
 
 def plan_run(run_dir: str | Path) -> PlanRecord | None:

@@ -296,21 +296,3 @@ def save_robustness(result: Robustness, path: str | Path) -> Path:
     target = Path(path)
     atomic_write_text(target, json.dumps(result, indent=1) + "\n")
     return target
-
-
-def describe_robustness(result: Robustness) -> list[str]:
-    """One line a gait: success, what failed, and the factor that breaks it most."""
-    lines = [
-        f"{result['variations']} physics variations (seed {result['seed']}), "
-        f"{result['transitions']} transitions from s0; success: no fall, "
-        f"{SUCCESS_SPEED_RATIO:g} of the nominal speed, heading within {SUCCESS_DRIFT_DEG:g} deg"
-    ]
-    for gait in result["gaits"]:
-        where, rate = breaking_factor(result, gait)
-        worst = f"worst: {where} ({rate:.0%})" if where else "no variation fails"
-        lines.append(
-            f"{gait['gait']}: {gait['success_rate']:.1%} succeed (nominal "
-            f"{gait['nominal_speed_m_s']:.4f} m/s); falls {gait['fall_rate']:.1%}, slow "
-            f"{gait['slow_rate']:.1%}, drift {gait['drift_rate']:.1%}; {worst}"
-        )
-    return lines

@@ -331,25 +331,3 @@ def save_terrain_table(result: TerrainTable, path: str | Path) -> Path:
     target = Path(path)
     atomic_write_text(target, json.dumps(result, indent=1) + "\n")
     return target
-
-
-def describe_terrain_table(result: TerrainTable) -> list[str]:
-    """A markdown table: success rate (mean speed) of each gait at each kind and level, and
-    what stopped the failures."""
-    gaits = result["gaits"]
-    lines = [
-        f"| ground | level | {' | '.join(gaits)} | what stopped the failures |",
-        "|---|---|" + "---|" * len(gaits) + "---|",
-    ]
-    by_cell: dict[tuple[str, float], list[TerrainRow]] = {}
-    for row in result["rows"]:
-        by_cell.setdefault((row["kind"], row["difficulty"]), []).append(row)
-    for (kind, difficulty), rows in by_cell.items():
-        cells = [f"{r['success_rate']:.0%} ({r['mean_speed_m_s']:.3f})" for r in rows]
-        stopped = "; ".join(
-            f"{r['gait']}: " + ", ".join(f"{n} {why}" for why, n in r["failures"].items())
-            for r in rows
-            if r["failures"]
-        )
-        lines.append(f"| {kind} | {difficulty:g} | {' | '.join(cells)} | {stopped} |")
-    return lines

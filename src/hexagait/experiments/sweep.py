@@ -20,7 +20,7 @@ import itertools
 import os
 import time
 import traceback
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -430,26 +430,6 @@ def summary_rows(rows: list[dict[str, object]]) -> list[tuple[str, ...]]:
             )
         )
     return out
-
-
-def finished_text(row: Mapping[str, object]) -> str:
-    """One line on an ended task, for the log of a long sweep."""
-    if row["status"] != "done":
-        return f"failed twice: {row['name']}: {row['error']}"
-    return (
-        f"done {row['name']}: {float(row['speed_ratio']):.3f} of the tripod, heading drift "
-        f"{float(row['heading_drift_deg']):+.1f} deg, {float(row['wall_s']):.0f} s"
-    )
-
-
-def summary_table(rows: list[dict[str, object]]) -> str:
-    """A markdown table: per configuration, mean and range over its finished seeds."""
-    lines = [
-        "| " + " | ".join(SUMMARY_COLUMNS) + " |",
-        "|" + "---|" * len(SUMMARY_COLUMNS),
-    ]
-    lines += ["| " + " | ".join(row) + " |" for row in summary_rows(rows)]
-    return "\n".join(lines)
 
 
 def read_rows(sweep_dir: str | Path) -> list[dict[str, object]]:

@@ -357,55 +357,6 @@ def _write_export(
         write_folder(out, stage, SUMMARY_FILE, force, frozenset({CALIBRATION_FILE}), own=_own)
 
 
-def describe_export(summary: dict[str, Any]) -> list[str]:
-    """An export's summary in lines a person reads: files, round trip, torques, speeds."""
-    trip, servo = summary["round_trip"], summary["servo"]
-    joints = summary["joints"]
-    fastest = max(joints, key=lambda row: row["max_speed_deg_s"])
-    lines = [
-        f"wrote {', '.join(summary['files'])} in {summary['out']}",
-        f"calibration: {summary['calibration']}",
-        f"gait {'>'.join(summary['cycle'])} after {len(summary['standup'])} stand-up "
-        f"transition(s), {summary['cycles']} cycles{_pace(summary.get('playback'))}, "
-        f"{summary['frames']} frames at "
-        f"{summary['rate_hz']:g} Hz ({summary['duration_s']:.2f} s); the pose header at "
-        f"{summary['pose_header_rate_hz']:g} Hz",
-        f"replayed from the ticks: {trip['replayed_distance_m']:+.3f} m, "
-        f"{trip['distance_ratio']:.3f} of the simulator's {trip['simulated_distance_m']:+.3f} m; "
-        f"heading {trip['heading_difference_deg']:+.2f} deg from the simulator's",
-        f"fastest joint: {fastest['joint']} (servo {fastest['servo_id']}) at "
-        f"{fastest['max_speed_deg_s']:.0f} deg/s, limit {servo['speed_limit_deg_s']:.0f} "
-        f"(no-load {servo['no_load_speed_deg_s']:.0f})",
-        f"{'joint':<9} {'servo':>5} {'peak N·m':>9} {'RMS N·m':>8} {'at stall':>8} {'longest':>8}",
-    ]
-    for row in summary["torques"]:
-        lines.append(
-            f"{row['joint']:<9} {row['servo_id']:>5} {row['peak_torque_nm']:>9.2f} "
-            f"{row['rms_torque_nm']:>8.2f} {row['saturated_fraction']:>8.1%} "
-            f"{row['longest_stall_s']:>7.3f}s"
-        )
-    over = summary["over_continuous_torque"]
-    if over:
-        lines.append(
-            f"warning: {len(over)} joints carry more RMS torque than ROBOTIS's continuous-load "
-            f"advice ({servo['continuous_torque_nm']:g} N·m, a fifth of stall): expect the "
-            "servos to heat; walk in bursts"
-        )
-    clipped = {rate: frames for rate, frames in summary["clipped_frames"].items() if frames}
-    for rate, frames in clipped.items():
-        lines.append(f"clipped {len(frames)} frames at {rate}: {', '.join(map(str, frames))}")
-    return lines
-
-
-def _pace(playback: dict[str, Any] | None) -> str:
-    if not playback:
-        return ""
-    return (
-        f" played back at servo speed ({playback['servo_margin']:g} of no-load, "
-        f"{playback['transition_s']:.3f} s a transition)"
-    )
-
-
 def read_trajectory(
     path: str | Path, calibration: Calibration, from_angles: bool = False
 ) -> tuple[ServoTrajectory, np.ndarray | None]:
@@ -459,15 +410,3 @@ def replay_file(
     trajectory, speeds = read_trajectory(path, calibration, from_angles)
     used = "" if not ticks else str(calibration_path or "the PhantomX defaults")
     return dataclasses.replace(replay(trajectory, scenario, None, speeds), calibration=used)
-
-
-def describe_replay(replayed: Replay) -> str:
-    """One line on a replay's walk."""
-    return (
-        f"{replayed.distance_m:+.3f} m in {replayed.duration_s:.2f} s "
-        f"({replayed.speed_m_s:.4f} m/s), heading drift {replayed.heading_drift_deg:+.2f} deg, "
-        f"sideways {replayed.sideways_m:+.3f} m, max tilt {replayed.max_tilt_deg:.1f} deg, "
-        f"{'fell' if replayed.fallen else 'no fall'}; "
-        f"largest RMS torque {replayed.rms_torque_nm.max():.2f} N·m"
-        + (f"; ticks read through {replayed.calibration}" if replayed.calibration else "")
-    )

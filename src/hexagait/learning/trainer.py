@@ -76,17 +76,6 @@ class TrainResult:
     wall_s: float
     agent: QAgent = field(repr=False)
 
-    def describe(self) -> str:
-        """The run's outcome in one sentence."""
-        converged = (
-            "not converged" if self.converged_at is None else f"converged at {self.converged_at:,}"
-        )
-        return (
-            f"{self.iterations:,} iterations in {self.wall_s:.1f} s ({converged}); greedy cycle "
-            f"{cycle_text(self.greedy_cycle) or '-'}, {self.greedy_speed_m_s:.4f} m/s "
-            "at the last evaluation"
-        )
-
 
 class TrainingStoppedError(BaseException):
     """SIGINT or SIGTERM stopped the run; a checkpoint was written first, or (``kept``)

@@ -470,33 +470,6 @@ def save_adaptation(
     return atomic_write_text(path, json.dumps(data, indent=1))
 
 
-def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> list[str]:
-    """The adaptation in lines a person reads."""
-    a = adaptation
-    first_right = next(
-        (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == a.fault), None
-    )
-    diagnosed = next(s.belief for s in reversed(a.steps) if s.phase == "diagnose")
-    return [
-        f"{a.fault} under unknown physics {a.physics}: diagnosed {diagnosed} after "
-        f"{sum(s.phase == 'diagnose' for s in a.steps)} transitions"
-        + ("" if first_right is None else f" (first at transition {first_right})")
-        + (f", as likely: {', '.join(a.indistinguishable)}" if a.indistinguishable else "")
-        + (
-            f"; dropped {', '.join(a.rejected)} (its plan walked too slowly), walking on "
-            f"{a.believed}"
-            if a.rejected
-            else ""
-        ),
-        f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s "
-        f"({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard walk)",
-        f"walking after {a.budget} transitions: {a.speed_m_s():.4f} m/s over the last "
-        f"{SPEED_WINDOW} = {a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod",
-        "from scratch on one robot, same budget: "
-        + ", ".join(f"{v:.4f} m/s at {t}" for t, v in scratch),
-    ]
-
-
 def adaptation_study(
     run_dir: str | Path,
     faults: list[str],

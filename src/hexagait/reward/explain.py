@@ -22,19 +22,6 @@ class Explanation:
     no_fire: bool
     kind: str
 
-    def describe(self) -> str:
-        """The value with its inputs, then each fired rule with its strength."""
-        shown = ", ".join(f"{k}={v:g}" for k, v in self.inputs.items())
-        lines = [f"reward {self.value:+.6f}  ({shown}{', crisp' if self.kind == 'crisp' else ''})"]
-        if self.no_fire:
-            lines.append("no rule fired: the rule base's no-fire value")
-        # A strength below display precision is shown as it is, not as 0.000.
-        lines += [
-            f"  {strength:.3f}  {text}" if strength >= 5e-4 else f"  {strength:.1e}  {text}"
-            for strength, text in self.fired
-        ]
-        return "\n".join(lines)
-
 
 def parse_assignments(pairs: list[str], what: str) -> dict[str, float]:
     """Inputs from ``NAME=NUMBER`` texts; ``what`` names them in the error."""

@@ -29,11 +29,6 @@ class RewardSurface:
     values: np.ndarray
     fixed: dict[str, float]
 
-    def describe(self) -> str:
-        """The reward's range on the grid and the inputs held."""
-        held = ", ".join(f"{k}={v:g}" for k, v in self.fixed.items()) or "nothing"
-        return f"reward from {self.values.min():+.3f} to {self.values.max():+.3f}; held: {held}"
-
 
 def input_span(rules: RuleEvaluator, name: str) -> tuple[float, float]:
     """The range to sweep an input over: its universe for fuzzy rules, a default otherwise."""

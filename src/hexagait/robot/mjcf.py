@@ -384,12 +384,3 @@ def body_inertial(model: mujoco.MjModel, body: str) -> tuple[float, np.ndarray, 
     mujoco.mju_quat2Mat(rotation, b.iquat)
     rotation = rotation.reshape(3, 3)
     return float(b.mass[0]), np.array(b.ipos), rotation @ np.diag(b.inertia) @ rotation.T
-
-
-def describe_model(geometry: HexapodGeometry = DEFAULT_GEOMETRY) -> str:
-    """One line on the compiled model: actuators, sensors, mass, timestep."""
-    model = load_model(geometry)
-    return (
-        f"{model.nu} position actuators, {model.nsensor} sensors, "
-        f"{geometry.total_mass_kg:.2f} kg, timestep {model.opt.timestep * 1e3:g} ms"
-    )

@@ -98,15 +98,6 @@ class StandCheck:
     steps_per_s: float
     min_margin_m: float
 
-    def describe(self) -> str:
-        """The check in one sentence."""
-        return (
-            f"{self.standing} of {self.checked} states with margin > "
-            f"{self.min_margin_m * 1e3:g} mm stand (tilt < {STAND_MAX_TILT_DEG:g} deg, height "
-            f"within {STAND_MAX_SAG_M * 1e3:g} mm); worst tilt {self.worst_tilt_deg:.2f} deg, "
-            f"worst sag {self.worst_sag_m * 1e3:.2f} mm; {self.steps_per_s:,.0f} mj_step/s"
-        )
-
 
 def stand_check(
     min_margin_m: float = 0.01,

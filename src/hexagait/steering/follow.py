@@ -254,34 +254,6 @@ class PathWalk:
             "commands_used": len(set(self.commands)),
         }
 
-    def describe(self) -> str:
-        """The walk in a few lines a person reads."""
-        s = self.summary()
-        waypoints: list[float] = s["waypoint_errors_m"]  # type: ignore[assignment]
-        each = (
-            f" ({', '.join(f'{e * 100:.1f}' for e in waypoints)} cm)"
-            if len(waypoints) <= MAX_WAYPOINTS_SHOWN
-            else ""
-        )
-        return (
-            f"walked {s['walked_m']:.2f} m in {s['transitions']} transitions "
-            f"({s['duration_s']:.0f} s, {s['speed_m_s']:.4f} m/s); "
-            f"goal {'reached' if s['reached_goal'] else 'NOT reached'}\n"
-            f"  distance from the planned path: mean {s['mean_path_error_m'] * 100:.2f} cm, "
-            f"max {s['max_path_error_m'] * 100:.2f} cm\n"
-            f"  {len(waypoints)} waypoints, each in its visit: mean "
-            f"{s['mean_waypoint_error_m'] * 100:.2f} cm, max "
-            f"{s['max_waypoint_error_m'] * 100:.2f} cm{each}; end {s['end_error_m'] * 100:.2f} cm "
-            "from the goal\n"
-            f"  yaw held within {s['max_yaw_error_deg']:.2f} deg, "
-            f"max tilt {s['max_tilt_deg']:.2f} deg, falls {s['falls']}, "
-            f"{s['commands_used']} distinct commands"
-        )
-
-
-MAX_WAYPOINTS_SHOWN = 12
-"""A path of more waypoints (a preset's, a dense curve) is described by its mean and max
-error alone; ``path.json`` has every waypoint's."""
 
 _TRACKED = ("x", "y", "yaw_deg", "tilt_deg", "fallen")
 """What :func:`follow_path` keeps of each transition's info, besides its command."""

@@ -38,7 +38,6 @@ from hexagait.learning.rundir import RunDir
 from hexagait.robot.command import COMMAND_NAMES, turn_radius_m
 from hexagait.sim.playback import Playback
 from hexagait.steering.follow import STANDING, follow_path, line_path, playback_env
-from hexagait.walk import share_text
 
 LIBRARY_FILE = "library.json"
 
@@ -280,44 +279,6 @@ def train_library(
         out / LIBRARY_FILE, json.dumps({"preset": preset, "seed": seed, "gaits": rows}, indent=1)
     )
     return rows
-
-
-def describe_row(row: LibraryRow, forward_speed_m_s: float) -> str:
-    """One library gait in a line."""
-    reuse = f"{row['symmetry']} of {row['reused_from']}" if row["reused_from"] else "scratch"
-    text = (
-        f"{row['command']:<15} {reuse:<24} converged {row['converged_at'] or '-':>6}  "
-        f"{row['speed_m_s']:.4f} m/s ({row['speed_m_s'] / forward_speed_m_s:.3f} of forward)  "
-        f"yaw {row['heading_drift_deg']:+7.2f} deg ({row['yaw_rate_deg_s']:+.2f} deg/s)  "
-        f"{row['gait_class']}"
-    )
-    if "centre_moved_per_turn_m" in row:
-        text += f"  centre {row['centre_moved_per_turn_m'] * 100:.1f} cm/turn"
-    held = row.get("held")
-    if held:
-        text += f"\n{'':<15} held: {_held_text(held, forward_speed_m_s)}"
-    played = row.get("playback")
-    if played:
-        text += (
-            f"\n{'':<15} played back ({played['transition_s']:.3f} s a transition): "
-            f"{played['speed_m_s']:.4f} m/s, {played['yaw_rate_deg_s']:+.2f} deg/s, stride "
-            f"efficiency {share_text(played['stride_efficiency'])}, "
-            f"max tilt {played['max_tilt_deg']:.2f} deg, falls {played['falls']}"
-        )
-        if "centre_moved_per_turn_m" in played:
-            text += f", centre {played['centre_moved_per_turn_m'] * 100:.1f} cm/turn"
-    held_fast = row.get("held_playback")
-    if held_fast:
-        text += f"\n{'':<15} held, played back: {_held_text(held_fast, None)}"
-    return text
-
-
-def _held_text(held: HeldWalk, forward_speed_m_s: float | None) -> str:
-    share = "" if forward_speed_m_s is None else f" ({held['speed_m_s'] / forward_speed_m_s:.3f})"
-    return (
-        f"{held['speed_m_s']:.4f} m/s{share}, yaw {held['heading_drift_deg']:+.2f} deg, "
-        f"cross-track {held['cross_track_share'] * 100:.2f}%"
-    )
 
 
 def library_gaits(library: str | Path) -> dict[str, Callable[[int], int]]:

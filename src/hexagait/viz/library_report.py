@@ -28,7 +28,7 @@ from hexagait.steering.library import (
 )
 from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
 from hexagait.viz.steering import plot_library, walk_path
-from hexagait.walk import share_text
+from hexagait.viz.text import describe_path_walk, share_text
 
 COLUMNS = (
     "command",
@@ -91,7 +91,7 @@ def _diagram(library: Path, row: LibraryRow) -> str:
 
 def _path_html(name: str, walk: PathWalk, figure: Path) -> str:
     data = base64.b64encode(figure.read_bytes()).decode()
-    lines = "<br>".join(html.escape(line) for line in walk.describe().splitlines())
+    lines = "<br>".join(html.escape(line) for line in describe_path_walk(walk).splitlines())
     return f"<h3>{html.escape(name)}</h3><p>{lines}</p>" + figure_html(
         data, f"{name}: planned and walked at servo speed"
     )

@@ -28,7 +28,7 @@ from hexagait.viz.figures import (
 )
 from hexagait.viz.page import html_page, key_table
 from hexagait.viz.reward_surface import plot_reward_surface
-from hexagait.walk import energy_text
+from hexagait.viz.text import energy_text
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
 FIGURES = (

@@ -17,10 +17,10 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.experiments.sweep import SUMMARY_COLUMNS, groups, read_rows, summary_rows
-from hexagait.experiments.sweep import summary_table as markdown_table
 from hexagait.learning.rundir import REPORT_FILE, RunDir
 from hexagait.viz.page import embedded_png, figure_html, gait_diagram_html, html_page
 from hexagait.viz.style import save_figure, subplots
+from hexagait.viz.text import summary_table as markdown_table
 
 SWEEP_REPORT_FILE = REPORT_FILE  # a sweep's page is named as a run's
 

@@ -62,8 +62,9 @@ def plot_terrain_table(result: TerrainTable, path: str | Path) -> Path:
 def write_terrain_study(result: TerrainTable, out: str | Path) -> tuple[str, list[Path]]:
     """Write a terrain table into ``out`` as ``terrain.json``, the markdown table
     ``terrain.md`` and the figure ``terrain.png``; the table's text and the paths."""
-    from hexagait.analysis.terrain import describe_terrain_table, save_terrain_table
+    from hexagait.analysis.terrain import save_terrain_table
     from hexagait.atomic import atomic_write_text
+    from hexagait.viz.text import describe_terrain_table
 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
