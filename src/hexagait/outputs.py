@@ -23,7 +23,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -213,7 +213,7 @@ def _sync(path: Path) -> None:
 
 def write_folder(
     out: str | os.PathLike[str],
-    stage: Callable[[Path], dict[str, Any]],
+    stage: Callable[[Path], Mapping[str, Any]],
     manifest: str,
     force: bool = False,
     editable: frozenset[str] = frozenset(),

@@ -17,7 +17,7 @@ import contextlib
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import NotRequired, TypedDict
 
 import numpy as np
 
@@ -201,7 +201,50 @@ def _within_limits(
     return trajectories, clipped
 
 
-def _servo_record(calibration: Calibration) -> dict[str, Any]:
+class ServoRecord(TypedDict):
+    """The servo's figures that ``export.json`` records."""
+
+    model: str
+    stall_torque_nm: float
+    continuous_torque_nm: float
+    speed_limit_deg_s: float
+    no_load_speed_deg_s: float
+    max_stall_s: float
+
+
+class PlaybackRecord(TypedDict):
+    """An export played back at servo speed."""
+
+    servo_margin: float
+    lift_m: float
+    transition_s: float
+
+
+class ExportSummary(TypedDict):
+    """``export.json``: the gait, its frames and the checks it passed."""
+
+    run: str
+    standup: list[str]
+    cycle: list[str]
+    cycles: int
+    playback: PlaybackRecord | None
+    rate_hz: float
+    pose_header_rate_hz: float
+    frames: int
+    duration_s: float
+    calibration: str
+    servo: ServoRecord
+    clipped_frames: dict[str, list[int]]
+    joints: list[dict[str, object]]
+    torques: list[dict[str, object]]
+    over_continuous_torque: list[str]
+    round_trip: dict[str, object]
+    files: list[str]
+    out: NotRequired[str]
+    """Where it was written (returned, not recorded)."""
+
+
+def _servo_record(calibration: Calibration) -> ServoRecord:
     """The servo's figures that ``export.json`` records."""
     servo = calibration.servo
     return {
@@ -223,7 +266,7 @@ def export_run(
     allow_clip: bool = False,
     playback: Playback | None = None,
     force: bool = False,
-) -> dict[str, Any]:
+) -> ExportSummary:
     """Check and write a run's learned gait for a real robot; returns ``export.json``'s content.
 
     The folder is written as one unit (``hexagait.outputs``): a folder holding
@@ -251,7 +294,7 @@ def export_run(
     trajectory = trajectories[rate_hz]
     trip = round_trip(standup, cycle, cycles, trajectory, calibration, scenario, sim, playback)
     torques = _without_stall(trip, calibration)
-    summary = {
+    summary: ExportSummary = {
         "run": str(run.path),
         "standup": [state_string(s) for s in standup],
         "cycle": [state_string(s) for s in cycle],
@@ -261,7 +304,7 @@ def export_run(
         "pose_header_rate_hz": header_rate,
         "frames": trajectory.frames,
         "duration_s": trajectory.duration_s,
-        **_checks_record(trajectory, calibration, clipped, torques, trip),
+        **_checks_record(trajectory, calibration, clipped, torques, trip),  # type: ignore[typeddict-item]
         "files": [CSV_FILE, YAML_FILE, HEADER_FILE, CALIBRATION_FILE, SUMMARY_FILE],
     }
     _write_export(
@@ -300,7 +343,7 @@ def _checks_record(
     clipped: dict[float, list[int]],
     torques: TorqueCheck,
     trip: RoundTrip,
-) -> dict[str, Any]:
+) -> dict[str, object]:
     """What ``export.json`` records of the checks: the calibration and its servo, the
     frames clipped at each rate, joint speeds, servo loads and the round trip."""
     return {
@@ -316,7 +359,7 @@ def _checks_record(
 
 def _playback_record(
     playback: Playback | None, scenario: Scenario, sim: SimConfig
-) -> dict[str, float] | None:
+) -> PlaybackRecord | None:
     """How ``export.json`` records a playback at servo speed (None: the paper's pace)."""
     if playback is None:
         return None
@@ -334,7 +377,7 @@ def _write_export(
     header: ServoTrajectory,
     calibration: Calibration,
     cycle: list[int],
-    summary: dict[str, Any],
+    summary: ExportSummary,
     force: bool,
 ) -> None:
     """Write the export's files into ``out`` as one unit, ``summary`` as its ``export.json``.
@@ -345,7 +388,7 @@ def _write_export(
     """
     title = f"hexagait: {run.path}, gait {'>'.join(state_string(s) for s in cycle)}"
 
-    def stage(folder: Path) -> dict[str, Any]:
+    def stage(folder: Path) -> ExportSummary:
         formats.write_csv(folder / CSV_FILE, trajectory, calibration)
         formats.write_yaml(folder / YAML_FILE, trajectory)
         formats.write_pose_header(folder / HEADER_FILE, header, calibration, title)

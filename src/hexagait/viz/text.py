@@ -21,6 +21,7 @@ from hexagait.facts import (
     SUCCESS_DRIFT_DEG,
     SUCCESS_SPEED_RATIO,
 )
+from hexagait.hardware.export import ExportSummary, PlaybackRecord
 from hexagait.hardware.replay import Replay
 from hexagait.learning.records import Evaluation
 from hexagait.learning.trainer import TrainResult, cycle_text
@@ -209,7 +210,7 @@ def describe_terrain_table(result: TerrainTable) -> list[str]:
     return lines
 
 
-def _pace(playback: dict[str, Any] | None) -> str:
+def _pace(playback: PlaybackRecord | None) -> str:
     if not playback:
         return ""
     return (
@@ -218,7 +219,7 @@ def _pace(playback: dict[str, Any] | None) -> str:
     )
 
 
-def describe_export(summary: dict[str, Any]) -> list[str]:
+def describe_export(summary: ExportSummary) -> list[str]:
     """An export's summary in lines a person reads: files, round trip, torques, speeds."""
     trip, servo = summary["round_trip"], summary["servo"]
     joints = summary["joints"]
