@@ -11,10 +11,11 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from hexagait.cli import app
+from hexagait.facts import PHYSICS_RANGES
 from hexagait.learning.config import TrainConfig
 from hexagait.robot.command import COMMAND_NAMES
 from hexagait.robot.legs import LEGS
-from hexagait.scenario import FAULT_KINDS, PHYSICS_RANGES
+from hexagait.scenario import FAULT_KINDS
 from hexagait.sim.config import SimConfig
 from hexagait.terrain import TERRAIN_KINDS
 

@@ -4,13 +4,17 @@ A run's settings live in its configuration (``TrainConfig``, ``SimConfig``,
 ``PlannerConfig``, the ``Scenario``), which ``config.toml`` records. What is
 left is here, in one place, each with why it has its value: what the
 project's words mean in numbers (a straight walk, success, a sliding foot,
-standing), the ground's heightfield, the robot's moves and footholds, the
-landing reflex, and the studies' own figures. A change to any of them
+standing), the ground's heightfield, the robot's moves, footholds and contact
+sites, the landing reflex, the documented ranges of the physics a robot may
+meet, and the studies' own figures. Numerical tolerances (a polygon's least
+area, a bisection's steps) stay beside the code they bound. A change to any of them
 changes results, and hexagait's release and commit (``[versions]`` in a
 run's ``config.toml``) say which values a run was made with.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 # What a straight walk is
 
@@ -177,7 +181,95 @@ ROBUST_TRANSITIONS = 300
 """The length of those walks from s0: the default budget, so that a plan that slowly
 turns away from +x scores what it would walk."""
 
-# The robot's files
+# The model's contact sites and ground
+
+TOUCH_SITE_SCALE = 1.5
+"""A foot's touch site radius as a share of the foot's: it holds the contact points."""
+
+BELLY_SITE_MARGIN_M = 0.005
+"""The belly's touch site is the torso box grown by this."""
+
+FLOOR_BELOW_TERRAIN_M = 0.01
+"""The plane under a heightfield lies this far below its lowest cells."""
+
+PLATFORM_RECESS_M = 0.01
+"""The heightfield under the start platform lies this far below its top."""
+
+REST_DROP_M = 0.0005
+"""A reset pose starts this far above the floor, then settles."""
+
+# The robot's files (export and replay)
+
+EXPORT_WALK_TRANSITIONS = 120
+"""Transitions the greedy policy walks from s0 to find the cycle an export plays."""
+
+SATURATED_SHARE = 0.99
+"""An actuator force this close to its limit (a share of it) is at stall."""
+
+# The robot's files: the pose header
 
 POSE_ENGINE_RATE_HZ = 30.0
 """The Bioloid pose engine's interpolation rate: the header's poses are no denser."""
+
+# The physics a robot may meet
+
+
+@dataclass(frozen=True)
+class PhysicsRange:
+    """Where a physics factor may be set (``bounds``) and the realistic span it is drawn from."""
+
+    low: float
+    high: float
+    bounds: tuple[float, float]
+    source: str
+
+
+PHYSICS_RANGES: dict[str, PhysicsRange] = {
+    "friction": PhysicsRange(
+        0.5,
+        1.25,
+        (0.05, 3.0),
+        "foot-floor friction scale; legged_gym's default friction_range is 0.5..1.25",
+    ),
+    "mass": PhysicsRange(
+        0.9,
+        1.3,
+        (0.5, 3.0),
+        "body mass scale: -10 % (no battery) to +30 % (a Raspberry Pi, a camera and a "
+        "2,200 mAh 3S LiPo on the plate, about 0.3 kg)",
+    ),
+    "strength": PhysicsRange(
+        0.75,
+        1.0,
+        (0.05, 1.5),
+        "servo torque scale: the AX-12A's stall torque is rated at 12 V and scales with "
+        "the supply, 9 to 12 V (ROBOTIS e-manual)",
+    ),
+    "latency_s": PhysicsRange(
+        0.0,
+        0.04,
+        (0.0, 0.1),
+        "command delay: up to one 30 Hz pose-engine frame plus bus and USB delays "
+        "(the Dynamixel return delay defaults to 0.5 ms); at most the settle time",
+    ),
+    "sensor_noise_n": PhysicsRange(
+        0.0,
+        0.3,
+        (0.0, 5.0),
+        "standard deviation of the foot touch reading: an FSR's noise and drift at "
+        "light load, below the 0.5 N contact threshold",
+    ),
+}
+"""Each physics factor's documented range (drawn by domain randomisation) and hard bounds."""
+
+SENSING_RANGES: dict[str, PhysicsRange] = {
+    "height_noise_m": PhysicsRange(
+        0.0,
+        0.005,
+        (0.0, 0.05),
+        "standard deviation of a ground height measured at a foothold (a depth camera's "
+        "at under a metre); set per scenario, not drawn by domain randomisation",
+    ),
+}
+"""Noise of the ground map a robot senses its footholds on: a factor of the world, like
+the physics, but not drawn, so that domain randomisation draws what it drew before."""

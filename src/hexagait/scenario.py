@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hexagait.facts import DEFAULT_WEAK_FRACTION
+from hexagait.facts import DEFAULT_WEAK_FRACTION, PHYSICS_RANGES, SENSING_RANGES
 from hexagait.robot.codec import DIGIT_WEIGHTS, state_legs_table
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
@@ -102,65 +102,6 @@ class LegFault:
         return f"{self.leg}:{self.kind}{suffix}"
 
 
-@dataclass(frozen=True)
-class PhysicsRange:
-    """Where a physics factor may be set (``bounds``) and the realistic span it is drawn from."""
-
-    low: float
-    high: float
-    bounds: tuple[float, float]
-    source: str
-
-
-PHYSICS_RANGES: dict[str, PhysicsRange] = {
-    "friction": PhysicsRange(
-        0.5,
-        1.25,
-        (0.05, 3.0),
-        "foot-floor friction scale; legged_gym's default friction_range is 0.5..1.25",
-    ),
-    "mass": PhysicsRange(
-        0.9,
-        1.3,
-        (0.5, 3.0),
-        "body mass scale: -10 % (no battery) to +30 % (a Raspberry Pi, a camera and a "
-        "2,200 mAh 3S LiPo on the plate, about 0.3 kg)",
-    ),
-    "strength": PhysicsRange(
-        0.75,
-        1.0,
-        (0.05, 1.5),
-        "servo torque scale: the AX-12A's stall torque is rated at 12 V and scales with "
-        "the supply, 9 to 12 V (ROBOTIS e-manual)",
-    ),
-    "latency_s": PhysicsRange(
-        0.0,
-        0.04,
-        (0.0, 0.1),
-        "command delay: up to one 30 Hz pose-engine frame plus bus and USB delays "
-        "(the Dynamixel return delay defaults to 0.5 ms); at most the settle time",
-    ),
-    "sensor_noise_n": PhysicsRange(
-        0.0,
-        0.3,
-        (0.0, 5.0),
-        "standard deviation of the foot touch reading: an FSR's noise and drift at "
-        "light load, below the 0.5 N contact threshold",
-    ),
-}
-"""Each physics factor's documented range (drawn by domain randomisation) and hard bounds."""
-
-SENSING_RANGES: dict[str, PhysicsRange] = {
-    "height_noise_m": PhysicsRange(
-        0.0,
-        0.005,
-        (0.0, 0.05),
-        "standard deviation of a ground height measured at a foothold (a depth camera's "
-        "at under a metre); set per scenario, not drawn by domain randomisation",
-    ),
-}
-"""Noise of the ground map a robot senses its footholds on: a factor of the world, like
-the physics, but not drawn, so that domain randomisation draws what it drew before."""
 _FACTORS = PHYSICS_RANGES | SENSING_RANGES
 
 

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from hexagait.env import HexapodGaitVectorEnv
+from hexagait.facts import PHYSICS_RANGES
 from hexagait.learning.config import TrainConfig
 from hexagait.robot.tables import ik_table
-from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
+from hexagait.scenario import Physics, Scenario
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import parse_state
 

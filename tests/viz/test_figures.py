@@ -66,7 +66,7 @@ def test_the_terrain_figure_has_a_column_a_kind(tmp_path):
 def test_many_gaits_robustness_is_a_grid_a_row_a_gait_named_without_their_folders(tmp_path):
     import matplotlib.image
 
-    from hexagait.scenario import PHYSICS_RANGES
+    from hexagait.facts import PHYSICS_RANGES
     from hexagait.viz.robustness import MAX_LINES, _short_names, plot_robustness
 
     rng = np.random.default_rng(0)

@@ -21,13 +21,13 @@ import numpy as np
 
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitVectorEnv
-from hexagait.facts import SUCCESS_DRIFT_DEG, SUCCESS_SPEED_RATIO
+from hexagait.facts import PHYSICS_RANGES, SUCCESS_DRIFT_DEG, SUCCESS_SPEED_RATIO
 from hexagait.fields import check_count
 from hexagait.gaits import GAITS, cycle_states, gait_from_s0
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import PRESETS
 from hexagait.learning.rundir import RunDir
-from hexagait.scenario import PHYSICS_RANGES, Physics, Scenario
+from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg, yaw_rad_from_quat

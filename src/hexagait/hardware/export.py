@@ -22,7 +22,7 @@ from typing import NotRequired, TypedDict
 import numpy as np
 
 from hexagait.env import HexapodGaitEnv
-from hexagait.facts import POSE_ENGINE_RATE_HZ
+from hexagait.facts import EXPORT_WALK_TRANSITIONS, POSE_ENGINE_RATE_HZ
 from hexagait.fields import check_count
 from hexagait.hardware import formats
 from hexagait.hardware.calibration import Calibration
@@ -47,7 +47,6 @@ CALIBRATION_FILE = "calibration.toml"
 SUMMARY_FILE = "export.json"
 MAX_EXPORT_CYCLES = 1_000
 """The most gait cycles an export writes."""
-_WALK_TRANSITIONS = 120
 
 
 def learned_gait(agent: QAgent, config: TrainConfig) -> tuple[list[int], list[int]]:
@@ -58,12 +57,12 @@ def learned_gait(agent: QAgent, config: TrainConfig) -> tuple[list[int], list[in
     first visit are the stand-up, those from there to the repeat the cycle.
     """
     env = HexapodGaitEnv(config.reward, config.sim, config.scenario)
-    walk = walk_policy(env, greedy_policy(agent, config.seed), _WALK_TRANSITIONS)
+    walk = walk_policy(env, greedy_policy(agent, config.seed), EXPORT_WALK_TRANSITIONS)
     env.close()
     span = loop_span(walk.sensed)
     if span is None:
         raise ValueError(
-            f"the learned gait does not settle into a cycle in {_WALK_TRANSITIONS} steps"
+            f"the learned gait does not settle into a cycle in {EXPORT_WALK_TRANSITIONS} steps"
         )
     commanded = walk.commanded.tolist()
     return commanded[: span[0]], commanded[span[0] : span[1]]

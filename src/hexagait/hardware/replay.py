@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from hexagait.facts import SATURATED_SHARE
 from hexagait.hardware.trajectory import ServoTrajectory
 from hexagait.robot import names
 from hexagait.robot.tables import ik_table
@@ -35,7 +36,6 @@ from hexagait.sim.sensing import wrap_deg, yaw_rad_from_quat
 from hexagait.sim.simulator import TransitionSimulator
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
-_SATURATED = 0.99  # an actuator force this close to its limit is at stall
 
 
 @dataclass(frozen=True)
@@ -155,7 +155,7 @@ def replay(
         tilt[step] = tilt_deg_from_quat(data.qpos[3:7])
     limit = np.abs(model.actuator_forcerange[:, 1])
     magnitude = np.abs(forces)
-    saturated = magnitude >= _SATURATED * limit
+    saturated = magnitude >= SATURATED_SHARE * limit
     yaw1 = float(yaw_rad_from_quat(data.qpos[3:7]))
     return Replay(
         duration_s=len(schedule) * config.timestep_s,

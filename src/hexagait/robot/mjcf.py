@@ -15,7 +15,17 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from hexagait.facts import CELL_M, HALF_WIDTH_M, HOME_STATE, PLATFORM_HALF_M, X_RANGE_M
+from hexagait.facts import (
+    BELLY_SITE_MARGIN_M,
+    CELL_M,
+    FLOOR_BELOW_TERRAIN_M,
+    HALF_WIDTH_M,
+    HOME_STATE,
+    PLATFORM_HALF_M,
+    PLATFORM_RECESS_M,
+    TOUCH_SITE_SCALE,
+    X_RANGE_M,
+)
 from hexagait.outputs import write_folder
 from hexagait.robot import names
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry, LegMount
@@ -33,10 +43,6 @@ DEFAULT_TIMESTEP_S = 0.005
 # Collision bits: robot colliders touch the floor and nothing else, the floor only the robot.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _FLOOR_CONTYPE, _FLOOR_CONAFFINITY = 1, 2
-_TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius: holds the contact points
-_BELLY_SITE_MARGIN_M = 0.005  # the belly's touch site is the torso box grown by this
-_FLOOR_BELOW_TERRAIN_M = 0.01  # the plane under a heightfield, clear of its lowest cells
-_PLATFORM_RECESS_M = 0.01  # the heightfield under the start platform, below its top
 
 
 def _fmt(*values: float) -> str:
@@ -105,7 +111,7 @@ def _add_defaults(root: ET.Element, g: HexapodGeometry) -> None:
         rgba="0.1 0.1 0.1 1",
         **collider,
     )
-    ET.SubElement(foot, "site", type="sphere", size=_fmt(_TOUCH_SITE_SCALE * g.foot_radius_m))
+    ET.SubElement(foot, "site", type="sphere", size=_fmt(TOUCH_SITE_SCALE * g.foot_radius_m))
     torso_class = ET.SubElement(default, "default", {"class": "torso"})
     ET.SubElement(torso_class, "geom", type="box", rgba="0.8 0.45 0.1 1", **collider)
 
@@ -143,9 +149,9 @@ def _add_torso(world: ET.Element, g: HexapodGeometry) -> ET.Element:
         name=names.BELLY_SITE,
         type="box",
         size=_fmt(
-            g.body_length_m / 2 + _BELLY_SITE_MARGIN_M,
-            g.body_width_m / 2 + _BELLY_SITE_MARGIN_M,
-            g.body_thickness_m / 2 + _BELLY_SITE_MARGIN_M,
+            g.body_length_m / 2 + BELLY_SITE_MARGIN_M,
+            g.body_width_m / 2 + BELLY_SITE_MARGIN_M,
+            g.body_thickness_m / 2 + BELLY_SITE_MARGIN_M,
         ),
         rgba="0 0 0 0",
     )
@@ -251,7 +257,7 @@ def scene_xml(
         "conaffinity": str(_FLOOR_CONAFFINITY),
     }
     floor_z = 0.0 if terrain.flat else _add_heightfield(asset, world, terrain, geometry, floor)
-    floor_z -= 0.0 if terrain.flat else _FLOOR_BELOW_TERRAIN_M
+    floor_z -= 0.0 if terrain.flat else FLOOR_BELOW_TERRAIN_M
     ET.SubElement(
         world,
         "geom",
@@ -289,14 +295,14 @@ def _add_heightfield(
     x, y = cell_centres_m()
     under = np.ix_(np.abs(y) < PLATFORM_HALF_M, np.abs(x) < PLATFORM_HALF_M)
     heights = terrain.heights_m(geometry.body_height_m).copy()
-    heights[under] -= _PLATFORM_RECESS_M
+    heights[under] -= PLATFORM_RECESS_M
     ET.SubElement(
         world,
         "geom",
         name=names.PLATFORM,
         type="box",
-        size=_fmt(PLATFORM_HALF_M, PLATFORM_HALF_M, _PLATFORM_RECESS_M),
-        pos=_fmt(0.0, 0.0, -_PLATFORM_RECESS_M),
+        size=_fmt(PLATFORM_HALF_M, PLATFORM_HALF_M, PLATFORM_RECESS_M),
+        pos=_fmt(0.0, 0.0, -PLATFORM_RECESS_M),
         material="grid",
         **floor,
     )

@@ -21,7 +21,7 @@ import numpy as np
 from mujoco import rollout
 
 from hexagait.checkpoint import check_arrays
-from hexagait.facts import ARC_WAYPOINTS, FOOTHOLD_SHARES, HOME_STATE
+from hexagait.facts import ARC_WAYPOINTS, FOOTHOLD_SHARES, HOME_STATE, REST_DROP_M
 from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.command import WalkCommand
 from hexagait.robot.footholds import candidate_footholds_m, foot_targets_m
@@ -55,7 +55,6 @@ from hexagait.sim.variations import (
 from hexagait.terrain import Terrain
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
-_REST_DROP_M = 0.0005  # a reset pose starts this far above the floor, then settles
 
 
 @functools.lru_cache(maxsize=64)
@@ -401,7 +400,7 @@ class TransitionSimulator:
         legs = state_legs_table()[state]
         g = self.geometry
         height = g.body_height_m if np.any(legs) else g.body_thickness_m / 2
-        data.qpos[2] = height + _REST_DROP_M
+        data.qpos[2] = height + REST_DROP_M
         out = np.empty(self._nstate)
         mujoco.mj_getState(self.model, data, out, _FULL)
         return out
