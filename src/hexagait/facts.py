@@ -129,6 +129,10 @@ HOME_STATE = 455
 DEFAULT_WEAK_FRACTION = 0.2
 """A weak leg's servo strength, as a share of nominal, where ``LEG:weak`` gives none."""
 
+FOOT_SAMPLE_OFFSETS = ((0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0))
+"""Where the ground is read under a landing foot, in foot radii from its centre: the
+centre and four points on its rim (``hexagait.sim.ground``)."""
+
 # The landing reflex
 
 REFLEX_S = 0.01

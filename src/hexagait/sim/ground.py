@@ -32,7 +32,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from hexagait.facts import CELL_M, HALF_WIDTH_M, X_RANGE_M
+from hexagait.facts import CELL_M, FOOT_SAMPLE_OFFSETS, HALF_WIDTH_M, X_RANGE_M
 from hexagait.robot.codec import DIGIT_WEIGHTS, state_legs_table
 from hexagait.robot.command import WalkCommand
 from hexagait.robot.geometry import HexapodGeometry
@@ -52,7 +52,7 @@ class Ground(IntEnum):
 
 N_GROUND_CLASSES = len(Ground)
 
-_RIM = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+_RIM = np.array(FOOT_SAMPLE_OFFSETS)
 FOOT_SAMPLES = len(_RIM)
 """Heights read under each foot: its centre and four points on its rim."""
 
