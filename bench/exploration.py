@@ -15,6 +15,10 @@ minutes, and levers can be compared over seeds. It prints
   ``GOOD`` a transition over a cycle, on each seed (``-``: not in 150,000).
 
     python bench/exploration.py [--graph full-graph.npz] [--seeds 6]
+
+``--iterations``, and ``--space`` with ``--fault`` (the graph of another space, or of
+a broken robot's fewer states, built into a ``--graph`` not there yet), make a
+shorter run.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import numpy as np
 from hexagait.analysis.optimum import transition_graph
 from hexagait.learning.agent import EpsilonSchedule, QAgent, one_leg_neighbours
 from hexagait.learning.spaces import action_mask
+from hexagait.scenario import Scenario
 from hexagait.states import N_STATES
 
 GOOD = 0.23
@@ -49,10 +54,12 @@ class RankedAgent(QAgent):
         return np.where(best, near + rng.random(rows.shape), -1.0).argmax(axis=1)
 
 
-def outcomes(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def outcomes(
+    path: Path, space: str = "full", faults: list[str] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Reward, next state and episode end of every pair (729 x 729), simulated once."""
     if not path.is_file():
-        graph = transition_graph("full")
+        graph = transition_graph(space, scenario=Scenario.build(faults or None))
         arrays = {k: getattr(graph, k) for k in ("source", "action", "target", "reward", "safe")}
         np.savez(path, **arrays)
     g = np.load(path)
@@ -94,12 +101,17 @@ def cycle_reward(agent: QAgent, reward: np.ndarray, target: np.ndarray) -> float
 
 
 def first_good(
-    make: type[QAgent], seed: int, optimism: float, model: tuple[np.ndarray, ...]
+    make: type[QAgent],
+    seed: int,
+    optimism: float,
+    model: tuple[np.ndarray, ...],
+    iterations: int = ITERATIONS,
+    space: str = "full",
 ) -> int | None:
     """The first evaluation (every 2,048 iterations) whose greedy cycle earns ``GOOD``."""
     reward, target, ends = model
     agent = make(
-        action_mask("full"),
+        action_mask(space),
         alpha=0.5,
         gamma=0.9,
         epsilon=EpsilonSchedule(0.2, 0.0, 20_000),
@@ -110,7 +122,7 @@ def first_good(
         neighbour_optimism=optimism,
     )
     states, steps = np.zeros(ROBOTS, dtype=np.int64), np.zeros(ROBOTS, dtype=np.int64)
-    while agent.iteration < ITERATIONS:
+    while agent.iteration < iterations:
         actions = agent.select(states)
         reached, done = target[states, actions], ends[states, actions]
         agent.update(states, actions, reward[states, actions], reached, done)
@@ -127,8 +139,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--graph", type=Path, default=Path("full-graph.npz"))
     parser.add_argument("--seeds", type=int, default=6)
+    parser.add_argument("--iterations", type=int, default=ITERATIONS, help="a seed's budget")
+    parser.add_argument("--space", default="full", help="the space learned (and its graph)")
+    parser.add_argument(
+        "--fault", action="append", default=[], help="LEG:KIND of the graph's robot"
+    )
     args = parser.parse_args()
-    model = outcomes(args.graph)
+    model = outcomes(args.graph, args.space, args.fault)
     print(clustering(model[0]))
     levers = {
         "default levers": (QAgent, 0.0),
@@ -136,7 +153,10 @@ def main() -> None:
         "neighbour optimism 0.5 (raised to 2.5)": (QAgent, 0.5),
     }
     for name, (make, optimism) in levers.items():
-        found = [first_good(make, seed, optimism, model) for seed in range(args.seeds)]
+        found = [
+            first_good(make, seed, optimism, model, args.iterations, args.space)
+            for seed in range(args.seeds)
+        ]
         reached = [f"{f:,}" if f is not None else "-" for f in found]
         print(f"{name}: {sum(f is not None for f in found)} of {args.seeds}: {', '.join(reached)}")
 

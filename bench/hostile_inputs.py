@@ -1,13 +1,16 @@
 """Hostile and careless inputs a new user might give, each run as the user runs it: the exit
 code and the last line it prints, one row an input (the safety table in the notes).
 
-    python bench/hostile_inputs.py [SRC] [OUT.json]
+    python bench/hostile_inputs.py [SRC] [OUT.json] [--inputs N]
 
 SRC is a source tree to run (``src`` by default; another checkout's ``src`` gives the
 table before a change), OUT.json where the rows are written. Each input runs in a
-subprocess of its own, in a temporary folder; nothing outside it is touched.
+subprocess of its own, in a temporary folder; nothing outside it is touched. With
+``--inputs N`` only the first N inputs run (after the small run they export from).
 """
 
+import argparse
+import contextlib
 import json
 import os
 import subprocess
@@ -71,23 +74,44 @@ def user_file_kept(folder, name, text, *args):
 
 
 rows = []
+LIMIT: int | None = None
+"""How many inputs run (``--inputs``; None: all)."""
+
+
+class _AllAskedRanError(Exception):
+    """The inputs ``--inputs`` asked for have run."""
 
 
 def row(label, result):
     rows.append((label, *result))
     print(f"{label}\t{result[0]}\t{result[1]}", flush=True)
+    if LIMIT is not None and len(rows) >= LIMIT:
+        raise _AllAskedRanError
 
 
 def main() -> None:
     """Run every input; print and (with OUT.json) save the rows."""
-    global SRC, WORK, ENV
-    SRC = str(Path(sys.argv[1] if len(sys.argv) > 1 else "src").absolute())
+    global SRC, WORK, ENV, LIMIT
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("src", nargs="?", default="src", help="the source tree run")
+    parser.add_argument("out", nargs="?", type=Path, help="where the rows are written")
+    parser.add_argument("--inputs", type=int, default=None, help="only the first N inputs")
+    args = parser.parse_args()
+    SRC = str(Path(args.src).absolute())
+    LIMIT = args.inputs
     WORK = Path(tempfile.mkdtemp(prefix="inputs-"))
     ENV = {**os.environ, "PYTHONPATH": SRC}
     # a small trained run to export from
     cli("train", "--out", str(WORK / "run"), *SMALL)
     cli("export", str(WORK / "run"), "--cycles", "1")
-    exp = WORK / "run" / "export"
+    with contextlib.suppress(_AllAskedRanError):
+        run_inputs(WORK / "run" / "export")
+    if args.out is not None:
+        args.out.write_text(json.dumps(rows, indent=1))
+
+
+def run_inputs(exp: Path) -> None:
+    """Each input in turn, a row each (``exp``: the small run's export)."""
     for name, text in [
         ('mirror = "false"', '[train]\nmirror = "false"\n'),
         ('robots = "many"', '[train]\nrobots = "many"\n'),
@@ -262,8 +286,6 @@ def main() -> None:
             "V(2, randomize_physics='no'); print('accepted')"
         ),
     )
-    if len(sys.argv) > 2:
-        Path(sys.argv[2]).write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":

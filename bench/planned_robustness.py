@@ -10,7 +10,7 @@ healthy scripted tripod's nominal speed, for each folder's gait.
 
     hexagait train --preset default --fault L3:missing --randomize-physics \\
         --planner search --out runs/planned-dr/L3-missing        # and so on
-    python bench/planned_robustness.py runs/planned-final runs/planned-dr
+    python bench/planned_robustness.py runs/planned-final runs/planned-dr [--variations 200]
 """
 
 from __future__ import annotations
@@ -58,12 +58,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("nominal", type=Path, help="runs planned on the nominal model")
     parser.add_argument("randomised", type=Path, help="runs trained --randomize-physics")
+    parser.add_argument("--variations", type=int, default=VARIATIONS)
     args = parser.parse_args()
-    variations = draw_variations(VARIATIONS, 0)
+    variations = draw_variations(args.variations, 0)
     tripod = walk_variations(scripted_gait(), variations, TRANSITIONS)["speed_m_s"][0]
     nominal, randomised = runs_by_robot(args.nominal), runs_by_robot(args.randomised)
     print(
-        f"{VARIATIONS} physics variations (seed 0), {TRANSITIONS} transitions from s0; "
+        f"{args.variations} physics variations (seed 0), {TRANSITIONS} transitions from s0; "
         f"speed: mean along +x under them, against the tripod's nominal {tripod:.4f} m/s"
     )
     print(

@@ -9,6 +9,8 @@ of that time to the default preset's on the same robot, and the gait's speed
 against the healthy tripod.
 
     python bench/preset_time.py --preset free --fault none --fault L3:missing
+
+``--iterations`` gives every preset that budget instead of its own.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ def main() -> None:
     parser.add_argument("--preset", action="append", default=None)
     parser.add_argument("--fault", action="append", default=None)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--iterations", type=int, default=None, help="default: each preset's")
     args = parser.parse_args()
     presets = ["default", *(p for p in args.preset or ["free"] if p != "default")]
     faults = args.fault or ["none"]
@@ -41,7 +44,9 @@ def main() -> None:
             scenario = Scenario.build([] if fault == "none" else fault.split(","))
             reference = None
             for preset in presets:
-                config = preset_config(preset, seed=args.seed, scenario=scenario)
+                config = preset_config(
+                    preset, seed=args.seed, scenario=scenario, iterations=args.iterations
+                )
                 start = time.perf_counter()
                 result = pipeline.run(config, Path(folder) / f"{preset}-{fault}", evaluate=True)
                 wall_s = time.perf_counter() - start

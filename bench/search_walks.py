@@ -9,7 +9,7 @@ all three (as ``search`` and the planner run them). Both find the same
 cycles (checked). Printed: the transitions each way simulated and the ratio
 of their wall times, in this process.
 
-    python bench/search_walks.py --fault L2:missing
+    python bench/search_walks.py --fault L2:missing [--repeats 20]
 """
 
 from __future__ import annotations
@@ -69,9 +69,9 @@ class _Outcomes(Mapping):
         return len(self._walked())
 
 
-def main(faults: list[str]) -> None:
+def main(faults: list[str], repeats: int = SearchQuery.repeats) -> None:
     robot = Scenario.build(faults or None)
-    query = SearchQuery(scenario=robot)
+    query = SearchQuery(scenario=robot, repeats=repeats)
     began = time.perf_counter()
     graph = transition_graph(query.space, query.reward, robot)
     print(
@@ -109,4 +109,8 @@ def main(faults: list[str]) -> None:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fault", action="append", default=[], help="LEG:KIND, repeatable")
-    main(parser.parse_args().fault)
+    parser.add_argument(
+        "--repeats", type=int, default=SearchQuery.repeats, help="cycles a found gait walks"
+    )
+    args = parser.parse_args()
+    main(args.fault, args.repeats)

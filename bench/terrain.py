@@ -13,7 +13,7 @@ rough level, and how often the state sensed after an exploring transition
 are) is the state commanded, with the reflex and without, on flat ground:
 what the learner's experience is made of.
 
-    python bench/terrain.py [--rounds 5]
+    python bench/terrain.py [--rounds 5] [--robots 64]
 """
 
 from __future__ import annotations
@@ -52,11 +52,11 @@ def tripod_speed_m_s(terrain: str, reflex: str, transitions: int = 60) -> float:
     return float(m.x[0]) / (transitions * sim.config.transition_s)
 
 
-def sensed_as_commanded(reflex: str, transitions: int = 120) -> float:
+def sensed_as_commanded(reflex: str, transitions: int = 120, robots: int = ROBOTS) -> float:
     """Share of exploring transitions on flat ground whose sensed state is the commanded one:
     64 robots, random reduced-space actions, episodes of 40 from s0."""
     mask = action_mask("reduced")
-    env = HexapodGaitVectorEnv(ROBOTS, config=SimConfig(reflex=reflex), max_episode_steps=40)
+    env = HexapodGaitVectorEnv(robots, config=SimConfig(reflex=reflex), max_episode_steps=40)
     sensed, _ = env.reset(seed=0)
     rng = np.random.default_rng(0)
     agree = []
@@ -68,24 +68,24 @@ def sensed_as_commanded(reflex: str, transitions: int = 120) -> float:
     return float(np.mean(agree))
 
 
-def main(rounds: int) -> None:
+def main(rounds: int, robots: int = ROBOTS) -> None:
     tripod = cycle_states(GAITS["tripod"])
     sims = {}
     for name, (terrain, reflex) in SETTINGS.items():
         sims[name] = TransitionSimulator(
-            ROBOTS, SimConfig(reflex=reflex), Scenario.build(terrain=terrain)
+            robots, SimConfig(reflex=reflex), Scenario.build(terrain=terrain)
         )
     times: dict[str, list[float]] = {name: [] for name in sims}
     for _ in range(rounds):
         for name, sim in sims.items():
-            sim.reset(np.arange(ROBOTS), np.full(ROBOTS, tripod[-1]))
+            sim.reset(np.arange(robots), np.full(robots, tripod[-1]))
             began = time.perf_counter()
             for step in range(TRANSITIONS):
-                sim.step(np.full(ROBOTS, tripod[step % len(tripod)]))
+                sim.step(np.full(robots, tripod[step % len(tripod)]))
             times[name].append(time.perf_counter() - began)
     today = statistics.median(times["flat, no reflex (today)"])
     for name, measured in times.items():
-        rate = ROBOTS * TRANSITIONS / statistics.median(measured)
+        rate = robots * TRANSITIONS / statistics.median(measured)
         print(
             f"{name}: {today / statistics.median(measured):.3f} of today's speed "
             f"({rate:,.0f} transitions/s here)"
@@ -94,10 +94,13 @@ def main(rounds: int) -> None:
         ratio = tripod_speed_m_s(terrain, "on") / tripod_speed_m_s(terrain, "off")
         print(f"tripod on {terrain}: walks {ratio:.3f} as fast with the reflex as without")
     for reflex in ("off", "on"):
-        print(f"exploring, reflex {reflex}: sensed as commanded {sensed_as_commanded(reflex):.3f}")
+        agree = sensed_as_commanded(reflex, robots=robots)
+        print(f"exploring, reflex {reflex}: sensed as commanded {agree:.3f}")
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
-    main(parser.parse_args().rounds)
+    parser.add_argument("--robots", type=int, default=ROBOTS, help="timed and exploring")
+    args = parser.parse_args()
+    main(args.rounds, args.robots)

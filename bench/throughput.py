@@ -8,6 +8,9 @@ then the bare rollout of exactly that step, so that both see the same machine
 load; the medians are compared.
 
     python bench/throughput.py [--robots 64] [--rounds 40]
+
+``--training-iterations`` and ``--search-fault`` (the search of a broken robot's
+smaller graph) shorten the last two measures.
 """
 
 from __future__ import annotations
@@ -54,7 +57,9 @@ def paired_rates(
     return robots / statistics.median(env_s), robots / statistics.median(bare_s)
 
 
-def training_rates(robots: int, rounds: int) -> tuple[float, float]:
+def training_rates(
+    robots: int, rounds: int, iterations: int = TRAINING_ITERATIONS
+) -> tuple[float, float]:
     """Transitions/s of the whole training loop and of the bare rollouts of exactly its physics.
 
     The training loop is the default preset's: selection, physics, sensing,
@@ -71,8 +76,9 @@ def training_rates(robots: int, rounds: int) -> tuple[float, float]:
     best_train = best_bare = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(rounds):
-            config = preset_config("default", robots=robots, iterations=TRAINING_ITERATIONS)
-            config = type(config)(**{**config.__dict__, "stop_on_convergence": False})
+            config = preset_config(
+                "default", robots=robots, iterations=iterations, stop_on_convergence=False
+            )
             trainer = Trainer.create(config, f"{tmp}/run{r}")
             sim = trainer.env.simulator
             calls: list[tuple[np.ndarray, np.ndarray]] = []
@@ -100,13 +106,14 @@ def training_rates(robots: int, rounds: int) -> tuple[float, float]:
     return best_train, best_bare
 
 
-def search_rates(space: str = "reduced") -> tuple[float, float]:
+def search_rates(space: str = "reduced", faults: list[str] | None = None) -> tuple[float, float]:
     """Transitions/s of ``hexagait optimum``'s graph and of the bare rollouts of its physics.
 
     Every rollout call of the search (rest states and transitions) is recorded
     and replayed afterwards with nothing else, as for training.
     """
     from hexagait.analysis.optimum import transition_graph
+    from hexagait.scenario import Scenario
 
     calls: list[tuple[mujoco.MjModel, np.ndarray, np.ndarray, int]] = []
     original = TransitionSimulator._rollout
@@ -118,7 +125,7 @@ def search_rates(space: str = "reduced") -> tuple[float, float]:
     TransitionSimulator._rollout = recording  # bench instrumentation only
     try:
         start = time.perf_counter()
-        graph = transition_graph(space)
+        graph = transition_graph(space, scenario=Scenario.build(faults or None))
         search_s = time.perf_counter() - start
     finally:
         TransitionSimulator._rollout = original
@@ -135,6 +142,10 @@ def main() -> None:
     parser.add_argument("--robots", type=int, default=64)
     parser.add_argument("--rounds", type=int, default=40)
     parser.add_argument("--training-rounds", type=int, default=2)
+    parser.add_argument("--training-iterations", type=int, default=TRAINING_ITERATIONS)
+    parser.add_argument(
+        "--search-fault", action="append", default=[], help="LEG:KIND of the searched robot"
+    )
     args = parser.parse_args()
 
     vector = gym.make_vec(
@@ -163,11 +174,13 @@ def main() -> None:
     print(f"single env:                 {single_rate:9,.0f} transitions/s")
     print(f"bare rollout (1 robot):     {single_limit:9,.0f} transitions/s")
     print(f"ratio single env / limit:   {single_rate / single_limit:.3f}")
-    train_rate, train_limit = training_rates(args.robots, args.training_rounds)
+    train_rate, train_limit = training_rates(
+        args.robots, args.training_rounds, args.training_iterations
+    )
     print(f"training, default preset:   {train_rate:9,.0f} transitions/s (iterations/s)")
     print(f"bare rollout, same robots:  {train_limit:9,.0f} transitions/s")
     print(f"ratio training / limit:     {train_rate / train_limit:.3f}")
-    search_rate, search_limit = search_rates()
+    search_rate, search_limit = search_rates(faults=args.search_fault)
     print(f"search, reduced space:      {search_rate:9,.0f} transitions/s (hexagait optimum)")
     print(f"bare rollout, same calls:   {search_limit:9,.0f} transitions/s")
     print(f"ratio search / limit:       {search_rate / search_limit:.3f}")
