@@ -1,6 +1,6 @@
 """Profile the simulator's physics options: speed against fidelity of the scripted tripod.
 
-For each option set, runs 64 robots walking the tripod for 5 cycles (one
+For each option set, runs 64 robots walking the tripod for 6 cycles (one
 rollout call a transition) and prints transitions per second as a ratio to the
 default configuration measured in the same process, with the tripod's stride
 efficiency, heading drift and maximum tilt, and the heading change of standing
