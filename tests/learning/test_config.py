@@ -5,6 +5,7 @@ import pytest
 import tomli_w
 
 from hexagait.learning.config import PRESETS, TrainConfig, preset_config
+from hexagait.learning.groups import LearningConfig
 from hexagait.scenario import Scenario
 
 
@@ -115,3 +116,6 @@ def test_the_settings_come_in_groups_and_a_flat_name_or_an_older_file_reaches_th
     with pytest.raises(ValueError, match=r"unknown setting learning\.alfa"):
         TrainConfig.loads("[learning]\nalfa = 0.3\n")
     assert config.replaced(alpha=0.4).learning == dataclasses.replace(config.learning, alpha=0.4)
+    # A group given whole replaces the preset's, flat names on top of it.
+    whole = preset_config("default", learning=LearningConfig(), gamma=0.5).learning
+    assert whole == LearningConfig(gamma=0.5)

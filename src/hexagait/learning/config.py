@@ -415,10 +415,13 @@ PRESETS["free"] = PRESETS["default"] | {
 
 def preset_config(name: str, **overrides: object) -> TrainConfig:
     """A preset with some settings changed (those given as None keep the preset's; a
-    ``planner`` given as text is the planner's kind, its numbers the preset's)."""
+    ``planner`` given as text is the planner's kind, its numbers the preset's; a group
+    given whole, ``learning=LearningConfig(...)``, replaces the preset's)."""
     if name not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; one of {', '.join(PRESETS)}")
-    settings = {**PRESETS[name], **{k: v for k, v in overrides.items() if v is not None}}
+    given = {k: v for k, v in overrides.items() if v is not None}
+    preset = {k: v for k, v in PRESETS[name].items() if GROUP_OF.get(k) not in given}
+    settings = {**preset, **given}
     if isinstance(kind := settings.get("planner"), str):
         planner = PRESETS[name].get("planner", PlannerConfig())
         assert isinstance(planner, PlannerConfig)
