@@ -55,6 +55,7 @@ TINY: dict[str, list[str]] = {
     "planned_faults.py": ["{planned_sweep}"],
     "planned_robustness.py": ["{plain_sweep}", "{randomised_runs}", "--variations", "4"],
     "preset_time.py": ["--iterations", "256"],
+    "random_paths.py": ["--paths", "1", "--waypoints", "2", "--box-m", "0.2"],
     "reward.py": ["--batch", "1000", "--samples", "10", "--rounds", "1"],
     "sb3_compare.py": ["--budget", "2048", "--eval-every", "1024"],
     "search_walks.py": [*(a for f in FOUR_MISSING for a in ("--fault", f)), "--repeats", "2"],
