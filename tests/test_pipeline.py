@@ -84,3 +84,23 @@ def test_the_free_preset_walks_a_robot_missing_a_hind_leg_with_the_learner_alone
     assert result.plan is None
     assert learned["falls"] == 0 and abs(learned["heading_drift_deg"]) <= 5.0
     assert learned["speed_m_s"] >= 0.25 * tripod["speed_m_s"]
+
+
+def test_a_planned_run_is_the_same_bytes_with_its_search_cached_or_made_anew(tmp_path, monkeypatch):
+    from hexagait.analysis import planner
+    from hexagait.scenario import Scenario
+
+    # Two legs left (L2, R2): nine states to search, so the real search takes seconds.
+    robot = Scenario.build(["L1:missing", "R1:missing", "L3:missing", "R3:missing"])
+    config = preset_config("default", **SMALL, scenario=robot)
+    assert config.planner_used == "search"
+    monkeypatch.setattr(planner, "_searched", {})
+    pipeline.run(config, tmp_path / "first")  # searches, and keeps the search
+    assert len(planner._searched) == 1
+    pipeline.run(config, tmp_path / "cached")  # takes the kept search
+    planner._searched.clear()
+    pipeline.run(config, tmp_path / "anew")  # searches again
+    for name in ("agent.npz", "plan.json"):
+        first = (tmp_path / "first" / name).read_bytes()
+        assert first == (tmp_path / "cached" / name).read_bytes()
+        assert first == (tmp_path / "anew" / name).read_bytes()
