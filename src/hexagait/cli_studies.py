@@ -236,8 +236,14 @@ def optimum(
             say(f"wrote {out}")
 
 
-SWEEP_SETTINGS = ("iterations", "robots", "kalman", "randomize_physics")
-SWEEP_SETTINGS += ("neighbour_optimism", "planner")
+SWEEP_SETTINGS = (
+    "iterations",
+    "robots",
+    "kalman",
+    "randomize_physics",
+    "neighbour_optimism",
+    "planner",
+)
 """The settings a sweep gives every one of its runs (``train``'s options of the same names)."""
 
 
