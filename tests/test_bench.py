@@ -64,6 +64,7 @@ TINY: dict[str, list[str]] = {
     "sliding.py": [],
     "soak.py": ["--iterations", "2048", "--settle-s", "0"],
     "terrain.py": ["--rounds", "1", "--robots", "4"],
+    "terrain_table.py": ["--draws", "2", "--transitions", "3", "--rounds", "1"],
     "throughput.py": [
         *("--robots", "4", "--rounds", "2", "--training-rounds", "1"),
         *("--training-iterations", "256"),

@@ -3,7 +3,7 @@ import pytest
 
 import hexagait.terrain as terrain_module
 from hexagait.analysis.robustness import scripted_gait
-from hexagait.analysis.terrain import terrain_table, walk_terrain
+from hexagait.analysis.terrain import terrain_table, walk_terrain, walk_terrains
 from hexagait.terrain import Terrain
 from hexagait.viz.text import describe_terrain_table
 
@@ -51,6 +51,16 @@ def test_a_gait_played_back_walks_in_its_own_simulator_beside_the_others():
     # At servo speed a transition takes 0.18 s, not 0.4, and the playback starts standing.
     assert both[1]["speed_m_s"] > 2.0 * both[0]["speed_m_s"]
     assert both[1]["reason"] != "fell"
+
+
+def test_draws_walked_at_once_are_walked_as_each_alone():
+    # Each robot on its own ground in one simulator: the outcome of a draw does not
+    # depend on which draws walk beside it.
+    draws = [Terrain("gaps", 0.6, seed) for seed in (0, 1, 2)]
+    gaits = [scripted_gait("tripod"), scripted_gait("wave")]
+    together = walk_terrains(draws, gaits, transitions=12)
+    assert together == [walk_terrain(d, gaits, transitions=12) for d in draws]
+    assert len({w[0]["x_m"] for w in together}) > 1  # the draws differ: each walked its own
 
 
 def test_a_robot_of_another_standing_height_is_refused():

@@ -16,8 +16,8 @@ is put down to what stopped it, measured, in this order:
 
 It stalls when it gains less than ``STALL_M`` over the last
 ``STALL_TRANSITIONS``. The gaits walk side by side as the robots of one
-simulator on the same draw of ground, so a terrain is built once for all;
-gaits carried out another way (a playback at servo speed: its own timing and
+simulator, every draw of a cell at once, each robot on its own ground; gaits
+carried out another way (a playback at servo speed: its own timing and
 swing height, from rest standing) walk beside them in a simulator of their
 own. Each gait walks its own robot and world (``GaitUnderTest.scenario``:
 a run's physics and walking command, say) with the ground replaced.
@@ -57,6 +57,10 @@ REASONS = ("fell", "foot in a gap", "stuck on its belly", "blocked", "too slow")
 MAX_SEEDS = 200
 """The most draws of each kind at each level that a table walks."""
 
+DRAWS_PER_SIMULATOR = 20
+"""Draws of ground walked at once, as the robots of one simulator: a table's cell (its
+20 draws) in one, so that each rollout carries dozens of robots, not a gait or three."""
+
 
 def _foot_world_z(physics: np.ndarray, sensordata: np.ndarray, columns: np.ndarray) -> np.ndarray:
     """Feet heights (N, 6) in the world from the torso's pose and the feet in its frame."""
@@ -71,14 +75,32 @@ def walk_terrain(
     terrain: Terrain, gaits: list[GaitUnderTest], transitions: int = TRANSITIONS
 ) -> list[TerrainWalk]:
     """Walk every gait once on ``terrain``, side by side; one outcome a gait, in order."""
-    outcomes: dict[int, TerrainWalk] = {}
+    (outcomes,) = walk_terrains([terrain], gaits, transitions)
+    return outcomes
+
+
+def walk_terrains(
+    terrains: Sequence[Terrain], gaits: list[GaitUnderTest], transitions: int = TRANSITIONS
+) -> list[list[TerrainWalk]]:
+    """Walk every gait once on each of ``terrains`` (all flat or all heightfields): for
+    each terrain, one outcome a gait, in order.
+
+    The gaits carried out alike walk every terrain at once, as the robots of one
+    simulator with a ground each (``DRAWS_PER_SIMULATOR`` terrains at a time): a
+    robot's physics does not depend on the others', and one batched rollout of
+    many robots costs far less than many of a few (docs/performance.md).
+    """
+    outcomes: list[dict[int, TerrainWalk]] = [{} for _ in terrains]
     by_way: dict[tuple[SimConfig, Scenario], list[int]] = {}
     for i, gait in enumerate(gaits):  # one simulator for the gaits carried out alike
         by_way.setdefault((gait.sim, gait.scenario), []).append(i)
-    for (sim, scenario), members in by_way.items():
-        walked = _walk_alike(terrain, [gaits[i] for i in members], transitions, sim, scenario)
-        outcomes.update(zip(members, walked, strict=True))
-    return [outcomes[i] for i in range(len(gaits))]
+    for start in range(0, len(terrains), DRAWS_PER_SIMULATOR):
+        draws = terrains[start : start + DRAWS_PER_SIMULATOR]
+        for (sim, scenario), members in by_way.items():
+            walked = _walk_alike(draws, [gaits[i] for i in members], transitions, sim, scenario)
+            for t, row in enumerate(walked, start):
+                outcomes[t].update(zip(members, row, strict=True))
+    return [[walks[i] for i in range(len(gaits))] for walks in outcomes]
 
 
 class TerrainWalk(TypedDict):
@@ -111,20 +133,26 @@ class _Trace:
 
 
 def _walk_alike(
-    terrain: Terrain,
+    terrains: Sequence[Terrain],
     gaits: list[GaitUnderTest],
     transitions: int,
     sim: SimConfig,
     scenario: Scenario,
-) -> list[TerrainWalk]:
-    """Gaits carried out the same way, as the robots of one simulator, from rest in their
-    start states at the origin."""
-    simulator = TransitionSimulator(len(gaits), sim, scenario.with_terrain(terrain))
+) -> list[list[TerrainWalk]]:
+    """Gaits carried out the same way on each of ``terrains``, as the robots of one
+    simulator (a terrain's gaits side by side), from rest in their start states at the
+    origin: for each terrain, an outcome a gait."""
+    n = len(gaits)
+    simulator = TransitionSimulator(len(terrains) * n, sim, scenario.with_terrain(terrains[0]))
     try:
-        trace = _traced(simulator, gaits, transitions)
+        simulator.set_terrain(np.arange(len(terrains) * n), [t for t in terrains for _ in gaits])
+        trace = _traced(simulator, [g for _ in terrains for g in gaits], transitions)
     finally:
         simulator.close()
-    return [_outcome(gait.name, trace, i) for i, gait in enumerate(gaits)]
+    return [
+        [_outcome(gait.name, trace, t * n + i) for i, gait in enumerate(gaits)]
+        for t in range(len(terrains))
+    ]
 
 
 def _traced(simulator: TransitionSimulator, gaits: list[GaitUnderTest], transitions: int) -> _Trace:
@@ -275,12 +303,11 @@ def terrain_table(
     done = 0
     rows = []
     for kind, difficulty in cells:
-        walks: list[list[TerrainWalk]] = []
-        for seed in range(1 if kind == "flat" else seeds):
-            walks.append(walk_terrain(Terrain(kind, difficulty, seed), gaits, transitions))
-            done += 1
-            if progress is not None:
-                progress(done, total)
+        draws = [Terrain(kind, difficulty, seed) for seed in range(1 if kind == "flat" else seeds)]
+        walks = walk_terrains(draws, gaits, transitions)
+        done += len(draws)
+        if progress is not None:
+            progress(done, total)
         for i, gait in enumerate(gaits):
             rows.append(_row(kind, difficulty, gait.name, [w[i] for w in walks]))
     return {
