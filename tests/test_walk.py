@@ -56,3 +56,26 @@ def test_cost_of_transport_is_the_positive_work_per_weight_and_distance():
     payload = Scenario().with_physics(Physics(mass=1.5))
     geometry = env.scenario.geometry
     assert payload.total_mass_kg == geometry.total_mass_kg + 0.5 * geometry.body_mass_kg
+
+
+def test_a_walk_judged_in_one_batch_is_what_stepping_gives_to_the_bit():
+    # walk_policy rewards its transitions at the end, in one batch; env.step rewards
+    # each as it ends. A broken robot's wave meets falls of the floor and the turn rules.
+    from hexagait.scenario import Scenario
+
+    def stepped(env: HexapodGaitEnv, actions: list[int]) -> tuple[list[float], list[float]]:
+        env.reset(options={"state": actions[-1]})
+        rewards, xs = [], []
+        for action in actions:
+            _, reward, _, _, info = env.step(action)
+            rewards.append(reward)
+            xs.append(info["x"])
+        return rewards, xs
+
+    wave = cycle_states(GAITS["wave"]) * 2
+    for reward in ("fuzzy", "straight", "forward"):
+        env = HexapodGaitEnv(reward, scenario=Scenario.build(faults=["L3:missing"]))
+        walk = walk_policy(env, scripted_policy(wave), len(wave), wave[-1])
+        rewards, xs = stepped(env, wave)
+        assert walk.reward.tolist() == rewards and walk.x.tolist() == xs
+        assert len(set(rewards)) > 1

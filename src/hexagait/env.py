@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Annotated, Any
 
 import gymnasium as gym
@@ -255,21 +255,34 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
         self.simulator.set_command(np.array([0]), [command])
 
     def step(self, action: int) -> tuple[np.int64, float, bool, bool, dict[str, Any]]:
-        if not self.action_space.contains(action):
-            raise ValueError(f"action must be a state in 0..{N_STATES - 1}, got {action!r}")
-        m = self.simulator.step(np.array([action]))
-        if m.unstable[0]:
-            _report_diverged_as_s0(self.simulator, m)
-            self.simulator.reset(np.array([0]), np.array([0]))
+        m, observation = self.carry_out(action)
         reward, parts = _reward_parts(self.reward_function, m)
         info: dict[str, Any] = m.robot(0)
         info.update({name: float(value[0]) for name, value in parts.items()})
         info["command"] = str(self.command)
         info["command_twist"] = _twist(self.command)
         terminated = bool(m.fallen[0] or m.unstable[0])
+        return observation, float(reward[0]), terminated, False, info
+
+    def carry_out(self, action: int) -> tuple[Measurements, np.int64]:
+        """:meth:`step` less its reward: the transition's measurements and the next
+        observation. A walk judges its transitions afterwards, all in one batch
+        (``hexagait.walk.walk_policy``): a reward is a function of each transition's own
+        measurements, and one batch of a walk costs what one transition's does."""
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be a state in 0..{N_STATES - 1}, got {action!r}")
+        m = self.simulator.step(np.array([action]))
+        if m.unstable[0]:
+            _report_diverged_as_s0(self.simulator, m)
+            self.simulator.reset(np.array([0]), np.array([0]))
         if self.render_mode == "human":
             self.render()
-        return np.int64(_observed(self.simulator, m)[0]), float(reward[0]), terminated, False, info
+        return m, np.int64(_observed(self.simulator, m)[0])
+
+    def rewards(self, measured: Sequence[Measurements]) -> np.ndarray:
+        """The reward of each of a walk's transitions (:meth:`carry_out`'s measurements),
+        in one batch: what :meth:`step` gives each, to the bit."""
+        return _reward_parts(self.reward_function, Measurements.stacked(measured))[0]
 
     def render(self) -> np.ndarray | None:
         """The robot as it is now: a frame (``rgb_array``), or the viewer updated (``human``)."""

@@ -27,6 +27,7 @@ from hexagait.gaits import GAITS, cycle_states, scripted_policy, strokes_per_cyc
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.footholds import stroke_scale
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
+from hexagait.sim.sensing import Measurements
 from hexagait.states import state_string
 
 Policy = Callable[[int], int]
@@ -164,22 +165,28 @@ def walk_policy(
     observation, info = env.reset(options={"state": start_state})
     sensed = int(observation)
     start = (float(info["x"]), float(info["y"]), float(info["yaw_deg"]))
-    rows: dict[str, list[Any]] = {k: [] for k in ("commanded", "sensed", "reward", *_MEASURED)}
+    rows: dict[str, list[Any]] = {k: [] for k in ("commanded", "sensed")}
+    measured = []
     for _ in range(transitions):
         action = int(policy(sensed))
-        observation, reward, _, _, info = env.step(action)
+        m, observation = env.carry_out(action)  # judged at the end, in one batch
         if on_step is not None:
             on_step(sensed, action)
         sensed = int(observation)
         rows["commanded"].append(action)
         rows["sensed"].append(sensed)
-        rows["reward"].append(reward)
-        for key in _MEASURED:
-            rows[key].append(info[key])
+        measured.append(m)
+    walked = {k: np.array(v) for k, v in rows.items()}
+    if measured:
+        walked["reward"] = env.rewards(measured)
+        every = Measurements.stacked(measured)
+        walked |= {k: getattr(every, k).copy() for k in _MEASURED}
+    else:
+        walked |= {k: np.array([]) for k in ("reward", *_MEASURED)}
     return Walk(
         start_state,
         *start,
-        **{k: np.array(v) for k, v in rows.items()},
+        **walked,
         transition_s=env.config.transition_s,
         command=env.scenario.command,
         geometry=env.scenario.geometry,

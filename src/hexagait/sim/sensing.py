@@ -7,6 +7,7 @@ simulated trajectory); nothing loops over robots in Python.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import mujoco
@@ -149,6 +150,14 @@ class Measurements:
     positive_work_j: np.ndarray
     electrical_energy_j: np.ndarray
     friction_work_j: np.ndarray
+
+    @classmethod
+    def stacked(cls, batches: Sequence[Measurements]) -> Measurements:
+        """The robots of ``batches`` one after another, as one batch (a walk's
+        transitions, in order)."""
+        return cls(
+            **{f.name: np.concatenate([getattr(b, f.name) for b in batches]) for f in fields(cls)}
+        )
 
     def robot(self, i: int) -> dict[str, float | int | bool | np.ndarray]:
         """Measurements of robot ``i`` (for an ``info`` dict): plain Python scalars, and the
