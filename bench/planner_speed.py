@@ -1,0 +1,118 @@
+"""The planner's two hot spots, each against the way it ran before, in this process.
+
+1. **A walk judged in one batch.** The search and the planner walk one robot
+   at a time, and a single robot's fuzzy reward costs about as much as its
+   physics. ``walk_policy`` now carries out every transition and rewards them
+   all at the end, in one batch; before, ``env.step`` rewarded each as it
+   ended. Both walk the broken robot's best cycle, alternately; same rewards
+   (checked).
+2. **The straight search's prices on every core.** The straight search runs
+   Karp's algorithm once for each of its 49 prices of a turn; each price is
+   now a thread (NumPy lets go of the GIL), against one after another.
+   Both must find the same cycles (checked).
+
+    python bench/planner_speed.py [--fault L3:missing] [--transitions 120] [--rounds 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from hexagait.analysis import optimum
+from hexagait.env import HexapodGaitEnv
+from hexagait.gaits import scripted_policy
+from hexagait.learning.planning import SearchSettings
+from hexagait.scenario import Scenario
+from hexagait.walk import walk_policy
+
+
+def stepped_rewards(env: HexapodGaitEnv, actions: list[int], start: int) -> np.ndarray:
+    """The walk as it ran before: ``env.step`` rewards each transition as it ends."""
+    env.reset(options={"state": start})
+    return np.array([env.step(a)[1] for a in actions])
+
+
+def one_price_after_another(graph: optimum.TransitionGraph) -> list[optimum.OptimalCycle | None]:
+    """The straight search's cycles as it found them before: one price after another."""
+    prices = SearchSettings().turn_prices_m_per_deg
+    signed = np.concatenate([-prices[::-1], [0.0], prices])
+    priced = [graph.forward_m - p * graph.turn_deg for p in signed]
+    priced += [graph.forward_m - p * np.abs(graph.turn_deg) for p in prices]
+    transition_s = optimum.SimConfig().transition_s
+    return [optimum._heaviest_cycle(graph, v, "straight", np.inf, transition_s) for v in priced]
+
+
+def timed(ways: dict[str, object], rounds: int) -> dict[str, tuple[float, object]]:
+    """Each way's median wall time over ``rounds``, the ways alternating, and its result."""
+    times: dict[str, list[float]] = {name: [] for name in ways}
+    results = {}
+    for _ in range(rounds):
+        for name, way in ways.items():
+            began = time.perf_counter()
+            results[name] = way()  # type: ignore[operator]
+            times[name].append(time.perf_counter() - began)
+    return {name: (statistics.median(times[name]), results[name]) for name in ways}
+
+
+def report(title: str, measured: dict[str, tuple[float, object]], same: bool) -> None:
+    """Print each way's time and the ratio of the first (before) to the second (now)."""
+    (before, (t0, _)), (now, (t1, _)) = measured.items()
+    print(f"{title}:")
+    print(f"  {before}: {t0:.3f} s;  {now}: {t1:.3f} s;  speed ratio {t0 / t1:.2f}")
+    print(f"  same result: {'yes' if same else 'NO'}")
+    if not same:
+        raise SystemExit(f"{title}: the two ways differ")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fault", action="append", help="default: L3:missing")
+    parser.add_argument("--transitions", type=int, default=120)
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    faults = args.fault or ["L3:missing"]
+    robot = ", ".join(faults)
+    scenario = Scenario.build(faults=faults)
+    graph = optimum.transition_graph("reduced", "fuzzy", scenario)
+    cycle = optimum.ranked_cycles(graph, "reward")[0]
+    actions = [cycle.actions[k % len(cycle.actions)] for k in range(args.transitions)]
+    env = HexapodGaitEnv("fuzzy", scenario=scenario)
+    walks = timed(
+        {
+            "rewarded as each ends": lambda: stepped_rewards(env, actions, cycle.states[0]),
+            "judged in one batch": lambda: (
+                walk_policy(
+                    env, scripted_policy(cycle.actions), args.transitions, cycle.states[0]
+                ).reward
+            ),
+        },
+        args.rounds,
+    )
+    (_, before), (_, now) = walks.values()
+    report(
+        f"{robot}: a walk of {args.transitions} transitions",
+        walks,
+        np.array_equal(before, now),
+    )
+    straight = timed(
+        {
+            "one price after another": lambda: one_price_after_another(graph),
+            "a price a thread": lambda: optimum.ranked_cycles(graph, "straight"),
+        },
+        args.rounds,
+    )
+    (_, in_turn), (_, ranked) = straight.values()
+    found = {(c.states, c.actions) for c in in_turn if c is not None}
+    report(
+        f"{robot}: the straight search's 49 prices, {len(graph.nodes)} states",
+        straight,
+        found == {(c.states, c.actions) for c in ranked},  # type: ignore[union-attr]
+    )
+
+
+if __name__ == "__main__":
+    main()
