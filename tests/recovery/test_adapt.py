@@ -62,6 +62,14 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     # quarter of the healthy tripod's speed (the plan is the five-legged gait, 0.39).
     assert first.speed_m_s() > 0.25 * first.healthy_tripod_m_s
     assert all(s.sensed[1] == "L" for s in first.steps[-20:])  # L2 never carries
+    # It holds the heading it stood in: the walk's commands turn the footholds against
+    # the yaw (the diagnosis walks straight ahead), and the robot ends within 5 deg of it.
+    walked = {s.command for s in first.steps if s.phase == "walk"}
+    assert {s.command for s in first.steps if s.phase == "diagnose"} == {"forward"}
+    assert walked - {"forward"} and abs(first.heading_drift_deg) <= 5.0
+    assert first.settled_at <= 60 and first.as_dict()["settled_at"] == first.settled_at
+    speed_m_s, drift_deg = first.from_s0  # measured as the planner measures a gait
+    assert speed_m_s > 0.25 * first.healthy_tripod_m_s and abs(drift_deg) <= 5.0
     with pytest.raises(ValueError, match="must exceed the diagnosis"):
         ad.adapt(tripod_run, "L2:missing", budget=10)
 

@@ -76,17 +76,24 @@ from hexagait.facts import (
     ROBUST_SEED,
     ROBUST_TRANSITIONS,
     SPEED_WINDOW,
+    STRAIGHT_OVER_TRANSITIONS,
     UNKNOWN_SPAN,
 )
 from hexagait.gaits import cycle_actions, scripted_policy
 from hexagait.learning.agent import greedy_policy
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
+from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.legs import LEGS
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.sim.sensing import wrap_deg
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import state_string
+from hexagait.steering.follow import Steering
+
+HEADING_HOLD = Steering()
+"""How a walking robot holds its heading: the path follower's gains and rounding."""
 
 
 def unknown_physics(seed: int) -> Physics:
@@ -125,6 +132,8 @@ class Step:
     x: float
     y: float
     yaw_deg: float
+    command: str = "forward"
+    """The walking command it was walked under (holding the heading turns the footholds)."""
 
 
 @dataclass(frozen=True)
@@ -146,6 +155,27 @@ class Adaptation:
     steps: tuple[Step, ...]
     transition_s: float
     healthy_tripod_m_s: float
+    start_yaw_deg: float
+    """The heading the robot stood in when the leg failed, which it holds while it walks."""
+    from_s0: tuple[float, float]
+    """The last plan walked as the planner measures a gait, beside the budget: from s0 on
+    the damaged robot (its true physics), ``STRAIGHT_OVER_TRANSITIONS``, holding its
+    heading: speed along +x (m/s) and heading drift (deg)."""
+
+    @property
+    def heading_drift_deg(self) -> float:
+        """How far the robot turned from its heading over the whole budget."""
+        return float(wrap_deg(np.array(self.steps[-1].yaw_deg - self.start_yaw_deg)))
+
+    @property
+    def settled_at(self) -> int:
+        """Transitions spent before the last plan passed its first check (two of its cycles
+        walked): from there on the robot walks a gait it trusts."""
+        walking = [s for s in self.steps if s.phase == "walk"]
+        first = len(walking) - 1
+        while first > 0 and walking[first - 1].belief == walking[-1].belief:
+            first -= 1  # back to where the last belief's plan began
+        return min(len(self.steps), walking[first].transition - 1 + 2 * len(self.plan))
 
     def speed_m_s(self, end: int | None = None, window: int = SPEED_WINDOW) -> float:
         """Speed along +x over the ``window`` transitions before ``end`` (default: the last)."""
@@ -165,18 +195,28 @@ class Adaptation:
             **{k: v for k, v in dataclasses.asdict(self).items() if k != "steps"},
             "final_speed_m_s": self.speed_m_s(),
             "final_of_healthy_tripod": self.speed_m_s() / self.healthy_tripod_m_s,
+            "heading_drift_deg": self.heading_drift_deg,
+            "settled_at": self.settled_at,
             "steps": [dataclasses.asdict(step) for step in self.steps],
         }
 
 
 def _replay(
-    scenario: Scenario, commanded: list[int], config: SimConfig
+    scenario: Scenario,
+    commanded: list[int],
+    config: SimConfig,
+    commands: list[WalkCommand] | None = None,
 ) -> tuple[list[int], list[float]]:
-    """Sensed states and forward progress of ``commanded`` from s0 on the onboard model."""
+    """Sensed states and forward progress of ``commanded`` from s0 on the onboard model,
+    each transition under the walking command the robot walked it with (``commands``;
+    straight ahead where not given)."""
+    commands = commands or [FORWARD] * len(commanded)
     simulator = TransitionSimulator(1, config, scenario)
     sensed, forward = [], []
     try:
-        for action in commanded:
+        for action, command in zip(commanded, commands, strict=True):
+            if command != simulator.command_of[0]:
+                simulator.set_command(np.array([0]), [command])
             m = simulator.step(np.array([action]))
             sensed.append(int(m.sensed_state[0]))
             forward.append(float(m.forward[0]))
@@ -191,10 +231,14 @@ def diagnose(
     forward_m: list[float],
     config: SimConfig,
     exclude: frozenset[str] = frozenset(),
+    commands: list[WalkCommand] | None = None,
 ) -> list[tuple[str, float, Scenario, tuple[str, ...]]]:
     """The belief after each transition: (label, agreement, scenario, the other hypotheses
-    that reproduce as many sensed states); hypotheses in ``exclude`` are not considered."""
-    replays = {h: _replay(h, commanded, config) for h in hypotheses() if _label(h) not in exclude}
+    that reproduce as many sensed states); hypotheses in ``exclude`` are not considered.
+    ``commands``: the walking command of each transition (straight ahead where not given)."""
+    replays = {
+        h: _replay(h, commanded, config, commands) for h in hypotheses() if _label(h) not in exclude
+    }
     beliefs = []
     for t in range(1, len(commanded) + 1):
 
@@ -266,10 +310,19 @@ class _RobotRecord:
     """What the damaged robot has done so far: its steps, and every command with what its
     feet sensed and its forward progress, which the diagnosis replays on the onboard model."""
 
+    start_yaw_deg: float = 0.0
+    """The heading it stood in when the leg failed: the one it holds."""
     steps: list[Step] = field(default_factory=list)
     commanded: list[int] = field(default_factory=list)
+    commands: list[WalkCommand] = field(default_factory=list)
     sensed: list[int] = field(default_factory=list)
     forward: list[float] = field(default_factory=list)
+
+    def belief(self, config: SimConfig, rejected: list[str]) -> _Belief:
+        """The belief after every transition so far, the ``rejected`` beliefs left out."""
+        return diagnose(
+            self.commanded, self.sensed, self.forward, config, frozenset(rejected), self.commands
+        )[-1]
 
 
 def adapt(
@@ -288,9 +341,9 @@ def adapt(
         Scenario.build([fault], geometry=config.scenario.geometry), physics=physics
     )
     robot = HexapodGaitEnv(config.reward, config.sim, damaged)
-    record = _RobotRecord()
     try:
-        state = int(robot.reset(options={"state": 0})[0])
+        observation, info = robot.reset(options={"state": 0})
+        state, record = int(observation), _RobotRecord(start_yaw_deg=float(info["yaw_deg"]))
         gait = greedy_policy(agent, config.seed)
         state, belief = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
         believed, tied, rejected, found = _walk_plan(
@@ -312,7 +365,29 @@ def adapt(
         steps=tuple(record.steps),
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
+        start_yaw_deg=record.start_yaw_deg,
+        from_s0=_from_s0(found.cycle, damaged, config),
     )
+
+
+def _from_s0(cycle: OptimalCycle, damaged: Scenario, config: TrainConfig) -> tuple[float, float]:
+    """``cycle`` walked as the planner measures a gait: from s0 on the damaged robot for
+    ``STRAIGHT_OVER_TRANSITIONS``, holding its heading; its speed along +x and its drift."""
+    robot = HexapodGaitEnv(config.reward, config.sim, damaged)
+    try:
+        observation, info = robot.reset(options={"state": 0})
+        state, record = int(observation), _RobotRecord(start_yaw_deg=float(info["yaw_deg"]))
+        plan = _policy(cycle)
+        for t in range(STRAIGHT_OVER_TRANSITIONS):
+            command = _heading_hold(record) if record.steps else FORWARD
+            action = plan(state)
+            state, info = _act(robot, action, record, command)
+            record.steps.append(_step(t, "walk", "", 0.0, action, state, info))
+    finally:
+        robot.close()
+    end = record.steps[-1]
+    speed_m_s = end.x / (STRAIGHT_OVER_TRANSITIONS * config.sim.transition_s)
+    return speed_m_s, float(wrap_deg(np.array(end.yaw_deg - record.start_yaw_deg)))
 
 
 def _diagnosis_walk(
@@ -363,14 +438,12 @@ def _walk_plan(
     plan, started, rejected = _policy(found.cycle), transitions.start, []
     for t in transitions:
         action = plan(state)
-        state, info = _act(robot, action, record)
+        state, info = _act(robot, action, record, _heading_hold(record))
         record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
         walked = t + 1 - started
         if _plan_too_slow(record.steps, walked, found.cycle, len(rejected), config.sim):
             rejected.append(believed)
-            believed, agreement, onboard, tied = diagnose(
-                record.commanded, record.sensed, record.forward, config.sim, frozenset(rejected)
-            )[-1]
+            believed, agreement, onboard, tied = record.belief(config.sim, rejected)
             found = _plan(onboard, config.space, config.reward, config.sim)
             if found is None:
                 raise ValueError(f"the onboard model with {believed} has no safe gait")
@@ -396,10 +469,25 @@ def _plan_too_slow(
     )
 
 
-def _act(robot: HexapodGaitEnv, action: int, record: _RobotRecord) -> tuple[int, dict[str, Any]]:
-    """One transition of the damaged robot, its command and outcome kept for the diagnosis."""
+def _heading_hold(record: _RobotRecord) -> WalkCommand:
+    """The walking command that holds the heading the robot started with, as the path
+    follower holds it (``Steering``: a turn of the footholds against the yaw error, the
+    translation straight along that heading): a broken robot's plan turns it 9 to 38 deg
+    in 300 transitions otherwise."""
+    error_deg = float(wrap_deg(np.array(record.start_yaw_deg - record.steps[-1].yaw_deg)))
+    return HEADING_HOLD.command(error_deg, error_deg)
+
+
+def _act(
+    robot: HexapodGaitEnv, action: int, record: _RobotRecord, command: WalkCommand = FORWARD
+) -> tuple[int, dict[str, Any]]:
+    """One transition of the damaged robot under the walking ``command``, its commands and
+    outcome kept for the diagnosis."""
+    if command != robot.command:
+        robot.steer(command)
     observation, _, _, _, info = robot.step(action)
     record.commanded.append(action)
+    record.commands.append(command)
     record.sensed.append(
         int(info["sensed_state"])
     )  # what the feet sensed, whatever the policy sees
@@ -430,6 +518,7 @@ def _step(
         x=float(info["x"]),
         y=float(info["y"]),
         yaw_deg=float(info["yaw_deg"]),
+        command=str(info["command"]),
     )
 
 
@@ -500,6 +589,10 @@ def adaptation_study(
                     "indistinguishable": list(adaptation.indistinguishable),
                     "plan": ">".join(adaptation.plan),
                     "final_speed_m_s": adaptation.speed_m_s(),
+                    "heading_drift_deg": adaptation.heading_drift_deg,
+                    "settled_at": adaptation.settled_at,
+                    "from_s0_speed_m_s": adaptation.from_s0[0],
+                    "from_s0_heading_drift_deg": adaptation.from_s0[1],
                     "healthy_tripod_m_s": adaptation.healthy_tripod_m_s,
                     "speeds_m_s": speeds.tolist(),
                     "scratch": [[t, v] for t, v in scratch],

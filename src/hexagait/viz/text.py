@@ -18,6 +18,7 @@ from hexagait.facts import (
     SPEED_WINDOW,
     STAND_MAX_SAG_M,
     STAND_MAX_TILT_DEG,
+    STRAIGHT_OVER_TRANSITIONS,
     SUCCESS_DRIFT_DEG,
     SUCCESS_SPEED_RATIO,
 )
@@ -330,7 +331,12 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
         f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s "
         f"({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard walk)",
         f"walking after {a.budget} transitions: {a.speed_m_s():.4f} m/s over the last "
-        f"{SPEED_WINDOW} = {a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod",
+        f"{SPEED_WINDOW} = {a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod, "
+        f"heading drift {a.heading_drift_deg:+.1f} deg (held); its plan trusted from "
+        f"transition {a.settled_at}",
+        f"the plan as the planner measures a gait (from s0, {STRAIGHT_OVER_TRANSITIONS} "
+        f"transitions): {a.from_s0[0]:.4f} m/s = {a.from_s0[0] / a.healthy_tripod_m_s:.3f} of "
+        f"the healthy tripod, heading drift {a.from_s0[1]:+.1f} deg",
         "from scratch on one robot, same budget: "
         + ", ".join(f"{v:.4f} m/s at {t}" for t, v in scratch),
     ]
