@@ -85,6 +85,24 @@ def test_sparse_and_dense_relaxations_break_ties_alike() -> None:
         np.testing.assert_array_equal(best, dense_best)
 
 
+def test_the_cycle_is_sought_only_where_a_cycle_can_pass() -> None:
+    # Karp runs on the nodes of strongly connected components, without the edges between
+    # them: the same best cycle as on the whole graph, tails and bridges left out.
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        n = int(rng.integers(3, 8))
+        w = np.where(rng.random((n, n)) < 0.3, rng.normal(size=(n, n)), NO)
+        w[:, 0] = NO  # no edge into node 0: it lies on no cycle
+        nodes, among = opt._on_cycles(w)
+        assert 0 not in nodes and among.shape == (len(nodes), len(nodes))
+        cycle, mean = opt.max_mean_cycle(w)
+        found, found_mean = opt.max_mean_cycle(among)
+        assert found_mean == pytest.approx(brute_force_best_mean(w), abs=1e-12)
+        # The same cycle; its mean summed from another of its nodes differs in the last bit.
+        assert sorted(nodes[found].tolist()) == sorted(cycle)
+        assert found_mean == pytest.approx(mean, abs=1e-12)
+
+
 def test_a_graph_without_a_cycle_has_none() -> None:
     w = np.full((3, 3), NO)
     w[0, 1] = w[1, 2] = 1.0

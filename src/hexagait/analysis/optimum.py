@@ -33,6 +33,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 
 from hexagait.analysis.gait import analyse_cycle
 from hexagait.atomic import atomic_write_text
@@ -239,6 +241,24 @@ def _heaviest_walks(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return best, parent
 
 
+def _on_cycles(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The nodes a cycle can pass through (those of a strongly connected component of more
+    than one node, or with an edge to themselves; ascending) and the weights among them,
+    less the edges that join two components (no cycle uses one).
+
+    Karp's algorithm costs nodes x edges, and a search's graph is mostly nodes and
+    edges no cycle passes: with L3 stuck lifted, 135 of its 729 states lie on cycles,
+    joined by 3,824 of its 22,577 safe transitions (docs/performance.md).
+    """
+    _, component = connected_components(
+        csr_matrix(np.isfinite(weights)), directed=True, connection="strong"
+    )
+    sizes = np.bincount(component)
+    nodes = np.flatnonzero((sizes[component] > 1) | np.isfinite(np.diagonal(weights)))
+    joined = component[nodes][:, None] == component[nodes][None, :]
+    return nodes, np.where(joined, weights[np.ix_(nodes, nodes)], -np.inf)
+
+
 def _cycle_edges(loop: list[int]) -> list[tuple[int, int]]:
     """Consecutive node pairs of a cycle, the last back to the first."""
     return list(zip(loop, loop[1:] + loop[:1], strict=True))
@@ -358,9 +378,11 @@ def _heaviest_cycle(
     edge = np.full((n, n), -1)
     weights[src[usable], dst[usable]] = values[usable]
     edge[src[usable], dst[usable]] = usable
-    loop, _ = max_mean_cycle(weights)
+    on_cycles, among = _on_cycles(weights)
+    loop, _ = max_mean_cycle(among)
     if not loop:
         return None
+    loop = [int(on_cycles[i]) for i in loop]
     chosen = [int(edge[a, b]) for a, b in _cycle_edges(loop)]
     # Start the cycle at its lowest state so that the same gait always reads the same.
     first = int(np.argmin(graph.nodes[loop]))
