@@ -10,6 +10,10 @@
    Karp's algorithm once for each of its 49 prices of a turn; each price is
    now a thread (NumPy lets go of the GIL), against one after another.
    Both must find the same cycles (checked).
+3. **Karp where a cycle can pass.** Karp's algorithm costs nodes x edges; it
+   now runs on the strongly connected components only, against the whole
+   graph of safe transitions, for the most forward cycle (the same cycle,
+   checked).
 
     python bench/planner_speed.py [--fault L3:missing] [--transitions 120] [--rounds 5]
 """
@@ -44,6 +48,25 @@ def one_price_after_another(graph: optimum.TransitionGraph) -> list[optimum.Opti
     priced += [graph.forward_m - p * np.abs(graph.turn_deg) for p in prices]
     transition_s = optimum.SimConfig().transition_s
     return [optimum._heaviest_cycle(graph, v, "straight", np.inf, transition_s) for v in priced]
+
+
+def forward_weights(graph: optimum.TransitionGraph) -> np.ndarray:
+    """The most forward search's weights over the graph's nodes, as ``_heaviest_cycle``
+    builds them (the heaviest safe edge of each pair)."""
+    node_of = np.full(729, -1)
+    node_of[graph.nodes] = np.arange(len(graph.nodes))
+    src, dst = node_of[graph.source], node_of[graph.target]
+    usable = np.flatnonzero(graph.safe & (dst >= 0))
+    usable = usable[np.argsort(graph.forward_m[usable], kind="stable")]
+    weights = np.full((len(graph.nodes), len(graph.nodes)), -np.inf)
+    weights[src[usable], dst[usable]] = graph.forward_m[usable]
+    return weights
+
+
+def on_cycles_only(weights: np.ndarray) -> list[int]:
+    """Karp on the strongly connected components (how the search runs it now)."""
+    nodes, among = optimum._on_cycles(weights)
+    return sorted(int(nodes[i]) for i in optimum.max_mean_cycle(among)[0])
 
 
 def timed(ways: dict[str, object], rounds: int) -> dict[str, tuple[float, object]]:
@@ -111,6 +134,23 @@ def main() -> None:
         f"{robot}: the straight search's 49 prices, {len(graph.nodes)} states",
         straight,
         found == {(c.states, c.actions) for c in ranked},  # type: ignore[union-attr]
+    )
+    weights = forward_weights(graph)
+    karp = timed(
+        {
+            "the whole graph": lambda: sorted(optimum.max_mean_cycle(weights)[0]),
+            "where a cycle can pass": lambda: on_cycles_only(weights),
+        },
+        args.rounds,
+    )
+    (_, whole), (_, pruned) = karp.values()
+    nodes, among = optimum._on_cycles(weights)
+    report(
+        f"{robot}: Karp for the most forward cycle, {len(graph.nodes)} states and "
+        f"{int(np.isfinite(weights).sum())} pairs, {len(nodes)} and "
+        f"{int(np.isfinite(among).sum())} on cycles",
+        karp,
+        whole == pruned,
     )
 
 

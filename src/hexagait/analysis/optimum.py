@@ -248,7 +248,7 @@ def _on_cycles(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Karp's algorithm costs nodes x edges, and a search's graph is mostly nodes and
     edges no cycle passes: with L3 stuck lifted, 135 of its 729 states lie on cycles,
-    joined by 3,824 of its 22,577 safe transitions (docs/performance.md).
+    joined by 1,184 of its 11,207 pairs of states (docs/performance.md).
     """
     _, component = connected_components(
         csr_matrix(np.isfinite(weights)), directed=True, connection="strong"
