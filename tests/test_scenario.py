@@ -16,6 +16,7 @@ from hexagait.scenario import LegFault, Scenario
         (["L2:weak:2"], r"must be in \(0, 1\]"),
         (["L2:missing", "L2:stuck"], "two faults"),
         (["L2:missing:0.5"], "only a weak fault takes a fraction"),
+        (["L2:missing,R2:missing"], "a fault is one LEG:KIND.*each broken leg"),
         (["L2:stuck:X"], "a stuck leg's state is L, F or B"),
         (["L2:weak:F"], "torque fraction must be a number"),
         ([f"{leg}:missing" for leg in ("L1", "L2", "L3", "R1", "R2", "R3")], "no leg to stand on"),

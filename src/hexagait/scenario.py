@@ -69,6 +69,11 @@ class LegFault:
     @classmethod
     def parse(cls, leg: str, kind: str) -> LegFault:
         """A fault from its leg and ``KIND``, ``weak:FRACTION`` or ``stuck:L|F|B`` text."""
+        if "," in kind:
+            raise ValueError(
+                f"a fault is one LEG:KIND, got {leg}:{kind}; name each broken leg as a fault "
+                "of its own (train: --fault L2:missing --fault R2:missing)"
+            )
         kind_name, _, fraction = kind.strip().partition(":")
         if kind_name == "stuck" and fraction:
             if fraction.strip().upper() not in STUCK_STATES:
