@@ -6,11 +6,7 @@
    all at the end, in one batch; before, ``env.step`` rewarded each as it
    ended. Both walk the broken robot's best cycle, alternately; same rewards
    (checked).
-2. **The straight search's prices on every core.** The straight search runs
-   Karp's algorithm once for each of its 49 prices of a turn; each price is
-   now a thread (NumPy lets go of the GIL), against one after another.
-   Both must find the same cycles (checked).
-3. **Karp where a cycle can pass.** Karp's algorithm costs nodes x edges; it
+2. **Karp where a cycle can pass.** Karp's algorithm costs nodes x edges; it
    now runs on the strongly connected components only, against the whole
    graph of safe transitions, for the most forward cycle (the same cycle,
    checked).
@@ -29,7 +25,6 @@ import numpy as np
 from hexagait.analysis import optimum
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import scripted_policy
-from hexagait.learning.planning import SearchSettings
 from hexagait.scenario import Scenario
 from hexagait.walk import walk_policy
 
@@ -38,16 +33,6 @@ def stepped_rewards(env: HexapodGaitEnv, actions: list[int], start: int) -> np.n
     """The walk as it ran before: ``env.step`` rewards each transition as it ends."""
     env.reset(options={"state": start})
     return np.array([env.step(a)[1] for a in actions])
-
-
-def one_price_after_another(graph: optimum.TransitionGraph) -> list[optimum.OptimalCycle | None]:
-    """The straight search's cycles as it found them before: one price after another."""
-    prices = SearchSettings().turn_prices_m_per_deg
-    signed = np.concatenate([-prices[::-1], [0.0], prices])
-    priced = [graph.forward_m - p * graph.turn_deg for p in signed]
-    priced += [graph.forward_m - p * np.abs(graph.turn_deg) for p in prices]
-    transition_s = optimum.SimConfig().transition_s
-    return [optimum._heaviest_cycle(graph, v, "straight", np.inf, transition_s) for v in priced]
 
 
 def forward_weights(graph: optimum.TransitionGraph) -> np.ndarray:
@@ -120,20 +105,6 @@ def main() -> None:
         f"{robot}: a walk of {args.transitions} transitions",
         walks,
         np.array_equal(before, now),
-    )
-    straight = timed(
-        {
-            "one price after another": lambda: one_price_after_another(graph),
-            "a price a thread": lambda: optimum.ranked_cycles(graph, "straight"),
-        },
-        args.rounds,
-    )
-    (_, in_turn), (_, ranked) = straight.values()
-    found = {(c.states, c.actions) for c in in_turn if c is not None}
-    report(
-        f"{robot}: the straight search's 49 prices, {len(graph.nodes)} states",
-        straight,
-        found == {(c.states, c.actions) for c in ranked},  # type: ignore[union-attr]
     )
     weights = forward_weights(graph)
     karp = timed(

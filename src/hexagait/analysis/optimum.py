@@ -23,12 +23,9 @@ prediction agree.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import json
-import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -336,17 +333,10 @@ def _straight_cycles(
     priced_turns = [graph.forward_m - price * graph.turn_deg for price in prices] + [
         graph.forward_m - price * np.abs(graph.turn_deg) for price in prices_m_per_deg
     ]
-    # One Karp a price, each on a core of its own: NumPy lets go of the GIL in its loops,
-    # and a price's cycle does not depend on the others' (docs/performance.md).
-    heaviest = functools.partial(
-        _heaviest_cycle,
-        graph,
-        weight="straight",
-        max_tilt_deg=max_tilt_deg,
-        transition_s=transition_s,
-    )
-    with ThreadPoolExecutor(max_workers=min(os.cpu_count() or 1, len(priced_turns))) as pool:
-        cycles = list(pool.map(heaviest, priced_turns))
+    cycles = [
+        _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
+        for priced in priced_turns
+    ]
     for cycle in cycles:
         if cycle is not None:
             # Keyed by states and actions: two actions can lead from a state to the same one.
