@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Annotated, Any
 
 import gymnasium as gym
@@ -279,10 +279,10 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
             self.render()
         return m, np.int64(_observed(self.simulator, m)[0])
 
-    def rewards(self, measured: Sequence[Measurements]) -> np.ndarray:
-        """The reward of each of a walk's transitions (:meth:`carry_out`'s measurements),
-        in one batch: what :meth:`step` gives each, to the bit."""
-        return _reward_parts(self.reward_function, Measurements.stacked(measured))[0]
+    def rewards(self, measured: Measurements) -> np.ndarray:
+        """The reward of each of a walk's transitions in one batch (:meth:`carry_out`'s
+        measurements, ``Measurements.stacked``): what :meth:`step` gives each, to the bit."""
+        return _reward_parts(self.reward_function, measured)[0]
 
     def render(self) -> np.ndarray | None:
         """The robot as it is now: a frame (``rgb_array``), or the viewer updated (``human``)."""

@@ -178,9 +178,9 @@ def walk_policy(
         measured.append(m)
     walked = {k: np.array(v) for k, v in rows.items()}
     if measured:
-        walked["reward"] = env.rewards(measured)
         every = Measurements.stacked(measured)
-        walked |= {k: getattr(every, k).copy() for k in _MEASURED}
+        walked["reward"] = env.rewards(every)
+        walked |= {k: getattr(every, k) for k in _MEASURED}
     else:
         walked |= {k: np.array([]) for k in ("reward", *_MEASURED)}
     return Walk(
