@@ -333,11 +333,8 @@ def _straight_cycles(
     priced_turns = [graph.forward_m - price * graph.turn_deg for price in prices] + [
         graph.forward_m - price * np.abs(graph.turn_deg) for price in prices_m_per_deg
     ]
-    cycles = [
-        _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
-        for priced in priced_turns
-    ]
-    for cycle in cycles:
+    for priced in priced_turns:
+        cycle = _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
         if cycle is not None:
             # Keyed by states and actions: two actions can lead from a state to the same one.
             found.setdefault((cycle.states, cycle.actions), cycle)

@@ -342,8 +342,7 @@ def adapt(
     )
     robot = HexapodGaitEnv(config.reward, config.sim, damaged)
     try:
-        observation, info = robot.reset(options={"state": 0})
-        state, record = int(observation), _RobotRecord(start_yaw_deg=float(info["yaw_deg"]))
+        state, record = _start(robot)
         gait = greedy_policy(agent, config.seed)
         state, belief = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
         believed, tied, rejected, found = _walk_plan(
@@ -375,13 +374,11 @@ def _from_s0(cycle: OptimalCycle, damaged: Scenario, config: TrainConfig) -> tup
     ``STRAIGHT_OVER_TRANSITIONS``, holding its heading; its speed along +x and its drift."""
     robot = HexapodGaitEnv(config.reward, config.sim, damaged)
     try:
-        observation, info = robot.reset(options={"state": 0})
-        state, record = int(observation), _RobotRecord(start_yaw_deg=float(info["yaw_deg"]))
+        state, record = _start(robot)
         plan = _policy(cycle)
         for t in range(STRAIGHT_OVER_TRANSITIONS):
-            command = _heading_hold(record) if record.steps else FORWARD
             action = plan(state)
-            state, info = _act(robot, action, record, command)
+            state, info = _act(robot, action, record, _heading_hold(record))
             record.steps.append(_step(t, "walk", "", 0.0, action, state, info))
     finally:
         robot.close()
@@ -469,12 +466,19 @@ def _plan_too_slow(
     )
 
 
+def _start(robot: HexapodGaitEnv) -> tuple[int, _RobotRecord]:
+    """The robot reset at rest in s0: its state, and a record of it holding that heading."""
+    observation, info = robot.reset(options={"state": 0})
+    return int(observation), _RobotRecord(start_yaw_deg=float(info["yaw_deg"]))
+
+
 def _heading_hold(record: _RobotRecord) -> WalkCommand:
     """The walking command that holds the heading the robot started with, as the path
     follower holds it (``Steering``: a turn of the footholds against the yaw error, the
     translation straight along that heading): a broken robot's plan turns it 9 to 38 deg
     in 300 transitions otherwise."""
-    error_deg = float(wrap_deg(np.array(record.start_yaw_deg - record.steps[-1].yaw_deg)))
+    yaw_deg = record.steps[-1].yaw_deg if record.steps else record.start_yaw_deg
+    error_deg = float(wrap_deg(np.array(record.start_yaw_deg - yaw_deg)))
     return HEADING_HOLD.command(error_deg, error_deg)
 
 
