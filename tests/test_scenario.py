@@ -78,6 +78,9 @@ def test_a_trim_survives_config_toml_and_the_healthy_reference_has_none():
     trimmed = Scenario.build(["L1:stuck:F"], command="forward,trim=-0.1")
     assert Scenario.from_dict(trimmed.to_dict()) == trimmed
     assert "trim" not in Scenario().to_dict()["command"]  # as before trims
+    assert "stride" not in Scenario().to_dict()["command"]  # as before strides
+    strided = Scenario.build(command="left,stride=0.4")
+    assert Scenario.from_dict(strided.to_dict()) == strided
     assert trimmed.healthy() == Scenario(command=FORWARD)
 
 

@@ -371,9 +371,12 @@ class Scenario:
                 for k, v in dataclasses.asdict(self.physics).items()
                 if k in PHYSICS_RANGES or v
             },
-            # An untrimmed command's table is as before trims.
-            "command": {k: v for k, v in dataclasses.asdict(self.command).items() if k != "trim"}
-            | ({"trim": self.command.trim} if self.command.trim else {}),
+            # An untrimmed command at full stride writes its table as before either.
+            "command": {
+                k: v
+                for k, v in dataclasses.asdict(self.command).items()
+                if (k, v) not in (("trim", 0.0), ("stride", 1.0))
+            },
         }
         if not self.terrain.flat:
             tables["terrain"] = dataclasses.asdict(self.terrain)
@@ -393,8 +396,10 @@ class Scenario:
         if not isinstance(physics, Mapping) or set(physics) - set(_FACTORS):
             raise ValueError(f"{source}: scenario.physics is a table of {', '.join(_FACTORS)}")
         command = data.get("command", {})  # absent in runs made before commands
-        if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw", "trim"}:
-            raise ValueError(f"{source}: scenario.command is a table of vx, vy, yaw and trim")
+        if not isinstance(command, Mapping) or set(command) - {"vx", "vy", "yaw", "trim", "stride"}:
+            raise ValueError(
+                f"{source}: scenario.command is a table of vx, vy, yaw, trim and stride"
+            )
         terrain = data.get("terrain", {})  # absent on flat ground
         if not isinstance(terrain, Mapping) or set(terrain) - {"kind", "difficulty", "seed"}:
             raise ValueError(f"{source}: scenario.terrain is a table of kind, difficulty, seed")

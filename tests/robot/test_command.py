@@ -72,7 +72,7 @@ def test_commands_parse_and_refuse_in_one_sentence():
     assert WalkCommand.parse("heading=0,turn=1") == WalkCommand(0.0, 0.0, 1.0)
     assert FORWARD.mirrored() == FORWARD and FORWARD.reversed().name == "backward"
     # Its mirror image has no -0.0 (a sweep and the planner key searches by the text).
-    assert [math.copysign(1.0, v) for v in dataclasses.astuple(FORWARD.mirrored())] == [1.0] * 4
+    assert [math.copysign(1.0, v) for v in dataclasses.astuple(FORWARD.mirrored())] == [1.0] * 5
     for bad, words in [
         ("sideways", "unknown walking command"),
         ("vx=0", "needs a direction"),
@@ -104,6 +104,26 @@ def test_a_command_range_is_parsed_checked_and_drawn_on_its_steps():
     ]:
         with pytest.raises(ValueError, match=words):
             CommandRange.parse(bad)
+
+
+def test_a_stride_shortens_every_stroke_about_its_neutral_point_and_keeps_the_goal():
+    short = WalkCommand.parse("forward,stride=0.25")
+    assert short == FORWARD.strided(0.25) and short.name is None
+    assert WalkCommand.parse(str(short)) == short
+    assert WalkCommand.parse("heading=90,stride=0.5") == WalkCommand.from_heading(90).strided(0.5)
+    both = WalkCommand.parse("left,trim=0.2,stride=0.5")
+    assert both == WalkCommand(0.0, 1.0, 0.0, 0.2, 0.5)
+    assert WalkCommand.parse(str(both)) == both
+    assert both.mirrored().stride == both.reversed().stride == both.trimmed(0.0).stride == 0.5
+    neutral = G.neutral_feet_m()
+    offsets = foot_targets_m(G, short) - neutral[:, None, :]
+    full = foot_targets_m(G, FORWARD) - neutral[:, None, :]
+    for state in (LegState.FRONT, LegState.BACK):
+        np.testing.assert_allclose(offsets[:, state], 0.25 * full[:, state], atol=1e-15)
+    np.testing.assert_array_equal(short.twist(G), FORWARD.twist(G))  # progress as before
+    for bad in ("forward,stride=0", "forward,stride=1.5"):
+        with pytest.raises(ValueError, match=r"stride must be in \(0, 1\]"):
+            WalkCommand.parse(bad)
 
 
 def test_a_trim_turns_the_footholds_and_not_the_goal():

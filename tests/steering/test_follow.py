@@ -52,6 +52,46 @@ def test_a_waypoint_is_judged_on_its_own_visit_not_where_the_walk_passed_it_at_a
     assert walk.summary()["end_error_m"] == pytest.approx(0.04)
 
 
+def test_the_body_move_is_foreseen_from_the_feet_that_stand_through_a_transition(env):
+    from hexagait.gaits import tripod_from_s0
+    from hexagait.steering.follow import foreseen_moves_m
+
+    policy = tripod_from_s0()
+    observation, info = env.reset(options={"state": 0})
+    compared = 0
+    for _ in range(12):
+        action = policy(int(observation))
+        before = np.array([info["x"], info["y"]])
+        state = env.simulator.commanded[0]
+        foreseen = foreseen_moves_m(env.scenario, env.command, state, action, [env.command])
+        observation, _, _, _, info = env.step(action)
+        walked = np.array([info["x"], info["y"]]) - before  # the yaw stays near 0
+        if np.hypot(*foreseen[0]) > 0.03:  # a push: the stroke's 6 cm, foreseen within 1 cm
+            assert np.hypot(*(walked - foreseen[0])) < 0.01
+            compared += 1
+    assert compared >= 4
+
+
+@pytest.mark.parametrize("servo_speed", [False, True], ids=["papers-pace", "servo-speed"])
+def test_a_walk_stops_on_a_corner_and_on_a_reversal_instead_of_striding_past(servo_speed):
+    from hexagait.sim.playback import Playback
+    from hexagait.steering.follow import STANDING, playback_env
+
+    made = playback_env(Playback()) if servo_speed else HexapodGaitEnv()
+    # Out 0.25 m, back 0.23 m (a 180 deg reversal), then a right angle.
+    path = np.array([[0.0, 0.0], [0.25, 0.0], [0.02, 0.0], [0.02, 0.2]])
+    errors = {}
+    for name, steering in (("stops", Steering()), ("strides", Steering(landing_spacing_m=9.0))):
+        walk = follow_path(
+            made, path, steering, max_transitions=120, start_state=STANDING if servo_speed else 0
+        )
+        assert walk.reached and walk.falls == 0
+        errors[name] = walk.waypoint_errors_m()
+    made.close()
+    # Full strides leave the corners centimetres off; shortened ones put the body on them.
+    assert np.max(errors["stops"]) < 0.01 < np.max(errors["strides"][1:3])
+
+
 def test_steering_rounds_the_command_and_turns_against_the_yaw_error():
     steering = Steering()
     assert steering.command(0.0, 0.0) == WalkCommand()
@@ -60,6 +100,8 @@ def test_steering_rounds_the_command_and_turns_against_the_yaw_error():
     turning = steering.command(0.0, 2.0)  # yawed right of the target: turn left
     assert turning.yaw == pytest.approx(0.1) and turning.vx == pytest.approx(0.9)
     assert steering.command(0.0, -90.0).yaw == pytest.approx(-steering.max_turn)
+    np.testing.assert_allclose(steering.strides(), np.arange(1, 11) / 10)
+    np.testing.assert_allclose(Steering(stride_step=0.3).strides(), [0.3, 0.6, 0.9, 1.0])
 
 
 def test_paths_from_presets_and_csv_files(tmp_path):

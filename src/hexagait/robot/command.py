@@ -19,6 +19,11 @@ to one side walks straight with strokes shaped to turn against the drag,
 while its progress, speed and heading drift are still measured against the
 command itself (``hexagait.analysis.planner`` picks a trim where its fastest
 gait turns).
+
+A command may also carry a ``stride``: the share of the full stroke its
+footholds keep, as a ``cmd_vel``'s speed is a share of the robot's top speed.
+The path follower shortens its strides to stop on a waypoint rather than
+stride past it; 1, the default, is the geometry's stroke.
 """
 
 from __future__ import annotations
@@ -51,38 +56,46 @@ COMMAND_NAMES = tuple(_NAMED)
 @dataclass(frozen=True)
 class WalkCommand:
     """A body twist direction: forward ``vx``, leftward ``vy``, counter-clockwise ``yaw``;
-    ``trim`` turns the footholds only (the goal stays ``(vx, vy, yaw)``)."""
+    ``trim`` turns the footholds only (the goal stays ``(vx, vy, yaw)``); ``stride`` is
+    the share of the full stroke the footholds keep."""
 
     vx: float = 1.0
     vy: float = 0.0
     yaw: float = 0.0
     trim: float = 0.0
+    stride: float = 1.0
 
     def __post_init__(self) -> None:
         values = (self.vx, self.vy, self.yaw)
-        if not all(math.isfinite(v) for v in (*values, self.trim)):
-            raise ValueError(f"a walking command must be finite, got {(*values, self.trim)}")
+        if not all(math.isfinite(v) for v in (*values, self.trim, self.stride)):
+            raise ValueError(
+                f"a walking command must be finite, got {(*values, self.trim, self.stride)}"
+            )
         if not any(values):
             raise ValueError("a walking command needs a direction: vx, vy and yaw are all 0")
         if not -1.0 <= self.trim <= 1.0:
             raise ValueError(f"a walking command's trim must be in [-1, 1], got {self.trim}")
+        if not 0.0 < self.stride <= 1.0:
+            raise ValueError(f"a walking command's stride must be in (0, 1], got {self.stride}")
 
     @classmethod
     def parse(cls, text: str) -> WalkCommand:
         """A command from a name (``forward``, ``turn-left``, ...), ``heading=DEG[,turn=T]``
-        or ``vx=..,vy=..,yaw=..`` (missing terms 0), each with an optional ``,trim=T``."""
+        or ``vx=..,vy=..,yaw=..`` (missing terms 0), each with an optional ``,trim=T`` and
+        ``,stride=S``."""
         parts = [part.strip() for part in text.split(",") if part.strip()]
         named = parts[0] if parts and parts[0] in _NAMED else None
         terms: dict[str, float] = {}
         for item in parts[1:] if named else parts:
             key, sep, value = item.partition("=")
             key = key.strip()
-            allowed = ("trim",) if named else ("vx", "vy", "yaw", "heading", "turn", "trim")
+            extras = ("trim", "stride")
+            allowed = extras if named else ("vx", "vy", "yaw", "heading", "turn", *extras)
             if not sep or key not in allowed:
                 raise ValueError(
                     f"unknown walking command {text.strip()!r}: give a name "
                     f"({', '.join(COMMAND_NAMES)}), heading=DEG[,turn=T] or vx=..,vy=..,yaw=.., "
-                    "each with an optional ,trim=T"
+                    "each with an optional ,trim=T and ,stride=S"
                 )
             if key in terms:
                 raise ValueError(f"walking command {text.strip()!r} gives {key} more than once")
@@ -93,6 +106,7 @@ class WalkCommand:
             if not math.isfinite(terms[key]):
                 raise ValueError(f"walking command {key} must be a finite number, got {value!r}")
         trim = terms.pop("trim", 0.0)
+        stride = terms.pop("stride", 1.0)
         if named:
             command = cls(*_NAMED[named])
         elif "heading" in terms or "turn" in terms:
@@ -101,11 +115,16 @@ class WalkCommand:
             command = cls.from_heading(terms.get("heading", 0.0), terms.get("turn", 0.0))
         else:
             command = cls(terms.get("vx", 0.0), terms.get("vy", 0.0), terms.get("yaw", 0.0))
-        return command.trimmed(trim)
+        return command.trimmed(trim).strided(stride)
 
     def trimmed(self, trim: float) -> WalkCommand:
         """The same goal with footholds turned by ``trim`` (replacing any trim it had)."""
-        return WalkCommand(self.vx, self.vy, self.yaw, trim)
+        return WalkCommand(self.vx, self.vy, self.yaw, trim, self.stride)
+
+    def strided(self, stride: float) -> WalkCommand:
+        """The same goal with footholds ``stride`` of the full stroke apart (replacing any
+        stride it had)."""
+        return WalkCommand(self.vx, self.vy, self.yaw, self.trim, stride)
 
     @classmethod
     def from_heading(cls, heading_deg: float, turn: float = 0.0) -> WalkCommand:
@@ -121,9 +140,9 @@ class WalkCommand:
 
     @property
     def name(self) -> str | None:
-        """The command's library name, if it has one (an untrimmed command)."""
+        """The command's library name, if it has one (untrimmed, at full stride)."""
         for name, values in _NAMED.items():
-            if values == (self.vx, self.vy, self.yaw) and not self.trim:
+            if values == (self.vx, self.vy, self.yaw) and not self.trim and self.stride == 1.0:
                 return name
         return None
 
@@ -140,11 +159,11 @@ class WalkCommand:
     def mirrored(self) -> WalkCommand:
         """The left-right mirror image: sideways and turning (the trim too) reversed (0
         stays 0, not -0.0, so that L1's mirror image writes as R1 does)."""
-        return WalkCommand(self.vx, -self.vy + 0.0, -self.yaw + 0.0, -self.trim + 0.0)
+        return WalkCommand(self.vx, -self.vy + 0.0, -self.yaw + 0.0, -self.trim + 0.0, self.stride)
 
     def reversed(self) -> WalkCommand:
         """The command walked backward: every stroke reversed."""
-        return WalkCommand(-self.vx, -self.vy, -self.yaw, -self.trim)
+        return WalkCommand(-self.vx, -self.vy, -self.yaw, -self.trim, self.stride)
 
     def twist(self, geometry: HexapodGeometry) -> np.ndarray:
         """Unit twist ``(vx, vy, turn_radius * yaw)`` in metric units, shape (3,):
@@ -161,7 +180,8 @@ class WalkCommand:
         goal = (
             WalkCommand(self.vx, self.vy, self.yaw).name or f"vx={vx:.6g},vy={vy:.6g},yaw={yaw:.6g}"
         )
-        return f"{goal},trim={trim:.6g}" if self.trim else goal
+        text = f"{goal},trim={trim:.6g}" if self.trim else goal
+        return f"{text},stride={self.stride:.6g}" if self.stride != 1.0 else text
 
 
 FORWARD = WalkCommand()

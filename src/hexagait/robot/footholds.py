@@ -1,8 +1,9 @@
 """Foot targets of each leg state, in the body frame, and the joint angles that reach them.
 
 The walking command (``robot.command``) sets the direction of each leg's
-stroke; the stroke's length is the geometry's, shortened for every leg alike
-where a command would carry a foot out of its reach or past a joint limit.
+stroke; the stroke's length is the geometry's times the command's stride,
+shortened for every leg alike where a command would carry a foot out of its
+reach or past a joint limit.
 """
 
 from __future__ import annotations
@@ -69,8 +70,9 @@ def foot_targets_m(geometry: HexapodGeometry, command: WalkCommand = FORWARD) ->
     vector (the body's x axis for the forward command); LIFTED is the neutral
     point raised by the lift height.
     """
-    vectors = stroke_vectors(geometry, command)
-    return _targets(geometry, stroke_scale(geometry, command) * geometry.stroke_m * vectors)
+    full = command.strided(1.0)  # a shorter stride is within reach where the full one is
+    scale = stroke_scale(geometry, full) * command.stride
+    return _targets(geometry, scale * geometry.stroke_m * stroke_vectors(geometry, full))
 
 
 @functools.lru_cache(maxsize=64)
@@ -98,3 +100,20 @@ def leg_state_angles_rad(
     angles = np.stack([leg_ik(geometry, leg, targets[leg]) for leg in range(N_LEGS)])
     angles.setflags(write=False)
     return angles
+
+
+def stance_feet_move_m(
+    from_targets: np.ndarray, to_targets: np.ndarray, src: np.ndarray, dst: np.ndarray
+) -> np.ndarray:
+    """The mean move, in the body frame, of the feet that stand through a transition (on the
+    ground before and after), shape (N, 3); the body moves against it (0 with no such foot).
+
+    ``from_targets`` and ``to_targets`` (N, 6, 3, 3) are :func:`foot_targets_m` of the
+    footholds the transition starts on and ends on; ``src`` and ``dst`` (N, 6) the leg
+    states either side. Feet that do not slip stay where they are in the world, so this
+    foresees the body's move without the physics.
+    """
+    rows, columns = np.arange(len(src))[:, None], np.arange(N_LEGS)[None, :]
+    stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
+    moved = to_targets[rows, columns, dst] - from_targets[rows, columns, src]  # (N, 6, 3)
+    return (moved * stance[..., None]).sum(axis=1) / np.maximum(stance.sum(axis=1), 1)[:, None]

@@ -24,7 +24,7 @@ from hexagait.checkpoint import check_arrays
 from hexagait.facts import ARC_WAYPOINTS, FOOTHOLD_SHARES, HOME_STATE, REST_DROP_M
 from hexagait.robot.codec import N_STATES, state_legs_table
 from hexagait.robot.command import WalkCommand
-from hexagait.robot.footholds import candidate_footholds_m, foot_targets_m
+from hexagait.robot.footholds import candidate_footholds_m, foot_targets_m, stance_feet_move_m
 from hexagait.robot.geometry import HexapodGeometry
 from hexagait.robot.kinematics import leg_fk
 from hexagait.robot.legs import N_LEGS, LegState
@@ -592,11 +592,7 @@ class TransitionSimulator:
         targets = np.stack([unique[c][0] for c in commands])  # (N, 6, 3, 3)
         candidates = np.stack([unique[c][1] for c in commands])  # (N, 6, 3, K, 3)
         rows, columns = np.arange(self.n_robots)[:, None], np.arange(N_LEGS)[None, :]
-        stance = (src != LegState.LIFTED) & (dst != LegState.LIFTED)
-        moved = targets[rows, columns, dst] - targets[rows, columns, src]  # (N, 6, 3)
-        body_move = (moved * stance[..., None]).sum(axis=1) / np.maximum(stance.sum(axis=1), 1)[
-            :, None
-        ]
+        body_move = stance_feet_move_m(targets, targets, src, dst)
         footholds = candidates[rows, columns, dst] - body_move[:, None, None, :]
         if self.reflex is not None:
             feet_m, support = self.reflex.feet_m, self.reflex.support

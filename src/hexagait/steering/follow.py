@@ -7,8 +7,18 @@ commands the translation toward a point ``lookahead_m`` ahead on the path
 is a gait's (the library's learned gait nearest the needed heading, or the
 scripted tripod); only the footholds change with the command, so a state
 sequence learned for one command walks any other. Commands are rounded
-(``heading_step_deg``, ``turn_step``) so that the footholds of a walk are a
-few dozen cached tables, not one a transition.
+(``heading_step_deg``, ``turn_step``, ``stride_step``) so that the footholds of a
+walk are a few dozen cached tables, not one a transition.
+
+A walk stops on its waypoints rather than striding past them. A tripod moves
+its body a whole stroke (6 cm) in one transition, so at full stride a corner
+lies up to 3 cm from every pose the walk passes through. Near a waypoint the
+follower aims at the waypoint itself and picks, every transition, the stride
+(``WalkCommand.stride``) whose foreseen pose is nearest it: the feet that
+stand through the transition stay where they are on the ground, so the body
+moves against their move in its frame (``stance_feet_move_m``). Waypoints
+closer together than ``landing_spacing_m`` sample a curve and are walked
+through at full stride.
 """
 
 from __future__ import annotations
@@ -26,7 +36,11 @@ import numpy as np
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import tripod_from_s0
+from hexagait.robot.codec import state_legs_table
 from hexagait.robot.command import WalkCommand
+from hexagait.robot.footholds import foot_targets_m, stance_feet_move_m
+from hexagait.robot.legs import LegState
+from hexagait.robot.names import LEGS
 from hexagait.scenario import Scenario
 from hexagait.sim.playback import Playback
 from hexagait.sim.sensing import wrap_deg
@@ -54,7 +68,17 @@ class Steering:
     heading_step_deg, turn_step:
         Rounding of the commanded heading and turn.
     goal_tolerance_m:
-        The walk ends within this of the path's last point.
+        The walk has reached the path's last point within this.
+    stride_step:
+        Rounding of the stride near a waypoint, and the shortest stride.
+    landing_spacing_m:
+        A waypoint at least this far from the one before is stopped on; closer ones
+        (a sampled curve) are walked through.
+    landing_tolerance_m:
+        A stop on a waypoint is done within this of it (or where no stride comes
+        closer).
+    landing_transitions:
+        Most transitions a stop on a waypoint other than the goal may take.
     """
 
     lookahead_m: float = 0.08
@@ -63,13 +87,33 @@ class Steering:
     heading_step_deg: float = 5.0
     turn_step: float = 0.05
     goal_tolerance_m: float = 0.02
+    stride_step: float = 0.1
+    landing_spacing_m: float = 0.1
+    landing_tolerance_m: float = 0.005
+    landing_transitions: int = 5
 
     def __post_init__(self) -> None:
-        for name in ("lookahead_m", "heading_step_deg", "turn_step", "goal_tolerance_m"):
+        for name in (
+            "lookahead_m",
+            "heading_step_deg",
+            "turn_step",
+            "goal_tolerance_m",
+            "landing_spacing_m",
+            "landing_tolerance_m",
+            "landing_transitions",
+        ):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
         if not 0.0 <= self.max_turn < 1.0:
             raise ValueError(f"max_turn must be in [0, 1), got {self.max_turn}")
+        if not 0.0 < self.stride_step <= 1.0:
+            raise ValueError(f"stride_step must be in (0, 1], got {self.stride_step}")
+
+    def strides(self) -> np.ndarray:
+        """Every stride a stop on a waypoint may use, shortest first, ending at 1."""
+        count = math.floor(1.0 / self.stride_step + 1e-9)
+        shares = self.stride_step * np.arange(1, count + 1)
+        return np.unique(np.append(shares[shares < 1.0 - 1e-9], 1.0))
 
     def command(self, direction_deg: float, yaw_error_deg: float) -> WalkCommand:
         """The rounded command that walks ``direction_deg`` (body frame) and turns
@@ -80,7 +124,8 @@ class Steering:
         return WalkCommand.from_heading(float(wrap_deg(np.array(heading))), turn)
 
     def commands(self) -> list[WalkCommand]:
-        """Every command :meth:`command` can give (each rounded heading and turn)."""
+        """Every command :meth:`command` can give (each rounded heading and turn), at full
+        stride: a shorter stride is a shorter move of every leg, never a slower one."""
         turns = self.turn_step * np.arange(
             -math.floor(self.max_turn / self.turn_step),
             math.floor(self.max_turn / self.turn_step) + 1,
@@ -273,8 +318,8 @@ def follow_path(
 
     ``gaits`` maps library command names to leg-state policies; each
     transition uses the one whose heading is nearest the needed one (the
-    scripted tripod without a library). The walk ends at the goal or after
-    ``max_transitions``.
+    scripted tripod without a library). The walk stops on each of the path's
+    corners (:class:`_Stops`) and ends on its goal or after ``max_transitions``.
     """
     steering = steering or Steering()
     path = _checked_path(path)
@@ -288,15 +333,22 @@ def follow_path(
     reached = False
     start = here = np.array([x, y])
     arc = _progress(path, here, 0.0, steering)
+    stops = _Stops(path, steering)
     for step in range(max_transitions):
-        if _at_goal(path, length_m, arc, here, steering):
+        stop = stops.next(arc, here)
+        if stop is None:
             reached = True
             break
-        target = _pursuit_target(path, length_m, arc, steering)
+        target = _pursuit_target(path, length_m, arc, steering, stops.arc_m(stop))
         world_deg = math.degrees(math.atan2(target[1] - y, target[0] - x))
         command = steering.command(world_deg - yaw, float(wrap_deg(np.array(hold_yaw - yaw))))
-        env.steer(command)
         action = _nearest(policies, command)(sensed)
+        strided = stops.stride(env, command, action, here, arc, yaw, stop)
+        if strided is None:  # on the goal: no stride brings it closer
+            reached = True
+            break
+        command = strided
+        env.steer(command)
         observation, _, _, _, info = env.step(action)
         sensed = int(observation)
         x, y, yaw = info["x"], info["y"], info["yaw_deg"]
@@ -309,6 +361,163 @@ def follow_path(
         if on_step is not None:
             on_step(step, command)
     return _path_walk(path, rows, env.config.transition_s, reached, start)
+
+
+class _Stops:
+    """The waypoints a walk stops on, and the stride that brings the body onto the next.
+
+    A waypoint is a stop where it lies ``landing_spacing_m`` or more from the one
+    before; the goal always is. A stop is done once the body is within
+    ``landing_tolerance_m`` of it, where no stride foresees it closer, after
+    ``landing_transitions`` transitions within reach of it, or once the walk's
+    progress has passed it by a lookahead; the goal's stop is done only within the
+    goal tolerance.
+    """
+
+    def __init__(self, path: np.ndarray, steering: Steering) -> None:
+        self.path, self.steering = path, steering
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        spaced = np.hypot(*np.diff(path, axis=0).T) >= steering.landing_spacing_m
+        self.arcs_m = arc
+        self.indices = [i + 1 for i in np.flatnonzero(spaced) if i + 1 < len(path) - 1]
+        self.indices.append(len(path) - 1)
+        self.current = 0
+        self.tries = 0
+        self.previous: int | None = None
+        self.successor: dict[int, int] = {}  # each state the gait commanded: what came next
+
+    def arc_m(self, stop: int) -> float:
+        """Arc length of waypoint ``stop`` along the path."""
+        return float(self.arcs_m[stop])
+
+    def approaching(self, arc: float, stop: int) -> bool:
+        """Whether progress ``arc`` is within two lookaheads of waypoint ``stop`` (a closed
+        path's goal is where it starts)."""
+        return arc + 2 * self.steering.lookahead_m >= self.arc_m(stop)
+
+    def next(self, arc: float, here: np.ndarray) -> int | None:
+        """The waypoint the walk stops on next, at progress ``arc`` and position ``here``
+        (None: the goal is reached)."""
+        while self.current < len(self.indices):
+            stop = self.indices[self.current]
+            goal = self.current == len(self.indices) - 1
+            distance = float(np.hypot(*(self.path[stop] - here)))
+            near = self.approaching(arc, stop) and distance < self.steering.landing_tolerance_m
+            tired = self.tries >= self.steering.landing_transitions
+            if goal:
+                done = distance < self.steering.goal_tolerance_m and (near or tired)
+            else:
+                passed = arc > self.arc_m(stop) + self.steering.lookahead_m
+                done = near or passed or tired
+            if not done:
+                return stop
+            self.current, self.tries = self.current + 1, 0
+        return None
+
+    def stride(
+        self,
+        env: HexapodGaitEnv,
+        command: WalkCommand,
+        action: int,
+        here: np.ndarray,
+        arc: float,
+        yaw_deg: float,
+        stop: int,
+    ) -> WalkCommand | None:
+        """``command`` at the stride that brings the body nearest waypoint ``stop``, where
+        it can be reached this transition or the next, at a stride of its own; at full
+        stride where neither reaches it (or progress ``arc`` is not near it yet), or where
+        no stride brings the body closer (the stop is done then; None on the goal, within
+        its tolerance).
+
+        The next transition is foreseen as the one that followed ``action`` when the gait
+        last commanded it (none before it has). A gait that pushes with one tripod while
+        it lifts the other can only pull the body back in the transition that lands the
+        other, and sets there how short its next push may be.
+        """
+        previous, self.previous = self.previous, action
+        if previous is not None:
+            self.successor[previous] = action
+        if not self.approaching(arc, stop):
+            return command
+        strides = self.steering.strides()
+        rotation = _body_to_world(yaw_deg)
+        first = (
+            foreseen_moves_m(
+                env.scenario,
+                env.command,
+                env.simulator.commanded[0],
+                action,
+                [command.strided(k) for k in strides],
+            )
+            @ rotation
+        )
+        after = self.successor.get(action, action)  # unknown: a transition that stands still
+        second = np.stack(
+            [
+                foreseen_moves_m(
+                    env.scenario,
+                    command.strided(k),
+                    action,
+                    after,
+                    [command.strided(j) for j in strides],
+                )
+                @ rotation
+                for k in strides
+            ]
+        )  # (K, K, 2): this transition's stride, then the next one's
+        waypoint = self.path[stop]
+        distance = float(np.hypot(*(waypoint - here)))
+        heading = (waypoint - here) / max(distance, 1e-12)
+        reach = distance - self.steering.landing_tolerance_m
+        one = here + first  # (K, 2)
+        two = one[:, None, :] + second  # (K, K, 2)
+        if float(np.max((one - here) @ heading)) >= reach:
+            errors = np.hypot(*(one - waypoint).T)
+        elif float(np.max((two - here) @ heading)) >= reach:
+            errors = np.min(np.linalg.norm(two - waypoint, axis=2), axis=1)
+        else:
+            return command  # out of reach for two transitions: walk on at full stride
+        best = int(np.argmin(errors))
+        self.tries += 1
+        if errors[best] > distance - 0.001:  # no stride brings it closer: this stop is done
+            self.current, self.tries = self.current + 1, 0
+            if self.current == len(self.indices) and distance < self.steering.goal_tolerance_m:
+                return None  # on the goal
+            self.current = min(self.current, len(self.indices) - 1)
+            return command
+        return command.strided(float(strides[best]))
+
+
+def foreseen_moves_m(
+    scenario: Scenario,
+    footing: WalkCommand,
+    state: int,
+    action: int,
+    commands: list[WalkCommand],
+) -> np.ndarray:
+    """The body's move in its own frame's x, y over the transition from ``state`` on the
+    footholds of ``footing`` to ``action`` under each of ``commands``, foreseen from the
+    feet that stand through it, shape (K, 2)
+    (:func:`~hexagait.robot.footholds.stance_feet_move_m`; a missing leg stands on
+    nothing, a stuck one where it is pinned)."""
+    legs = state_legs_table()
+    src, dst = (legs[int(s)].copy() for s in scenario.pin(np.array([state, action])))
+    for leg in scenario.legs_with("missing"):
+        src[LEGS.index(leg)] = dst[LEGS.index(leg)] = LegState.LIFTED
+    start = foot_targets_m(scenario.geometry, footing)
+    ends = np.stack([foot_targets_m(scenario.geometry, c) for c in commands])
+    count = len(commands)
+    feet = stance_feet_move_m(
+        np.broadcast_to(start, ends.shape), ends, np.tile(src, (count, 1)), np.tile(dst, (count, 1))
+    )
+    return -feet[:, :2]
+
+
+def _body_to_world(yaw_deg: float) -> np.ndarray:
+    """The matrix that turns body-frame row vectors x, y into the world's at ``yaw_deg``."""
+    c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+    return np.array([[c, s], [-s, c]])
 
 
 def _progress(path: np.ndarray, here: np.ndarray, arc: float, steering: Steering) -> float:
@@ -327,27 +536,15 @@ def _checked_path(path: np.ndarray) -> np.ndarray:
     return path
 
 
-def _at_goal(
-    path: np.ndarray, length_m: float, arc: float, here: np.ndarray, steering: Steering
-) -> bool:
-    """Whether the walk, at arc length ``arc`` along ``path`` and at ``here``, is within
-    the goal tolerance of the path's last point on its last lookahead stretch."""
-    goal = path[-1]
-    return bool(
-        arc >= length_m - steering.lookahead_m
-        and np.hypot(*(goal - here)) < steering.goal_tolerance_m
-    )
-
-
 def _pursuit_target(
-    path: np.ndarray, length_m: float, arc: float, steering: Steering
+    path: np.ndarray, length_m: float, arc: float, steering: Steering, stop_arc_m: float
 ) -> np.ndarray:
     """The point the follower aims at: ``lookahead_m`` ahead of arc length ``arc`` on
-    ``path``, or the goal itself once the lookahead passes the path's end."""
-    target = _point_at(path, arc + steering.lookahead_m)
-    if arc >= length_m - steering.lookahead_m:
-        target = path[-1]
-    return target
+    ``path``, or the waypoint it stops on next (at ``stop_arc_m``) once the lookahead
+    passes it."""
+    if arc + steering.lookahead_m >= min(stop_arc_m, length_m):
+        return _point_at(path, stop_arc_m)
+    return _point_at(path, arc + steering.lookahead_m)
 
 
 def _path_walk(
