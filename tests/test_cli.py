@@ -348,6 +348,9 @@ def test_adapt_refuses_bad_faults_and_seeds_in_one_sentence(tmp_path):
         (["--fault", "L1:missing", "--seeds", ""], "--seeds needs at least one seed"),
         (["--fault", "L1:missing", "--seeds", "0,1,0"], "gives seed 0 more than once"),
         (["--fault", "L1:missing", "--seeds", "-1"], "--seeds must be at least 0"),
+        (["--fault", "L1:missing", "--physics", "friction=0"], "friction must be within"),
+        (["--fault", "L1:missing", "--physics", "grip=1"], "physics is NAME=VALUE"),
+        (["--fault", "L1:missing,L1:weak"], "leg L1 has two faults"),
     ):
         result = runner.invoke(app, ["adapt", str(tmp_path), *args, "--out", str(tmp_path)])
         assert result.exit_code == 2 and words in result.output

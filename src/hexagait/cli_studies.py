@@ -19,7 +19,7 @@ from hexagait.cli_options import (
     playback_of,
     with_settings,
 )
-from hexagait.scenario import Scenario
+from hexagait.scenario import Physics, Scenario
 
 if TYPE_CHECKING:
     from hexagait.experiments.sweep import SweepSpec
@@ -173,9 +173,19 @@ def follow(
 @app.command()
 def adapt(
     run: RunArgument,
-    fault: Annotated[list[str], opt("The leg that fails: LEG:KIND (repeatable).")],
+    fault: Annotated[
+        list[str], opt("The leg that fails: LEG:KIND, or LEG:missing,LEG:missing (repeatable).")
+    ],
     seeds: Annotated[str, opt("Comma-separated seeds of the unknown physics.")] = "0",
     budget: Annotated[int, opt("Transitions the damaged robot may walk.")] = 300,
+    physics: Annotated[
+        str | None,
+        opt(
+            "The damaged robot's true physics, e.g. friction=0.5,latency_s=0.03 (default: "
+            "drawn by each seed from what the robot believes possible: friction 0.4..1.5, "
+            "mass and strength 0.7..1.3, latency_s 0..0.04)."
+        ),
+    ] = None,
     out: Annotated[Path, opt("Folder for a JSON a fault and seed, adapt.json, adapt.png.")] = Path(
         "adapt"
     ),
@@ -186,14 +196,15 @@ def adapt(
 
     from hexagait import fields
     from hexagait.atomic import atomic_write_text
-    from hexagait.recovery.adapt import adaptation_study
+    from hexagait.recovery.adapt import adaptation_study, fault_list
     from hexagait.viz.adapt import plot_adaptation
     from hexagait.viz.text import describe_adaptation
 
-    with user_errors("budget", "seeds"):
+    with user_errors("budget", "seeds", "physics"):
         seed_list = fields.seed_list(seeds, most=100)
+        true_physics = None if physics is None else Physics.parse(physics)
         for one in fault:  # every fault checked before anything runs
-            Scenario.build([one])
+            Scenario.build(fault_list(one))
         out.mkdir(parents=True, exist_ok=True)
         rows = adaptation_study(
             run,
@@ -202,6 +213,7 @@ def adapt(
             budget,
             out,
             on_result=lambda a, s: say("\n".join(describe_adaptation(a, s))),
+            physics=true_physics,
         )
         atomic_write_text(out / "adapt.json", json.dumps(rows, indent=1))
         plot_adaptation(rows, out / "adapt.png")

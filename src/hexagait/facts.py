@@ -160,8 +160,16 @@ the figure of the gait under closed-loop steering)."""
 
 # Adapting when a leg fails
 
-UNKNOWN_SPAN = (0.7, 1.3)
-"""The damaged robot's friction, mass and servo strength, as shares of nominal."""
+ADAPT_BELIEF: dict[str, tuple[float, float]] = {
+    "friction": (0.4, 1.5),
+    "mass": (0.7, 1.3),
+    "strength": (0.7, 1.3),
+    "latency_s": (0.0, 0.04),
+}
+"""The physics a damaged robot believes it may have, each factor uniform in its range
+(friction, mass and strength as shares of nominal; latency in seconds): wide enough for
+real servos and floors, from a polished floor to rubber on carpet, a payload or none, a
+sagging supply, and a pose engine's frame of delay."""
 
 DIAGNOSIS_TRANSITIONS = 12
 """Transitions of the healthy gait the diagnosis watches."""
@@ -174,6 +182,10 @@ REVISE_BELOW = 0.5
 
 MAX_REVISIONS = 3
 """Beliefs the robot may drop."""
+
+STOP_WITHIN = 0.9
+"""A plan whose last two cycles walked at least this share of the speed the robot expects
+of it (over the physics it believes possible) ends the adaptation: the robot walks on."""
 
 ROBUST_DRAWS = 8
 """Physics the onboard model walks each candidate plan under (drawn as the robot's are)."""

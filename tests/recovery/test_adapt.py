@@ -29,13 +29,15 @@ def tripod_run(tmp_path_factory):
     return run
 
 
-def test_the_unknown_physics_is_seeded_and_within_its_span():
+def test_the_unknown_physics_is_seeded_and_within_what_the_robot_believes_possible():
     drawn = [ad.unknown_physics(seed) for seed in range(20)]
     assert ad.unknown_physics(3) == drawn[3]
     for physics in drawn:
-        for value in (physics.friction, physics.mass, physics.strength):
-            assert facts.UNKNOWN_SPAN[0] <= value <= facts.UNKNOWN_SPAN[1]
-    assert len({p.friction for p in drawn}) == 20
+        for name, (low, high) in facts.ADAPT_BELIEF.items():
+            assert low <= getattr(physics, name) <= high
+    assert set(facts.ADAPT_BELIEF) == {"friction", "mass", "strength", "latency_s"}
+    assert len({p.friction for p in drawn}) == len({p.latency_s for p in drawn}) == 20
+    assert min(p.friction for p in drawn) < 0.7 < 1.3 < max(p.friction for p in drawn)
 
 
 def test_the_diagnosis_names_the_broken_leg_under_unknown_physics():
@@ -48,7 +50,11 @@ def test_the_diagnosis_names_the_broken_leg_under_unknown_physics():
     assert belief in ("R1:missing", "R1:stuck:L") and agreement > 0.8
     healthy_sensed, healthy_forward = ad._replay(Scenario(), commanded, config)
     assert ad.diagnose(commanded, healthy_sensed, healthy_forward, config)[-1][0] == "healthy"
-    assert len(ad.hypotheses()) == 1 + 6 * 5
+    assert len(ad.hypotheses()) == 1 + 6 * 5 + 15  # healthy, one leg broken, two missing
+    both = Scenario.build(["L2:missing", "R2:missing"]).with_physics(ad.unknown_physics(1))
+    sensed, forward = ad._replay(both, commanded, config)
+    belief = ad.diagnose(commanded, sensed, forward, config)[-1][0]
+    assert {"L2", "R2"} <= set(belief.replace(":", " ").split())
 
 
 def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(tripod_run):
@@ -57,7 +63,7 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     assert first.steps == again.steps and first.plan == again.plan
     assert first.believed in ("L2:missing", "L2:stuck:L")
     assert [s.phase for s in first.steps].count("diagnose") == facts.DIAGNOSIS_TRANSITIONS
-    assert len(first.steps) == 60
+    assert len(first.steps) == first.transitions <= 60
     # Walking the plan, the robot moves on: over its last 40 transitions at least a
     # quarter of the healthy tripod's speed (the plan is the five-legged gait, 0.39).
     assert first.speed_m_s() > 0.25 * first.healthy_tripod_m_s
@@ -90,3 +96,37 @@ def test_the_plan_is_the_cycle_that_walks_furthest_under_physics_the_robot_does_
     first, second = _cycle("tripod"), _cycle("tripod")  # equals: the first
     assert ad.most_robust([first, second], Scenario(), config, draws=2, transitions=24) is first
     assert ad.most_robust([wave], Scenario(), config, draws=1, transitions=8) is wave
+
+
+def _walked(speeds_m_s, transition_s=0.4):
+    """Steps whose x advances at each of ``speeds_m_s`` in turn."""
+    x = np.cumsum(np.asarray(speeds_m_s) * transition_s)
+    return [ad.Step(t + 1, "walk", "b", 1.0, "", "", float(v), 0.0, 0.0) for t, v in enumerate(x)]
+
+
+def test_a_plan_is_dropped_when_slow_and_ends_the_adaptation_when_as_fast_as_expected():
+    import dataclasses
+
+    from hexagait.analysis.optimum import Found
+
+    cycle = _cycle("tripod")  # 4 states, predicted 0.4 m/s on the nominal model
+    cycle = dataclasses.replace(cycle, forward_m=(0.16,) * len(cycle.states))
+    assert cycle.speed_m_s == pytest.approx(0.4)
+    planned = ad._Plan(Found(cycle, None, 1, True), expected_m_s=0.3)
+    config = SimConfig()
+    # Checked at each cycle's first transition from the second cycle on (9, 13, ...).
+    assert ad._check(_walked([0.1] * 8), 8, planned, 0, config) == ""
+    assert ad._check(_walked([0.1] * 9), 9, planned, 0, config) == "slow"  # < 0.5 of 0.4
+    assert ad._check(_walked([0.1] * 9), 9, planned, facts.MAX_REVISIONS, config) == ""
+    assert ad._check(_walked([0.25] * 9), 9, planned, 0, config) == ""  # < 0.9 of 0.3
+    assert ad._check(_walked([0.28] * 9), 9, planned, 0, config) == "good"
+    assert ad._check(_walked([0.28] * 10), 10, planned, 0, config) == ""  # not at a check
+
+
+def test_a_damaged_robot_under_given_physics_and_two_legs_missing(tripod_run):
+    from hexagait.scenario import Physics
+
+    physics = Physics.parse("friction=0.5,latency_s=0.03")
+    adapted = ad.adapt(tripod_run, "L2:missing,R2:missing", budget=40, seed=3, physics=physics)
+    assert adapted.physics == str(physics) and adapted.fault == "L2:missing,R2:missing"
+    assert adapted.transitions <= 40 and adapted.as_dict()["transitions"] == adapted.transitions

@@ -1,15 +1,17 @@
 """Adaptation after a leg fails: diagnose on an onboard model, plan there, walk the plan.
 
 One damaged robot (a single simulator instance, as a real robot is one) runs
-with physics its onboard model does not know: friction, body mass and servo
-strength each drawn uniformly in 0.7 to 1.3 of nominal (``UNKNOWN_SPAN``).
+with physics its onboard model does not know: friction, body mass, servo
+strength and latency, each drawn uniformly in the range the robot believes
+possible (``ADAPT_BELIEF``: friction 0.4 to 1.5, mass and strength 0.7 to 1.3
+of nominal, latency to 40 ms), or given (``adapt --physics``).
 
 What the robot assumes, and nothing more:
 
 - its onboard model is itself as built: geometry, servos, nominal physics;
 - at most one leg is broken, in one of the ways ``hypotheses`` lists:
   missing, stuck in a leg state (lifted, front or back) or weak (a fifth of
-  its torque);
+  its torque); or two legs are missing;
 - it may run the onboard model as often as it likes: that is compute, not
   robot time.
 
@@ -33,7 +35,9 @@ Robot time (transitions) is spent on the damaged robot only:
    two cycles walked less than half the speed the plan predicted, it drops
    its belief, ranks the other hypotheses again on every transition so far
    (all commands replayed on the onboard model), and plans anew (at most
-   ``MAX_REVISIONS`` times).
+   ``MAX_REVISIONS`` times). When they walked at least ``STOP_WITHIN`` of
+   the speed it expects of the plan under the physics it believes possible,
+   it stops adapting: the gait is as good as it can expect to find.
 
 The robot does not Q-learn on the damaged body here. The run's knowledge
 enters through the diagnosis walk (its gait) and the plan replaces it.
@@ -44,6 +48,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import json
 import math
 import tempfile
@@ -69,6 +74,7 @@ from hexagait.analysis.robustness import GaitUnderTest, expected_speed_m_s
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.facts import (
+    ADAPT_BELIEF,
     DIAGNOSIS_TRANSITIONS,
     MAX_REVISIONS,
     REVISE_BELOW,
@@ -76,8 +82,8 @@ from hexagait.facts import (
     ROBUST_SEED,
     ROBUST_TRANSITIONS,
     SPEED_WINDOW,
+    STOP_WITHIN,
     STRAIGHT_OVER_TRANSITIONS,
-    UNKNOWN_SPAN,
 )
 from hexagait.gaits import cycle_actions, scripted_policy
 from hexagait.learning.agent import greedy_policy
@@ -97,20 +103,21 @@ HEADING_HOLD = Steering()
 
 
 def unknown_physics(seed: int) -> Physics:
-    """The damaged robot's physics, unknown to its onboard model (drawn from ``seed``)."""
+    """The damaged robot's physics, unknown to its onboard model: drawn from ``seed``
+    within the ranges it believes possible (``ADAPT_BELIEF``)."""
     rng = np.random.Generator(np.random.Philox(key=seed, counter=[0, 0, 0, 7]))
-    low, high = UNKNOWN_SPAN
-    return Physics(
-        friction=float(rng.uniform(low, high)),
-        mass=float(rng.uniform(low, high)),
-        strength=float(rng.uniform(low, high)),
-    )
+    return Physics(**{name: float(rng.uniform(*span)) for name, span in ADAPT_BELIEF.items()})
 
 
 def hypotheses() -> list[Scenario]:
-    """What the robot considers: healthy, or one leg missing, stuck (L, F, B) or weak."""
+    """What the robot considers: healthy, one leg missing, stuck (L, F, B) or weak, or two
+    legs missing."""
     kinds = ("missing", "stuck:L", "stuck:F", "stuck:B", "weak")
-    return [Scenario(), *(Scenario.build([f"{leg}:{kind}"]) for leg in LEGS for kind in kinds)]
+    single = [Scenario.build([f"{leg}:{kind}"]) for leg in LEGS for kind in kinds]
+    pairs = [
+        Scenario.build([f"{a}:missing", f"{b}:missing"]) for a, b in itertools.combinations(LEGS, 2)
+    ]
+    return [Scenario(), *single, *pairs]
 
 
 def _label(scenario: Scenario) -> str:
@@ -151,6 +158,8 @@ class Adaptation:
     """Other hypotheses that reproduce the sensed states as well as the belief."""
     plan: tuple[str, ...]
     plan_predicted_m_s: float
+    plan_expected_m_s: float
+    """The speed the robot expected of the plan, over the physics it believes possible."""
     plan_agrees: bool
     steps: tuple[Step, ...]
     transition_s: float
@@ -161,6 +170,12 @@ class Adaptation:
     """The last plan walked as the planner measures a gait, beside the budget: from s0 on
     the damaged robot (its true physics), ``STRAIGHT_OVER_TRANSITIONS``, holding its
     heading: speed along +x (m/s) and heading drift (deg)."""
+
+    @property
+    def transitions(self) -> int:
+        """Transitions the robot spent adapting (the budget, or fewer where it stopped once
+        its plan walked as fast as it expected)."""
+        return len(self.steps)
 
     @property
     def heading_drift_deg(self) -> float:
@@ -197,6 +212,7 @@ class Adaptation:
             "final_of_healthy_tripod": self.speed_m_s() / self.healthy_tripod_m_s,
             "heading_drift_deg": self.heading_drift_deg,
             "settled_at": self.settled_at,
+            "transitions": self.transitions,
             "steps": [dataclasses.asdict(step) for step in self.steps],
         }
 
@@ -254,8 +270,17 @@ def diagnose(
     return beliefs
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """A plan on the onboard model, and the speed the robot expects of it: the mean over
+    the physics it believes possible (:func:`expected_m_s`)."""
+
+    found: Found
+    expected_m_s: float
+
+
 @functools.lru_cache(maxsize=16)
-def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> Found | None:
+def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> _Plan | None:
     """The onboard model's gait for physics it does not know (cached: the model is
     nominal, so every robot with the same belief gets the same plan): of the search's
     cycles, one a weight, the one :func:`most_robust` picks."""
@@ -267,10 +292,10 @@ def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> Foun
         best = refined_best(graph, query, weight, config, walks=walks)
         if best is not None:
             found.setdefault(best.cycle.states, best)
-    if len(found) < 2:
-        return next(iter(found.values()), None)
+    if not found:
+        return None
     chosen = most_robust([f.cycle for f in found.values()], onboard, config)
-    return found[chosen.states]
+    return _Plan(found[chosen.states], expected_m_s(chosen, onboard, config))
 
 
 def most_robust(
@@ -287,18 +312,31 @@ def most_robust(
     turns slowly away from +x, or stalls under weaker servos, loses to one
     that holds.
     """
+    if len(cycles) == 1:
+        return cycles[0]
+    speeds = [expected_m_s(c, onboard, config, draws, transitions) for c in cycles]
+    return cycles[int(np.argmax(speeds))]
+
+
+@functools.lru_cache(maxsize=64)
+def expected_m_s(
+    cycle: OptimalCycle,
+    onboard: Scenario,
+    config: SimConfig,
+    draws: int = ROBUST_DRAWS,
+    transitions: int = ROBUST_TRANSITIONS,
+) -> float:
+    """The speed along +x the robot expects of ``cycle``: its walk from s0 for
+    ``transitions`` on the onboard model, averaged over ``draws`` physics drawn from the
+    range it believes possible (a fall: nowhere). Compute only, and cached."""
     variations = [unknown_physics(ROBUST_SEED + i) for i in range(draws)]
 
-    def expected_m_s(cycle: OptimalCycle) -> float:
-        def make() -> Callable[[int, np.ndarray], np.ndarray]:
-            policy = _policy(cycle)
-            return lambda step, sensed: np.full(len(sensed), policy(0), dtype=np.int64)
+    def make() -> Callable[[int, np.ndarray], np.ndarray]:
+        policy = _policy(cycle)
+        return lambda step, sensed: np.full(len(sensed), policy(0), dtype=np.int64)
 
-        plan = GaitUnderTest("plan", onboard, make, config)
-        return expected_speed_m_s(plan, variations, transitions)
-
-    speeds = [expected_m_s(c) for c in cycles]
-    return cycles[int(np.argmax(speeds))]
+    plan = GaitUnderTest("plan", onboard, make, config)
+    return expected_speed_m_s(plan, variations, transitions)
 
 
 _Belief = tuple[str, float, Scenario, tuple[str, ...]]
@@ -331,21 +369,23 @@ def adapt(
     budget: int = 300,
     seed: int = 0,
     diagnosis: int = DIAGNOSIS_TRANSITIONS,
+    physics: Physics | None = None,
 ) -> Adaptation:
-    """A healthy run's robot losing ``fault`` (``LEG:KIND``): diagnose, plan, walk."""
+    """A healthy run's robot losing ``fault`` (``LEG:KIND``, or two joined by a comma):
+    diagnose, plan, walk, under ``physics`` (default: drawn from ``seed``)."""
     if budget <= diagnosis:
         raise ValueError(f"the budget ({budget}) must exceed the diagnosis ({diagnosis})")
     agent, config = RunDir(run_dir).load_agent()
-    physics = unknown_physics(seed)
+    physics = unknown_physics(seed) if physics is None else physics
     damaged = dataclasses.replace(
-        Scenario.build([fault], geometry=config.scenario.geometry), physics=physics
+        Scenario.build(fault_list(fault), geometry=config.scenario.geometry), physics=physics
     )
     robot = HexapodGaitEnv(config.reward, config.sim, damaged)
     try:
         state, record = _start(robot)
         gait = greedy_policy(agent, config.seed)
         state, belief = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
-        believed, tied, rejected, found = _walk_plan(
+        believed, tied, rejected, planned = _walk_plan(
             robot, state, belief, range(diagnosis, budget), record, config
         )
     finally:
@@ -358,15 +398,22 @@ def adapt(
         believed=believed,
         indistinguishable=tied,
         rejected=tuple(rejected),
-        plan=tuple(state_string(s) for s in found.cycle.states),
-        plan_predicted_m_s=found.cycle.speed_m_s,
-        plan_agrees=found.agrees,
+        plan=tuple(state_string(s) for s in planned.found.cycle.states),
+        plan_predicted_m_s=planned.found.cycle.speed_m_s,
+        plan_expected_m_s=planned.expected_m_s,
+        plan_agrees=planned.found.agrees,
         steps=tuple(record.steps),
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
         start_yaw_deg=record.start_yaw_deg,
-        from_s0=_from_s0(found.cycle, damaged, config),
+        from_s0=_from_s0(planned.found.cycle, damaged, config),
     )
+
+
+def fault_list(fault: str) -> list[str]:
+    """The faults of one damaged robot: ``LEG:KIND``, or several joined by commas (as a
+    sweep's ``--fault`` gives them)."""
+    return [part.strip() for part in fault.split(",") if part.strip()]
 
 
 def _from_s0(cycle: OptimalCycle, damaged: Scenario, config: TrainConfig) -> tuple[float, float]:
@@ -419,51 +466,60 @@ def _walk_plan(
     transitions: range,
     record: _RobotRecord,
     config: TrainConfig,
-) -> tuple[str, tuple[str, ...], list[str], Found]:
+) -> tuple[str, tuple[str, ...], list[str], _Plan]:
     """Steps 2 and 3: a plan on the onboard model, in the run's own space and reward, for
     ``belief``, walked for ``transitions`` and checked every cycle.
 
-    A plan walking too slowly (:func:`_plan_too_slow`) drops its belief: the
-    other hypotheses are ranked again on every transition so far and the
-    robot plans anew. Returns the last belief, the hypotheses tied with it,
-    the beliefs dropped and the last plan.
+    A plan walking too slowly (:func:`_check`) drops its belief: the other hypotheses are
+    ranked again on every transition so far and the robot plans anew. A plan walking as
+    fast as the robot expects ends the adaptation there. Returns the last belief, the
+    hypotheses tied with it, the beliefs dropped and the last plan.
     """
     believed, agreement, onboard, tied = belief
-    found = _plan(onboard, config.space, config.reward, config.sim)
-    if found is None:
-        raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
-    plan, started, rejected = _policy(found.cycle), transitions.start, []
+    planned = _planned(onboard, believed, config)
+    plan, started, rejected = _policy(planned.found.cycle), transitions.start, []
     for t in transitions:
         action = plan(state)
         state, info = _act(robot, action, record, _heading_hold(record))
         record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
-        walked = t + 1 - started
-        if _plan_too_slow(record.steps, walked, found.cycle, len(rejected), config.sim):
+        verdict = _check(record.steps, t + 1 - started, planned, len(rejected), config.sim)
+        if verdict == "good":
+            break
+        if verdict == "slow":
             rejected.append(believed)
             believed, agreement, onboard, tied = record.belief(config.sim, rejected)
-            found = _plan(onboard, config.space, config.reward, config.sim)
-            if found is None:
-                raise ValueError(f"the onboard model with {believed} has no safe gait")
-            plan, started = _policy(found.cycle), t + 1
-    return believed, tied, rejected, found
+            planned = _planned(onboard, believed, config)
+            plan, started = _policy(planned.found.cycle), t + 1
+    return believed, tied, rejected, planned
 
 
-def _plan_too_slow(
-    steps: list[Step], walked: int, cycle: OptimalCycle, revisions: int, config: SimConfig
-) -> bool:
-    """Whether the plan ``cycle``, ``walked`` transitions in, fails its check.
+def _planned(onboard: Scenario, believed: str, config: TrainConfig) -> _Plan:
+    """The plan for the belief ``believed`` (its onboard model), or a ValueError."""
+    planned = _plan(onboard, config.space, config.reward, config.sim)
+    if planned is None:
+        raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
+    return planned
 
-    It is checked from its second cycle on, at each cycle's first transition,
-    while fewer than ``MAX_REVISIONS`` beliefs were dropped; it fails when its
-    last two cycles walked less than ``REVISE_BELOW`` of the speed it predicted.
+
+def _check(
+    steps: list[Step], walked: int, planned: _Plan, revisions: int, config: SimConfig
+) -> str:
+    """The plan's check, ``walked`` transitions in: ``slow``, ``good`` or ``""`` (walk on).
+
+    It is checked from its second cycle on, at each cycle's first transition. It is
+    ``slow`` when its last two cycles walked less than ``REVISE_BELOW`` of the speed it
+    predicted on the nominal model (while fewer than ``MAX_REVISIONS`` beliefs were
+    dropped), and ``good`` when they walked at least ``STOP_WITHIN`` of the speed the
+    robot expects of it under the physics it believes possible.
     """
+    cycle = planned.found.cycle
     span = 2 * len(cycle.states)
-    return (
-        walked >= span + 1
-        and walked % len(cycle.states) == 1
-        and revisions < MAX_REVISIONS
-        and _speed(steps, span, config.transition_s) < REVISE_BELOW * cycle.speed_m_s
-    )
+    if walked < span + 1 or walked % len(cycle.states) != 1:
+        return ""
+    speed = _speed(steps, span, config.transition_s)
+    if revisions < MAX_REVISIONS and speed < REVISE_BELOW * cycle.speed_m_s:
+        return "slow"
+    return "good" if speed >= STOP_WITHIN * planned.expected_m_s else ""
 
 
 def _start(robot: HexapodGaitEnv) -> tuple[int, _RobotRecord]:
@@ -527,13 +583,14 @@ def _step(
 
 
 def from_scratch(
-    fault: str, budget: int = 300, seed: int = 0, every: int = 50
+    fault: str, budget: int = 300, seed: int = 0, every: int = 50, physics: Physics | None = None
 ) -> list[tuple[int, float]]:
     """The default preset learning from scratch on one damaged robot (the same unknown
-    physics) for ``budget`` transitions: its greedy gait's speed every ``every``."""
+    physics: ``physics``, or drawn from ``seed``) for ``budget`` transitions: its greedy
+    gait's speed every ``every``."""
     config = TrainConfig.resolve(
         "default",
-        faults=[fault],
+        faults=fault_list(fault),
         seed=seed,
         iterations=budget,
         robots=1,
@@ -542,7 +599,7 @@ def from_scratch(
         stop_on_convergence=False,
         planner="none",  # the learner's own curve: what learning alone reaches
     )
-    damaged = config.scenario.with_physics(unknown_physics(seed))
+    damaged = config.scenario.with_physics(unknown_physics(seed) if physics is None else physics)
     config = config.with_scenario(damaged)
     with tempfile.TemporaryDirectory() as tmp:
         result = pipeline.run(config, Path(tmp) / "scratch")
@@ -570,16 +627,18 @@ def adaptation_study(
     budget: int = 300,
     out: str | Path | None = None,
     on_result: Callable[[Adaptation, list[tuple[int, float]]], None] | None = None,
+    physics: Physics | None = None,
 ) -> list[dict[str, Any]]:
-    """:func:`adapt` and :func:`from_scratch` for every fault and seed; with ``out``, each
-    pair written to ``out/<fault>-seed<N>.json``. Returns one row a pair."""
+    """:func:`adapt` and :func:`from_scratch` for every fault and seed (under ``physics``
+    where given, else each seed's draw); with ``out``, each pair written to
+    ``out/<fault>-seed<N>.json``. Returns one row a pair."""
     rows = []
     for fault in faults:
         for seed in seeds:
-            adaptation = adapt(run_dir, fault, budget, seed)
-            scratch = from_scratch(fault, budget, seed)
+            adaptation = adapt(run_dir, fault, budget, seed, physics=physics)
+            scratch = from_scratch(fault, budget, seed, physics=physics)
             if out is not None:
-                name = f"{fault.replace(':', '-')}-seed{seed}.json"
+                name = f"{fault.replace(':', '-').replace(',', '+')}-seed{seed}.json"
                 save_adaptation(adaptation, scratch, Path(out) / name)
             if on_result is not None:
                 on_result(adaptation, scratch)
@@ -595,6 +654,8 @@ def adaptation_study(
                     "final_speed_m_s": adaptation.speed_m_s(),
                     "heading_drift_deg": adaptation.heading_drift_deg,
                     "settled_at": adaptation.settled_at,
+                    "transitions": adaptation.transitions,
+                    "plan_expected_m_s": adaptation.plan_expected_m_s,
                     "from_s0_speed_m_s": adaptation.from_s0[0],
                     "from_s0_heading_drift_deg": adaptation.from_s0[1],
                     "healthy_tripod_m_s": adaptation.healthy_tripod_m_s,

@@ -328,12 +328,19 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
             if a.rejected
             else ""
         ),
-        f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s "
-        f"({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard walk)",
-        f"walking after {a.budget} transitions: {a.speed_m_s():.4f} m/s over the last "
-        f"{SPEED_WINDOW} = {a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod, "
-        f"heading drift {a.heading_drift_deg:+.1f} deg (held); its plan trusted from "
-        f"transition {a.settled_at}",
+        f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s on the onboard "
+        f"model ({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard "
+        f"walk), {a.plan_expected_m_s:.4f} m/s expected over the physics it believes possible",
+        (
+            f"stopped adapting after {a.transitions} of {a.budget} transitions: its plan "
+            "walked as fast as it expected"
+            if a.transitions < a.budget
+            else f"adapted for the whole budget, {a.budget} transitions"
+        )
+        + f"; {a.speed_m_s():.4f} m/s over the last {min(SPEED_WINDOW, a.transitions)} = "
+        f"{a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod, heading drift "
+        f"{a.heading_drift_deg:+.1f} deg (held); its plan trusted from transition "
+        f"{a.settled_at}",
         f"the plan as the planner measures a gait (from s0, {STRAIGHT_OVER_TRANSITIONS} "
         f"transitions): {a.from_s0[0]:.4f} m/s = {a.from_s0[0] / a.healthy_tripod_m_s:.3f} of "
         f"the healthy tripod, heading drift {a.from_s0[1]:+.1f} deg",
