@@ -1,106 +1,129 @@
-"""The adaptation against the best gait known for each fault, walked under the same physics.
+"""The adaptation against the best gait known for each robot under the same physics.
 
-For every fault of an adaptation study (``hexagait adapt ... --out ADAPT_DIR``,
-its ``adapt.json``), the gait a planned sweep kept for that robot from
-scratch (``hexagait sweep --planner search``, SWEEP_DIR; seed 0's run, its
-trim included) walks the adaptation's own measure: 300 transitions from s0 on
-the damaged robot, speed along +x over the last 40, against the healthy
-tripod. It walks once on nominal physics (the from-scratch figure) and once
-under each seed's unknown physics (``hexagait.recovery.adapt.unknown_physics``,
-which the adapted robot met). One Markdown row a fault: the adapted robot's
-speed a seed beside the best known gait's under the same physics. ``L1:stuck``
-(stuck where the fault finds it, from s0: lifted) is read against the sweep's
-``L1:stuck:L``. Where the best known gait stalls (under 0.05 of the tripod),
-the ratio reads ``stalled``.
+For every row of an adaptation study (``hexagait adapt ... --out ADAPT_DIR``, its
+``adapt.json``), the best gait known for that damaged robot under that seed's
+physics is the planner's, trained from scratch with the same physics
+(``hexagait train --fault ... --physics ... --planner search``): its kept gait's
+speed along +x as the planner measures it (``plan.json``: 120 transitions from s0,
+its trim included). The adapted robot's figure is measured the same way: its last
+plan from s0 on the damaged robot, its heading held (``from_s0``). A row a robot and
+seed: the physics, the transitions the robot spent adapting, its heading drift, the
+two speeds and their ratio; then, a robot a line, the seeds at 0.9 or more.
 
-    python bench/adapt_reference.py runs/planned-final runs/adapt
+The reference runs are matched by their scenario (faults and physics), not by
+name; ``--make`` trains the missing ones into REF_DIR first, one after another,
+with the command above.
+
+    python bench/adapt_reference.py runs/adapt runs/adapt-reference --make
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
+import subprocess
+import sys
 from collections import defaultdict
 from pathlib import Path
 
-import numpy as np
-
-from hexagait.env import HexapodGaitEnv
-from hexagait.facts import SPEED_WINDOW
-from hexagait.learning.agent import QAgent, greedy_policy
-from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
-from hexagait.recovery.adapt import unknown_physics
+from hexagait.recovery.adapt import fault_list, unknown_physics
 from hexagait.scenario import Physics
-from hexagait.walk import walk_policy
 
-STALLED = 0.05
-"""Below this share of the tripod, a walk counts as stalled (no ratio is shown against it)."""
-SAME_ROBOT = {"L1:stuck": "L1:stuck:L"}
-"""Adaptation faults whose planned sweep row has another name."""
+TARGET = 0.9
+"""The share of the best known gait an adapted robot should reach."""
 
 
-def planned_runs(sweep_dir: Path) -> dict[str, Path]:
-    """Each robot's seed-0 run in a planned sweep, by its faults."""
+def physics_text(physics: Physics) -> str:
+    """``--physics`` text that parses back to exactly ``physics`` (every digit kept)."""
+    names = ("friction", "mass", "strength", "latency_s")
+    return ",".join(f"{name}={getattr(physics, name)!r}" for name in names)
+
+
+def key(faults: list[str], physics: Physics) -> tuple[tuple[str, ...], Physics]:
+    """What a reference run is matched on: the robot's faults and its physics."""
+    return tuple(sorted(faults)), physics
+
+
+def reference_runs(ref_dir: Path) -> dict[tuple[tuple[str, ...], Physics], Path]:
+    """Every planned run under ``ref_dir``, by its faults and physics."""
     runs = {}
-    for path in sorted(p for p in sweep_dir.iterdir() if p.is_dir()):
-        row = RunDir(path).load_sweep_row()
-        if row is not None and row["seed"] == 0 and row["status"] == "done":
-            runs[str(row["faults"])] = path
+    for path in sorted(p for p in ref_dir.iterdir() if p.is_dir()) if ref_dir.is_dir() else []:
+        run = RunDir(path)
+        if run.load_plan() is None:
+            continue
+        scenario = run.load_config().scenario
+        runs[key(list(scenario.fault_strings), scenario.physics)] = path
     return runs
 
 
-def final_speed_m_s(
-    agent: QAgent, config: TrainConfig, physics: Physics | None, budget: int
-) -> float:
-    """A run's kept gait from s0 for ``budget`` transitions: +x speed over the last
-    ``SPEED_WINDOW`` (the adaptation's measure), under ``physics`` (None: the run's)."""
-    scenario = config.scenario if physics is None else config.scenario.with_physics(physics)
-    env = HexapodGaitEnv(config.reward, config.sim, scenario)
-    try:
-        walk = walk_policy(env, greedy_policy(agent, config.seed), budget)
-    finally:
-        env.close()
-    x = np.asarray(walk.x)
-    return float(x[-1] - x[-1 - SPEED_WINDOW]) / (SPEED_WINDOW * walk.transition_s)
+def planned_speed_m_s(run: Path) -> tuple[float, float]:
+    """The planner's kept gait: its speed along +x and heading drift, as it measured them."""
+    plan = RunDir(run).load_plan()
+    assert plan is not None
+    chosen = next(c for c in plan["candidates"] if c["name"] == plan["chosen"])
+    return float(chosen["speed_m_s"]), float(chosen["heading_drift_deg"])
+
+
+def make_reference(fault: str, physics: Physics, out: Path) -> None:
+    """Train the planner's run for the robot with ``fault`` under ``physics`` into ``out``."""
+    faults = [a for f in fault_list(fault) for a in ("--fault", f)]
+    command = [sys.executable, "-m", "hexagait", "train", *faults, "--physics"]
+    command += [physics_text(physics), "--planner", "search", "--out", str(out)]
+    print(" ".join(command[1:]), flush=True)
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("sweep_dir", type=Path)
     parser.add_argument("adapt_dir", type=Path)
-    parser.add_argument("--budget", type=int, default=300)
+    parser.add_argument("ref_dir", type=Path)
+    parser.add_argument("--make", action="store_true", help="train missing reference runs")
     args = parser.parse_args()
-    runs = planned_runs(args.sweep_dir)
-    by_fault: dict[str, list[dict]] = defaultdict(list)
-    for row in json.loads((args.adapt_dir / "adapt.json").read_text()):
-        by_fault[row["fault"]].append(row)
+    rows = json.loads((args.adapt_dir / "adapt.json").read_text(encoding="utf-8"))
+    physics_of = {row["seed"]: unknown_physics(row["seed"]) for row in rows}
+    for row in rows:  # the study's physics: each seed's draw, or the one it was given
+        if str(physics_of[row["seed"]]) != row["physics"]:
+            physics_of[row["seed"]] = Physics.parse(row["physics"])
+    refs = reference_runs(args.ref_dir)
+    if args.make:
+        for row in rows:
+            physics = physics_of[row["seed"]]
+            if key(fault_list(row["fault"]), physics) not in refs:
+                name = f"{row['fault'].replace(':', '-').replace(',', '+')}-seed{row['seed']}"
+                make_reference(row["fault"], physics, args.ref_dir / name)
+        refs = reference_runs(args.ref_dir)
     print(
-        "| fault | from scratch, planned (nominal physics) | best known under each seed's "
-        "physics | adapted | adapted / best known (seeds at 0.9 or more) "
-        "| seeds adapted to 0.9 of the planned figure |"
+        "| robot | seed | physics | transitions adapting | heading drift (walk, from s0) "
+        "| adapted, from s0 (m/s) | best known: planned under the same physics (m/s) "
+        "| adapted / best known |"
     )
-    print("|---|---|---|---|---|---|")
-    for fault, rows in by_fault.items():
-        agent, config = RunDir(runs[SAME_ROBOT.get(fault, fault)]).load_agent()
-        tripod = rows[0]["healthy_tripod_m_s"]
-        nominal = final_speed_m_s(agent, config, None, args.budget) / tripod
-        rows = sorted(rows, key=lambda r: r["seed"])
-        known = [
-            final_speed_m_s(agent, config, unknown_physics(r["seed"]), args.budget) / tripod
-            for r in rows
-        ]
-        adapted = [r["final_speed_m_s"] / tripod for r in rows]
-        ratio = [a / k if k > STALLED else np.inf for a, k in zip(adapted, known, strict=True)]
-
-        def listed(values: list[float]) -> str:
-            return ", ".join("stalled" if np.isinf(v) else f"{v:.3f}" for v in values)
-
+    print("|---|---|---|---|---|---|---|---|")
+    ratios: dict[str, list[float]] = defaultdict(list)
+    for row in rows:
+        ref = refs.get(key(fault_list(row["fault"]), physics_of[row["seed"]]))
+        adapted = row["from_s0_speed_m_s"]
+        drift = f"{row['heading_drift_deg']:+.1f}, {row['from_s0_heading_drift_deg']:+.1f} deg"
+        if ref is None:
+            known, ratio = "no reference run", "-"
+        else:
+            speed_m_s, known_drift = planned_speed_m_s(ref)
+            ratios[row["fault"]].append(adapted / speed_m_s)
+            known = f"{speed_m_s:.4f} ({known_drift:+.1f} deg)"
+            ratio = f"{adapted / speed_m_s:.3f}"
         print(
-            f"| {fault} | {nominal:.3f} | {listed(known)} | {listed(adapted)} "
-            f"| {listed(ratio)} ({sum(r >= 0.9 for r in ratio)} of {len(rows)}) "
-            f"| {sum(a >= 0.9 * nominal for a in adapted)} of {len(rows)} |"
+            f"| {row['fault']} | {row['seed']} | {row['physics']} | {row['transitions']} "
+            f"| {drift} | {adapted:.4f} | {known} | {ratio} |"
         )
+    for fault, values in ratios.items():
+        print(f"{fault}: {sum(v >= TARGET for v in values)} of {len(values)} at {TARGET}")
+    used = [row["transitions"] for row in rows]
+    drifts = [abs(row["heading_drift_deg"]) for row in rows]
+    print(
+        f"median transitions adapting {statistics.median(used):g} (most {max(used)}); "
+        f"heading drift at most {max(drifts):.1f} deg"
+    )
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ SCRIPT_TIMEOUT_S = 300
 """A script that has not ended by then hangs (each takes seconds)."""
 
 TINY: dict[str, list[str]] = {
-    "adapt_reference.py": ["{plain_sweep}", "{adapt_study}", "--budget", "60"],
+    "adapt_reference.py": ["{adapt_study}", "{planned_sweep}"],
     "closed_loop_tripod.py": ["--kind", "gaps", "--levels", "0.8", "--seeds", "1"],
     "curriculum_tiles.py": ["--tiles", "1"],
     "energy.py": ["{trained_run}"],

@@ -19,6 +19,7 @@ from hexagait.cli_options import (
     playback_of,
     with_settings,
 )
+from hexagait.facts import ADAPT_BELIEF
 from hexagait.scenario import Physics, Scenario
 
 if TYPE_CHECKING:
@@ -182,8 +183,9 @@ def adapt(
         str | None,
         opt(
             "The damaged robot's true physics, e.g. friction=0.5,latency_s=0.03 (default: "
-            "drawn by each seed from what the robot believes possible: friction 0.4..1.5, "
-            "mass and strength 0.7..1.3, latency_s 0..0.04)."
+            "drawn by each seed from what the robot believes possible: "
+            + ", ".join(f"{k} {lo:g}..{hi:g}" for k, (lo, hi) in ADAPT_BELIEF.items())
+            + ")."
         ),
     ] = None,
     out: Annotated[Path, opt("Folder for a JSON a fault and seed, adapt.json, adapt.png.")] = Path(

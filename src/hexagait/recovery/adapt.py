@@ -120,7 +120,8 @@ def hypotheses() -> list[Scenario]:
     return [Scenario(), *single, *pairs]
 
 
-def _label(scenario: Scenario) -> str:
+def belief_label(scenario: Scenario) -> str:
+    """How a belief is named: its faults joined by spaces, or ``healthy``."""
     return " ".join(scenario.fault_strings) or "healthy"
 
 
@@ -154,7 +155,7 @@ class Adaptation:
     believed: str
     indistinguishable: tuple[str, ...]
     rejected: tuple[str, ...]
-    """Beliefs dropped because their plan walked too slowly, in order."""
+    """Beliefs dropped because their plan walked too slowly (or they had none), in order."""
     """Other hypotheses that reproduce the sensed states as well as the belief."""
     plan: tuple[str, ...]
     plan_predicted_m_s: float
@@ -179,7 +180,7 @@ class Adaptation:
 
     @property
     def heading_drift_deg(self) -> float:
-        """How far the robot turned from its heading over the whole budget."""
+        """How far the robot turned from its heading over the transitions it walked."""
         return float(wrap_deg(np.array(self.steps[-1].yaw_deg - self.start_yaw_deg)))
 
     @property
@@ -253,7 +254,9 @@ def diagnose(
     that reproduce as many sensed states); hypotheses in ``exclude`` are not considered.
     ``commands``: the walking command of each transition (straight ahead where not given)."""
     replays = {
-        h: _replay(h, commanded, config, commands) for h in hypotheses() if _label(h) not in exclude
+        h: _replay(h, commanded, config, commands)
+        for h in hypotheses()
+        if belief_label(h) not in exclude
     }
     beliefs = []
     for t in range(1, len(commanded) + 1):
@@ -265,8 +268,10 @@ def diagnose(
             return float(same), -error
 
         best = max(replays, key=score)
-        tied = tuple(_label(h) for h in replays if h != best and score(h)[0] == score(best)[0])
-        beliefs.append((_label(best), score(best)[0], best, tied))
+        tied = tuple(
+            belief_label(h) for h in replays if h != best and score(h)[0] == score(best)[0]
+        )
+        beliefs.append((belief_label(best), score(best)[0], best, tied))
     return beliefs
 
 
@@ -295,7 +300,9 @@ def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> _Pla
     if not found:
         return None
     chosen = most_robust([f.cycle for f in found.values()], onboard, config)
-    return _Plan(found[chosen.states], expected_m_s(chosen, onboard, config))
+    # The arguments as most_robust gives them: lru_cache keys on their form.
+    expected = expected_m_s(chosen, onboard, config, ROBUST_DRAWS, ROBUST_TRANSITIONS)
+    return _Plan(found[chosen.states], expected)
 
 
 def most_robust(
@@ -475,30 +482,36 @@ def _walk_plan(
     fast as the robot expects ends the adaptation there. Returns the last belief, the
     hypotheses tied with it, the beliefs dropped and the last plan.
     """
-    believed, agreement, onboard, tied = belief
-    planned = _planned(onboard, believed, config)
-    plan, started, rejected = _policy(planned.found.cycle), transitions.start, []
+    rejected: list[str] = []
+    (believed, agreement, _, tied), planned = _planned(belief, record, rejected, config)
+    plan, started, revisions = _policy(planned.found.cycle), transitions.start, 0
     for t in transitions:
         action = plan(state)
         state, info = _act(robot, action, record, _heading_hold(record))
         record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
-        verdict = _check(record.steps, t + 1 - started, planned, len(rejected), config.sim)
+        verdict = _check(record.steps, t + 1 - started, planned, revisions, config.sim)
         if verdict == "good":
             break
         if verdict == "slow":
             rejected.append(believed)
-            believed, agreement, onboard, tied = record.belief(config.sim, rejected)
-            planned = _planned(onboard, believed, config)
+            revisions += 1
+            belief = record.belief(config.sim, rejected)
+            (believed, agreement, _, tied), planned = _planned(belief, record, rejected, config)
             plan, started = _policy(planned.found.cycle), t + 1
     return believed, tied, rejected, planned
 
 
-def _planned(onboard: Scenario, believed: str, config: TrainConfig) -> _Plan:
-    """The plan for the belief ``believed`` (its onboard model), or a ValueError."""
-    planned = _plan(onboard, config.space, config.reward, config.sim)
-    if planned is None:
-        raise ValueError(f"the onboard model with {believed} has no safe gait to plan")
-    return planned
+def _planned(
+    belief: _Belief, record: _RobotRecord, rejected: list[str], config: TrainConfig
+) -> tuple[_Belief, _Plan]:
+    """The plan for ``belief``; where its onboard model has no safe gait, the belief is
+    dropped (added to ``rejected``) and the next one ranked on every transition so far."""
+    while (planned := _plan(belief[2], config.space, config.reward, config.sim)) is None:
+        rejected.append(belief[0])
+        if len(rejected) >= len(hypotheses()):
+            raise ValueError("no hypothesis of the robot's fault has a safe gait to plan")
+        belief = record.belief(config.sim, rejected)
+    return belief, planned
 
 
 def _check(
@@ -519,7 +532,8 @@ def _check(
     speed = _speed(steps, span, config.transition_s)
     if revisions < MAX_REVISIONS and speed < REVISE_BELOW * cycle.speed_m_s:
         return "slow"
-    return "good" if speed >= STOP_WITHIN * planned.expected_m_s else ""
+    expected = planned.expected_m_s  # 0 where the plan falls under every physics drawn
+    return "good" if expected > 0 and speed >= STOP_WITHIN * expected else ""
 
 
 def _start(robot: HexapodGaitEnv) -> tuple[int, _RobotRecord]:
@@ -655,6 +669,7 @@ def adaptation_study(
                     "heading_drift_deg": adaptation.heading_drift_deg,
                     "settled_at": adaptation.settled_at,
                     "transitions": adaptation.transitions,
+                    "budget": adaptation.budget,
                     "plan_expected_m_s": adaptation.plan_expected_m_s,
                     "from_s0_speed_m_s": adaptation.from_s0[0],
                     "from_s0_heading_drift_deg": adaptation.from_s0[1],

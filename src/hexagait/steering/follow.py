@@ -12,13 +12,13 @@ walk are a few dozen cached tables, not one a transition.
 
 A walk stops on its waypoints rather than striding past them. A tripod moves
 its body a whole stroke (6 cm) in one transition, so at full stride a corner
-lies up to 3 cm from every pose the walk passes through. Near a waypoint the
+lies up to 3 cm from the nearest pose the walk passes through. Near a waypoint the
 follower aims at the waypoint itself and picks, every transition, the stride
 (``WalkCommand.stride``) whose foreseen pose is nearest it: the feet that
 stand through the transition stay where they are on the ground, so the body
 moves against their move in its frame (``stance_feet_move_m``). Waypoints
-closer together than ``landing_spacing_m`` sample a curve and are walked
-through at full stride.
+with no edge of ``landing_spacing_m`` or longer either side sample a curve
+and are walked through at full stride.
 """
 
 from __future__ import annotations
@@ -72,8 +72,8 @@ class Steering:
     stride_step:
         Rounding of the stride near a waypoint, and the shortest stride.
     landing_spacing_m:
-        A waypoint at least this far from the one before is stopped on; closer ones
-        (a sampled curve) are walked through.
+        A waypoint at least this far from the one before or after it is stopped on;
+        closer ones (a sampled curve) are walked through.
     landing_tolerance_m:
         A stop on a waypoint is done within this of it (or where no stride comes
         closer).
@@ -112,7 +112,7 @@ class Steering:
     def strides(self) -> np.ndarray:
         """Every stride a stop on a waypoint may use, shortest first, ending at 1."""
         count = math.floor(1.0 / self.stride_step + 1e-9)
-        shares = self.stride_step * np.arange(1, count + 1)
+        shares = np.round(self.stride_step * np.arange(1, count + 1), 9)  # 0.3, not 0.30..04
         return np.unique(np.append(shares[shares < 1.0 - 1e-9], 1.0))
 
     def command(self, direction_deg: float, yaw_error_deg: float) -> WalkCommand:
@@ -318,12 +318,12 @@ def follow_path(
 
     ``gaits`` maps library command names to leg-state policies; each
     transition uses the one whose heading is nearest the needed one (the
-    scripted tripod without a library). The walk stops on each of the path's
-    corners (:class:`_Stops`) and ends on its goal or after ``max_transitions``.
+    scripted tripod without a library). The walk stops on each waypoint that
+    ends or starts a long edge (:class:`_Stops`) and ends on its goal or after
+    ``max_transitions``.
     """
     steering = steering or Steering()
     path = _checked_path(path)
-    length_m = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
     policies = _policies(gaits)
     observation, info = env.reset(options={"state": start_state})
     sensed = int(observation)
@@ -339,12 +339,16 @@ def follow_path(
         if stop is None:
             reached = True
             break
-        target = _pursuit_target(path, length_m, arc, steering, stops.arc_m(stop))
-        world_deg = math.degrees(math.atan2(target[1] - y, target[0] - x))
-        command = steering.command(world_deg - yaw, float(wrap_deg(np.array(hold_yaw - yaw))))
+        command = _aim(path, arc, steering, stops.arc_m(stop), here, yaw, hold_yaw)
         action = _nearest(policies, command)(sensed)
+        stops.commanded(action)
         strided = stops.stride(env, command, action, here, arc, yaw, stop)
-        if strided is None:  # on the goal: no stride brings it closer
+        while strided is None:  # that stop is done: aim at the next from here
+            if (stop := stops.next(arc, here)) is None:
+                break
+            command = _aim(path, arc, steering, stops.arc_m(stop), here, yaw, hold_yaw)
+            strided = stops.stride(env, command, action, here, arc, yaw, stop)
+        if strided is None:  # on the goal
             reached = True
             break
         command = strided
@@ -363,24 +367,42 @@ def follow_path(
     return _path_walk(path, rows, env.config.transition_s, reached, start)
 
 
+def _aim(
+    path: np.ndarray,
+    arc: float,
+    steering: Steering,
+    stop_arc_m: float,
+    here: np.ndarray,
+    yaw_deg: float,
+    hold_yaw_deg: float,
+) -> WalkCommand:
+    """The command toward the pursuit target (:func:`_pursuit_target`) from ``here`` at
+    ``yaw_deg``, turning back to ``hold_yaw_deg``, at full stride."""
+    target = _pursuit_target(path, arc, steering, stop_arc_m)
+    world_deg = math.degrees(math.atan2(target[1] - here[1], target[0] - here[0]))
+    return steering.command(world_deg - yaw_deg, float(wrap_deg(np.array(hold_yaw_deg - yaw_deg))))
+
+
 class _Stops:
     """The waypoints a walk stops on, and the stride that brings the body onto the next.
 
-    A waypoint is a stop where it lies ``landing_spacing_m`` or more from the one
-    before; the goal always is. A stop is done once the body is within
-    ``landing_tolerance_m`` of it, where no stride foresees it closer, after
-    ``landing_transitions`` transitions within reach of it, or once the walk's
-    progress has passed it by a lookahead; the goal's stop is done only within the
-    goal tolerance.
+    A waypoint is a stop where the edge before it or after it is ``landing_spacing_m``
+    or longer (closer waypoints sample a curve); the goal always is. A stop is done
+    once the body is within ``landing_tolerance_m`` of it, where no stride foresees it
+    closer, after ``landing_transitions`` transitions within reach of it, or once the
+    walk's progress has passed it by a lookahead; the goal's stop is done only within
+    the goal tolerance.
     """
 
     def __init__(self, path: np.ndarray, steering: Steering) -> None:
         self.path, self.steering = path, steering
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-        spaced = np.hypot(*np.diff(path, axis=0).T) >= steering.landing_spacing_m
-        self.arcs_m = arc
-        self.indices = [i + 1 for i in np.flatnonzero(spaced) if i + 1 < len(path) - 1]
+        edges_m = np.hypot(*np.diff(path, axis=0).T)
+        self.arcs_m = np.concatenate([[0.0], np.cumsum(edges_m)])
+        long = edges_m >= steering.landing_spacing_m
+        ends_or_starts = long[:-1] | long[1:]  # of the waypoints between the start and goal
+        self.indices = [int(i) + 1 for i in np.flatnonzero(ends_or_starts)]
         self.indices.append(len(path) - 1)
+        self.strides = steering.strides()
         self.current = 0
         self.tries = 0
         self.previous: int | None = None
@@ -394,6 +416,12 @@ class _Stops:
         """Whether progress ``arc`` is within two lookaheads of waypoint ``stop`` (a closed
         path's goal is where it starts)."""
         return arc + 2 * self.steering.lookahead_m >= self.arc_m(stop)
+
+    def commanded(self, action: int) -> None:
+        """Note the state the gait commands next (what follows what, for the foresight)."""
+        if self.previous is not None:
+            self.successor[self.previous] = action
+        self.previous = action
 
     def next(self, arc: float, here: np.ndarray) -> int | None:
         """The waypoint the walk stops on next, at progress ``arc`` and position ``here``
@@ -435,36 +463,17 @@ class _Stops:
         it lifts the other can only pull the body back in the transition that lands the
         other, and sets there how short its next push may be.
         """
-        previous, self.previous = self.previous, action
-        if previous is not None:
-            self.successor[previous] = action
         if not self.approaching(arc, stop):
             return command
-        strides = self.steering.strides()
+        strides = self.strides
+        strided = [command.strided(float(k)) for k in strides]
         rotation = _body_to_world(yaw_deg)
-        first = (
-            foreseen_moves_m(
-                env.scenario,
-                env.command,
-                env.simulator.commanded[0],
-                action,
-                [command.strided(k) for k in strides],
-            )
-            @ rotation
-        )
-        after = self.successor.get(action, action)  # unknown: a transition that stands still
+        scenario = env.scenario
+        state = env.simulator.commanded[0]
+        first = foreseen_moves_m(scenario, env.command, state, action, strided) @ rotation
+        after = self.successor.get(action, action)  # unknown: the same state held
         second = np.stack(
-            [
-                foreseen_moves_m(
-                    env.scenario,
-                    command.strided(k),
-                    action,
-                    after,
-                    [command.strided(j) for j in strides],
-                )
-                @ rotation
-                for k in strides
-            ]
+            [foreseen_moves_m(scenario, c, action, after, strided) @ rotation for c in strided]
         )  # (K, K, 2): this transition's stride, then the next one's
         waypoint = self.path[stop]
         distance = float(np.hypot(*(waypoint - here)))
@@ -480,13 +489,12 @@ class _Stops:
             return command  # out of reach for two transitions: walk on at full stride
         best = int(np.argmin(errors))
         self.tries += 1
-        if errors[best] > distance - 0.001:  # no stride brings it closer: this stop is done
-            self.current, self.tries = self.current + 1, 0
-            if self.current == len(self.indices) and distance < self.steering.goal_tolerance_m:
-                return None  # on the goal
-            self.current = min(self.current, len(self.indices) - 1)
-            return command
-        return command.strided(float(strides[best]))
+        goal = self.current == len(self.indices) - 1
+        near_goal = distance < self.steering.goal_tolerance_m
+        if errors[best] > distance - 0.001 and (near_goal or not goal):
+            self.current, self.tries = self.current + 1, 0  # no stride brings it closer
+            return None
+        return strided[best]
 
 
 def foreseen_moves_m(
@@ -500,13 +508,16 @@ def foreseen_moves_m(
     footholds of ``footing`` to ``action`` under each of ``commands``, foreseen from the
     feet that stand through it, shape (K, 2)
     (:func:`~hexagait.robot.footholds.stance_feet_move_m`; a missing leg stands on
-    nothing, a stuck one where it is pinned)."""
+    nothing, and a stuck one's foot does not move in the body's frame, whatever is
+    commanded)."""
     legs = state_legs_table()
     src, dst = (legs[int(s)].copy() for s in scenario.pin(np.array([state, action])))
     for leg in scenario.legs_with("missing"):
         src[LEGS.index(leg)] = dst[LEGS.index(leg)] = LegState.LIFTED
     start = foot_targets_m(scenario.geometry, footing)
     ends = np.stack([foot_targets_m(scenario.geometry, c) for c in commands])
+    for leg in map(LEGS.index, scenario.legs_with("stuck")):
+        ends[:, leg, dst[leg]] = start[leg, src[leg]]
     count = len(commands)
     feet = stance_feet_move_m(
         np.broadcast_to(start, ends.shape), ends, np.tile(src, (count, 1)), np.tile(dst, (count, 1))
@@ -537,12 +548,12 @@ def _checked_path(path: np.ndarray) -> np.ndarray:
 
 
 def _pursuit_target(
-    path: np.ndarray, length_m: float, arc: float, steering: Steering, stop_arc_m: float
+    path: np.ndarray, arc: float, steering: Steering, stop_arc_m: float
 ) -> np.ndarray:
     """The point the follower aims at: ``lookahead_m`` ahead of arc length ``arc`` on
     ``path``, or the waypoint it stops on next (at ``stop_arc_m``) once the lookahead
     passes it."""
-    if arc + steering.lookahead_m >= min(stop_arc_m, length_m):
+    if arc + steering.lookahead_m >= stop_arc_m:
         return _point_at(path, stop_arc_m)
     return _point_at(path, arc + steering.lookahead_m)
 

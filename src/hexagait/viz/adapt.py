@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -14,7 +15,8 @@ from hexagait.viz.style import save_figure, subplots
 
 def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
     """Per fault: the damaged robot's speed over the last transitions against transitions
-    after the fault (mean over seeds, range shaded), and learning from scratch on one robot."""
+    after the fault (mean over the seeds still adapting, range shaded, a dot where a seed
+    stopped early), and learning from scratch on one robot."""
     by_fault: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for row in rows:
         by_fault[row["fault"]].append(row)
@@ -22,10 +24,24 @@ def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
     colors = matplotlib.colormaps["tab10"]
     for i, (fault, group) in enumerate(by_fault.items()):
         tripod = group[0]["healthy_tripod_m_s"]
-        speeds = np.array([r["speeds_m_s"] for r in group]) / tripod
-        t = np.arange(1, speeds.shape[1] + 1)
-        axes.plot(t, speeds.mean(axis=0), color=colors(i), label=f"{fault} ({len(group)} seeds)")
-        axes.fill_between(t, speeds.min(axis=0), speeds.max(axis=0), color=colors(i), alpha=0.15)
+        longest = max(len(r["speeds_m_s"]) for r in group)
+        speeds = np.full((len(group), longest), np.nan)  # NaN after a seed stopped adapting
+        for row, r in zip(speeds, group, strict=True):
+            row[: len(r["speeds_m_s"])] = np.asarray(r["speeds_m_s"]) / tripod
+        t = np.arange(1, longest + 1)
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # columns where every seed stopped
+            mean, low, high = (f(speeds, axis=0) for f in (np.nanmean, np.nanmin, np.nanmax))
+        axes.plot(t, mean, color=colors(i), label=f"{fault} ({len(group)} seeds)")
+        axes.fill_between(t, low, high, color=colors(i), alpha=0.15)
+        ends = [len(r["speeds_m_s"]) for r in group]
+        stops = [
+            (n, speeds[k, n - 1])
+            for k, (n, r) in enumerate(zip(ends, group, strict=True))
+            if n < r.get("budget", longest)
+        ]
+        if stops:
+            axes.plot(*zip(*stops, strict=True), "o", color=colors(i), ms=4)
         scratch = np.array([[v for _, v in r["scratch"]] for r in group]) / tripod
         ticks = [s for s, _ in group[0]["scratch"]]
         axes.plot(ticks, scratch.mean(axis=0), color=colors(i), linestyle=":", marker="o", ms=3)

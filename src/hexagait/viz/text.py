@@ -26,13 +26,14 @@ from hexagait.hardware.export import ExportSummary, PlaybackRecord
 from hexagait.hardware.replay import Replay
 from hexagait.learning.records import Evaluation
 from hexagait.learning.trainer import TrainResult, cycle_text
-from hexagait.recovery.adapt import Adaptation
+from hexagait.recovery.adapt import Adaptation, belief_label, fault_list
 from hexagait.reward.explain import Explanation
 from hexagait.reward.surface import RewardSurface
 from hexagait.robot.codec import decode
 from hexagait.robot.geometry import DEFAULT_GEOMETRY, HexapodGeometry
 from hexagait.robot.legs import LEGS
 from hexagait.robot.mjcf import load_model
+from hexagait.scenario import Scenario
 from hexagait.sim.hold import StandCheck
 from hexagait.states import state_info, state_string
 from hexagait.steering.follow import PathWalk
@@ -313,8 +314,9 @@ def _held_text(held: HeldWalk, forward_speed_m_s: float | None) -> str:
 def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> list[str]:
     """The adaptation in lines a person reads."""
     a = adaptation
+    truth = belief_label(Scenario.build(fault_list(a.fault)))
     first_right = next(
-        (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == a.fault), None
+        (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == truth), None
     )
     diagnosed = next(s.belief for s in reversed(a.steps) if s.phase == "diagnose")
     return [
@@ -323,8 +325,8 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
         + ("" if first_right is None else f" (first at transition {first_right})")
         + (f", as likely: {', '.join(a.indistinguishable)}" if a.indistinguishable else "")
         + (
-            f"; dropped {', '.join(a.rejected)} (its plan walked too slowly), walking on "
-            f"{a.believed}"
+            f"; dropped {', '.join(a.rejected)} (its plan walked too slowly, or it had none), "
+            f"walking on {a.believed}"
             if a.rejected
             else ""
         ),
