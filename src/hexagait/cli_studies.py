@@ -24,6 +24,7 @@ from hexagait.scenario import Physics, Scenario
 
 if TYPE_CHECKING:
     from hexagait.experiments.sweep import SweepSpec
+    from hexagait.recovery.adapt import Adaptation
 
 app = typer.Typer()
 """This module's commands, which ``hexagait.cli`` adds to the command line."""
@@ -200,6 +201,7 @@ def adapt(
     from hexagait.atomic import atomic_write_text
     from hexagait.recovery.adapt import adaptation_study, fault_list
     from hexagait.viz.adapt import plot_adaptation
+    from hexagait.viz.progress import counting_bar
     from hexagait.viz.text import describe_adaptation
 
     with user_errors("budget", "seeds", "physics"):
@@ -208,15 +210,18 @@ def adapt(
         for one in fault:  # every fault checked before anything runs
             Scenario.build(fault_list(one))
         out.mkdir(parents=True, exist_ok=True)
-        rows = adaptation_study(
-            run,
-            fault,
-            seed_list,
-            budget,
-            out,
-            on_result=lambda a, s: say("\n".join(describe_adaptation(a, s))),
-            physics=true_physics,
-        )
+        total, ended = len(fault) * len(seed_list), []
+        with counting_bar(console, "robots adapted") as progress:
+
+            def show(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> None:
+                say("\n".join(describe_adaptation(adaptation, scratch)))
+                ended.append(adaptation)
+                progress(len(ended), total)
+
+            progress(0, total)
+            rows = adaptation_study(
+                run, fault, seed_list, budget, out, on_result=show, physics=true_physics
+            )
         atomic_write_text(out / "adapt.json", json.dumps(rows, indent=1))
         plot_adaptation(rows, out / "adapt.png")
     say(f"wrote {out / 'adapt.json'} and {out / 'adapt.png'}")
