@@ -10,6 +10,8 @@ def _row(fault, speeds, budget=300):
         "speeds_m_s": speeds,
         "budget": budget,
         "scratch": [[50, 0.001], [100, 0.002]],
+        "transitions": len(speeds),
+        "from_s0_speed_m_s": 0.03,
     }
 
 
