@@ -327,36 +327,22 @@ def follow_path(
     policies = _policies(gaits)
     observation, info = env.reset(options={"state": start_state})
     sensed = int(observation)
-    x, y, yaw = info["x"], info["y"], info["yaw_deg"]
-    hold_yaw = yaw
+    yaw = hold_yaw = info["yaw_deg"]
     rows: dict[str, list] = {k: [] for k in (*_TRACKED, "command", "progress_m")}
     reached = False
-    start = here = np.array([x, y])
+    start = here = np.array([info["x"], info["y"]])
     arc = _progress(path, here, 0.0, steering)
     stops = _Stops(path, steering)
     for step in range(max_transitions):
-        stop = stops.next(arc, here)
-        if stop is None:
+        chosen = stops.transition(env, policies, sensed, here, arc, yaw, hold_yaw)
+        if chosen is None:  # on the goal
             reached = True
             break
-        command = _aim(path, arc, steering, stops.arc_m(stop), here, yaw, hold_yaw)
-        action = _nearest(policies, command)(sensed)
-        stops.commanded(action)
-        strided = stops.stride(env, command, action, here, arc, yaw, stop)
-        while strided is None:  # that stop is done: aim at the next from here
-            if (stop := stops.next(arc, here)) is None:
-                break
-            command = _aim(path, arc, steering, stops.arc_m(stop), here, yaw, hold_yaw)
-            strided = stops.stride(env, command, action, here, arc, yaw, stop)
-        if strided is None:  # on the goal
-            reached = True
-            break
-        command = strided
+        command, action = chosen
         env.steer(command)
         observation, _, _, _, info = env.step(action)
         sensed = int(observation)
-        x, y, yaw = info["x"], info["y"], info["yaw_deg"]
-        here = np.array([x, y])
+        here, yaw = np.array([info["x"], info["y"]]), info["yaw_deg"]
         arc = _progress(path, here, arc, steering)
         for key in _TRACKED:
             rows[key].append(info[key])
@@ -416,6 +402,31 @@ class _Stops:
         """Whether progress ``arc`` is within two lookaheads of waypoint ``stop`` (a closed
         path's goal is where it starts)."""
         return arc + 2 * self.steering.lookahead_m >= self.arc_m(stop)
+
+    def transition(
+        self,
+        env: HexapodGaitEnv,
+        policies: dict[WalkCommand, Policy],
+        sensed: int,
+        here: np.ndarray,
+        arc: float,
+        yaw_deg: float,
+        hold_yaw_deg: float,
+    ) -> tuple[WalkCommand, int] | None:
+        """The next transition's walking command and leg state, from the sensed state at
+        ``here`` (progress ``arc``, heading ``yaw_deg``), or None on the goal."""
+        if (stop := self.next(arc, here)) is None:
+            return None
+        command = _aim(self.path, arc, self.steering, self.arc_m(stop), here, yaw_deg, hold_yaw_deg)
+        action = _nearest(policies, command)(sensed)
+        self.commanded(action)
+        while (strided := self.stride(env, command, action, here, arc, yaw_deg, stop)) is None:
+            if (stop := self.next(arc, here)) is None:  # that stop is done: aim at the next
+                return None
+            command = _aim(
+                self.path, arc, self.steering, self.arc_m(stop), here, yaw_deg, hold_yaw_deg
+            )
+        return strided, action
 
     def commanded(self, action: int) -> None:
         """Note the state the gait commands next (what follows what, for the foresight)."""
