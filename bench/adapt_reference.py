@@ -28,8 +28,8 @@ from collections import defaultdict
 from pathlib import Path
 
 from hexagait.learning.rundir import RunDir
-from hexagait.recovery.adapt import fault_list, unknown_physics
-from hexagait.scenario import Physics
+from hexagait.recovery.adapt import unknown_physics
+from hexagait.scenario import Physics, Scenario
 
 TARGET = 0.9
 """The share of the best known gait an adapted robot should reach."""
@@ -41,9 +41,9 @@ def physics_text(physics: Physics) -> str:
     return ",".join(f"{name}={getattr(physics, name)!r}" for name in names)
 
 
-def key(faults: list[str], physics: Physics) -> tuple[tuple[str, ...], Physics]:
-    """What a reference run is matched on: the robot's faults and its physics."""
-    return tuple(sorted(faults)), physics
+def key(faults: str, physics: Physics) -> tuple[tuple[str, ...], Physics]:
+    """What a reference run is matched on: the robot's faults (comma-joined) and physics."""
+    return tuple(sorted(Scenario.build(faults).fault_strings)), physics
 
 
 def reference_runs(ref_dir: Path) -> dict[tuple[tuple[str, ...], Physics], Path]:
@@ -54,7 +54,7 @@ def reference_runs(ref_dir: Path) -> dict[tuple[tuple[str, ...], Physics], Path]
         if run.load_plan() is None:
             continue
         scenario = run.load_config().scenario
-        runs[key(list(scenario.fault_strings), scenario.physics)] = path
+        runs[key(",".join(scenario.fault_strings), scenario.physics)] = path
     return runs
 
 
@@ -68,7 +68,7 @@ def planned_speed_m_s(run: Path) -> tuple[float, float]:
 
 def make_reference(fault: str, physics: Physics, out: Path) -> None:
     """Train the planner's run for the robot with ``fault`` under ``physics`` into ``out``."""
-    faults = [a for f in fault_list(fault) for a in ("--fault", f)]
+    faults = [a for f in Scenario.build(fault).fault_strings for a in ("--fault", f)]
     command = [sys.executable, "-m", "hexagait", "train", *faults, "--physics"]
     command += [physics_text(physics), "--planner", "search", "--out", str(out)]
     print(" ".join(command[1:]), flush=True)
@@ -90,7 +90,7 @@ def main() -> None:
     if args.make:
         for row in rows:
             physics = physics_of[row["seed"]]
-            if key(fault_list(row["fault"]), physics) not in refs:
+            if key(row["fault"], physics) not in refs:
                 name = f"{row['fault'].replace(':', '-').replace(',', '+')}-seed{row['seed']}"
                 make_reference(row["fault"], physics, args.ref_dir / name)
         refs = reference_runs(args.ref_dir)
@@ -102,7 +102,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     ratios: dict[str, list[float]] = defaultdict(list)
     for row in rows:
-        ref = refs.get(key(fault_list(row["fault"]), physics_of[row["seed"]]))
+        ref = refs.get(key(row["fault"], physics_of[row["seed"]]))
         adapted = row["from_s0_speed_m_s"]
         drift = f"{row['heading_drift_deg']:+.1f}, {row['from_s0_heading_drift_deg']:+.1f} deg"
         if ref is None:

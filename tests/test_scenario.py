@@ -72,6 +72,13 @@ def test_a_scenario_holds_legfaults_in_leg_order_and_refuses_anything_else():
         Scenario(faults=("L2:missing",))
 
 
+def test_faults_joined_by_commas_are_one_robot_as_a_sweep_names_it():
+    both = Scenario.build("L2:missing, R2:missing")
+    assert both == Scenario.build(["L2:missing", "R2:missing"])
+    with pytest.raises(ValueError, match="leg L1 has two faults"):
+        Scenario.build("L1:missing,L1:weak")
+
+
 def test_a_trim_survives_config_toml_and_the_healthy_reference_has_none():
     from hexagait.robot.command import FORWARD
 

@@ -199,7 +199,7 @@ def adapt(
 
     from hexagait import fields
     from hexagait.atomic import atomic_write_text
-    from hexagait.recovery.adapt import adaptation_study, fault_list
+    from hexagait.recovery.adapt import adaptation_study
     from hexagait.viz.adapt import plot_adaptation
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.text import describe_adaptation
@@ -208,7 +208,7 @@ def adapt(
         seed_list = fields.seed_list(seeds, most=100)
         true_physics = None if physics is None else Physics.parse(physics)
         for one in fault:  # every fault checked before anything runs
-            Scenario.build(fault_list(one))
+            Scenario.build(one)
         out.mkdir(parents=True, exist_ok=True)
         total, ended = len(fault) * len(seed_list), []
         with counting_bar(console, "robots adapted") as progress:

@@ -566,6 +566,4 @@ def _with_faults(scenario: Scenario | None, faults: FaultSpec) -> Scenario | Non
         raise ValueError(
             "give the broken legs as scenario=Scenario.build(faults) or as faults=, not both"
         )
-    if isinstance(faults, str):  # "L2:missing,R1:weak"
-        faults = [part for part in faults.split(",") if part.strip()]
-    return Scenario.build(faults)
+    return Scenario.build(faults)  # a list, or "L2:missing,R1:weak"

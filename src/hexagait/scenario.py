@@ -192,13 +192,17 @@ class Physics:
         return ",".join(changed) or "nominal"
 
 
-FaultSpec = Mapping[str, str] | Iterable[str | LegFault] | None
-"""Faults as ``{"L2": "missing"}``, ``["L2:missing", "R1:weak:0.3"]`` or LegFaults."""
+FaultSpec = Mapping[str, str] | Iterable[str | LegFault] | str | None
+"""Faults as ``{"L2": "missing"}``, ``["L2:missing", "R1:weak:0.3"]``, LegFaults, or one
+text of them joined by commas (``"L2:missing,R2:missing"``, as a sweep's ``--fault`` gives
+a robot)."""
 
 
 def _parse_faults(spec: FaultSpec) -> tuple[LegFault, ...]:
     if not spec:
         return ()
+    if isinstance(spec, str):
+        spec = [part.strip() for part in spec.split(",") if part.strip()]
     if isinstance(spec, Mapping):
         items = [LegFault.parse(str(leg), str(kind)) for leg, kind in spec.items()]
     else:

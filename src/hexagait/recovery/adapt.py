@@ -385,7 +385,7 @@ def adapt(
     agent, config = RunDir(run_dir).load_agent()
     physics = unknown_physics(seed) if physics is None else physics
     damaged = dataclasses.replace(
-        Scenario.build(fault_list(fault), geometry=config.scenario.geometry), physics=physics
+        Scenario.build(fault, geometry=config.scenario.geometry), physics=physics
     )
     robot = HexapodGaitEnv(config.reward, config.sim, damaged)
     try:
@@ -415,12 +415,6 @@ def adapt(
         start_yaw_deg=record.start_yaw_deg,
         from_s0=_from_s0(planned.found.cycle, damaged, config),
     )
-
-
-def fault_list(fault: str) -> list[str]:
-    """The faults of one damaged robot: ``LEG:KIND``, or several joined by commas (as a
-    sweep's ``--fault`` gives them)."""
-    return [part.strip() for part in fault.split(",") if part.strip()]
 
 
 def _from_s0(cycle: OptimalCycle, damaged: Scenario, config: TrainConfig) -> tuple[float, float]:
@@ -604,7 +598,7 @@ def from_scratch(
     gait's speed every ``every``."""
     config = TrainConfig.resolve(
         "default",
-        faults=fault_list(fault),
+        faults=list(Scenario.build(fault).fault_strings),
         seed=seed,
         iterations=budget,
         robots=1,

@@ -26,7 +26,7 @@ from hexagait.hardware.export import ExportSummary, PlaybackRecord
 from hexagait.hardware.replay import Replay
 from hexagait.learning.records import Evaluation
 from hexagait.learning.trainer import TrainResult, cycle_text
-from hexagait.recovery.adapt import Adaptation, belief_label, fault_list
+from hexagait.recovery.adapt import Adaptation, belief_label
 from hexagait.reward.explain import Explanation
 from hexagait.reward.surface import RewardSurface
 from hexagait.robot.codec import decode
@@ -314,7 +314,7 @@ def _held_text(held: HeldWalk, forward_speed_m_s: float | None) -> str:
 def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> list[str]:
     """The adaptation in lines a person reads."""
     a = adaptation
-    truth = belief_label(Scenario.build(fault_list(a.fault)))
+    truth = belief_label(Scenario.build(a.fault))
     first_right = next(
         (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == truth), None
     )
