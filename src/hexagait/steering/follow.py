@@ -353,22 +353,6 @@ def follow_path(
     return _path_walk(path, rows, env.config.transition_s, reached, start)
 
 
-def _aim(
-    path: np.ndarray,
-    arc: float,
-    steering: Steering,
-    stop_arc_m: float,
-    here: np.ndarray,
-    yaw_deg: float,
-    hold_yaw_deg: float,
-) -> WalkCommand:
-    """The command toward the pursuit target (:func:`_pursuit_target`) from ``here`` at
-    ``yaw_deg``, turning back to ``hold_yaw_deg``, at full stride."""
-    target = _pursuit_target(path, arc, steering, stop_arc_m)
-    world_deg = math.degrees(math.atan2(target[1] - here[1], target[0] - here[0]))
-    return steering.command(world_deg - yaw_deg, float(wrap_deg(np.array(hold_yaw_deg - yaw_deg))))
-
-
 class _Stops:
     """The waypoints a walk stops on, and the stride that brings the body onto the next.
 
@@ -394,6 +378,11 @@ class _Stops:
         self.previous: int | None = None
         self.successor: dict[int, int] = {}  # each state the gait commanded: what came next
 
+    @property
+    def on_goal(self) -> bool:
+        """Whether the walk stops next on the goal."""
+        return self.current == len(self.indices) - 1
+
     def arc_m(self, stop: int) -> float:
         """Arc length of waypoint ``stop`` along the path."""
         return float(self.arcs_m[stop])
@@ -417,16 +406,25 @@ class _Stops:
         ``here`` (progress ``arc``, heading ``yaw_deg``), or None on the goal."""
         if (stop := self.next(arc, here)) is None:
             return None
-        command = _aim(self.path, arc, self.steering, self.arc_m(stop), here, yaw_deg, hold_yaw_deg)
+        command = self.aim(stop, arc, here, yaw_deg, hold_yaw_deg)
         action = _nearest(policies, command)(sensed)
         self.commanded(action)
         while (strided := self.stride(env, command, action, here, arc, yaw_deg, stop)) is None:
             if (stop := self.next(arc, here)) is None:  # that stop is done: aim at the next
                 return None
-            command = _aim(
-                self.path, arc, self.steering, self.arc_m(stop), here, yaw_deg, hold_yaw_deg
-            )
+            command = self.aim(stop, arc, here, yaw_deg, hold_yaw_deg)
         return strided, action
+
+    def aim(
+        self, stop: int, arc: float, here: np.ndarray, yaw_deg: float, hold_yaw_deg: float
+    ) -> WalkCommand:
+        """The command toward the pursuit target (:func:`_pursuit_target`, up to waypoint
+        ``stop``) from ``here`` at ``yaw_deg``, turning back to ``hold_yaw_deg``, at full
+        stride."""
+        target = _pursuit_target(self.path, arc, self.steering, self.arc_m(stop))
+        world_deg = math.degrees(math.atan2(target[1] - here[1], target[0] - here[0]))
+        turn_deg = float(wrap_deg(np.array(hold_yaw_deg - yaw_deg)))
+        return self.steering.command(world_deg - yaw_deg, turn_deg)
 
     def commanded(self, action: int) -> None:
         """Note the state the gait commands next (what follows what, for the foresight)."""
@@ -439,7 +437,7 @@ class _Stops:
         (None: the goal is reached)."""
         while self.current < len(self.indices):
             stop = self.indices[self.current]
-            goal = self.current == len(self.indices) - 1
+            goal = self.on_goal
             distance = float(np.hypot(*(self.path[stop] - here)))
             near = self.approaching(arc, stop) and distance < self.steering.landing_tolerance_m
             tired = self.tries >= self.steering.landing_transitions
@@ -476,15 +474,15 @@ class _Stops:
         """
         if not self.approaching(arc, stop):
             return command
-        strides = self.strides
-        strided = [command.strided(float(k)) for k in strides]
+        strided = [command.strided(float(k)) for k in self.strides]
+        ends = np.stack([foot_targets_m(env.scenario.geometry, c) for c in strided])
         rotation = _body_to_world(yaw_deg)
-        scenario = env.scenario
+        start = foot_targets_m(env.scenario.geometry, env.command)
         state = env.simulator.commanded[0]
-        first = foreseen_moves_m(scenario, env.command, state, action, strided) @ rotation
+        first = _foreseen_m(env.scenario, start, state, action, ends) @ rotation
         after = self.successor.get(action, action)  # unknown: the same state held
         second = np.stack(
-            [foreseen_moves_m(scenario, c, action, after, strided) @ rotation for c in strided]
+            [_foreseen_m(env.scenario, end, action, after, ends) @ rotation for end in ends]
         )  # (K, K, 2): this transition's stride, then the next one's
         waypoint = self.path[stop]
         distance = float(np.hypot(*(waypoint - here)))
@@ -500,9 +498,8 @@ class _Stops:
             return command  # out of reach for two transitions: walk on at full stride
         best = int(np.argmin(errors))
         self.tries += 1
-        goal = self.current == len(self.indices) - 1
         near_goal = distance < self.steering.goal_tolerance_m
-        if errors[best] > distance - 0.001 and (near_goal or not goal):
+        if errors[best] > distance - 0.001 and (near_goal or not self.on_goal):
             self.current, self.tries = self.current + 1, 0  # no stride brings it closer
             return None
         return strided[best]
@@ -521,15 +518,26 @@ def foreseen_moves_m(
     (:func:`~hexagait.robot.footholds.stance_feet_move_m`; a missing leg stands on
     nothing, and a stuck one's foot does not move in the body's frame, whatever is
     commanded)."""
+    start = foot_targets_m(scenario.geometry, footing)
+    ends = np.stack([foot_targets_m(scenario.geometry, c) for c in commands])
+    return _foreseen_m(scenario, start, state, action, ends)
+
+
+def _foreseen_m(
+    scenario: Scenario, start: np.ndarray, state: int, action: int, ends: np.ndarray
+) -> np.ndarray:
+    """:func:`foreseen_moves_m` from the foot targets (:func:`foot_targets_m`) the
+    transition starts on (6, 3, 3) and may end on (K, 6, 3, 3)."""
     legs = state_legs_table()
     src, dst = (legs[int(s)].copy() for s in scenario.pin(np.array([state, action])))
     for leg in scenario.legs_with("missing"):
         src[LEGS.index(leg)] = dst[LEGS.index(leg)] = LegState.LIFTED
-    start = foot_targets_m(scenario.geometry, footing)
-    ends = np.stack([foot_targets_m(scenario.geometry, c) for c in commands])
-    for leg in map(LEGS.index, scenario.legs_with("stuck")):
+    stuck = [LEGS.index(leg) for leg in scenario.legs_with("stuck")]
+    if stuck:
+        ends = ends.copy()  # the caller's targets stay as they are
+    for leg in stuck:
         ends[:, leg, dst[leg]] = start[leg, src[leg]]
-    count = len(commands)
+    count = len(ends)
     feet = stance_feet_move_m(
         np.broadcast_to(start, ends.shape), ends, np.tile(src, (count, 1)), np.tile(dst, (count, 1))
     )
