@@ -19,6 +19,7 @@ LAYERS = (
         "hexagait.provenance",
         "hexagait.fields",
         "hexagait.outputs",
+        "hexagait.pool",
         "hexagait.terrain",
     ),
     ("hexagait.robot",),

@@ -192,6 +192,7 @@ def adapt(
     out: Annotated[Path, opt("Folder for a JSON a fault and seed, adapt.json, adapt.png.")] = Path(
         "adapt"
     ),
+    workers: Annotated[int | None, opt("Local processes; default half the cores.")] = None,
 ) -> None:
     """A healthy run's robot loses a leg: it diagnoses the fault on its onboard model, plans
     a gait there and walks it, within a budget; beside it, learning from scratch."""
@@ -199,12 +200,15 @@ def adapt(
 
     from hexagait import fields
     from hexagait.atomic import atomic_write_text
+    from hexagait.pool import default_workers
     from hexagait.recovery.adapt import adaptation_study
     from hexagait.viz.adapt import plot_adaptation
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.text import describe_adaptation
 
-    with user_errors("budget", "seeds", "physics"):
+    with user_errors("budget", "seeds", "physics", "workers"):
+        if workers is not None and workers < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
         seed_list = fields.seed_list(seeds, most=100)
         true_physics = None if physics is None else Physics.parse(physics)
         for one in fault:  # every fault checked before anything runs
@@ -220,7 +224,7 @@ def adapt(
 
             progress(0, total)
             rows = adaptation_study(
-                run, fault, seed_list, budget, out, on_result=show, physics=true_physics
+                run, fault, seed_list, budget, out, show, true_physics, workers or default_workers()
             )
         atomic_write_text(out / "adapt.json", json.dumps(rows, indent=1))
         plot_adaptation(rows, out / "adapt.png")
@@ -316,7 +320,7 @@ def _swept(
     """Run the sweep under a bar, a line a run as it ends, and draw its figure: its rows and
     the runs run now. A stop signal leaves every run's checkpoint to go on from."""
     from hexagait.experiments import sweep as sw
-    from hexagait.experiments.pool import PoolStoppedError
+    from hexagait.pool import PoolStoppedError
     from hexagait.viz import text
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.sweep import plot_sweep

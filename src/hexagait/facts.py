@@ -178,24 +178,38 @@ SPEED_WINDOW = 40
 """Transitions over which the walking speed is measured."""
 
 REVISE_BELOW = 0.5
-"""A plan walking less than this share of its predicted speed drops the belief behind it."""
+"""A plan walking less than this share of the speed the robot expects of it drops the
+belief behind it."""
 
 MAX_REVISIONS = 3
 """Beliefs the robot may drop."""
 
 STOP_WITHIN = 0.9
 """A plan whose last two cycles walked at least this share of the speed the robot expects
-of it (over the physics it believes possible) ends the adaptation: the robot walks on."""
+of it (under the physics it identified) ends the adaptation: the robot walks on."""
 
-ROBUST_DRAWS = 8
-"""Physics the onboard model walks each candidate plan under (drawn as the robot's are)."""
+IDENTIFY_DRAWS = 32
+"""Physics drawn from the belief that the identification weighs, beside nominal physics."""
 
-ROBUST_SEED = 1000
+IDENTIFY_SEED = 1000
 """The first of those draws' seeds (the study's robots use seeds from 0)."""
 
-ROBUST_TRANSITIONS = 300
-"""The length of those walks from s0: the default budget, so that a plan that slowly
-turns away from +x scores what it would walk."""
+IDENTIFY_MISMATCH_M = 0.002
+"""What a sensed state a replay misses costs in the identification, in metres of forward
+progress (a transition advances about 0.01 m on a broken robot): the sensed states decide
+between physics that progress alike."""
+
+IDENTIFY_CONTENDERS = 4
+"""Fault hypotheses, within one sensed state of the best, whose physics are identified to
+choose among them."""
+
+IDENTIFY_KEPT = 3
+"""The best-matching physics each candidate plan is walked under: the plan must hold on
+the few physics the record cannot tell apart."""
+
+HOLD_DEADBAND_DEG = 2.0
+"""Yaw error a walking robot lets be before it turns its footholds to hold its heading:
+every turn of the footholds shortens the stride along the heading."""
 
 # The model's contact sites and ground
 

@@ -1,5 +1,7 @@
 """Adaptation after a leg fails: diagnosis on the onboard model, a plan, a walk; seeded."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -8,7 +10,8 @@ from hexagait.gaits import GAITS, cycle_states
 from hexagait.learning.config import preset_config
 from hexagait.learning.trainer import Trainer
 from hexagait.recovery import adapt as ad
-from hexagait.scenario import Scenario
+from hexagait.robot.command import FORWARD
+from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
 
 TRIPOD = cycle_states(GAITS["tripod"])
@@ -64,15 +67,20 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     assert first.believed in ("L2:missing", "L2:stuck:L")
     assert [s.phase for s in first.steps].count("diagnose") == facts.DIAGNOSIS_TRANSITIONS
     assert len(first.steps) == first.transitions <= 60
-    # Walking the plan, the robot moves on: over its last 40 transitions at least a
-    # quarter of the healthy tripod's speed (the plan is the five-legged gait, 0.39).
-    assert first.speed_m_s() > 0.25 * first.healthy_tripod_m_s
-    assert all(s.sensed[1] == "L" for s in first.steps[-20:])  # L2 never carries
-    # It holds the heading it stood in: the walk's commands turn the footholds against
-    # the yaw (the diagnosis walks straight ahead), and the robot ends within 5 deg of it.
-    walked = {s.command for s in first.steps if s.phase == "walk"}
+    # Walking the plan, the robot moves on: over the plan's walk at least a quarter of
+    # the healthy tripod's speed (the plan is a five-legged gait, about 0.4).
+    walk = [s for s in first.steps if s.phase == "walk"]
+    assert first.speed_m_s(window=len(walk)) > 0.25 * first.healthy_tripod_m_s
+    assert all(s.sensed[1] == "L" for s in walk[-10:])  # L2 never carries
+    # It holds the heading it stood in (the diagnosis walks straight ahead): a walk's
+    # command turns the footholds against the yaw error before it, outside the deadband,
+    # and the robot ends within 5 deg of that heading.
     assert {s.command for s in first.steps if s.phase == "diagnose"} == {"forward"}
-    assert walked - {"forward"} and abs(first.heading_drift_deg) <= 5.0
+    for before, step in itertools.pairwise(first.steps[len(first.steps) - len(walk) - 1 :]):
+        error_deg = first.start_yaw_deg - before.yaw_deg
+        turns = step.command != "forward"
+        assert turns == (abs(error_deg) > facts.HOLD_DEADBAND_DEG), (error_deg, step.command)
+    assert abs(first.heading_drift_deg) <= 5.0
     assert first.settled_at <= 60 and first.as_dict()["settled_at"] == first.settled_at
     speed_m_s, drift_deg = first.from_s0  # measured as the planner measures a gait
     assert speed_m_s > 0.25 * first.healthy_tripod_m_s and abs(drift_deg) <= 5.0
@@ -88,14 +96,18 @@ def _cycle(name):
     return OptimalCycle(name, states, states[1:] + states[:1], zeros, zeros, zeros, zeros, 0.4)
 
 
-def test_the_plan_is_the_cycle_that_walks_furthest_under_physics_the_robot_does_not_know():
-    tripod, wave = _cycle("tripod"), _cycle("wave")
+def test_the_physics_are_identified_from_the_transitions_already_walked():
     config = SimConfig()
-    chosen = ad.most_robust([wave, tripod], Scenario(), config, draws=2, transitions=24)
-    assert chosen is tripod
-    first, second = _cycle("tripod"), _cycle("tripod")  # equals: the first
-    assert ad.most_robust([first, second], Scenario(), config, draws=2, transitions=24) is first
-    assert ad.most_robust([wave], Scenario(), config, draws=1, transitions=8) is wave
+    commanded = [TRIPOD[-1], *TRIPOD, *TRIPOD][:9]
+    candidates = ad.physics_candidates()
+    assert candidates[0] == Physics() and len(candidates) == 1 + facts.IDENTIFY_DRAWS
+    onboard = Scenario.build(["R1:missing"])
+    for true in (candidates[7], candidates[0]):
+        record = ad._RobotRecord(commanded=commanded, commands=[FORWARD] * len(commanded))
+        record.sensed, record.forward = ad._replay(onboard.with_physics(true), commanded, config)
+        kept, missed = ad.identify(onboard, record, config)
+        assert kept[0] == true and len(kept) == facts.IDENTIFY_KEPT == len(set(kept))
+        assert missed == 0  # its own replay
 
 
 def _walked(speeds_m_s, transition_s=0.4):
@@ -112,11 +124,15 @@ def test_a_plan_is_dropped_when_slow_and_ends_the_adaptation_when_as_fast_as_exp
     cycle = _cycle("tripod")  # 4 states, predicted 0.4 m/s on the nominal model
     cycle = dataclasses.replace(cycle, forward_m=(0.16,) * len(cycle.states))
     assert cycle.speed_m_s == pytest.approx(0.4)
-    planned = ad._Plan(Found(cycle, None, 1, True), expected_m_s=0.3)
+    planned = ad._Plan(Found(cycle, None, 1, True), (Physics(),), expected_m_s=0.3)
     config = SimConfig()
     # Checked at each cycle's first transition from the second cycle on (9, 13, ...).
     assert ad._check(_walked([0.1] * 8), 8, planned, 0, config) == ""
-    assert ad._check(_walked([0.1] * 9), 9, planned, 0, config) == "slow"  # < 0.5 of 0.4
+    assert ad._check(_walked([0.1] * 9), 9, planned, 0, config) == "slow"  # < 0.5 of 0.3
+    # The one-step prediction (0.4) is not the measure: half of it is not slow.
+    assert ad._check(_walked([0.18] * 9), 9, planned, 0, config) == ""
+    falls = dataclasses.replace(planned, expected_m_s=0.0)  # expected to fall: dropped
+    assert ad._check(_walked([0.28] * 9), 9, falls, 0, config) == "slow"
     assert ad._check(_walked([0.1] * 9), 9, planned, facts.MAX_REVISIONS, config) == ""
     assert ad._check(_walked([0.25] * 9), 9, planned, 0, config) == ""  # < 0.9 of 0.3
     assert ad._check(_walked([0.28] * 9), 9, planned, 0, config) == "good"

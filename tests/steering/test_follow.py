@@ -102,6 +102,10 @@ def test_steering_rounds_the_command_and_turns_against_the_yaw_error():
     assert steering.command(0.0, -90.0).yaw == pytest.approx(-steering.max_turn)
     np.testing.assert_allclose(steering.strides(), np.arange(1, 11) / 10)
     np.testing.assert_allclose(Steering(stride_step=0.3).strides(), [0.3, 0.6, 0.9, 1.0])
+    held = Steering(yaw_deadband_deg=2.0)  # within the deadband the footholds do not turn
+    assert held.command(0.0, -2.0) == WalkCommand() and held.command(0.0, 3.0).yaw > 0.0
+    with pytest.raises(ValueError, match="yaw_deadband_deg"):
+        Steering(yaw_deadband_deg=-1.0)
 
 
 def test_paths_from_presets_and_csv_files(tmp_path):

@@ -5,7 +5,7 @@ Each task trains into its own run directory under the sweep's folder and
 evaluates the result; a task is finished when its ``evaluation.json`` exists,
 so an interrupted sweep, started again, runs only the missing tasks, and a
 task stopped with a checkpoint continues from it. Tasks run in a local
-process pool (``hexagait.experiments.pool``: Ctrl-C or SIGTERM stops every
+process pool (``hexagait.pool``: Ctrl-C or SIGTERM stops every
 worker, with a checkpoint), or on a Ray cluster (``hexagait[ray]``). A task that
 fails is retried once; if it fails again its row says so (``status``), it is
 never dropped.
@@ -17,7 +17,6 @@ import csv
 import dataclasses
 import io
 import itertools
-import os
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
@@ -26,11 +25,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from hexagait.atomic import atomic_write_text
-from hexagait.experiments.pool import call_unless_stopped, stoppable_pool
 from hexagait.fields import seed_list
 from hexagait.learning.config import PRESETS, TrainConfig, epsilon_settings, preset_config
 from hexagait.learning.groups import LearningConfig
 from hexagait.learning.rundir import RunDir
+from hexagait.pool import call_unless_stopped, default_workers, stoppable_pool
 from hexagait.scenario import Scenario
 from hexagait.terrain import Terrain
 
@@ -295,7 +294,7 @@ def _run_sweep(
             on_finished(row, len(tasks) - len(pending) + len(reported), len(tasks))
 
     if pending and backend == "local":
-        count = workers or max(1, (os.cpu_count() or 1) // 2)
+        count = workers or default_workers()
         batches = robot_batches(pending, count)
         with stoppable_pool(count) as pool:
             futures = {pool.submit(_attempt_each, task, b, str(out)): b for b in batches}

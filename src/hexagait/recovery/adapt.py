@@ -1,4 +1,4 @@
-"""Adaptation after a leg fails: diagnose on an onboard model, plan there, walk the plan.
+"""Adaptation after a leg fails: diagnose and identify on an onboard model, plan there, walk.
 
 One damaged robot (a single simulator instance, as a real robot is one) runs
 with physics its onboard model does not know: friction, body mass, servo
@@ -8,7 +8,8 @@ of nominal, latency to 40 ms), or given (``adapt --physics``).
 
 What the robot assumes, and nothing more:
 
-- its onboard model is itself as built: geometry, servos, nominal physics;
+- its onboard model is itself as built: geometry and servos; its physics are one
+  of the belief's, which it identifies;
 - at most one leg is broken, in one of the ways ``hypotheses`` lists:
   missing, stuck in a leg state (lifted, front or back) or weak (a fifth of
   its torque); or two legs are missing;
@@ -21,23 +22,31 @@ Robot time (transitions) is spent on the damaged robot only:
    each transition, replays the same commands on the onboard model under
    every hypothesis. The belief is the hypothesis that reproduces the most
    sensed states so far (ties: the smaller error in forward progress).
-2. **Planning.** The search (``hexagait.analysis.optimum``) runs on the
-   onboard model with the believed fault, one cycle a weight (most rewarded,
-   fastest, fastest straight). The robot does not know its physics, so each
-   cycle is walked on the onboard model from s0 for ``ROBUST_TRANSITIONS``
-   under ``ROBUST_DRAWS`` physics drawn from the span it assumes, and the
-   plan is the one that gets furthest along +x on average: a cycle that is
-   fast on the nominal model but turns slowly away from +x, or fails under
-   weaker servos, loses to one that holds. No robot time is spent; it takes
-   one to two minutes of compute here.
-3. **Walking.** The robot commands the plan's states until the budget is
-   spent. Every cycle from the second on it checks the plan: when the last
-   two cycles walked less than half the speed the plan predicted, it drops
+2. **Identification.** The robot does not know its physics, but the
+   transitions it walked tell them apart: every candidate of
+   ``physics_candidates`` (nominal, and ``IDENTIFY_DRAWS`` drawn from the
+   belief) replays the record on the onboard model with the believed fault,
+   and the ``IDENTIFY_KEPT`` that reproduce its forward progress and sensed
+   states best are kept (:func:`identify`). No robot time is spent.
+3. **Planning.** The search (``hexagait.analysis.optimum``) runs on the
+   onboard model with the believed fault and the best-matching physics, one
+   cycle a weight (most rewarded, fastest, fastest straight), on the robot
+   and on its mirror image as the planner does (:func:`searched_cycles`).
+   Each cycle is walked from s0 on the onboard model holding its heading, as
+   the robot will walk it, for ``STRAIGHT_OVER_TRANSITIONS`` under each
+   physics kept, and the plan is the one fastest along +x on average: a
+   cycle whose one-step prediction is fast but that turns, and loses its
+   speed to the heading hold, loses to one that walks straight. About one to
+   two minutes of compute here.
+4. **Walking.** The robot commands the plan's states until the budget is
+   spent, holding its heading (outside a deadband of ``HOLD_DEADBAND_DEG``).
+   Every cycle from the second on it checks the plan: when the last two
+   cycles walked less than half the speed it expects of the plan, it drops
    its belief, ranks the other hypotheses again on every transition so far
-   (all commands replayed on the onboard model), and plans anew (at most
-   ``MAX_REVISIONS`` times). When they walked at least ``STOP_WITHIN`` of
-   the speed it expects of the plan under the physics it believes possible,
-   it stops adapting: the gait is as good as it can expect to find.
+   (all commands replayed on the onboard model), identifies the physics anew
+   and plans again (at most ``MAX_REVISIONS`` times). When they walked at
+   least ``STOP_WITHIN`` of that speed, it stops adapting: the gait is as
+   good as it can expect to find.
 
 The robot does not Q-learn on the damaged body here. The run's knowledge
 enters through the diagnosis walk (its gait) and the plan replaces it.
@@ -53,9 +62,10 @@ import json
 import math
 import tempfile
 from collections.abc import Callable
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -70,25 +80,30 @@ from hexagait.analysis.optimum import (
     refined_best,
     transition_graph,
 )
-from hexagait.analysis.robustness import GaitUnderTest, expected_speed_m_s
+from hexagait.analysis.planner import toward_cycle
 from hexagait.atomic import atomic_write_text
 from hexagait.env import HexapodGaitEnv
 from hexagait.facts import (
     ADAPT_BELIEF,
     DIAGNOSIS_TRANSITIONS,
+    HOLD_DEADBAND_DEG,
+    IDENTIFY_CONTENDERS,
+    IDENTIFY_DRAWS,
+    IDENTIFY_KEPT,
+    IDENTIFY_MISMATCH_M,
+    IDENTIFY_SEED,
     MAX_REVISIONS,
     REVISE_BELOW,
-    ROBUST_DRAWS,
-    ROBUST_SEED,
-    ROBUST_TRANSITIONS,
     SPEED_WINDOW,
     STOP_WITHIN,
     STRAIGHT_OVER_TRANSITIONS,
 )
 from hexagait.gaits import cycle_actions, scripted_policy
-from hexagait.learning.agent import greedy_policy
+from hexagait.learning.agent import greedy_policy, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.rundir import RunDir
+from hexagait.learning.spaces import action_mask
+from hexagait.pool import stoppable_pool
 from hexagait.robot.command import FORWARD, WalkCommand
 from hexagait.robot.legs import LEGS
 from hexagait.scenario import Physics, Scenario
@@ -98,8 +113,9 @@ from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import state_string
 from hexagait.steering.follow import Steering
 
-HEADING_HOLD = Steering()
-"""How a walking robot holds its heading: the path follower's gains and rounding."""
+HEADING_HOLD = Steering(yaw_deadband_deg=HOLD_DEADBAND_DEG)
+"""How a walking robot holds its heading: the path follower's gains and rounding, with a
+deadband (``HOLD_DEADBAND_DEG``)."""
 
 
 def unknown_physics(seed: int) -> Physics:
@@ -160,8 +176,13 @@ class Adaptation:
     plan: tuple[str, ...]
     plan_predicted_m_s: float
     plan_expected_m_s: float
-    """The speed the robot expected of the plan, over the physics it believes possible."""
+    """The speed the robot expected of the plan: its heading-held walk from s0 on the
+    onboard model, the mean over the physics identified."""
+    identified: str
+    """The physics that best reproduced the robot's record, which it planned for."""
     plan_agrees: bool
+    plan_closed_loop: bool
+    """The plan acts on the sensed state (onto its cycle and round it), not in turn."""
     steps: tuple[Step, ...]
     transition_s: float
     healthy_tripod_m_s: float
@@ -227,19 +248,49 @@ def _replay(
     """Sensed states and forward progress of ``commanded`` from s0 on the onboard model,
     each transition under the walking command the robot walked it with (``commands``;
     straight ahead where not given)."""
+    sensed, forward = _replay_under(scenario, [scenario.physics], commanded, config, commands)
+    return sensed[0].tolist(), forward[0].tolist()
+
+
+def _replay_under(
+    scenario: Scenario,
+    physics: list[Physics],
+    commanded: list[int],
+    config: SimConfig,
+    commands: list[WalkCommand] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_replay` under each of ``physics`` at once (one robot each, in one
+    simulator: one model built): sensed states and forward progress, shape (robots, T)."""
     commands = commands or [FORWARD] * len(commanded)
-    simulator = TransitionSimulator(1, config, scenario)
+    robots = np.arange(len(physics))
+    simulator = TransitionSimulator(len(physics), config, scenario)
     sensed, forward = [], []
     try:
+        if any(p != scenario.physics for p in physics):
+            simulator.set_physics(robots, physics)
         for action, command in zip(commanded, commands, strict=True):
             if command != simulator.command_of[0]:
-                simulator.set_command(np.array([0]), [command])
-            m = simulator.step(np.array([action]))
-            sensed.append(int(m.sensed_state[0]))
-            forward.append(float(m.forward[0]))
+                simulator.set_command(robots, [command] * len(physics))
+            m = simulator.step(np.full(len(physics), action))
+            sensed.append(m.sensed_state.copy())
+            forward.append(m.forward.copy())
     finally:
         simulator.close()
-    return sensed, forward
+    return np.array(sensed, dtype=np.int64).T, np.array(forward, dtype=float).T
+
+
+def _replays(
+    commanded: list[int],
+    config: SimConfig,
+    exclude: frozenset[str] = frozenset(),
+    commands: list[WalkCommand] | None = None,
+) -> dict[Scenario, tuple[list[int], list[float]]]:
+    """Every hypothesis not in ``exclude`` replaying ``commanded`` on the onboard model."""
+    return {
+        h: _replay(h, commanded, config, commands)
+        for h in hypotheses()
+        if belief_label(h) not in exclude
+    }
 
 
 def diagnose(
@@ -253,11 +304,7 @@ def diagnose(
     """The belief after each transition: (label, agreement, scenario, the other hypotheses
     that reproduce as many sensed states); hypotheses in ``exclude`` are not considered.
     ``commands``: the walking command of each transition (straight ahead where not given)."""
-    replays = {
-        h: _replay(h, commanded, config, commands)
-        for h in hypotheses()
-        if belief_label(h) not in exclude
-    }
+    replays = _replays(commanded, config, exclude, commands)
     beliefs = []
     for t in range(1, len(commanded) + 1):
 
@@ -275,75 +322,179 @@ def diagnose(
     return beliefs
 
 
+def physics_candidates() -> tuple[Physics, ...]:
+    """The physics the identification weighs: nominal, and ``IDENTIFY_DRAWS`` drawn from
+    the belief (seeded apart from the study's robots)."""
+    drawn = (unknown_physics(IDENTIFY_SEED + i) for i in range(IDENTIFY_DRAWS))
+    return (Physics(), *drawn)
+
+
+def identify(
+    onboard: Scenario, record: _RobotRecord, config: SimConfig
+) -> tuple[tuple[Physics, ...], int]:
+    """The ``IDENTIFY_KEPT`` candidate physics (:func:`physics_candidates`) that best
+    reproduce the robot's record with ``onboard``'s fault, best first (the first of
+    equals), and the sensed states the best one misses.
+
+    Each is replayed on every transition so far, under the command it was walked
+    with; its error is the summed difference in forward progress plus
+    ``IDENTIFY_MISMATCH_M`` a sensed state missed. Compute only: the transitions
+    already walked, none more.
+    """
+    candidates = list(physics_candidates())
+    sensed, forward = _replay_under(onboard, candidates, record.commanded, config, record.commands)
+    missed = np.sum(sensed != np.array(record.sensed), axis=1)
+    errors = np.abs(forward - np.array(record.forward)).sum(axis=1) + IDENTIFY_MISMATCH_M * missed
+    order = np.argsort(errors, kind="stable")
+    return tuple(candidates[i] for i in order[:IDENTIFY_KEPT]), int(missed[order[0]])
+
+
+def identified_belief(
+    record: _RobotRecord, config: SimConfig, rejected: list[str]
+) -> tuple[_Belief, tuple[Physics, ...]]:
+    """The fault and physics believed together, the ``rejected`` beliefs left out.
+
+    On nominal physics the sensed states alone can mislead: a heavy robot with
+    weak servos and R1 missing keeps L3 off the ground too, as L3 and R1 missing
+    does on the nominal model. So the hypotheses within one sensed state of the
+    best on nominal physics (the ``IDENTIFY_CONTENDERS`` most agreeing) are each
+    identified (:func:`identify`), and the belief is the one that misses the
+    fewest sensed states under its physics; of equals, the one with fewer faults,
+    then the first on nominal physics.
+    """
+    replays = _replays(record.commanded, config, frozenset(rejected), record.commands)
+    sensed = np.array(record.sensed)
+    agreement = {h: float(np.mean(np.array(s) == sensed)) for h, (s, _) in replays.items()}
+    error = {
+        h: float(np.abs(np.array(f) - np.array(record.forward)).sum())
+        for h, (_, f) in replays.items()
+    }
+    ranked = sorted(replays, key=lambda h: (-agreement[h], error[h]))  # diagnose's order
+    near = [h for h in ranked if agreement[h] >= agreement[ranked[0]] - 1.0 / len(sensed) - 1e-9]
+    identified = {h: identify(h, record, config) for h in near[:IDENTIFY_CONTENDERS]}
+    chosen = min(identified, key=lambda h: (identified[h][1], len(h.faults), ranked.index(h)))
+    tied = tuple(
+        belief_label(h) for h in replays if h != chosen and agreement[h] == agreement[chosen]
+    )
+    return (belief_label(chosen), agreement[chosen], chosen, tied), identified[chosen][0]
+
+
 @dataclass(frozen=True)
 class _Plan:
-    """A plan on the onboard model, and the speed the robot expects of it: the mean over
-    the physics it believes possible (:func:`expected_m_s`)."""
+    """A plan on the onboard model, the physics it was planned for (identified, best
+    first), and the speed the robot expects of it: its heading-held walk from s0, the
+    mean over those physics."""
 
     found: Found
+    physics: tuple[Physics, ...]
     expected_m_s: float
+    way: tuple[tuple[int, int], ...] = ()
+    """State -> action on the sensed state, onto the cycle and round it (the planner's
+    ``toward_cycle``); empty: the cycle's states commanded in turn, whatever is sensed."""
+
+    def policy(self) -> Callable[[int], int]:
+        """The plan as a policy from s0 (a new one each call: the open loop counts)."""
+        return _policy(self.found.cycle, self.way)
 
 
 @functools.lru_cache(maxsize=16)
-def _plan(onboard: Scenario, space: str, reward: str, config: SimConfig) -> _Plan | None:
-    """The onboard model's gait for physics it does not know (cached: the model is
-    nominal, so every robot with the same belief gets the same plan): of the search's
-    cycles, one a weight, the one :func:`most_robust` picks."""
-    query = SearchQuery(space=space, reward=reward, scenario=onboard, repeats=20)
-    graph = transition_graph(query.space, query.reward, onboard, config)
+def _plan(
+    onboard: Scenario, physics: tuple[Physics, ...], space: str, reward: str, config: SimConfig
+) -> _Plan | None:
+    """The gait for the believed fault under the identified ``physics`` (best first).
+
+    Compute only, on the onboard model. The candidates are the search's cycles
+    on nominal physics (:func:`searched_cycles`: the robot's and its mirror
+    image's; cached, so every robot with the same belief searches once) and on
+    the best-matching physics (the robot's own), each commanded in turn (open
+    loop) and on the sensed state (closed loop). Each is walked from s0 holding
+    its heading, as the robot will walk it, under each of ``physics``, and the
+    plan is the one fastest along +x on average (a fall: nowhere; the first of
+    equals). The search's own one-step prediction ranks cycles worse: a broken
+    robot's fastest cycle turns, and what holding the heading costs it is the
+    walk's. Neither loop wins everywhere: with L2 and R2 missing the closed
+    loop walks 0.035 m/s where the open loop walks 0.031, with L3 missing
+    0.003 where it walks 0.034. Nor does either search: with R1 missing under
+    seed 0's physics, the cycle found on those physics walks 0.047 m/s, the
+    nominal search's best 0.035.
+    """
+    cycles = dict(
+        (f.cycle.states, (f, way)) for f, way in searched_cycles(onboard, space, reward, config)
+    )
+    for found, way in _searched(onboard.with_physics(physics[0]), space, reward, config):
+        cycles.setdefault(found.cycle.states, (found, way))
+    plans = [
+        _Plan(found, physics, 0.0, loop)
+        for found, toward in cycles.values()
+        for loop in ((), toward)
+    ]
+    if not plans:
+        return None
+    expected = [
+        float(
+            np.mean(
+                [
+                    _held_walk(plan.policy(), onboard.with_physics(p), reward, config).speed_m_s
+                    for p in physics
+                ]
+            )
+        )
+        for plan in plans
+    ]
+    best = int(np.argmax(expected))
+    return dataclasses.replace(plans[best], expected_m_s=expected[best])
+
+
+def searched_cycles(
+    scenario: Scenario, space: str, reward: str, config: SimConfig
+) -> list[tuple[Found, tuple[tuple[int, int], ...]]]:
+    """The search's best cycle for each weight (most rewarded, fastest, fastest straight)
+    on ``scenario``'s robot and, where it is not its own mirror image, on its mirror
+    image, mirrored back (those the space allows), each with its closed-loop way onto it
+    (``toward_cycle``, state -> action): a robot and its mirror image are searched
+    apart, as the planner does, because their outcomes differ in the last bits and with
+    them the search's path. One each of equal cycles, the robot's own first."""
+    found = dict(
+        (f.cycle.states, (f, way)) for f, way in _searched(scenario, space, reward, config)
+    )
+    if scenario.left_right_symmetric:
+        return list(found.values())
+    mask, image = action_mask(space, scenario.geometry), mirror_states()
+    for best, way in _searched(scenario.mirrored(), space, reward, config):
+        cycle = best.cycle
+        states, actions = image[list(cycle.states)], image[list(cycle.actions)]
+        if not all(mask[s, a] for s, a in zip(states, actions, strict=True)):
+            continue  # the mirrored cycle leaves the space
+        cycle = dataclasses.replace(
+            cycle,
+            states=tuple(map(int, states)),
+            actions=tuple(map(int, actions)),
+            turn_deg=tuple(-t for t in cycle.turn_deg),
+        )
+        mirrored_way = tuple((int(image[s]), int(image[a])) for s, a in way)
+        found.setdefault(
+            cycle.states,
+            (dataclasses.replace(best, cycle=cycle), tuple(p for p in mirrored_way if mask[p])),
+        )
+    return list(found.values())
+
+
+@functools.lru_cache(maxsize=16)
+def _searched(
+    scenario: Scenario, space: str, reward: str, config: SimConfig
+) -> tuple[tuple[Found, tuple[tuple[int, int], ...]], ...]:
+    """Each weight's refined best cycle on ``scenario``'s robot and its way onto it
+    (cached: a robot and its mirror image each search once a process)."""
+    query = SearchQuery(space=space, reward=reward, scenario=scenario, repeats=20)
+    graph = transition_graph(query.space, query.reward, scenario, config)
     walks = CycleWalks(query, config)
-    found: dict[tuple[int, ...], Found] = {}
+    searched = []
     for weight in WEIGHTS:
         best = refined_best(graph, query, weight, config, walks=walks)
         if best is not None:
-            found.setdefault(best.cycle.states, best)
-    if not found:
-        return None
-    chosen = most_robust([f.cycle for f in found.values()], onboard, config)
-    # The arguments as most_robust gives them: lru_cache keys on their form.
-    expected = expected_m_s(chosen, onboard, config, ROBUST_DRAWS, ROBUST_TRANSITIONS)
-    return _Plan(found[chosen.states], expected)
-
-
-def most_robust(
-    cycles: list[OptimalCycle],
-    onboard: Scenario,
-    config: SimConfig,
-    draws: int = ROBUST_DRAWS,
-    transitions: int = ROBUST_TRANSITIONS,
-) -> OptimalCycle:
-    """The cycle whose walk from s0 gets furthest along +x on average over ``draws``
-    physics drawn from the span the robot assumes (a fall: nowhere; the first of equals).
-
-    Compute only, on the onboard model: a cycle fast on the nominal model that
-    turns slowly away from +x, or stalls under weaker servos, loses to one
-    that holds.
-    """
-    if len(cycles) == 1:
-        return cycles[0]
-    speeds = [expected_m_s(c, onboard, config, draws, transitions) for c in cycles]
-    return cycles[int(np.argmax(speeds))]
-
-
-@functools.lru_cache(maxsize=64)
-def expected_m_s(
-    cycle: OptimalCycle,
-    onboard: Scenario,
-    config: SimConfig,
-    draws: int = ROBUST_DRAWS,
-    transitions: int = ROBUST_TRANSITIONS,
-) -> float:
-    """The speed along +x the robot expects of ``cycle``: its walk from s0 for
-    ``transitions`` on the onboard model, averaged over ``draws`` physics drawn from the
-    range it believes possible (a fall: nowhere). Compute only, and cached."""
-    variations = [unknown_physics(ROBUST_SEED + i) for i in range(draws)]
-
-    def make() -> Callable[[int, np.ndarray], np.ndarray]:
-        policy = _policy(cycle)
-        return lambda step, sensed: np.full(len(sensed), policy(0), dtype=np.int64)
-
-    plan = GaitUnderTest("plan", onboard, make, config)
-    return expected_speed_m_s(plan, variations, transitions)
+            way = tuple((int(s), int(a)) for s, a in toward_cycle(graph, best.cycle).items())
+            searched.append((best, way))
+    return tuple(searched)
 
 
 _Belief = tuple[str, float, Scenario, tuple[str, ...]]
@@ -362,12 +513,6 @@ class _RobotRecord:
     commands: list[WalkCommand] = field(default_factory=list)
     sensed: list[int] = field(default_factory=list)
     forward: list[float] = field(default_factory=list)
-
-    def belief(self, config: SimConfig, rejected: list[str]) -> _Belief:
-        """The belief after every transition so far, the ``rejected`` beliefs left out."""
-        return diagnose(
-            self.commanded, self.sensed, self.forward, config, frozenset(rejected), self.commands
-        )[-1]
 
 
 def adapt(
@@ -391,9 +536,9 @@ def adapt(
     try:
         state, record = _start(robot)
         gait = greedy_policy(agent, config.seed)
-        state, belief = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
+        state = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
         believed, tied, rejected, planned = _walk_plan(
-            robot, state, belief, range(diagnosis, budget), record, config
+            robot, state, range(diagnosis, budget), record, config
         )
     finally:
         robot.close()
@@ -408,31 +553,51 @@ def adapt(
         plan=tuple(state_string(s) for s in planned.found.cycle.states),
         plan_predicted_m_s=planned.found.cycle.speed_m_s,
         plan_expected_m_s=planned.expected_m_s,
+        identified=str(planned.physics[0]),
         plan_agrees=planned.found.agrees,
+        plan_closed_loop=bool(planned.way),
         steps=tuple(record.steps),
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
         start_yaw_deg=record.start_yaw_deg,
-        from_s0=_from_s0(planned.found.cycle, damaged, config),
+        from_s0=_from_s0(planned, damaged, config),
     )
 
 
-def _from_s0(cycle: OptimalCycle, damaged: Scenario, config: TrainConfig) -> tuple[float, float]:
-    """``cycle`` walked as the planner measures a gait: from s0 on the damaged robot for
-    ``STRAIGHT_OVER_TRANSITIONS``, holding its heading; its speed along +x and its drift."""
-    robot = HexapodGaitEnv(config.reward, config.sim, damaged)
+def _from_s0(planned: _Plan, damaged: Scenario, config: TrainConfig) -> tuple[float, float]:
+    """The plan walked as the planner measures a gait, on the damaged robot (its true
+    physics): its speed along +x and its drift (:func:`_held_walk`)."""
+    walk = _held_walk(planned.policy(), damaged, config.reward, config.sim)
+    return walk.speed_m_s, walk.drift_deg
+
+
+class HeldWalk(NamedTuple):
+    """A cycle's walk from s0, its heading held: speed along +x, drift, whether it fell."""
+
+    speed_m_s: float
+    drift_deg: float
+    fell: bool
+
+
+def _held_walk(
+    plan: Callable[[int], int], robot: Scenario, reward: str, config: SimConfig
+) -> HeldWalk:
+    """``plan`` walked from s0 on ``robot`` for ``STRAIGHT_OVER_TRANSITIONS`` (the
+    planner's measure of a gait), holding the heading it started in, as adapt walks it."""
+    env = HexapodGaitEnv(reward, config, robot)
+    fell = False
     try:
-        state, record = _start(robot)
-        plan = _policy(cycle)
+        state, record = _start(env)
         for t in range(STRAIGHT_OVER_TRANSITIONS):
             action = plan(state)
-            state, info = _act(robot, action, record, _heading_hold(record))
+            state, info = _act(env, action, record, _heading_hold(record))
             record.steps.append(_step(t, "walk", "", 0.0, action, state, info))
+            fell = fell or bool(info["fallen"])
     finally:
-        robot.close()
+        env.close()
     end = record.steps[-1]
-    speed_m_s = end.x / (STRAIGHT_OVER_TRANSITIONS * config.sim.transition_s)
-    return speed_m_s, float(wrap_deg(np.array(end.yaw_deg - record.start_yaw_deg)))
+    speed_m_s = 0.0 if fell else end.x / (STRAIGHT_OVER_TRANSITIONS * config.transition_s)
+    return HeldWalk(speed_m_s, float(wrap_deg(np.array(end.yaw_deg - record.start_yaw_deg))), fell)
 
 
 def _diagnosis_walk(
@@ -442,11 +607,11 @@ def _diagnosis_walk(
     transitions: int,
     record: _RobotRecord,
     config: SimConfig,
-) -> tuple[int, _Belief]:
+) -> int:
     """Step 1: the healthy ``gait`` walked for ``transitions`` and watched.
 
-    Each step is labelled with the belief after it; returns the state the
-    robot is in and the belief after the last step.
+    Each step is labelled with the belief after it (on nominal physics);
+    returns the state the robot is in.
     """
     for t in range(transitions):
         action = gait(state)
@@ -457,19 +622,19 @@ def _diagnosis_walk(
         dataclasses.replace(step, belief=belief, agreement=agreement)
         for step, (belief, agreement, _, _) in zip(record.steps, beliefs, strict=True)
     ]
-    return state, beliefs[-1]
+    return state
 
 
 def _walk_plan(
     robot: HexapodGaitEnv,
     state: int,
-    belief: _Belief,
     transitions: range,
     record: _RobotRecord,
     config: TrainConfig,
 ) -> tuple[str, tuple[str, ...], list[str], _Plan]:
-    """Steps 2 and 3: a plan on the onboard model, in the run's own space and reward, for
-    ``belief``, walked for ``transitions`` and checked every cycle.
+    """Steps 2 to 4: the fault and physics believed on the transitions so far, a plan on
+    the onboard model for them in the run's own space and reward, walked for
+    ``transitions`` and checked every cycle.
 
     A plan walking too slowly (:func:`_check`) drops its belief: the other hypotheses are
     ranked again on every transition so far and the robot plans anew. A plan walking as
@@ -477,8 +642,8 @@ def _walk_plan(
     hypotheses tied with it, the beliefs dropped and the last plan.
     """
     rejected: list[str] = []
-    (believed, agreement, _, tied), planned = _planned(belief, record, rejected, config)
-    plan, started, revisions = _policy(planned.found.cycle), transitions.start, 0
+    (believed, agreement, _, tied), planned = _planned(record, rejected, config)
+    plan, started, revisions = planned.policy(), transitions.start, 0
     for t in transitions:
         action = plan(state)
         state, info = _act(robot, action, record, _heading_hold(record))
@@ -489,23 +654,25 @@ def _walk_plan(
         if verdict == "slow":
             rejected.append(believed)
             revisions += 1
-            belief = record.belief(config.sim, rejected)
-            (believed, agreement, _, tied), planned = _planned(belief, record, rejected, config)
-            plan, started = _policy(planned.found.cycle), t + 1
+            (believed, agreement, _, tied), planned = _planned(record, rejected, config)
+            plan, started = planned.policy(), t + 1
     return believed, tied, rejected, planned
 
 
 def _planned(
-    belief: _Belief, record: _RobotRecord, rejected: list[str], config: TrainConfig
+    record: _RobotRecord, rejected: list[str], config: TrainConfig
 ) -> tuple[_Belief, _Plan]:
-    """The plan for ``belief``; where its onboard model has no safe gait, the belief is
-    dropped (added to ``rejected``) and the next one ranked on every transition so far."""
-    while (planned := _plan(belief[2], config.space, config.reward, config.sim)) is None:
+    """The belief on every transition so far (:func:`identified_belief`) and its plan;
+    where its onboard model has no safe gait, the belief is dropped (added to
+    ``rejected``) and the next one taken."""
+    while True:
+        belief, physics = identified_belief(record, config.sim, rejected)
+        planned = _plan(belief[2], physics, config.space, config.reward, config.sim)
+        if planned is not None:
+            return belief, planned
         rejected.append(belief[0])
         if len(rejected) >= len(hypotheses()):
             raise ValueError("no hypothesis of the robot's fault has a safe gait to plan")
-        belief = record.belief(config.sim, rejected)
-    return belief, planned
 
 
 def _check(
@@ -514,19 +681,19 @@ def _check(
     """The plan's check, ``walked`` transitions in: ``slow``, ``good`` or ``""`` (walk on).
 
     It is checked from its second cycle on, at each cycle's first transition. It is
-    ``slow`` when its last two cycles walked less than ``REVISE_BELOW`` of the speed it
-    predicted on the nominal model (while fewer than ``MAX_REVISIONS`` beliefs were
-    dropped), and ``good`` when they walked at least ``STOP_WITHIN`` of the speed the
-    robot expects of it under the physics it believes possible.
+    ``slow`` when its last two cycles walked less than ``REVISE_BELOW`` of the speed the
+    robot expects of it under the physics it identified, or it expected it to fall
+    (while fewer than ``MAX_REVISIONS`` beliefs were dropped), and ``good`` when they
+    walked at least ``STOP_WITHIN`` of that speed.
     """
     cycle = planned.found.cycle
     span = 2 * len(cycle.states)
     if walked < span + 1 or walked % len(cycle.states) != 1:
         return ""
     speed = _speed(steps, span, config.transition_s)
-    if revisions < MAX_REVISIONS and speed < REVISE_BELOW * cycle.speed_m_s:
+    expected = planned.expected_m_s  # 0 where the plan falls under every physics kept
+    if revisions < MAX_REVISIONS and (expected <= 0 or speed < REVISE_BELOW * expected):
         return "slow"
-    expected = planned.expected_m_s  # 0 where the plan falls under every physics drawn
     return "good" if expected > 0 and speed >= STOP_WITHIN * expected else ""
 
 
@@ -563,9 +730,13 @@ def _act(
     return int(observation), info
 
 
-def _policy(cycle: OptimalCycle) -> Callable[[int], int]:
-    """The cycle's states commanded in turn, from its first."""
-    return scripted_policy(cycle_actions(cycle.states), prefix=(cycle.states[0],))
+def _policy(cycle: OptimalCycle, way: tuple[tuple[int, int], ...] = ()) -> Callable[[int], int]:
+    """The cycle's states commanded in turn, from its first; with ``way``, its action
+    for the sensed state instead (the cycle's first state where it has none)."""
+    if not way:
+        return scripted_policy(cycle_actions(cycle.states), prefix=(cycle.states[0],))
+    actions = dict(way)
+    return lambda state: actions.get(state, cycle.states[0])
 
 
 def _speed(steps: list[Step], span: int, transition_s: float) -> float:
@@ -636,40 +807,79 @@ def adaptation_study(
     out: str | Path | None = None,
     on_result: Callable[[Adaptation, list[tuple[int, float]]], None] | None = None,
     physics: Physics | None = None,
+    workers: int = 1,
 ) -> list[dict[str, Any]]:
     """:func:`adapt` and :func:`from_scratch` for every fault and seed (under ``physics``
-    where given, else each seed's draw); with ``out``, each pair written to
-    ``out/<fault>-seed<N>.json``. Returns one row a pair."""
+    where given, else each seed's draw), on ``workers`` local processes; with ``out``,
+    each pair written to ``out/<fault>-seed<N>.json``. Returns one row a pair, in the
+    order of ``faults`` then ``seeds`` (whatever the workers)."""
     rows = []
-    for fault in faults:
-        for seed in seeds:
-            adaptation = adapt(run_dir, fault, budget, seed, physics=physics)
-            scratch = from_scratch(fault, budget, seed, physics=physics)
-            if out is not None:
-                name = f"{fault.replace(':', '-').replace(',', '+')}-seed{seed}.json"
-                save_adaptation(adaptation, scratch, Path(out) / name)
-            if on_result is not None:
-                on_result(adaptation, scratch)
-            _, speeds = adaptation.speeds()
-            rows.append(
-                {
-                    "fault": fault,
-                    "seed": seed,
-                    "physics": adaptation.physics,
-                    "believed": adaptation.believed,
-                    "indistinguishable": list(adaptation.indistinguishable),
-                    "plan": ">".join(adaptation.plan),
-                    "final_speed_m_s": adaptation.speed_m_s(),
-                    "heading_drift_deg": adaptation.heading_drift_deg,
-                    "settled_at": adaptation.settled_at,
-                    "transitions": adaptation.transitions,
-                    "budget": adaptation.budget,
-                    "plan_expected_m_s": adaptation.plan_expected_m_s,
-                    "from_s0_speed_m_s": adaptation.from_s0[0],
-                    "from_s0_heading_drift_deg": adaptation.from_s0[1],
-                    "healthy_tripod_m_s": adaptation.healthy_tripod_m_s,
-                    "speeds_m_s": speeds.tolist(),
-                    "scratch": [[t, v] for t, v in scratch],
-                }
-            )
+
+    def record(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> None:
+        if out is not None:
+            name = f"{adaptation.fault.replace(':', '-').replace(',', '+')}"
+            save_adaptation(adaptation, scratch, Path(out) / f"{name}-seed{adaptation.seed}.json")
+        if on_result is not None:
+            on_result(adaptation, scratch)
+        rows.append(_study_row(adaptation, scratch))
+
+    jobs = [(str(run_dir), fault, seed, budget, physics) for fault in faults for seed in seeds]
+    if workers <= 1:
+        for job in jobs:
+            record(*_adapted(*job))
+        return rows
+    # A robot and its mirror image on one worker: each is searched once a process.
+    groups: dict[tuple[str, ...], list[int]] = {}
+    for index, (_, fault, *_) in enumerate(jobs):
+        robot = Scenario.build(fault)
+        key = min(robot.fault_strings, robot.mirrored().fault_strings)
+        groups.setdefault(key, []).append(index)
+    done: dict[int, tuple[Adaptation, list[tuple[int, float]]]] = {}
+    with stoppable_pool(workers) as pool:
+        futures = {pool.submit(_adapted_each, [jobs[i] for i in g]): g for g in groups.values()}
+        for future in as_completed(futures):
+            done.update(zip(futures[future], future.result(), strict=True))
+            while len(rows) in done:  # in order, as soon as the ones before are done
+                record(*done.pop(len(rows)))
     return rows
+
+
+def _adapted(
+    run_dir: str, fault: str, seed: int, budget: int, physics: Physics | None
+) -> tuple[Adaptation, list[tuple[int, float]]]:
+    """One robot of a study: its adaptation, and learning from scratch beside it."""
+    adaptation = adapt(run_dir, fault, budget, seed, physics=physics)
+    return adaptation, from_scratch(fault, budget, seed, physics=physics)
+
+
+def _adapted_each(
+    jobs: list[tuple[str, str, int, int, Physics | None]],
+) -> list[tuple[Adaptation, list[tuple[int, float]]]]:
+    """A worker's robots, one after another (their searches cached in this process)."""
+    return [_adapted(*job) for job in jobs]
+
+
+def _study_row(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> dict[str, Any]:
+    """A study's row for one robot: what adapt.json and its figure read."""
+    _, speeds = adaptation.speeds()
+    return {
+        "fault": adaptation.fault,
+        "seed": adaptation.seed,
+        "physics": adaptation.physics,
+        "identified": adaptation.identified,
+        "believed": adaptation.believed,
+        "indistinguishable": list(adaptation.indistinguishable),
+        "plan": ">".join(adaptation.plan),
+        "plan_closed_loop": adaptation.plan_closed_loop,
+        "final_speed_m_s": adaptation.speed_m_s(),
+        "heading_drift_deg": adaptation.heading_drift_deg,
+        "settled_at": adaptation.settled_at,
+        "transitions": adaptation.transitions,
+        "budget": adaptation.budget,
+        "plan_expected_m_s": adaptation.plan_expected_m_s,
+        "from_s0_speed_m_s": adaptation.from_s0[0],
+        "from_s0_heading_drift_deg": adaptation.from_s0[1],
+        "healthy_tripod_m_s": adaptation.healthy_tripod_m_s,
+        "speeds_m_s": speeds.tolist(),
+        "scratch": [[t, v] for t, v in scratch],
+    }

@@ -79,6 +79,9 @@ class Steering:
         closer).
     landing_transitions:
         Most transitions a stop on a waypoint other than the goal may take.
+    yaw_deadband_deg:
+        Yaw error let be: within it the footholds do not turn (0: every error is
+        turned against, as the path follower does).
     """
 
     lookahead_m: float = 0.08
@@ -91,6 +94,7 @@ class Steering:
     landing_spacing_m: float = 0.1
     landing_tolerance_m: float = 0.005
     landing_transitions: int = 5
+    yaw_deadband_deg: float = 0.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -108,6 +112,8 @@ class Steering:
             raise ValueError(f"max_turn must be in [0, 1), got {self.max_turn}")
         if not 0.0 < self.stride_step <= 1.0:
             raise ValueError(f"stride_step must be in (0, 1], got {self.stride_step}")
+        if not self.yaw_deadband_deg >= 0.0:
+            raise ValueError(f"yaw_deadband_deg must be 0 or more, got {self.yaw_deadband_deg}")
 
     def strides(self) -> np.ndarray:
         """Every stride a stop on a waypoint may use, shortest first, ending at 1."""
@@ -117,8 +123,10 @@ class Steering:
 
     def command(self, direction_deg: float, yaw_error_deg: float) -> WalkCommand:
         """The rounded command that walks ``direction_deg`` (body frame) and turns
-        against ``yaw_error_deg`` (target minus actual)."""
+        against ``yaw_error_deg`` (target minus actual; none within the deadband)."""
         heading = self.heading_step_deg * round(direction_deg / self.heading_step_deg)
+        if abs(yaw_error_deg) <= self.yaw_deadband_deg:
+            yaw_error_deg = 0.0
         turn = float(np.clip(self.turn_per_deg * yaw_error_deg, -self.max_turn, self.max_turn))
         turn = self.turn_step * round(turn / self.turn_step)
         return WalkCommand.from_heading(float(wrap_deg(np.array(heading))), turn)

@@ -314,6 +314,7 @@ def _held_text(held: HeldWalk, forward_speed_m_s: float | None) -> str:
 def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> list[str]:
     """The adaptation in lines a person reads."""
     a = adaptation
+    loop = "on the sensed state" if a.plan_closed_loop else "its states in turn"
     truth = belief_label(Scenario.build(a.fault))
     first_right = next(
         (s.transition for s in a.steps if s.phase == "diagnose" and s.belief == truth), None
@@ -330,9 +331,11 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
             if a.rejected
             else ""
         ),
-        f"plan: {'>'.join(a.plan)}, predicted {a.plan_predicted_m_s:.4f} m/s on the onboard "
+        f"plan: {'>'.join(a.plan)} ({loop}), predicted {a.plan_predicted_m_s:.4f} m/s on the "
+        "onboard "
         f"model ({'agrees with' if a.plan_agrees else 'does not agree with'} its onboard "
-        f"walk), {a.plan_expected_m_s:.4f} m/s expected over the physics it believes possible",
+        f"walk), {a.plan_expected_m_s:.4f} m/s expected under the physics it identified "
+        f"({a.identified})",
         (
             f"stopped adapting after {a.transitions} of {a.budget} transitions: its plan "
             "walked as fast as it expected"

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from hexagait.experiments import pool
-from hexagait.experiments.pool import PoolStoppedError, call_unless_stopped
+from hexagait import pool
 from hexagait.learning.trainer import TrainingStoppedError
+from hexagait.pool import PoolStoppedError, call_unless_stopped
 
 
 def test_stops_cross_processes_with_their_signal():

@@ -54,6 +54,12 @@ class PoolStoppedError(BaseException):
         return type(self), (self.signum,)
 
 
+def default_workers() -> int:
+    """Local worker processes when none are asked for: half the cores (a MuJoCo step
+    uses one, and the machine stays usable)."""
+    return max(1, (os.cpu_count() or 1) // 2)
+
+
 def _start_worker() -> None:
     """A worker's first act: SIGINT is the runs' to catch, and the worker dies with its parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # a training run installs its own handler
