@@ -351,6 +351,8 @@ def test_adapt_refuses_bad_faults_and_seeds_in_one_sentence(tmp_path):
         (["--fault", "L1:missing", "--physics", "friction=0"], "friction must be within"),
         (["--fault", "L1:missing", "--physics", "grip=1"], "physics is NAME=VALUE"),
         (["--fault", "L1:missing,L1:weak"], "leg L1 has two faults"),
+        (["--fault", "L1:missing", "--workers", "0"], "--workers must be a whole number"),
+        (["--fault", "L1:missing", "--budget", "12"], "--budget (12) must exceed the diagnosis"),
     ):
         result = runner.invoke(app, ["adapt", str(tmp_path), *args, "--out", str(tmp_path)])
         assert result.exit_code == 2 and words in result.output

@@ -200,15 +200,15 @@ def adapt(
 
     from hexagait import fields
     from hexagait.atomic import atomic_write_text
-    from hexagait.pool import default_workers
+    from hexagait.pool import PoolStoppedError, default_workers
     from hexagait.recovery.adapt import adaptation_study
     from hexagait.viz.adapt import plot_adaptation
     from hexagait.viz.progress import counting_bar
     from hexagait.viz.text import describe_adaptation
 
     with user_errors("budget", "seeds", "physics", "workers"):
-        if workers is not None and workers < 1:
-            raise ValueError(f"workers must be at least 1, got {workers}")
+        if workers is not None:
+            fields.check_count("workers", workers, 256, "processes on this machine")
         seed_list = fields.seed_list(seeds, most=100)
         true_physics = None if physics is None else Physics.parse(physics)
         for one in fault:  # every fault checked before anything runs
@@ -223,9 +223,14 @@ def adapt(
                 progress(len(ended), total)
 
             progress(0, total)
-            rows = adaptation_study(
-                run, fault, seed_list, budget, out, show, true_physics, workers or default_workers()
-            )
+            try:
+                rows = adaptation_study(
+                    run, fault, seed_list, budget, out, show, true_physics,
+                    workers or default_workers(),
+                )  # fmt: skip
+            except PoolStoppedError as stopped:
+                say(f"adaptation {stopped}; the robots that ended are in {out}")
+                raise typer.Exit(128 + stopped.signum) from None
         atomic_write_text(out / "adapt.json", json.dumps(rows, indent=1))
         plot_adaptation(rows, out / "adapt.png")
     say(f"wrote {out / 'adapt.json'} and {out / 'adapt.png'}")

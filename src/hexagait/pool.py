@@ -55,8 +55,8 @@ class PoolStoppedError(BaseException):
 
 
 def default_workers() -> int:
-    """Local worker processes when none are asked for: half the cores (a MuJoCo step
-    uses one, and the machine stays usable)."""
+    """Local worker processes when none are asked for: half the cores, so that the
+    machine stays usable."""
     return max(1, (os.cpu_count() or 1) // 2)
 
 

@@ -20,24 +20,27 @@ Robot time (transitions) is spent on the damaged robot only:
 
 1. **Diagnosis.** It walks the healthy run's greedy gait from s0 and, after
    each transition, replays the same commands on the onboard model under
-   every hypothesis. The belief is the hypothesis that reproduces the most
-   sensed states so far (ties: the smaller error in forward progress).
+   every hypothesis, on nominal physics. The hypotheses that reproduce the
+   most sensed states, or one fewer, are its contenders.
 2. **Identification.** The robot does not know its physics, but the
    transitions it walked tell them apart: every candidate of
    ``physics_candidates`` (nominal, and ``IDENTIFY_DRAWS`` drawn from the
-   belief) replays the record on the onboard model with the believed fault,
-   and the ``IDENTIFY_KEPT`` that reproduce its forward progress and sensed
-   states best are kept (:func:`identify`). No robot time is spent.
+   belief) replays the record on the onboard model with each contender's
+   fault (:func:`identify`). The belief is the contender that misses the
+   fewest sensed states under its best-matching physics
+   (:func:`identified_belief`), and the ``IDENTIFY_KEPT`` physics that
+   match it best are kept. No robot time is spent.
 3. **Planning.** The search (``hexagait.analysis.optimum``) runs on the
-   onboard model with the believed fault and the best-matching physics, one
-   cycle a weight (most rewarded, fastest, fastest straight), on the robot
-   and on its mirror image as the planner does (:func:`searched_cycles`).
-   Each cycle is walked from s0 on the onboard model holding its heading, as
-   the robot will walk it, for ``STRAIGHT_OVER_TRANSITIONS`` under each
-   physics kept, and the plan is the one fastest along +x on average: a
-   cycle whose one-step prediction is fast but that turns, and loses its
-   speed to the heading hold, loses to one that walks straight. About one to
-   two minutes of compute here.
+   onboard model with the believed fault, one cycle a weight (most
+   rewarded, fastest, fastest straight): on nominal physics for the robot
+   and its mirror image, as the planner does (:func:`searched_cycles`), and
+   on the best-matching physics for the robot. Each cycle, commanded in turn
+   or on the sensed state, is walked from s0 on the onboard model holding
+   its heading, as the robot will walk it, for ``STRAIGHT_OVER_TRANSITIONS``
+   under each physics kept, and the plan is the one fastest along +x on
+   average of those that walk straight: a cycle whose one-step prediction is
+   fast but that turns, and loses its speed to the heading hold, loses to
+   one that walks straight. A minute or two of compute here.
 4. **Walking.** The robot commands the plan's states until the budget is
    spent, holding its heading (outside a deadband of ``HOLD_DEADBAND_DEG``).
    Every cycle from the second on it checks the plan: when the last two
@@ -45,8 +48,9 @@ Robot time (transitions) is spent on the damaged robot only:
    its belief, ranks the other hypotheses again on every transition so far
    (all commands replayed on the onboard model), identifies the physics anew
    and plans again (at most ``MAX_REVISIONS`` times). When they walked at
-   least ``STOP_WITHIN`` of that speed, it stops adapting: the gait is as
-   good as it can expect to find.
+   least ``STOP_WITHIN`` of that speed, and it is back within the deadband of
+   its heading, it stops adapting: the gait is as good as it can expect to
+   find.
 
 The robot does not Q-learn on the damaged body here. The run's knowledge
 enters through the diagnosis walk (its gait) and the plan replaces it.
@@ -96,6 +100,7 @@ from hexagait.facts import (
     REVISE_BELOW,
     SPEED_WINDOW,
     STOP_WITHIN,
+    STRAIGHT_DRIFT_DEG,
     STRAIGHT_OVER_TRANSITIONS,
 )
 from hexagait.gaits import cycle_actions, scripted_policy
@@ -268,6 +273,7 @@ def _replay_under(
     try:
         if any(p != scenario.physics for p in physics):
             simulator.set_physics(robots, physics)
+            simulator.reset(robots, np.zeros(len(physics), dtype=np.int64))  # rest under them
         for action, command in zip(commanded, commands, strict=True):
             if command != simulator.command_of[0]:
                 simulator.set_command(robots, [command] * len(physics))
@@ -410,7 +416,9 @@ def _plan(
     loop) and on the sensed state (closed loop). Each is walked from s0 holding
     its heading, as the robot will walk it, under each of ``physics``, and the
     plan is the one fastest along +x on average (a fall: nowhere; the first of
-    equals). The search's own one-step prediction ranks cycles worse: a broken
+    equals) of those that walk straight under every one of them (at most
+    ``STRAIGHT_DRIFT_DEG`` in the walk's 120 transitions; where none does, of
+    all). The search's own one-step prediction ranks cycles worse: a broken
     robot's fastest cycle turns, and what holding the heading costs it is the
     walk's. Neither loop wins everywhere: with L2 and R2 missing the closed
     loop walks 0.035 m/s where the open loop walks 0.031, with L3 missing
@@ -430,18 +438,17 @@ def _plan(
     ]
     if not plans:
         return None
-    expected = [
-        float(
-            np.mean(
-                [
-                    _held_walk(plan.policy(), onboard.with_physics(p), reward, config).speed_m_s
-                    for p in physics
-                ]
-            )
-        )
+    walks = [
+        [_held_walk(plan.policy(), onboard.with_physics(p), reward, config) for p in physics]
         for plan in plans
     ]
-    best = int(np.argmax(expected))
+    expected = [float(np.mean([w.speed_m_s for w in walked])) for walked in walks]
+    straight = [
+        all(not w.fell and abs(w.drift_deg) <= STRAIGHT_DRIFT_DEG for w in walked)
+        for walked in walks
+    ]
+    # The fastest of the straight plans (every physics kept), else the fastest.
+    best = max(range(len(plans)), key=lambda i: (straight[i], expected[i], -i))
     return dataclasses.replace(plans[best], expected_m_s=expected[best])
 
 
@@ -498,7 +505,8 @@ def _searched(
 
 
 _Belief = tuple[str, float, Scenario, tuple[str, ...]]
-"""A belief as :func:`diagnose` gives it: label, agreement, scenario, the hypotheses tied."""
+"""A belief as :func:`diagnose` and :func:`identified_belief` give it: label, agreement
+(on nominal physics), scenario, the hypotheses that agree as well."""
 
 
 @dataclass
@@ -571,7 +579,7 @@ def _from_s0(planned: _Plan, damaged: Scenario, config: TrainConfig) -> tuple[fl
     return walk.speed_m_s, walk.drift_deg
 
 
-class HeldWalk(NamedTuple):
+class _HeldWalk(NamedTuple):
     """A cycle's walk from s0, its heading held: speed along +x, drift, whether it fell."""
 
     speed_m_s: float
@@ -581,7 +589,7 @@ class HeldWalk(NamedTuple):
 
 def _held_walk(
     plan: Callable[[int], int], robot: Scenario, reward: str, config: SimConfig
-) -> HeldWalk:
+) -> _HeldWalk:
     """``plan`` walked from s0 on ``robot`` for ``STRAIGHT_OVER_TRANSITIONS`` (the
     planner's measure of a gait), holding the heading it started in, as adapt walks it."""
     env = HexapodGaitEnv(reward, config, robot)
@@ -592,12 +600,14 @@ def _held_walk(
             action = plan(state)
             state, info = _act(env, action, record, _heading_hold(record))
             record.steps.append(_step(t, "walk", "", 0.0, action, state, info))
-            fell = fell or bool(info["fallen"])
+            if info["fallen"] or info["unstable"]:
+                fell = True  # nowhere: a diverged walk's pose is not a distance
+                break
     finally:
         env.close()
     end = record.steps[-1]
     speed_m_s = 0.0 if fell else end.x / (STRAIGHT_OVER_TRANSITIONS * config.transition_s)
-    return HeldWalk(speed_m_s, float(wrap_deg(np.array(end.yaw_deg - record.start_yaw_deg))), fell)
+    return _HeldWalk(speed_m_s, float(wrap_deg(np.array(end.yaw_deg - record.start_yaw_deg))), fell)
 
 
 def _diagnosis_walk(
@@ -649,6 +659,8 @@ def _walk_plan(
         state, info = _act(robot, action, record, _heading_hold(record))
         record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
         verdict = _check(record.steps, t + 1 - started, planned, revisions, config.sim)
+        if verdict == "good" and abs(_heading_error_deg(record)) > HOLD_DEADBAND_DEG:
+            verdict = ""  # fast enough, but not back on its heading yet: walk on
         if verdict == "good":
             break
         if verdict == "slow":
@@ -708,9 +720,14 @@ def _heading_hold(record: _RobotRecord) -> WalkCommand:
     follower holds it (``Steering``: a turn of the footholds against the yaw error, the
     translation straight along that heading): a broken robot's plan turns it 9 to 38 deg
     in 300 transitions otherwise."""
-    yaw_deg = record.steps[-1].yaw_deg if record.steps else record.start_yaw_deg
-    error_deg = float(wrap_deg(np.array(record.start_yaw_deg - yaw_deg)))
+    error_deg = _heading_error_deg(record)
     return HEADING_HOLD.command(error_deg, error_deg)
+
+
+def _heading_error_deg(record: _RobotRecord) -> float:
+    """The heading the robot holds less the one it is in now (deg, wrapped)."""
+    yaw_deg = record.steps[-1].yaw_deg if record.steps else record.start_yaw_deg
+    return float(wrap_deg(np.array(record.start_yaw_deg - yaw_deg)))
 
 
 def _act(
@@ -813,6 +830,8 @@ def adaptation_study(
     where given, else each seed's draw), on ``workers`` local processes; with ``out``,
     each pair written to ``out/<fault>-seed<N>.json``. Returns one row a pair, in the
     order of ``faults`` then ``seeds`` (whatever the workers)."""
+    if budget <= DIAGNOSIS_TRANSITIONS:  # before any worker starts
+        raise ValueError(f"budget ({budget}) must exceed the diagnosis ({DIAGNOSIS_TRANSITIONS})")
     rows = []
 
     def record(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> None:
@@ -828,15 +847,17 @@ def adaptation_study(
         for job in jobs:
             record(*_adapted(*job))
         return rows
-    # A robot and its mirror image on one worker: each is searched once a process.
+    # A robot and its mirror image on one worker, where there are enough of them for
+    # every worker: each is then searched once a process.
     groups: dict[tuple[str, ...], list[int]] = {}
     for index, (_, fault, *_) in enumerate(jobs):
         robot = Scenario.build(fault)
         key = min(robot.fault_strings, robot.mirrored().fault_strings)
         groups.setdefault(key, []).append(index)
+    batches = list(groups.values()) if len(groups) >= workers else [[i] for i in range(len(jobs))]
     done: dict[int, tuple[Adaptation, list[tuple[int, float]]]] = {}
-    with stoppable_pool(workers) as pool:
-        futures = {pool.submit(_adapted_each, [jobs[i] for i in g]): g for g in groups.values()}
+    with stoppable_pool(min(workers, len(batches))) as pool:
+        futures = {pool.submit(_adapted_each, [jobs[i] for i in b]): b for b in batches}
         for future in as_completed(futures):
             done.update(zip(futures[future], future.result(), strict=True))
             while len(rows) in done:  # in order, as soon as the ones before are done

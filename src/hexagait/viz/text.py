@@ -329,6 +329,8 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
             f"; dropped {', '.join(a.rejected)} (its plan walked too slowly, or it had none), "
             f"walking on {a.believed}"
             if a.rejected
+            else f"; believed {a.believed}, with the physics identified"
+            if a.believed != diagnosed
             else ""
         ),
         f"plan: {'>'.join(a.plan)} ({loop}), predicted {a.plan_predicted_m_s:.4f} m/s on the "
