@@ -843,18 +843,11 @@ def adaptation_study(
         rows.append(_study_row(adaptation, scratch))
 
     jobs = [(str(run_dir), fault, seed, budget, physics) for fault in faults for seed in seeds]
-    if workers <= 1:
+    batches = _batches(jobs, workers)
+    if min(workers, len(batches)) <= 1:
         for job in jobs:
             record(*_adapted(*job))
         return rows
-    # A robot and its mirror image on one worker, where there are enough of them for
-    # every worker: each is then searched once a process.
-    groups: dict[tuple[str, ...], list[int]] = {}
-    for index, (_, fault, *_) in enumerate(jobs):
-        robot = Scenario.build(fault)
-        key = min(robot.fault_strings, robot.mirrored().fault_strings)
-        groups.setdefault(key, []).append(index)
-    batches = list(groups.values()) if len(groups) >= workers else [[i] for i in range(len(jobs))]
     done: dict[int, tuple[Adaptation, list[tuple[int, float]]]] = {}
     with stoppable_pool(min(workers, len(batches))) as pool:
         futures = {pool.submit(_adapted_each, [jobs[i] for i in b]): b for b in batches}
@@ -863,6 +856,21 @@ def adaptation_study(
             while len(rows) in done:  # in order, as soon as the ones before are done
                 record(*done.pop(len(rows)))
     return rows
+
+
+def _batches(
+    jobs: list[tuple[str, str, int, int, Physics | None]], workers: int
+) -> list[list[int]]:
+    """The study's jobs (their indices) in batches a worker runs one after another: a
+    robot's seeds and its mirror image's together, where there are at least ``workers``
+    such robots (each is then searched once a process), else one job a batch."""
+    groups: dict[tuple[str, ...], list[int]] = {}
+    for index, (_, fault, *_) in enumerate(jobs):
+        robot = Scenario.build(fault)
+        groups.setdefault(min(robot.fault_strings, robot.mirrored().fault_strings), []).append(
+            index
+        )
+    return list(groups.values()) if len(groups) >= workers else [[i] for i in range(len(jobs))]
 
 
 def _adapted(
