@@ -211,6 +211,15 @@ HOLD_DEADBAND_DEG = 2.0
 """Yaw error a walking robot lets be before it turns its footholds to hold its heading:
 every turn of the footholds shortens the stride along the heading."""
 
+HOLD_TURN_PER_DEG = 0.1
+"""Turn share a degree of yaw error beyond the deadband asks of a walking robot: twice the
+path follower's, since a broken robot's gait turns by itself, and the error at which the
+hold cancels that turn is the turn over this gain."""
+
+HOLD_MAX_TURN = 0.5
+"""The most turn share the hold asks: a broken robot's fastest cycles turn up to a third
+of a degree a transition."""
+
 # The model's contact sites and ground
 
 TOUCH_SITE_SCALE = 1.5

@@ -91,6 +91,8 @@ from hexagait.facts import (
     ADAPT_BELIEF,
     DIAGNOSIS_TRANSITIONS,
     HOLD_DEADBAND_DEG,
+    HOLD_MAX_TURN,
+    HOLD_TURN_PER_DEG,
     IDENTIFY_CONTENDERS,
     IDENTIFY_DRAWS,
     IDENTIFY_KEPT,
@@ -118,9 +120,11 @@ from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import state_string
 from hexagait.steering.follow import Steering
 
-HEADING_HOLD = Steering(yaw_deadband_deg=HOLD_DEADBAND_DEG)
-"""How a walking robot holds its heading: the path follower's gains and rounding, with a
-deadband (``HOLD_DEADBAND_DEG``)."""
+HEADING_HOLD = Steering(
+    turn_per_deg=HOLD_TURN_PER_DEG, max_turn=HOLD_MAX_TURN, yaw_deadband_deg=HOLD_DEADBAND_DEG
+)
+"""How a walking robot holds its heading: the path follower's rounding, with a deadband
+and a stiffer gain (``HOLD_*``)."""
 
 
 def unknown_physics(seed: int) -> Physics:
