@@ -150,7 +150,7 @@ def test_a_damaged_robot_under_given_physics_and_two_legs_missing(tripod_run):
 
 def test_a_study_keeps_a_robot_and_its_mirror_image_on_one_worker_where_it_can():
     faults = ["L1:missing", "R1:missing", "L2:missing,R2:missing"]
-    jobs = [("run", fault, seed, 300, None) for fault in faults for seed in (0, 1)]
+    jobs = [("run", fault, seed, 300, None, None) for fault in faults for seed in (0, 1)]
     assert ad._batches(jobs, 2) == [[0, 1, 2, 3], [4, 5]]  # L1 and R1 together
     assert ad._batches(jobs, 4) == [[i] for i in range(6)]  # too few pairs: a job each
     with pytest.raises(ValueError, match="must exceed the diagnosis"):

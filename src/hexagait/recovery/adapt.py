@@ -839,14 +839,14 @@ def adaptation_study(
     rows = []
 
     def record(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> None:
-        if out is not None:
-            name = f"{adaptation.fault.replace(':', '-').replace(',', '+')}"
-            save_adaptation(adaptation, scratch, Path(out) / f"{name}-seed{adaptation.seed}.json")
         if on_result is not None:
             on_result(adaptation, scratch)
         rows.append(_study_row(adaptation, scratch))
 
-    jobs = [(str(run_dir), fault, seed, budget, physics) for fault in faults for seed in seeds]
+    where = None if out is None else str(out)
+    jobs = [
+        (str(run_dir), fault, seed, budget, physics, where) for fault in faults for seed in seeds
+    ]
     batches = _batches(jobs, workers)
     if min(workers, len(batches)) <= 1:
         for job in jobs:
@@ -862,9 +862,7 @@ def adaptation_study(
     return rows
 
 
-def _batches(
-    jobs: list[tuple[str, str, int, int, Physics | None]], workers: int
-) -> list[list[int]]:
+def _batches(jobs: list[_Job], workers: int) -> list[list[int]]:
     """The study's jobs (their indices) in batches a worker runs one after another: a
     robot's seeds and its mirror image's together, where there are at least ``workers``
     such robots (each is then searched once a process), else one job a batch."""
@@ -877,17 +875,24 @@ def _batches(
     return list(groups.values()) if len(groups) >= workers else [[i] for i in range(len(jobs))]
 
 
+_Job = tuple[str, str, int, int, Physics | None, str | None]
+"""A study's robot: run, fault, seed, budget, physics, the folder for its JSON."""
+
+
 def _adapted(
-    run_dir: str, fault: str, seed: int, budget: int, physics: Physics | None
+    run_dir: str, fault: str, seed: int, budget: int, physics: Physics | None, out: str | None
 ) -> tuple[Adaptation, list[tuple[int, float]]]:
-    """One robot of a study: its adaptation, and learning from scratch beside it."""
+    """One robot of a study: its adaptation, and learning from scratch beside it; written
+    to ``out`` as soon as it ends (in the worker: a stopped study keeps every robot done)."""
     adaptation = adapt(run_dir, fault, budget, seed, physics=physics)
-    return adaptation, from_scratch(fault, budget, seed, physics=physics)
+    scratch = from_scratch(fault, budget, seed, physics=physics)
+    if out is not None:
+        name = f"{fault.replace(':', '-').replace(',', '+')}-seed{seed}.json"
+        save_adaptation(adaptation, scratch, Path(out) / name)
+    return adaptation, scratch
 
 
-def _adapted_each(
-    jobs: list[tuple[str, str, int, int, Physics | None]],
-) -> list[tuple[Adaptation, list[tuple[int, float]]]]:
+def _adapted_each(jobs: list[_Job]) -> list[tuple[Adaptation, list[tuple[int, float]]]]:
     """A worker's robots, one after another (their searches cached in this process)."""
     return [_adapted(*job) for job in jobs]
 
