@@ -194,17 +194,15 @@ def adapt(
     ),
     workers: Annotated[int | None, opt("Local processes; default half the cores.")] = None,
 ) -> None:
-    """A healthy run's robot loses a leg: it diagnoses the fault on its onboard model, plans
-    a gait there and walks it, within a budget; beside it, learning from scratch."""
+    """A healthy run's robot loses a leg: it diagnoses the fault and identifies its physics
+    on its onboard model, plans a gait there and walks it, within a budget; beside it,
+    learning from scratch."""
     import json
 
     from hexagait import fields
     from hexagait.atomic import atomic_write_text
-    from hexagait.pool import PoolStoppedError, default_workers
-    from hexagait.recovery.adapt import adaptation_study
+    from hexagait.pool import default_workers
     from hexagait.viz.adapt import plot_adaptation
-    from hexagait.viz.progress import counting_bar
-    from hexagait.viz.text import describe_adaptation
 
     with user_errors("budget", "seeds", "physics", "workers"):
         if workers is not None:
@@ -214,26 +212,43 @@ def adapt(
         for one in fault:  # every fault checked before anything runs
             Scenario.build(one)
         out.mkdir(parents=True, exist_ok=True)
-        total, ended = len(fault) * len(seed_list), []
-        with counting_bar(console, "robots adapted") as progress:
-
-            def show(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> None:
-                say("\n".join(describe_adaptation(adaptation, scratch)))
-                ended.append(adaptation)
-                progress(len(ended), total)
-
-            progress(0, total)
-            try:
-                rows = adaptation_study(
-                    run, fault, seed_list, budget, out, show, true_physics,
-                    workers or default_workers(),
-                )  # fmt: skip
-            except PoolStoppedError as stopped:
-                say(f"adaptation {stopped}; the robots that ended are in {out}")
-                raise typer.Exit(128 + stopped.signum) from None
+        study = (run, fault, seed_list, budget, out, true_physics, workers or default_workers())
+        rows = _adaptation_study(*study)
         atomic_write_text(out / "adapt.json", json.dumps(rows, indent=1))
         plot_adaptation(rows, out / "adapt.png")
     say(f"wrote {out / 'adapt.json'} and {out / 'adapt.png'}")
+
+
+def _adaptation_study(
+    run: Path,
+    faults: list[str],
+    seeds: list[int],
+    budget: int,
+    out: Path,
+    physics: Physics | None,
+    workers: int,
+) -> list[dict]:
+    """The study under a bar, each robot told as it ends; a stop signal says where the
+    robots that ended are and exits with its code."""
+    from hexagait.pool import PoolStoppedError
+    from hexagait.recovery.adapt import adaptation_study
+    from hexagait.viz.progress import counting_bar
+    from hexagait.viz.text import describe_adaptation
+
+    total, ended = len(faults) * len(seeds), []
+    with counting_bar(console, "robots adapted") as progress:
+
+        def show(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> None:
+            say("\n".join(describe_adaptation(adaptation, scratch)))
+            ended.append(adaptation)
+            progress(len(ended), total)
+
+        progress(0, total)
+        try:
+            return adaptation_study(run, faults, seeds, budget, out, show, physics, workers)
+        except PoolStoppedError as stopped:
+            say(f"adaptation {stopped}; the robots that ended are in {out}")
+            raise typer.Exit(128 + stopped.signum) from None
 
 
 @app.command()
