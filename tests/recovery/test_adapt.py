@@ -1,7 +1,5 @@
 """Adaptation after a leg fails: diagnosis on the onboard model, a plan, a walk; seeded."""
 
-import itertools
-
 import numpy as np
 import pytest
 
@@ -13,6 +11,7 @@ from hexagait.recovery import adapt as ad
 from hexagait.robot.command import FORWARD
 from hexagait.scenario import Physics, Scenario
 from hexagait.sim.config import SimConfig
+from hexagait.states import parse_state
 
 TRIPOD = cycle_states(GAITS["tripod"])
 
@@ -75,12 +74,16 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     # It holds the heading it stood in (the diagnosis walks straight ahead): a walk's
     # command turns the footholds against the yaw error before it, outside the deadband,
     # and the robot ends within 5 deg of that heading.
+    # It holds its mean heading over the last stride (the plan's cycle), not the sway
+    # within it.
     assert {s.command for s in first.steps if s.phase == "diagnose"} == {"forward"}
-    for before, step in itertools.pairwise(first.steps[len(first.steps) - len(walk) - 1 :]):
-        error_deg = first.start_yaw_deg - before.yaw_deg
-        turns = step.command != "forward"
-        assert turns == (abs(error_deg) > facts.HOLD_DEADBAND_DEG), (error_deg, step.command)
-    assert abs(first.heading_drift_deg) <= 5.0
+    stride, last = len(first.plan), [s.belief for s in first.steps].index(first.believed)
+    for t in range(last, len(first.steps)):
+        yaw = [s.yaw_deg for s in first.steps[t - stride : t]]
+        error_deg = first.start_yaw_deg - float(np.mean(yaw))
+        turns = first.steps[t].command != "forward"
+        assert turns == (abs(error_deg) > facts.HOLD_DEADBAND_DEG), (error_deg, t)
+    assert abs(first.heading_drift_deg) <= 5.0 and first.heading_sway_deg >= 0.0
     assert first.settled_at <= 60 and first.as_dict()["settled_at"] == first.settled_at
     speed_m_s, drift_deg = first.from_s0  # measured as the planner measures a gait
     assert speed_m_s > 0.25 * first.healthy_tripod_m_s and abs(drift_deg) <= 5.0
@@ -105,9 +108,23 @@ def test_the_physics_are_identified_from_the_transitions_already_walked():
     for true in (candidates[7], candidates[0]):
         record = ad._RobotRecord(commanded=commanded, commands=[FORWARD] * len(commanded))
         record.sensed, record.forward = ad._replay(onboard.with_physics(true), commanded, config)
-        kept, missed = ad.identify(onboard, record, config)
+        kept, error_m = ad.identify(onboard, record, config)
         assert kept[0] == true and len(kept) == facts.IDENTIFY_KEPT == len(set(kept))
-        assert missed == 0  # its own replay
+        assert error_m == 0.0  # its own replay
+
+
+def test_the_fault_believed_is_the_one_whose_identified_physics_match_the_record():
+    # The default run's gait on L2 and R2 missing, on slippery ground: it commands the
+    # same state again, sensing one state throughout. Under its best-matching physics L2
+    # stuck lifted misses no more of them than the pair; only the pair stands as still.
+    config = SimConfig()
+    commanded = [parse_state("BFBFBF"), *[parse_state("BFBFLF")] * 11]
+    both = Scenario.build(["L2:missing", "R2:missing"]).with_physics(ad.unknown_physics(1))
+    record = ad._RobotRecord(commanded=commanded, commands=[FORWARD] * len(commanded))
+    record.sensed, record.forward = ad._replay(both, commanded, config)
+    (label, _, believed, _), physics = ad.identified_belief(record, config, [])
+    assert believed.fault_strings == both.fault_strings, label
+    assert physics[0] == ad.identify(believed, record, config)[0][0]
 
 
 def _walked(speeds_m_s, transition_s=0.4):

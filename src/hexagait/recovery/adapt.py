@@ -65,7 +65,7 @@ import itertools
 import json
 import math
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -210,8 +210,16 @@ class Adaptation:
 
     @property
     def heading_drift_deg(self) -> float:
-        """How far the robot turned from its heading over the transitions it walked."""
-        return float(wrap_deg(np.array(self.steps[-1].yaw_deg - self.start_yaw_deg)))
+        """How far the robot turned from its heading over the transitions it walked: its
+        mean heading over its last stride (the plan's cycle), since a broken robot's
+        gait sways within the stride (L1 missing: up to 7 deg either way)."""
+        return float(np.mean(_yaw_errors_deg(self.start_yaw_deg, self.steps[-len(self.plan) :])))
+
+    @property
+    def heading_sway_deg(self) -> float:
+        """The most the heading swayed from that mean within the last stride."""
+        yaw = _yaw_errors_deg(self.start_yaw_deg, self.steps[-len(self.plan) :])
+        return float(np.max(np.abs(yaw - yaw.mean())))
 
     @property
     def settled_at(self) -> int:
@@ -242,6 +250,7 @@ class Adaptation:
             "final_speed_m_s": self.speed_m_s(),
             "final_of_healthy_tripod": self.speed_m_s() / self.healthy_tripod_m_s,
             "heading_drift_deg": self.heading_drift_deg,
+            "heading_sway_deg": self.heading_sway_deg,
             "settled_at": self.settled_at,
             "transitions": self.transitions,
             "steps": [dataclasses.asdict(step) for step in self.steps],
@@ -341,10 +350,10 @@ def physics_candidates() -> tuple[Physics, ...]:
 
 def identify(
     onboard: Scenario, record: _RobotRecord, config: SimConfig
-) -> tuple[tuple[Physics, ...], int]:
+) -> tuple[tuple[Physics, ...], float]:
     """The ``IDENTIFY_KEPT`` candidate physics (:func:`physics_candidates`) that best
     reproduce the robot's record with ``onboard``'s fault, best first (the first of
-    equals), and the sensed states the best one misses.
+    equals), and the best one's error (m).
 
     Each is replayed on every transition so far, under the command it was walked
     with; its error is the summed difference in forward progress plus
@@ -356,7 +365,7 @@ def identify(
     missed = np.sum(sensed != np.array(record.sensed), axis=1)
     errors = np.abs(forward - np.array(record.forward)).sum(axis=1) + IDENTIFY_MISMATCH_M * missed
     order = np.argsort(errors, kind="stable")
-    return tuple(candidates[i] for i in order[:IDENTIFY_KEPT]), int(missed[order[0]])
+    return tuple(candidates[i] for i in order[:IDENTIFY_KEPT]), float(errors[order[0]])
 
 
 def identified_belief(
@@ -368,9 +377,11 @@ def identified_belief(
     weak servos and R1 missing keeps L3 off the ground too, as L3 and R1 missing
     does on the nominal model. So the hypotheses within one sensed state of the
     best on nominal physics (the ``IDENTIFY_CONTENDERS`` most agreeing) are each
-    identified (:func:`identify`), and the belief is the one that misses the
-    fewest sensed states under its physics; of equals, the one with fewer faults,
-    then the first on nominal physics.
+    identified (:func:`identify`), and the belief is the one whose physics
+    reproduce the record best (the identification's error; of equals, the first on
+    nominal physics). The error, not the sensed states alone, tells L2 and R2
+    missing from L2 stuck lifted: both miss no sensed state of the diagnosis
+    under their physics, but only the pair progresses as the robot did.
     """
     replays = _replays(record.commanded, config, frozenset(rejected), record.commands)
     sensed = np.array(record.sensed)
@@ -382,7 +393,7 @@ def identified_belief(
     ranked = sorted(replays, key=lambda h: (-agreement[h], error[h]))  # diagnose's order
     near = [h for h in ranked if agreement[h] >= agreement[ranked[0]] - 1.0 / len(sensed) - 1e-9]
     identified = {h: identify(h, record, config) for h in near[:IDENTIFY_CONTENDERS]}
-    chosen = min(identified, key=lambda h: (identified[h][1], len(h.faults), ranked.index(h)))
+    chosen = min(identified, key=lambda h: (identified[h][1], ranked.index(h)))
     tied = tuple(
         belief_label(h) for h in replays if h != chosen and agreement[h] == agreement[chosen]
     )
@@ -443,7 +454,7 @@ def _plan(
     if not plans:
         return None
     walks = [
-        [_held_walk(plan.policy(), onboard.with_physics(p), reward, config) for p in physics]
+        [_held_walk(plan, onboard.with_physics(p), reward, config) for p in physics]
         for plan in plans
     ]
     expected = [float(np.mean([w.speed_m_s for w in walked])) for walked in walks]
@@ -579,39 +590,38 @@ def adapt(
 def _from_s0(planned: _Plan, damaged: Scenario, config: TrainConfig) -> tuple[float, float]:
     """The plan walked as the planner measures a gait, on the damaged robot (its true
     physics): its speed along +x and its drift (:func:`_held_walk`)."""
-    walk = _held_walk(planned.policy(), damaged, config.reward, config.sim)
+    walk = _held_walk(planned, damaged, config.reward, config.sim)
     return walk.speed_m_s, walk.drift_deg
 
 
 class _HeldWalk(NamedTuple):
-    """A cycle's walk from s0, its heading held: speed along +x, drift, whether it fell."""
+    """A cycle's walk from s0, its heading held: speed along +x, drift (its last stride's
+    mean heading), whether it fell."""
 
     speed_m_s: float
     drift_deg: float
     fell: bool
 
 
-def _held_walk(
-    plan: Callable[[int], int], robot: Scenario, reward: str, config: SimConfig
-) -> _HeldWalk:
+def _held_walk(plan: _Plan, robot: Scenario, reward: str, config: SimConfig) -> _HeldWalk:
     """``plan`` walked from s0 on ``robot`` for ``STRAIGHT_OVER_TRANSITIONS`` (the
     planner's measure of a gait), holding the heading it started in, as adapt walks it."""
     env = HexapodGaitEnv(reward, config, robot)
-    fell = False
+    fell, policy, stride = False, plan.policy(), len(plan.found.cycle.states)
     try:
         state, record = _start(env)
         for t in range(STRAIGHT_OVER_TRANSITIONS):
-            action = plan(state)
-            state, info = _act(env, action, record, _heading_hold(record))
+            action = policy(state)
+            state, info = _act(env, action, record, _heading_hold(record, stride))
             record.steps.append(_step(t, "walk", "", 0.0, action, state, info))
             if info["fallen"] or info["unstable"]:
                 fell = True  # nowhere: a diverged walk's pose is not a distance
                 break
     finally:
         env.close()
-    end = record.steps[-1]
-    speed_m_s = 0.0 if fell else end.x / (STRAIGHT_OVER_TRANSITIONS * config.transition_s)
-    return _HeldWalk(speed_m_s, float(wrap_deg(np.array(end.yaw_deg - record.start_yaw_deg))), fell)
+    walked_s = STRAIGHT_OVER_TRANSITIONS * config.transition_s
+    speed_m_s = 0.0 if fell else record.steps[-1].x / walked_s
+    return _HeldWalk(speed_m_s, -_heading_error_deg(record, stride), fell)
 
 
 def _diagnosis_walk(
@@ -659,11 +669,11 @@ def _walk_plan(
     (believed, agreement, _, tied), planned = _planned(record, rejected, config)
     plan, started, revisions = planned.policy(), transitions.start, 0
     for t in transitions:
-        action = plan(state)
-        state, info = _act(robot, action, record, _heading_hold(record))
+        action, stride = plan(state), len(planned.found.cycle.states)
+        state, info = _act(robot, action, record, _heading_hold(record, stride))
         record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
         verdict = _check(record.steps, t + 1 - started, planned, revisions, config.sim)
-        if verdict == "good" and abs(_heading_error_deg(record)) > HOLD_DEADBAND_DEG:
+        if verdict == "good" and abs(_heading_error_deg(record, stride)) > HOLD_DEADBAND_DEG:
             verdict = ""  # fast enough, but not back on its heading yet: walk on
         if verdict == "good":
             break
@@ -719,19 +729,27 @@ def _start(robot: HexapodGaitEnv) -> tuple[int, _RobotRecord]:
     return int(observation), _RobotRecord(start_yaw_deg=float(info["yaw_deg"]))
 
 
-def _heading_hold(record: _RobotRecord) -> WalkCommand:
+def _heading_hold(record: _RobotRecord, stride: int) -> WalkCommand:
     """The walking command that holds the heading the robot started with, as the path
     follower holds it (``Steering``: a turn of the footholds against the yaw error, the
-    translation straight along that heading): a broken robot's plan turns it 9 to 38 deg
-    in 300 transitions otherwise."""
-    error_deg = _heading_error_deg(record)
+    translation straight along that heading), on the heading over the last ``stride``
+    transitions (the plan's cycle), not against the sway within it: a broken robot's plan
+    turns it 9 to 38 deg in 300 transitions otherwise."""
+    error_deg = _heading_error_deg(record, stride)
     return HEADING_HOLD.command(error_deg, error_deg)
 
 
-def _heading_error_deg(record: _RobotRecord) -> float:
-    """The heading the robot holds less the one it is in now (deg, wrapped)."""
-    yaw_deg = record.steps[-1].yaw_deg if record.steps else record.start_yaw_deg
-    return float(wrap_deg(np.array(record.start_yaw_deg - yaw_deg)))
+def _heading_error_deg(record: _RobotRecord, stride: int) -> float:
+    """The heading the robot holds less its mean heading over the last ``stride``
+    transitions (deg; 0 before the first)."""
+    if not record.steps:
+        return 0.0
+    return -float(np.mean(_yaw_errors_deg(record.start_yaw_deg, record.steps[-stride:])))
+
+
+def _yaw_errors_deg(start_yaw_deg: float, steps: Sequence[Step]) -> np.ndarray:
+    """Each step's heading less ``start_yaw_deg`` (deg, wrapped)."""
+    return wrap_deg(np.array([s.yaw_deg for s in steps]) - start_yaw_deg)
 
 
 def _act(
@@ -911,6 +929,7 @@ def _study_row(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> dict
         "plan_closed_loop": adaptation.plan_closed_loop,
         "final_speed_m_s": adaptation.speed_m_s(),
         "heading_drift_deg": adaptation.heading_drift_deg,
+        "heading_sway_deg": adaptation.heading_sway_deg,
         "settled_at": adaptation.settled_at,
         "transitions": adaptation.transitions,
         "budget": adaptation.budget,

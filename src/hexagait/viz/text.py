@@ -346,7 +346,8 @@ def describe_adaptation(adaptation: Adaptation, scratch: list[tuple[int, float]]
         )
         + f"; {a.speed_m_s():.4f} m/s over the last {min(SPEED_WINDOW, a.transitions)} = "
         f"{a.speed_m_s() / a.healthy_tripod_m_s:.3f} of the healthy tripod, heading drift "
-        f"{a.heading_drift_deg:+.1f} deg (held); its plan trusted from transition "
+        f"{a.heading_drift_deg:+.1f} deg over its last stride (held; sway within it "
+        f"{a.heading_sway_deg:.1f} deg); its plan trusted from transition "
         f"{a.settled_at}",
         f"the plan as the planner measures a gait (from s0, {STRAIGHT_OVER_TRANSITIONS} "
         f"transitions): {a.from_s0[0]:.4f} m/s = {a.from_s0[0] / a.healthy_tripod_m_s:.3f} of "
