@@ -177,6 +177,11 @@ DIAGNOSIS_TRANSITIONS = 12
 SPEED_WINDOW = 40
 """Transitions over which the walking speed is measured."""
 
+ENTERING_CYCLES = 1
+"""Cycles of a new plan that its check leaves out: the robot enters the cycle from
+wherever it stood (R3 missing under seed 0's physics walks its first cycle at a third of
+its speed)."""
+
 REVISE_BELOW = 0.5
 """A plan walking less than this share of the speed the robot expects of it drops the
 belief behind it."""
@@ -208,8 +213,9 @@ IDENTIFY_KEPT = 3
 the few physics the record cannot tell apart."""
 
 HOLD_DEADBAND_DEG = 2.0
-"""Yaw error a walking robot lets be before it turns its footholds to hold its heading:
-every turn of the footholds shortens the stride along the heading."""
+"""Error of its mean heading over a stride that a walking robot lets be before it turns
+its footholds to hold its heading: every turn of the footholds shortens the stride along
+the heading."""
 
 HOLD_TURN_PER_DEG = 0.1
 """Turn share a degree of yaw error beyond the deadband asks of a walking robot: twice the

@@ -1,5 +1,7 @@
 """Adaptation after a leg fails: diagnosis on the onboard model, a plan, a walk; seeded."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -127,6 +129,46 @@ def test_the_fault_believed_is_the_one_whose_identified_physics_match_the_record
     assert physics[0] == ad.identify(believed, record, config)[0][0]
 
 
+def test_a_walk_that_identifies_other_physics_takes_their_better_plan(monkeypatch):
+    from hexagait.analysis.optimum import Found
+    from hexagait.learning.config import TrainConfig
+
+    config = TrainConfig()
+    onboard, candidates = Scenario(), ad.physics_candidates()
+    walking = ad._Plan(Found(_cycle("tripod"), None, 1, True), (Physics(),), 0.07)
+    record = ad._RobotRecord(commanded=[TRIPOD[-1], *TRIPOD, *TRIPOD][:9])
+    record.commands = [FORWARD] * len(record.commanded)
+    record.sensed, record.forward = ad._replay(
+        onboard.with_physics(candidates[7]), record.commanded, config.sim
+    )
+    other = ad._Plan(Found(_cycle("wave"), None, 1, True), (candidates[7],), 0.0)
+
+    def planned_for(expected_m_s):
+        def plan(scenario, kept, space, reward, sim):
+            assert kept[0] == candidates[7] and scenario == onboard  # the walk's physics
+            return dataclasses.replace(other, physics=kept, expected_m_s=expected_m_s)
+
+        return plan
+
+    # Under the physics its walk identifies, the tripod walks about 0.07 m/s: a plan
+    # expected to walk 1 m/s replaces it; beside one expected to walk 0.05 it is kept,
+    # expecting what it walks under them.
+    monkeypatch.setattr(ad, "_plan", planned_for(1.0))
+    assert ad._replanned(record, onboard, walking, config).found == other.found
+    monkeypatch.setattr(ad, "_plan", planned_for(0.05))
+    kept = ad._replanned(record, onboard, walking, config)
+    assert ad._same_walk(kept, walking) and kept.physics[0] == candidates[7]
+    assert (
+        kept.expected_m_s
+        == ad._judged(walking, onboard, kept.physics, config.reward, config.sim)[1]
+    )
+    assert 0.05 < kept.expected_m_s < 0.1
+    # Where the walk identifies the physics the plan was made for, nothing is planned.
+    monkeypatch.setattr(ad, "_plan", None)
+    identified = dataclasses.replace(walking, physics=kept.physics)
+    assert ad._replanned(record, onboard, identified, config) is None
+
+
 def _walked(speeds_m_s, transition_s=0.4):
     """Steps whose x advances at each of ``speeds_m_s`` in turn."""
     x = np.cumsum(np.asarray(speeds_m_s) * transition_s)
@@ -134,8 +176,6 @@ def _walked(speeds_m_s, transition_s=0.4):
 
 
 def test_a_plan_is_dropped_when_slow_and_ends_the_adaptation_when_as_fast_as_expected():
-    import dataclasses
-
     from hexagait.analysis.optimum import Found
 
     cycle = _cycle("tripod")  # 4 states, predicted 0.4 m/s on the nominal model
@@ -143,26 +183,34 @@ def test_a_plan_is_dropped_when_slow_and_ends_the_adaptation_when_as_fast_as_exp
     assert cycle.speed_m_s == pytest.approx(0.4)
     planned = ad._Plan(Found(cycle, None, 1, True), (Physics(),), expected_m_s=0.3)
     config = SimConfig()
-    # Checked at each cycle's first transition from the second cycle on (9, 13, ...).
-    assert ad._check(_walked([0.1] * 8), 8, planned, 0, config) == ""
-    assert ad._check(_walked([0.1] * 9), 9, planned, 0, config) == "slow"  # < 0.5 of 0.3
+    # Checked at each cycle's first transition once the cycle it enters by and two more
+    # were walked (13, 17, ...), on the last two: a slow first cycle does not count.
+    assert facts.ENTERING_CYCLES == 1
+    assert ad._check(_walked([0.1] * 9), 9, planned, 0, config) == ""
+    assert ad._check(_walked([0.1] * 12), 12, planned, 0, config) == ""
+    assert ad._check(_walked([0.1] * 13), 13, planned, 0, config) == "slow"  # < 0.5 of 0.3
+    assert ad._check(_walked([0.0] * 5 + [0.28] * 8), 13, planned, 0, config) == "good"
     # The one-step prediction (0.4) is not the measure: half of it is not slow.
-    assert ad._check(_walked([0.18] * 9), 9, planned, 0, config) == ""
+    assert ad._check(_walked([0.18] * 13), 13, planned, 0, config) == ""
     falls = dataclasses.replace(planned, expected_m_s=0.0)  # expected to fall: dropped
-    assert ad._check(_walked([0.28] * 9), 9, falls, 0, config) == "slow"
-    assert ad._check(_walked([0.1] * 9), 9, planned, facts.MAX_REVISIONS, config) == ""
-    assert ad._check(_walked([0.25] * 9), 9, planned, 0, config) == ""  # < 0.9 of 0.3
-    assert ad._check(_walked([0.28] * 9), 9, planned, 0, config) == "good"
-    assert ad._check(_walked([0.28] * 10), 10, planned, 0, config) == ""  # not at a check
+    assert ad._check(_walked([0.28] * 13), 13, falls, 0, config) == "slow"
+    assert ad._check(_walked([0.1] * 13), 13, planned, facts.MAX_REVISIONS, config) == ""
+    assert ad._check(_walked([0.25] * 13), 13, planned, 0, config) == ""  # < 0.9 of 0.3
+    assert ad._check(_walked([0.28] * 13), 13, planned, 0, config) == "good"
+    assert ad._check(_walked([0.28] * 14), 14, planned, 0, config) == ""  # not at a check
 
 
-def test_a_damaged_robot_under_given_physics_and_two_legs_missing(tripod_run):
-    from hexagait.scenario import Physics
-
+def test_a_damaged_robot_under_given_physics(tripod_run):
+    # The same robot as above (its searches on nominal physics are cached), on a
+    # slippery floor with a frame of latency that the seed would not draw.
     physics = Physics.parse("friction=0.5,latency_s=0.03")
-    adapted = ad.adapt(tripod_run, "L2:missing,R2:missing", budget=40, seed=3, physics=physics)
-    assert adapted.physics == str(physics) and adapted.fault == "L2:missing,R2:missing"
+    adapted = ad.adapt(tripod_run, "L2:missing", budget=40, seed=3, physics=physics)
+    assert adapted.physics == str(physics) and adapted.fault == "L2:missing"
+    assert adapted.physics != str(ad.unknown_physics(3))
     assert adapted.transitions <= 40 and adapted.as_dict()["transitions"] == adapted.transitions
+    assert adapted.identified in {str(p) for p in ad.physics_candidates()}
+    walk = [s for s in adapted.steps if s.phase == "walk"]
+    assert walk[-1].x > walk[0].x  # it walks on under physics it was not told
 
 
 def test_a_study_keeps_a_robot_and_its_mirror_image_on_one_worker_where_it_can():

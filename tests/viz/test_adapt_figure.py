@@ -12,6 +12,7 @@ def _row(fault, speeds, budget=300):
         "scratch": [[50, 0.001], [100, 0.002]],
         "transitions": len(speeds),
         "from_s0_speed_m_s": 0.03,
+        "heading_drift_deg": -1.5,
     }
 
 

@@ -26,8 +26,8 @@ Robot time (transitions) is spent on the damaged robot only:
    transitions it walked tell them apart: every candidate of
    ``physics_candidates`` (nominal, and ``IDENTIFY_DRAWS`` drawn from the
    belief) replays the record on the onboard model with each contender's
-   fault (:func:`identify`). The belief is the contender that misses the
-   fewest sensed states under its best-matching physics
+   fault (:func:`identify`). The belief is the contender whose
+   best-matching physics reproduce the record best
    (:func:`identified_belief`), and the ``IDENTIFY_KEPT`` physics that
    match it best are kept. No robot time is spent.
 3. **Planning.** The search (``hexagait.analysis.optimum``) runs on the
@@ -42,15 +42,21 @@ Robot time (transitions) is spent on the damaged robot only:
    fast but that turns, and loses its speed to the heading hold, loses to
    one that walks straight. A minute or two of compute here.
 4. **Walking.** The robot commands the plan's states until the budget is
-   spent, holding its heading (outside a deadband of ``HOLD_DEADBAND_DEG``).
+   spent, holding its heading: its mean heading over the last stride (the
+   plan's cycle), since a broken robot's gait sways within the stride, outside
+   a deadband of ``HOLD_DEADBAND_DEG``.
    Every cycle from the second on it checks the plan: when the last two
    cycles walked less than half the speed it expects of the plan, it drops
    its belief, ranks the other hypotheses again on every transition so far
    (all commands replayed on the onboard model), identifies the physics anew
    and plans again (at most ``MAX_REVISIONS`` times). When they walked at
-   least ``STOP_WITHIN`` of that speed, and it is back within the deadband of
-   its heading, it stops adapting: the gait is as good as it can expect to
-   find.
+   least ``STOP_WITHIN`` of that speed, and its stride's heading is back
+   within the deadband, it stops adapting: the gait is as good as it can
+   expect to find. Before either, it identifies the physics again on the
+   record so far, its plan's walk included (:func:`_replanned`): where they
+   are others, with a plan under which the one walking falls short of
+   ``STOP_WITHIN``, it walks that plan instead, its belief kept (at most
+   ``MAX_REVISIONS`` times).
 
 The robot does not Q-learn on the damaged body here. The run's knowledge
 enters through the diagnosis walk (its gait) and the plan replaces it.
@@ -90,6 +96,7 @@ from hexagait.env import HexapodGaitEnv
 from hexagait.facts import (
     ADAPT_BELIEF,
     DIAGNOSIS_TRANSITIONS,
+    ENTERING_CYCLES,
     HOLD_DEADBAND_DEG,
     HOLD_MAX_TURN,
     HOLD_TURN_PER_DEG,
@@ -192,6 +199,8 @@ class Adaptation:
     plan_agrees: bool
     plan_closed_loop: bool
     """The plan acts on the sensed state (onto its cycle and round it), not in turn."""
+    plan_started: int
+    """Transitions walked before the last plan began."""
     steps: tuple[Step, ...]
     transition_s: float
     healthy_tripod_m_s: float
@@ -223,13 +232,10 @@ class Adaptation:
 
     @property
     def settled_at(self) -> int:
-        """Transitions spent before the last plan passed its first check (two of its cycles
-        walked): from there on the robot walks a gait it trusts."""
-        walking = [s for s in self.steps if s.phase == "walk"]
-        first = len(walking) - 1
-        while first > 0 and walking[first - 1].belief == walking[-1].belief:
-            first -= 1  # back to where the last belief's plan began
-        return min(len(self.steps), walking[first].transition - 1 + 2 * len(self.plan))
+        """Transitions spent before the last plan passed its first check (the cycles it
+        enters by and two more walked): from there on the robot walks a gait it trusts."""
+        checked = (ENTERING_CYCLES + 2) * len(self.plan)
+        return min(len(self.steps), self.plan_started + checked)
 
     def speed_m_s(self, end: int | None = None, window: int = SPEED_WINDOW) -> float:
         """Speed along +x over the ``window`` transitions before ``end`` (default: the last)."""
@@ -453,18 +459,51 @@ def _plan(
     ]
     if not plans:
         return None
-    walks = [
-        [_held_walk(plan, onboard.with_physics(p), reward, config) for p in physics]
-        for plan in plans
-    ]
-    expected = [float(np.mean([w.speed_m_s for w in walked])) for walked in walks]
-    straight = [
-        all(not w.fell and abs(w.drift_deg) <= STRAIGHT_DRIFT_DEG for w in walked)
-        for walked in walks
-    ]
+    judged = [_judged(plan, onboard, physics, reward, config) for plan in plans]
     # The fastest of the straight plans (every physics kept), else the fastest.
-    best = max(range(len(plans)), key=lambda i: (straight[i], expected[i], -i))
-    return dataclasses.replace(plans[best], expected_m_s=expected[best])
+    best = max(range(len(plans)), key=lambda i: (*judged[i], -i))
+    return dataclasses.replace(plans[best], expected_m_s=judged[best][1])
+
+
+def _judged(
+    plan: _Plan, onboard: Scenario, physics: tuple[Physics, ...], reward: str, config: SimConfig
+) -> tuple[bool, float]:
+    """``plan`` walked from s0 holding its heading under each of ``physics``: whether it
+    walks straight under every one (within ``STRAIGHT_DRIFT_DEG``, no fall), and its mean
+    speed along +x."""
+    walks = [_held_walk(plan, onboard.with_physics(p), reward, config) for p in physics]
+    straight = all(not w.fell and abs(w.drift_deg) <= STRAIGHT_DRIFT_DEG for w in walks)
+    return straight, float(np.mean([w.speed_m_s for w in walks]))
+
+
+def _replanned(
+    record: _RobotRecord, onboard: Scenario, planned: _Plan, config: TrainConfig
+) -> _Plan | None:
+    """The plan for the physics that the walk so far identifies; None where those are
+    the physics ``planned`` was made for.
+
+    The diagnosis may tell the physics apart poorly: with L2 and R2 missing, or R3
+    missing under seed 0's physics, the healthy gait stands still, and every
+    candidate reproduces standing still. Walking the plan shows how the robot
+    progresses. Where that identifies other physics, their plan replaces the one
+    walking if the one walking, under them, walks less than ``STOP_WITHIN`` of it
+    (or not straight where it does); else the one walking is kept, with the speed
+    expected of it under them.
+    """
+    physics, _ = identify(onboard, record, config.sim)
+    if physics == planned.physics:
+        return None
+    better = _plan(onboard, physics, config.space, config.reward, config.sim)
+    straight, speed_m_s = _judged(planned, onboard, physics, config.reward, config.sim)
+    falls_short = not straight or speed_m_s < STOP_WITHIN * (better.expected_m_s if better else 0)
+    if better is not None and not _same_walk(better, planned) and falls_short:
+        return better
+    return dataclasses.replace(planned, physics=physics, expected_m_s=speed_m_s)
+
+
+def _same_walk(one: _Plan, other: _Plan) -> bool:
+    """Whether two plans command the same: the same cycle, the same loop."""
+    return (one.found.cycle.states, one.way) == (other.found.cycle.states, other.way)
 
 
 def searched_cycles(
@@ -560,7 +599,7 @@ def adapt(
         state, record = _start(robot)
         gait = greedy_policy(agent, config.seed)
         state = _diagnosis_walk(robot, state, gait, diagnosis, record, config.sim)
-        believed, tied, rejected, planned = _walk_plan(
+        believed, tied, rejected, planned, started = _walk_plan(
             robot, state, range(diagnosis, budget), record, config
         )
     finally:
@@ -579,6 +618,7 @@ def adapt(
         identified=str(planned.physics[0]),
         plan_agrees=planned.found.agrees,
         plan_closed_loop=bool(planned.way),
+        plan_started=started,
         steps=tuple(record.steps),
         transition_s=config.sim.transition_s,
         healthy_tripod_m_s=healthy_tripod(config=config.sim, repeats=5).speed_m_s,
@@ -655,34 +695,43 @@ def _walk_plan(
     transitions: range,
     record: _RobotRecord,
     config: TrainConfig,
-) -> tuple[str, tuple[str, ...], list[str], _Plan]:
+) -> tuple[str, tuple[str, ...], list[str], _Plan, int]:
     """Steps 2 to 4: the fault and physics believed on the transitions so far, a plan on
     the onboard model for them in the run's own space and reward, walked for
     ``transitions`` and checked every cycle.
 
     A plan walking too slowly (:func:`_check`) drops its belief: the other hypotheses are
     ranked again on every transition so far and the robot plans anew. A plan walking as
-    fast as the robot expects ends the adaptation there. Returns the last belief, the
-    hypotheses tied with it, the beliefs dropped and the last plan.
+    fast as the robot expects ends the adaptation there. Either way, a better plan for
+    the physics its walk identifies (:func:`_replanned`) is walked first. Returns the
+    last belief, the hypotheses tied with it, the beliefs dropped, the last plan and the
+    transitions walked before it began.
     """
     rejected: list[str] = []
-    (believed, agreement, _, tied), planned = _planned(record, rejected, config)
-    plan, started, revisions = planned.policy(), transitions.start, 0
+    (believed, agreement, onboard, tied), planned = _planned(record, rejected, config)
+    plan, started, revisions, replans = planned.policy(), transitions.start, 0, 0
     for t in transitions:
         action, stride = plan(state), len(planned.found.cycle.states)
         state, info = _act(robot, action, record, _heading_hold(record, stride))
         record.steps.append(_step(t, "walk", believed, agreement, action, state, info))
-        verdict = _check(record.steps, t + 1 - started, planned, revisions, config.sim)
-        if verdict == "good" and abs(_heading_error_deg(record, stride)) > HOLD_DEADBAND_DEG:
-            verdict = ""  # fast enough, but not back on its heading yet: walk on
+        verdict = _verdict(record, t + 1 - started, planned, revisions, config.sim)
+        if verdict and replans < MAX_REVISIONS:
+            revised = _replanned(record, onboard, planned, config)
+            if revised is not None:  # its walk identified other physics
+                replans += 1
+                if not _same_walk(revised, planned):  # with a better plan: walk it
+                    planned, plan, started = revised, revised.policy(), t + 1
+                    continue
+                planned = revised  # judged by what it expects under them
+                verdict = _verdict(record, t + 1 - started, planned, revisions, config.sim)
         if verdict == "good":
             break
         if verdict == "slow":
             rejected.append(believed)
             revisions += 1
-            (believed, agreement, _, tied), planned = _planned(record, rejected, config)
+            (believed, agreement, onboard, tied), planned = _planned(record, rejected, config)
             plan, started = planned.policy(), t + 1
-    return believed, tied, rejected, planned
+    return believed, tied, rejected, planned, started
 
 
 def _planned(
@@ -701,12 +750,25 @@ def _planned(
             raise ValueError("no hypothesis of the robot's fault has a safe gait to plan")
 
 
+def _verdict(
+    record: _RobotRecord, walked: int, planned: _Plan, revisions: int, config: SimConfig
+) -> str:
+    """The plan's check (:func:`_check`), ``good`` only once the robot's stride heading
+    is back within the deadband (fast enough, but not on its heading yet: walk on)."""
+    verdict = _check(record.steps, walked, planned, revisions, config)
+    stride = len(planned.found.cycle.states)
+    if verdict == "good" and abs(_heading_error_deg(record, stride)) > HOLD_DEADBAND_DEG:
+        return ""
+    return verdict
+
+
 def _check(
     steps: list[Step], walked: int, planned: _Plan, revisions: int, config: SimConfig
 ) -> str:
     """The plan's check, ``walked`` transitions in: ``slow``, ``good`` or ``""`` (walk on).
 
-    It is checked from its second cycle on, at each cycle's first transition. It is
+    It is checked at each cycle's first transition once two cycles after the
+    ``ENTERING_CYCLES`` were walked. It is
     ``slow`` when its last two cycles walked less than ``REVISE_BELOW`` of the speed the
     robot expects of it under the physics it identified, or it expected it to fall
     (while fewer than ``MAX_REVISIONS`` beliefs were dropped), and ``good`` when they
@@ -714,7 +776,7 @@ def _check(
     """
     cycle = planned.found.cycle
     span = 2 * len(cycle.states)
-    if walked < span + 1 or walked % len(cycle.states) != 1:
+    if walked < span + ENTERING_CYCLES * len(cycle.states) + 1 or walked % len(cycle.states) != 1:
         return ""
     speed = _speed(steps, span, config.transition_s)
     expected = planned.expected_m_s  # 0 where the plan falls under every physics kept

@@ -10,19 +10,21 @@ from typing import Any
 import matplotlib
 import numpy as np
 
+from hexagait.facts import STRAIGHT_DRIFT_DEG
 from hexagait.viz.style import save_figure, subplots
 
 
 def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
-    """Two panels, a colour a fault. Left: the damaged robot's speed over the last
+    """Three panels, a colour a fault. Left: the damaged robot's speed over the last
     transitions against transitions after the fault (mean over the seeds still adapting,
     range shaded, a dot where a seed stopped early), and learning from scratch on one
-    robot. Right: each seed's transitions spent adapting against its gait's speed as the
-    planner measures one (from s0), beside learning from scratch at the whole budget."""
+    robot. Middle: each seed's transitions spent adapting against its gait's speed as the
+    planner measures one (from s0), beside learning from scratch at the whole budget.
+    Right: each seed's heading drift over its walk (its last stride's mean heading)."""
     by_fault: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for row in rows:
         by_fault[row["fault"]].append(row)
-    figure, (curves, outcome) = subplots(1, 2, figsize=(13, 4.8), width_ratios=(3, 2))
+    figure, (curves, outcome, drift) = subplots(1, 3, figsize=(16, 4.8), width_ratios=(3, 2, 1.2))
     colors = matplotlib.colormaps["tab10"]
     for i, (fault, group) in enumerate(by_fault.items()):
         tripod = group[0]["healthy_tripod_m_s"]
@@ -39,6 +41,16 @@ def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
             color=colors(i),
             ms=5,
         )
+        drift.plot(
+            [i] * len(group), [r["heading_drift_deg"] for r in group], "o", color=colors(i), ms=5
+        )
+    drift.axhspan(-STRAIGHT_DRIFT_DEG, STRAIGHT_DRIFT_DEG, color="0.85", zorder=0)
+    drift.set_xticks(range(len(by_fault)), [f.replace(",", "+") for f in by_fault])
+    drift.tick_params(axis="x", labelrotation=45, labelsize=7)
+    drift.set_xlim(-0.5, len(by_fault) - 0.5)
+    drift.set_ylim(-2 * STRAIGHT_DRIFT_DEG, 2 * STRAIGHT_DRIFT_DEG)
+    drift.set_ylabel("heading drift over the walk, deg", labelpad=0)
+    drift.set_title(f"Heading (within {STRAIGHT_DRIFT_DEG:g} deg shaded)")
     curves.plot(
         [], [], color="0.4", linestyle=":", marker="o", ms=3, label="from scratch, one robot"
     )
@@ -52,7 +64,7 @@ def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
     outcome.set_xlabel("transitions spent")
     outcome.set_ylabel("speed along +x / healthy tripod")
     outcome.set_ylim(-0.05, 0.7)
-    outcome.set_title("Each robot and seed: robot time against the gait it found")
+    outcome.set_title("Robot time against the gait found")
     outcome.legend(fontsize=7, loc="center right")
     for axes in (curves, outcome):
         axes.grid(alpha=0.3)
