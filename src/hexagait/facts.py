@@ -187,7 +187,8 @@ REVISE_BELOW = 0.5
 belief behind it."""
 
 MAX_REVISIONS = 3
-"""Beliefs the robot may drop."""
+"""Beliefs the robot may drop; and, apart, times it may plan again for the physics its
+walk identifies anew."""
 
 STOP_WITHIN = 0.9
 """A plan whose last two cycles walked at least this share of the speed the robot expects

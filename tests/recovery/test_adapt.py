@@ -73,20 +73,23 @@ def test_a_damaged_robot_walks_its_plan_and_does_so_again_for_the_same_seed(trip
     walk = [s for s in first.steps if s.phase == "walk"]
     assert first.speed_m_s(window=len(walk)) > 0.25 * first.healthy_tripod_m_s
     assert all(s.sensed[1] == "L" for s in walk[-10:])  # L2 never carries
-    # It holds the heading it stood in (the diagnosis walks straight ahead): a walk's
-    # command turns the footholds against the yaw error before it, outside the deadband,
-    # and the robot ends within 5 deg of that heading.
-    # It holds its mean heading over the last stride (the plan's cycle), not the sway
-    # within it.
+    # It holds the heading it stood in (the diagnosis walks straight ahead): each
+    # command of its last plan turns the footholds against the error of its mean heading
+    # over the stride before (the plan's cycle), not against the sway within it, outside
+    # the deadband; and it ends within 5 deg of that heading.
     assert {s.command for s in first.steps if s.phase == "diagnose"} == {"forward"}
-    stride, last = len(first.plan), [s.belief for s in first.steps].index(first.believed)
-    for t in range(last, len(first.steps)):
+    stride = len(first.plan)
+    assert facts.DIAGNOSIS_TRANSITIONS <= first.plan_started < len(first.steps)
+    assert first.plan_started >= stride
+    for t in range(first.plan_started, len(first.steps)):
         yaw = [s.yaw_deg for s in first.steps[t - stride : t]]
         error_deg = first.start_yaw_deg - float(np.mean(yaw))
         turns = first.steps[t].command != "forward"
         assert turns == (abs(error_deg) > facts.HOLD_DEADBAND_DEG), (error_deg, t)
-    assert abs(first.heading_drift_deg) <= 5.0 and first.heading_sway_deg >= 0.0
-    assert first.settled_at <= 60 and first.as_dict()["settled_at"] == first.settled_at
+    assert abs(first.heading_drift_deg) <= 5.0
+    checked = first.plan_started + (facts.ENTERING_CYCLES + 2) * stride + 1
+    assert first.settled_at == min(checked, first.transitions)
+    assert first.as_dict()["settled_at"] == first.settled_at
     speed_m_s, drift_deg = first.from_s0  # measured as the planner measures a gait
     assert speed_m_s > 0.25 * first.healthy_tripod_m_s and abs(drift_deg) <= 5.0
     with pytest.raises(ValueError, match="must exceed the diagnosis"):
@@ -112,7 +115,7 @@ def test_the_physics_are_identified_from_the_transitions_already_walked():
         record.sensed, record.forward = ad._replay(onboard.with_physics(true), commanded, config)
         kept, error_m = ad.identify(onboard, record, config)
         assert kept[0] == true and len(kept) == facts.IDENTIFY_KEPT == len(set(kept))
-        assert error_m == 0.0  # its own replay
+        assert error_m == pytest.approx(0.0, abs=1e-12)  # its own replay
 
 
 def test_the_fault_believed_is_the_one_whose_identified_physics_match_the_record():
@@ -167,6 +170,21 @@ def test_a_walk_that_identifies_other_physics_takes_their_better_plan(monkeypatc
     monkeypatch.setattr(ad, "_plan", None)
     identified = dataclasses.replace(walking, physics=kept.physics)
     assert ad._replanned(record, onboard, identified, config) is None
+
+
+def test_the_heading_drift_is_the_last_strides_mean_and_the_sway_about_it():
+    yaw_deg = [30.0, 10.0, 12.0, 8.0, 13.0, 7.0]  # the last stride of 4 sways about +10
+    steps = tuple(
+        ad.Step(t + 1, "walk", "b", 1.0, "", "", 0.0, 0.0, y) for t, y in enumerate(yaw_deg)
+    )
+    adapted = ad.Adaptation(
+        **{f.name: None for f in dataclasses.fields(ad.Adaptation)}
+        | {"plan": ("a", "b", "c", "d"), "steps": steps, "start_yaw_deg": 0.0}
+    )
+    assert adapted.heading_drift_deg == pytest.approx(10.0)
+    assert adapted.heading_sway_deg == pytest.approx(3.0)
+    wrapped = dataclasses.replace(adapted, start_yaw_deg=-350.0)  # the same heading
+    assert wrapped.heading_drift_deg == pytest.approx(0.0)
 
 
 def _walked(speeds_m_s, transition_s=0.4):

@@ -45,7 +45,8 @@ Robot time (transitions) is spent on the damaged robot only:
    spent, holding its heading: its mean heading over the last stride (the
    plan's cycle), since a broken robot's gait sways within the stride, outside
    a deadband of ``HOLD_DEADBAND_DEG``.
-   Every cycle from the second on it checks the plan: when the last two
+   At each cycle's first transition, once it walked the cycle it enters by
+   and two more, it checks the plan: when the last two
    cycles walked less than half the speed it expects of the plan, it drops
    its belief, ranks the other hypotheses again on every transition so far
    (all commands replayed on the onboard model), identifies the physics anew
@@ -186,9 +187,9 @@ class Adaptation:
     budget: int
     believed: str
     indistinguishable: tuple[str, ...]
+    """Other hypotheses that reproduce the sensed states as well as the belief."""
     rejected: tuple[str, ...]
     """Beliefs dropped because their plan walked too slowly (or they had none), in order."""
-    """Other hypotheses that reproduce the sensed states as well as the belief."""
     plan: tuple[str, ...]
     plan_predicted_m_s: float
     plan_expected_m_s: float
@@ -232,9 +233,10 @@ class Adaptation:
 
     @property
     def settled_at(self) -> int:
-        """Transitions spent before the last plan passed its first check (the cycles it
-        enters by and two more walked): from there on the robot walks a gait it trusts."""
-        checked = (ENTERING_CYCLES + 2) * len(self.plan)
+        """The transition of the last plan's first check (the cycles it enters by and two
+        more walked, at the next one's first transition): from there on the robot walks
+        a gait it trusts, or one it dropped no more."""
+        checked = (ENTERING_CYCLES + 2) * len(self.plan) + 1
         return min(len(self.steps), self.plan_started + checked)
 
     def speed_m_s(self, end: int | None = None, window: int = SPEED_WINDOW) -> float:
@@ -438,7 +440,8 @@ def _plan(
     its heading, as the robot will walk it, under each of ``physics``, and the
     plan is the one fastest along +x on average (a fall: nowhere; the first of
     equals) of those that walk straight under every one of them (at most
-    ``STRAIGHT_DRIFT_DEG`` in the walk's 120 transitions; where none does, of
+    ``STRAIGHT_DRIFT_DEG`` of mean heading over the last stride of the walk's 120
+    transitions; where none does, of
     all). The search's own one-step prediction ranks cycles worse: a broken
     robot's fastest cycle turns, and what holding the heading costs it is the
     walk's. Neither loop wins everywhere: with L2 and R2 missing the closed
@@ -487,8 +490,8 @@ def _replanned(
     candidate reproduces standing still. Walking the plan shows how the robot
     progresses. Where that identifies other physics, their plan replaces the one
     walking if the one walking, under them, walks less than ``STOP_WITHIN`` of it
-    (or not straight where it does); else the one walking is kept, with the speed
-    expected of it under them.
+    (or does not walk straight under them); else the one walking is kept, with the
+    speed expected of it under them.
     """
     physics, _ = identify(onboard, record, config.sim)
     if physics == planned.physics:

@@ -48,7 +48,8 @@ def plot_adaptation(rows: list[dict[str, Any]], path: str | Path) -> Path:
     drift.set_xticks(range(len(by_fault)), [f.replace(",", "+") for f in by_fault])
     drift.tick_params(axis="x", labelrotation=45, labelsize=7)
     drift.set_xlim(-0.5, len(by_fault) - 0.5)
-    drift.set_ylim(-2 * STRAIGHT_DRIFT_DEG, 2 * STRAIGHT_DRIFT_DEG)
+    most_deg = max([2 * STRAIGHT_DRIFT_DEG] + [abs(r["heading_drift_deg"]) + 1 for r in rows])
+    drift.set_ylim(-most_deg, most_deg)  # every robot shown, however far it turned
     drift.set_ylabel("heading drift over the walk, deg", labelpad=0)
     drift.set_title(f"Heading (within {STRAIGHT_DRIFT_DEG:g} deg shaded)")
     curves.plot(
