@@ -996,6 +996,7 @@ def _study_row(adaptation: Adaptation, scratch: list[tuple[int, float]]) -> dict
         "heading_drift_deg": adaptation.heading_drift_deg,
         "heading_sway_deg": adaptation.heading_sway_deg,
         "settled_at": adaptation.settled_at,
+        "plan_started": adaptation.plan_started,
         "transitions": adaptation.transitions,
         "budget": adaptation.budget,
         "plan_expected_m_s": adaptation.plan_expected_m_s,
