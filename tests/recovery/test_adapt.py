@@ -166,6 +166,13 @@ def test_a_walk_that_identifies_other_physics_takes_their_better_plan(monkeypatc
         == ad._judged(walking, onboard, kept.physics, config.reward, config.sim)[1]
     )
     assert 0.05 < kept.expected_m_s < 0.1
+    # Where their plan is the one walking, the walk it was just judged by is its
+    # expectation: it is not walked again.
+    monkeypatch.setattr(ad, "_plan", lambda *_: dataclasses.replace(kept, expected_m_s=0.06))
+    monkeypatch.setattr(ad, "_judged", None)
+    same = ad._replanned(record, onboard, walking, config)
+    assert ad._same_walk(same, walking) and same.expected_m_s == 0.06
+    assert same.physics == kept.physics
     # Where the walk identifies the physics the plan was made for, nothing is planned.
     monkeypatch.setattr(ad, "_plan", None)
     identified = dataclasses.replace(walking, physics=kept.physics)

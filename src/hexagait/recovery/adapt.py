@@ -497,9 +497,10 @@ def _replanned(
     if physics == planned.physics:
         return None
     better = _plan(onboard, physics, config.space, config.reward, config.sim)
+    if better is not None and _same_walk(better, planned):  # walked under them just now
+        return dataclasses.replace(planned, physics=physics, expected_m_s=better.expected_m_s)
     straight, speed_m_s = _judged(planned, onboard, physics, config.reward, config.sim)
-    falls_short = not straight or speed_m_s < STOP_WITHIN * (better.expected_m_s if better else 0)
-    if better is not None and not _same_walk(better, planned) and falls_short:
+    if better is not None and (not straight or speed_m_s < STOP_WITHIN * better.expected_m_s):
         return better
     return dataclasses.replace(planned, physics=physics, expected_m_s=speed_m_s)
 
