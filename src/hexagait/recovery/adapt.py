@@ -223,12 +223,12 @@ class Adaptation:
         """How far the robot turned from its heading over the transitions it walked: its
         mean heading over its last stride (the plan's cycle), since a broken robot's
         gait sways within the stride (L1 missing: up to 7 deg either way)."""
-        return float(np.mean(_yaw_errors_deg(self.start_yaw_deg, self.steps[-len(self.plan) :])))
+        return float(np.mean(_stride_yaw_deg(self.start_yaw_deg, self.steps, len(self.plan))))
 
     @property
     def heading_sway_deg(self) -> float:
         """The most the heading swayed from that mean within the last stride."""
-        yaw = _yaw_errors_deg(self.start_yaw_deg, self.steps[-len(self.plan) :])
+        yaw = _stride_yaw_deg(self.start_yaw_deg, self.steps, len(self.plan))
         return float(np.max(np.abs(yaw - yaw.mean())))
 
     @property
@@ -810,12 +810,13 @@ def _heading_error_deg(record: _RobotRecord, stride: int) -> float:
     transitions (deg; 0 before the first)."""
     if not record.steps:
         return 0.0
-    return -float(np.mean(_yaw_errors_deg(record.start_yaw_deg, record.steps[-stride:])))
+    return -float(np.mean(_stride_yaw_deg(record.start_yaw_deg, record.steps, stride)))
 
 
-def _yaw_errors_deg(start_yaw_deg: float, steps: Sequence[Step]) -> np.ndarray:
-    """Each step's heading less ``start_yaw_deg`` (deg, wrapped)."""
-    return wrap_deg(np.array([s.yaw_deg for s in steps]) - start_yaw_deg)
+def _stride_yaw_deg(start_yaw_deg: float, steps: Sequence[Step], stride: int) -> np.ndarray:
+    """The heading of each of the last ``stride`` steps less ``start_yaw_deg`` (deg,
+    wrapped)."""
+    return wrap_deg(np.array([s.yaw_deg for s in steps[-stride:]]) - start_yaw_deg)
 
 
 def _act(
