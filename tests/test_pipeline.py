@@ -9,6 +9,7 @@ from hexagait import pipeline
 from hexagait.cli import app
 from hexagait.learning.config import preset_config
 from hexagait.learning.planning import PlannerConfig
+from hexagait.learning.rundir import RunDir
 
 runner = CliRunner()
 SMALL = {"robots": 8, "iterations": 512, "eval_every": 256, "checkpoint_every": 512}
@@ -51,7 +52,8 @@ def test_the_default_plans_a_broken_robot_and_leaves_a_healthy_one_as_learned(
     from hexagait.experiments.sweep import configuration_label
     from hexagait.scenario import Scenario
 
-    def plan(agent, config):
+    def plan(agent, config, free=None):
+        assert free is not None and free.iteration > 0  # learned in the free frame first
         raise PlannedError(config.scenario.fault_strings)
 
     monkeypatch.setattr(planner, "plan", plan)
@@ -64,8 +66,11 @@ def test_the_default_plans_a_broken_robot_and_leaves_a_healthy_one_as_learned(
     assert configuration_label(broken) == configuration_label(given)  # named as --planner search
     with pytest.raises(PlannedError, match="L3:missing"):
         pipeline.run(broken, tmp_path / "broken")
+    framed = RunDir(tmp_path / "broken").free_frame.load_config()
+    assert framed == broken.in_free_frame() and framed.sim.state == "commanded"
     opted_out = preset_config("default", **SMALL, planner="none", scenario=broken.scenario)
     assert pipeline.run(opted_out, tmp_path / "none").plan is None
+    assert not RunDir(tmp_path / "none").free_frame.path.exists()
     paper = preset_config("paper", **SMALL, scenario=broken.scenario)
     assert paper.planner_used == "none"  # the paper's learner, alone
 

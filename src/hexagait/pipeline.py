@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from hexagait.analysis.evaluate import evaluate_run
-from hexagait.analysis.planner import plan_run
+from hexagait.analysis.planner import free_frame_trainer, plan_run
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.records import Evaluation, PlanRecord
 from hexagait.learning.rundir import RunDir
@@ -98,18 +98,25 @@ def resume(
     return _finish(Trainer.resume(out, iterations), Path(out), watch, stage, evaluate)
 
 
+def _train(trainer: Trainer, watch: Watch) -> TrainResult:
+    """Run ``trainer`` under ``watch``, closing its simulators whatever happens."""
+    try:
+        with watch(trainer) as on_progress:
+            return trainer.run(on_progress)
+    finally:
+        trainer.env.close()
+        trainer.evaluator.close()
+
+
 def _finish(
     trainer: Trainer | None, path: Path, watch: Watch, stage: Stage, evaluate: bool
 ) -> RunResult:
     training = None
     if trainer is not None:
-        try:
-            with watch(trainer) as on_progress:
-                training = trainer.run(on_progress)
-        finally:
-            trainer.env.close()
-            trainer.evaluator.close()
+        training = _train(trainer, watch)
         path = trainer.path
+    if (framed := free_frame_trainer(path)) is not None:
+        _train(framed, watch)
     with stage("planning: searching the space"):
         plan = plan_run(path)
     evaluation = None

@@ -347,3 +347,76 @@ def test_the_plan_says_why_it_kept_its_gait():
     drawn = [{**c, "expected_speed_m_s": 0.01} for c in (learned, search)]
     assert "under drawn physics" in choice_reason({"candidates": drawn})
     assert choice_reason({"candidates": [learned]}).startswith("no candidate walks straight")
+
+
+def test_the_free_frames_gait_is_its_orbit_from_s0_walked_as_its_learner_walks_it():
+    """In the free gait's frame the state is the target last commanded: the greedy orbit
+    from s0, imprinted into the run's table, walks as the free learner's own table does."""
+    from hexagait.analysis import planner
+    from hexagait.env import HexapodGaitEnv
+    from hexagait.gaits import tripod_from_s0
+    from hexagait.learning.agent import greedy_policy, make_agent
+    from hexagait.learning.config import FREE_FRAME_SIM, preset_config
+    from hexagait.scenario import Scenario
+    from hexagait.walk import walk_policy
+
+    config = preset_config("default", scenario=Scenario.build(["L1:missing"]))
+    tripod, orbit, state = tripod_from_s0(), {}, 0
+    while state not in orbit:
+        orbit[state] = state = tripod(state)
+    free, run = make_agent(config), make_agent(config)
+    free.imprint(orbit)
+    candidate = planner._free_frame(run, config, free)
+    assert candidate.policy == orbit and candidate.name == "learned, free frame"
+    assert candidate.sim == FREE_FRAME_SIM and candidate.record()["sim"] == FREE_FRAME_SIM
+    framed = config.in_free_frame()
+    env = HexapodGaitEnv(config.reward, framed.sim, config.scenario)
+    own = walk_policy(env, greedy_policy(free, config.seed), planner.EVALUATION_TRANSITIONS)
+    env.close()
+    assert np.array_equal(own.commanded, candidate.walk.commanded)
+    assert np.array_equal(own.x, candidate.walk.x)
+    assert np.array_equal(own.yaw_deg, candidate.walk.yaw_deg)
+
+
+def test_the_free_frames_gait_joins_after_the_others_and_is_steered_in_its_frame(monkeypatch):
+    from hexagait.analysis import planner
+    from hexagait.learning.config import preset_config
+    from hexagait.scenario import Scenario
+
+    steps = np.arange(1, 121)
+    walked = []
+
+    def walk(agent, config, policy):
+        trim, state = config.scenario.command.trim, config.sim.state
+        walked.append((state, trim))
+        # The run's gaits walk straight at 0.02 m a transition; the free frame's turns
+        # 800 deg a unit of trim from -20 deg, at 0.03.
+        step_m, drift_deg = (0.03, -20.0 + 800.0 * trim) if state == "commanded" else (0.02, 1.0)
+        return dataclasses.replace(
+            _walk(step_m * steps, 0.0 * steps, drift_deg * steps / 120, reward=0.1),
+            command=config.scenario.command,
+        )
+
+    monkeypatch.setattr(planner, "_search", lambda config: (_graph([(1, 2, 2, True)]), {}, 1))
+    monkeypatch.setattr(planner, "_walk", walk)
+    config = preset_config("default", scenario=Scenario.build(["L2:missing"]))
+    agent = QAgent(np.ones((N_STATES, N_STATES), bool))
+    free = QAgent(np.ones((N_STATES, N_STATES), bool))
+    free.iteration = 4096
+    chosen, candidates, simulated = planner.plan(agent, config, free)
+    assert [c.name for c in candidates] == [
+        "learned",
+        "learned, free frame",
+        "learned, free frame, steered to +0.06",
+        "learned, free frame, steered to +0.02",
+    ]
+    assert walked == [("sensed", 0.0), ("commanded", 0.0), ("commanded", 0.06), ("commanded", 0.02)]
+    assert chosen is candidates[-1] and chosen.sim == candidates[1].sim
+    record = {"planning_transitions": 1, "chosen": chosen.name, "sim": dict(chosen.sim)}
+    text = plan_text(record | {"candidates": [c.record() for c in candidates]})
+    assert "steered to +0.02 (sim: state commanded, footholds masked): the fastest" in text
+    # The robot's and its mirror image's searches, the free learner, four walks.
+    assert simulated == 2 + 4096 + 4 * planner.EVALUATION_TRANSITIONS
+    # Without it the others are as they were.
+    walked.clear()
+    assert [c.name for c in planner.plan(agent, config)[1]] == ["learned"]

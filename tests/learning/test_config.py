@@ -73,6 +73,7 @@ def test_the_planners_numbers_are_recorded_and_a_set_reaches_them(tmp_path):
     assert config.planner == PlannerConfig(
         kind="search",
         physics_draws=32,
+        free_frame=True,  # the default preset's, kept where only the kind is given
         search=dataclasses.replace(PlannerConfig().search, refine_rounds=5),
     )
     assert TrainConfig.resolve("default", sets=["planner.trim_step=0.02"]).planner.kind == "auto"
@@ -87,10 +88,12 @@ def test_the_planners_numbers_are_recorded_and_a_set_reaches_them(tmp_path):
 
 
 def test_a_config_written_before_the_planner_table_reads_its_kind(tmp_path):
+    from hexagait.learning.planning import PlannerConfig
+
     text = preset_config("default").to_toml().split("[planner]")[0]
     assert TrainConfig.loads(
         text.replace("[train]\n", '[train]\nplanner = "search"\n')
-    ).planner == (dataclasses.replace(preset_config("default").planner, kind="search"))
+    ).planner == PlannerConfig(kind="search")  # as such a run was planned: no free frame
 
 
 def test_the_settings_come_in_groups_and_a_flat_name_or_an_older_file_reaches_them(tmp_path):

@@ -34,7 +34,7 @@ def test_create_refuses_a_run_already_there(tmp_path):
         run.create(preset_config("default"), ("iteration",))
 
 
-def test_a_planned_trim_is_the_command_the_run_walks_with(tmp_path):
+def test_a_planned_trim_and_frame_are_what_the_run_walks_with(tmp_path):
     import json
 
     import numpy as np
@@ -53,6 +53,11 @@ def test_a_planned_trim_is_the_command_the_run_walks_with(tmp_path):
     assert run.load_config() == config  # what it was trained with stays as it was
     run.save_checkpoint(arrays)
     assert run.load_agent()[1] == config
+    # A gait kept from the free gait's frame walks in that frame.
+    frame = {"state": "commanded", "footholds": "masked"}
+    run.save_checkpoint(arrays | {PLAN_KEY: np.array(json.dumps({"trim": 0.0, "sim": frame}))})
+    _, walking = run.load_agent()
+    assert walking.sim == config.in_free_frame().sim and walking.reward == config.reward
 
 
 def test_a_run_records_the_software_it_was_made_under_and_keeps_it(tmp_path):

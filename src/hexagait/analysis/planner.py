@@ -87,14 +87,15 @@ from hexagait.analysis.robustness import (
 from hexagait.env import HexapodGaitEnv
 from hexagait.facts import STRAIGHT_OVER_TRANSITIONS
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
-from hexagait.learning.config import TrainConfig
+from hexagait.learning.config import FREE_FRAME_SIM, TrainConfig
 from hexagait.learning.planning import PLANNERS, PlannerConfig
 from hexagait.learning.records import CandidateRecord, PlanRecord
 from hexagait.learning.rundir import PLAN_KEY, RunDir
+from hexagait.learning.trainer import Trainer
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
-__all__ = ["PLANNERS", "choose", "plan", "plan_run", "toward_cycle", "trims"]
+__all__ = ["PLANNERS", "choose", "free_frame_trainer", "plan", "plan_run", "toward_cycle", "trims"]
 
 EVALUATION_TRANSITIONS = STRAIGHT_OVER_TRANSITIONS
 """Walked from s0 by every candidate: the evaluation's length."""
@@ -104,6 +105,8 @@ CANDIDATE_NAMES = {
     "straight": "search, fastest straight",
 }
 """Each search weight's candidate, as ``plan.json`` names it."""
+FREE_FRAME_NAME = "learned, free frame"
+"""The candidate learned in the free gait's frame (``PlannerConfig.free_frame``)."""
 SEARCHES_KEPT = 16
 """Searches a process keeps: a robot's, untrimmed and at the trims its seeds tried."""
 
@@ -166,6 +169,15 @@ class Candidate:
     expected_speed_m_s: float | None = None
     """Mean speed along +x under drawn physics (a domain-randomised run's straight
     candidates, ``_expected``); None where not walked so."""
+    sim: Mapping[str, str] | None = None
+    """The simulator's settings it walks with where not the run's (the free gait's
+    frame, ``FREE_FRAME_SIM``); None: the run's."""
+
+    def walked_in(self, config: TrainConfig) -> TrainConfig:
+        """``config`` with the simulator settings this candidate walks with."""
+        if self.sim is None:
+            return config
+        return dataclasses.replace(config, sim=dataclasses.replace(config.sim, **self.sim))
 
     @property
     def name(self) -> str:
@@ -223,6 +235,8 @@ class Candidate:
         }
         if self.expected_speed_m_s is not None:  # a nominal run's plan.json is as before
             record["expected_speed_m_s"] = self.expected_speed_m_s
+        if self.sim is not None:
+            record["sim"] = dict(self.sim)
         return record
 
 
@@ -264,7 +278,7 @@ def _expected(
                 candidate.name,
                 config.with_command(candidate.walk.command).scenario,
                 closed_loop(lambda planned=planned: greedy_policy(planned, config.seed)),
-                config.sim,
+                candidate.walked_in(config).sim,
             )
             speed = expected_speed_m_s(gait, variations, EVALUATION_TRANSITIONS)
             candidate = dataclasses.replace(candidate, expected_speed_m_s=speed)
@@ -273,7 +287,9 @@ def _expected(
     return measured, walked * (settings.physics_draws + 1) * EVALUATION_TRANSITIONS
 
 
-def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate], int]:
+def plan(
+    agent: QAgent, config: TrainConfig, free: QAgent | None = None
+) -> tuple[Candidate, list[Candidate], int]:
     """The chosen candidate, every candidate, and the transitions the planning simulated
     (the search's included, also where this process had searched the robot already).
 
@@ -283,8 +299,10 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     candidate's drift (``trims``) and every trimmed robot's candidates join,
     until all of a trim's candidates turn the other way (a larger trim turns
     them further); then the turning candidates faster than every straight one
-    are steered (``_steered``). A domain-randomised run's straight candidates then
-    walk under drawn physics (``_expected``), which ranks them.
+    are steered (``_steered``). ``free``, the robot learned in the free gait's frame,
+    joins after them (so that the others are as without it), steered where it turns
+    (``_free_frame``). A domain-randomised run's straight candidates then walk under
+    drawn physics (``_expected``), which ranks them.
     """
     candidates, simulated = _candidates(agent, config)
     if not config.scenario.left_right_symmetric:
@@ -297,6 +315,11 @@ def plan(agent: QAgent, config: TrainConfig) -> tuple[Candidate, list[Candidate]
     if not (fastest is None or fastest.straight or command.yaw):
         candidates, cost = _trimmed(agent, config, candidates, fastest)
         simulated += cost
+    if free is not None:
+        framed = _free_frame(agent, config, free)
+        steered = [] if command.yaw else _steered(agent, config, [*candidates, framed], [framed])
+        candidates += [framed, *steered]
+        simulated += free.iteration + EVALUATION_TRANSITIONS * (1 + len(steered))
     if config.curriculum.randomize_physics:
         candidates, cost = _expected(agent, config, candidates)
         simulated += cost
@@ -325,6 +348,24 @@ def _trimmed(
     return candidates, simulated
 
 
+def _free_frame(agent: QAgent, config: TrainConfig, free: QAgent) -> Candidate:
+    """The gait learned in the free gait's frame as a candidate for ``agent``'s run.
+
+    There the state is the target last commanded, so the greedy walk from s0 meets
+    only the states of its own orbit: those choices, imprinted, are the whole gait,
+    and it walks in that frame (``Candidate.sim``) as it walked for its learner.
+    """
+    greedy = greedy_policy(free, config.seed)
+    policy: dict[int, int] = {}
+    state = 0
+    while state not in policy:
+        action = greedy(state)
+        policy[state] = action
+        state = action
+    walk = _walk(agent, dataclasses.replace(config, sim=config.in_free_frame().sim), policy)
+    return Candidate(FREE_FRAME_NAME, walk, policy, sim=FREE_FRAME_SIM)
+
+
 def trims(drift_deg: float, transitions: int, settings: PlannerConfig | None = None) -> list[float]:
     """The trims to try against a walk's heading drift, smallest first: each of the
     ``trim_shares`` of the trim that cancels it at ``drift_deg_per_trim``, on multiples
@@ -340,11 +381,17 @@ def trims(drift_deg: float, transitions: int, settings: PlannerConfig | None = N
     return found
 
 
-def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) -> list[Candidate]:
-    """Each upright candidate that turns and walks faster than every straight one,
-    walked again with its own policy at up to ``PlannerConfig.secant_walks`` other trims,
-    each the secant's root of its drift against trim so far (the first at the slope
-    ``drift_deg_per_trim``), until it walks straight, falls or is no faster.
+def _steered(
+    agent: QAgent,
+    config: TrainConfig,
+    candidates: list[Candidate],
+    turning: list[Candidate] | None = None,
+) -> list[Candidate]:
+    """Each upright candidate (of ``turning``, by default all) that turns and walks faster
+    than every straight one, walked again with its own policy at up to
+    ``PlannerConfig.secant_walks`` other trims, each the secant's root of its drift
+    against trim so far (the first at the slope ``drift_deg_per_trim``), until it walks
+    straight, falls or is no faster.
 
     Walks only, no search: the ladder's trims are few and coarse, and it stops
     where a whole trim's candidates turn the other way (with L3 stuck lifted at
@@ -358,7 +405,8 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
 
     steered: list[Candidate] = []
     seen: set[tuple[str, tuple[tuple[int, int], ...]]] = set()
-    for candidate in sorted(candidates, key=lambda c: -c.summary.speed_m_s):
+    tried_first = candidates if turning is None else turning
+    for candidate in sorted(tried_first, key=lambda c: -c.summary.speed_m_s):
         key = (candidate.gait, tuple(sorted(candidate.policy.items())))
         if key in seen:
             continue
@@ -374,8 +422,11 @@ def _steered(agent: QAgent, config: TrainConfig, candidates: list[Candidate]) ->
             trim = _secant(points, config.planner)
             if trim is None or any(trim == c.trim for c in tried):
                 break
-            walk = _walk(agent, config.with_command(command.trimmed(trim)), candidate.policy)
-            tried.append(Candidate(candidate.gait, walk, candidate.policy, candidate))
+            trimmed = candidate.walked_in(config.with_command(command.trimmed(trim)))
+            walk = _walk(agent, trimmed, candidate.policy)
+            tried.append(
+                Candidate(candidate.gait, walk, candidate.policy, candidate, sim=candidate.sim)
+            )
             steered.append(tried[-1])
     return steered
 
@@ -483,7 +534,7 @@ def plan_run(run_dir: str | Path) -> PlanRecord | None:
         else:
             agent = make_agent(config)
             agent.load_state(arrays, str(run.agent_path))
-            chosen, candidates, simulated = plan(agent, config)
+            chosen, candidates, simulated = plan(agent, config, _free_learner(run, config))
             record = {
                 "planner": config.planner_used,
                 "chosen": chosen.name,
@@ -492,6 +543,8 @@ def plan_run(run_dir: str | Path) -> PlanRecord | None:
                 "planning_transitions": simulated,
                 "candidates": [c.record() for c in candidates],
             }
+            if chosen.sim is not None:
+                record["sim"] = dict(chosen.sim)
             agent.imprint(chosen.policy)
             arrays["q"] = agent.q
             arrays["iteration"] = np.array(agent.iteration + simulated)
@@ -499,3 +552,30 @@ def plan_run(run_dir: str | Path) -> PlanRecord | None:
             run.save_checkpoint(arrays)
         run.save_plan(record)
     return record
+
+
+def free_frame_trainer(run_dir: str | Path) -> Trainer | None:
+    """The trainer of a run's robot in the free gait's frame, where its planner weighs
+    that gait (``PlannerConfig.free_frame``) and has not planned yet: in
+    ``RunDir.free_frame``, new, or resumed where a stopped run left it."""
+    run = RunDir(run_dir)
+    config = run.load_config()
+    if config.planner_used == "none" or not config.planner.free_frame or run.planned():
+        return None
+    framed, folder = config.in_free_frame(), run.free_frame
+    if folder.agent_path.is_file() and folder.load_config() == framed:
+        return Trainer.resume(folder.path)
+    return Trainer.create(framed, folder.path, replace=True)
+
+
+def _free_learner(run: RunDir, config: TrainConfig) -> QAgent | None:
+    """The run's robot learned in the free gait's frame (``free_frame_trainer``), where
+    its planner weighs that gait."""
+    if not config.planner.free_frame:
+        return None
+    if not run.free_frame.agent_path.is_file():
+        raise ValueError(
+            f"{run.free_frame} holds no run: its planner weighs the gait learned in the free "
+            f"gait's frame there first (hexagait resume {run})"
+        )
+    return run.free_frame.load_agent()[0]

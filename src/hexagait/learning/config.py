@@ -132,6 +132,18 @@ class TrainConfig:
             return "search" if self.scenario.faults else "none"
         return self.planner.kind
 
+    def in_free_frame(self) -> TrainConfig:
+        """The same training in the free gait's frame (:data:`FREE_FRAME_SIM` and
+        :data:`FREE_FRAME_REWARD`), the learner alone: what ``PlannerConfig.free_frame``
+        learns beside a run."""
+        return dataclasses.replace(
+            self,
+            preset="free",
+            reward=FREE_FRAME_REWARD,
+            sim=dataclasses.replace(self.sim, **FREE_FRAME_SIM),
+            planner=PlannerConfig(),
+        )
+
     def with_scenario(self, scenario: Scenario) -> TrainConfig:
         """The same training of another robot or world."""
         return dataclasses.replace(self, scenario=scenario)
@@ -397,19 +409,22 @@ PRESETS: dict[str, dict[str, object]] = {
         "mirror": True,
         "planning_sweeps": 1,
         "horizon": 40,
-        "planner": PlannerConfig(kind="auto"),
+        # A broken robot: the search, and a learner in the free gait's frame beside it.
+        "planner": PlannerConfig(kind="auto", free_frame=True),
     },
 }
-# The free gait's frame: the default's levers, with the target last commanded as the
-# state (it holds the pose the sensed state loses: the body sagging on five legs, a foot
-# over a hollow), landing feet placed off sensed holes or held up where every foothold
-# is one, and the straight rules (a broken robot's fastest cycles turn). The learner
-# alone, no planner.
+FREE_FRAME_REWARD = "straight"
+FREE_FRAME_SIM = {"state": "commanded", "footholds": "masked"}
+"""The free gait's frame: the target last commanded as the state (it holds the pose the
+sensed state loses: the body sagging on five legs, a foot over a hollow), landing feet
+placed off sensed holes or held up where every foothold is one, and the straight rules
+(a broken robot's fastest cycles turn): its reward and the simulator's settings."""
+# The free preset: the default's levers in the free gait's frame; the learner alone.
 PRESETS["free"] = PRESETS["default"] | {
     "preset": "free",
-    "reward": "straight",
+    "reward": FREE_FRAME_REWARD,
     "planner": PlannerConfig(),
-    "sim": SimConfig(state="commanded", footholds="masked"),
+    "sim": SimConfig(**FREE_FRAME_SIM),
 }
 
 

@@ -104,6 +104,12 @@ class PlannerConfig:
     physics_seed:
         Seed of those draws: the same for every candidate and run, so that
         candidates meet the same physics.
+    free_frame:
+        Also learn the robot in the free gait's frame (``TrainConfig.in_free_frame``:
+        the state last commanded, the straight rules, feet placed off sensed holes)
+        and weigh its gait beside the others, walked in that frame: with a front leg
+        missing it walks 0.653 of the tripod where the search's best walks 0.387
+        (docs/results.md).
     search:
         How the search refines its cycles (:class:`SearchSettings`).
     """
@@ -116,6 +122,7 @@ class PlannerConfig:
     secant_walks: Annotated[int, Field(ge=0, le=100)] = 3
     physics_draws: Annotated[int, Field(ge=1, le=10_000)] = 16
     physics_seed: Annotated[int, Field(ge=0, lt=2**63)] = 2027
+    free_frame: bool = False
     search: SearchSettings = field(default_factory=SearchSettings)
 
     def __post_init__(self) -> None:

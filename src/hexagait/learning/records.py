@@ -58,6 +58,8 @@ class CandidateRecord(TypedDict):
     states_imprinted: int
     expected_speed_m_s: NotRequired[float]
     """A domain-randomised run's straight candidates: the mean speed under drawn physics."""
+    sim: NotRequired[dict[str, str]]
+    """The simulator's settings it walked with where not the run's: the free gait's frame."""
 
 
 class PlanRecord(TypedDict):
@@ -69,3 +71,6 @@ class PlanRecord(TypedDict):
     learned_iterations: int
     planning_transitions: int
     candidates: list[CandidateRecord]
+    sim: NotRequired[dict[str, str]]
+    """The kept gait's simulator settings where not the run's (``RunDir.load_agent``
+    walks it with them): the free gait's frame."""

@@ -11,6 +11,8 @@
     RUN/sweep-row.json    the row of a sweep task that finished
     RUN/plan.json         what the planner weighed and chose (``[planner] kind = "search"``)
     RUN/export/           servo trajectories for a real robot (``hexagait export``)
+    RUN/free-frame/       a run of its own: the robot learned in the free gait's frame
+                          beside a planned run (``[planner] free_frame``)
     RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
                           name holds the first 16 hex digits of its sha256)
     RUN/.lock             held (an OS file lock) by the one process writing the run
@@ -58,6 +60,7 @@ FIGURES_DIR = "figures"
 FIGURES_MANIFEST = "figures.json"
 """The figures folder's record of its files (``hexagait.outputs``)."""
 EXPORT_DIR = "export"
+FREE_FRAME_DIR = "free-frame"
 SWEEP_ROW_FILE = "sweep-row.json"
 PLAN_FILE = "plan.json"
 PLAN_KEY = "plan"
@@ -210,6 +213,12 @@ class RunDir:
         """``plan.json``: the planner's candidates and its choice."""
         return self.path / PLAN_FILE
 
+    @property
+    def free_frame(self) -> RunDir:
+        """``free-frame/``, the run that learns this one's robot in the free gait's frame
+        for its planner (``PlannerConfig.free_frame``)."""
+        return RunDir(self.path / FREE_FRAME_DIR)
+
     # Life cycle ----------------------------------------------------------------
 
     def lock(self) -> RunLock:
@@ -341,14 +350,17 @@ class RunDir:
 
     def load_agent(self) -> tuple[QAgent, TrainConfig]:
         """The trained agent and the configuration its gait walks with: the one it was
-        trained with, its command trimmed where the planner chose a trim."""
+        trained with, its command trimmed where the planner chose a trim, in the free
+        gait's frame where the planner chose the gait learned there."""
         config = self.load_config()
         agent = make_agent(config)
         arrays = self.load_checkpoint()
         agent.load_state(arrays, str(self.agent_path))
-        trim = json.loads(str(arrays[PLAN_KEY])).get("trim", 0.0) if PLAN_KEY in arrays else 0.0
-        if trim:
+        plan = json.loads(str(arrays[PLAN_KEY])) if PLAN_KEY in arrays else {}
+        if trim := plan.get("trim", 0.0):
             config = config.with_command(config.scenario.command.trimmed(trim))
+        if frame := plan.get("sim"):
+            config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, **frame))
         return agent, config
 
     def planned(self) -> bool:

@@ -23,11 +23,13 @@ from hexagait.learning.trainer import Trainer
 
 @contextmanager
 def training_bar(console: Console, trainer: Trainer) -> Iterator[Callable[[TrainProgress], None]]:
-    """A bar of iterations with rate, epsilon, mean reward and the greedy gait's speed."""
+    """A bar of iterations with rate, epsilon, mean reward and the greedy gait's speed,
+    named for the frame it learns in (a planned run's free-frame learner is the second)."""
     started_at = trainer.agent.iteration
     began = time.perf_counter()
+    free = trainer.config.preset == "free"
     columns = (
-        TextColumn("[bold]training"),
+        TextColumn("[bold]training, free frame" if free else "[bold]training"),
         BarColumn(),
         MofNCompleteColumn(),
         TextColumn(

@@ -151,11 +151,12 @@ def choice_reason(record: Mapping[str, Any]) -> str:
 
 def plan_text(record: Mapping[str, Any]) -> str:
     """What the planner chose, in lines a person reads."""
-    trim = record.get("trim", 0.0)
+    trim, frame = record.get("trim", 0.0), record.get("sim", {})
     lines = [
         f"planner ({record['planning_transitions']:,} transitions simulated): "
         f"kept {record['chosen']}"
         + (f", walking with trim {trim:+.2f}" if trim else "")
+        + (f" (sim: {', '.join(f'{k} {v}' for k, v in frame.items())})" if frame else "")
         + f": {choice_reason(record)}"
     ]
     for c in record["candidates"]:
