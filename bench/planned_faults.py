@@ -39,6 +39,7 @@ FLOORS = {
 """Issue 12's floors, of the healthy tripod (the healthy robot: the tripod itself)."""
 
 SHORT = {
+    "learned, free frame": "free frame",  # before "learned": the first that matches names it
     "learned": "learned",
     "search, most forward": "search by forward",
     "search, most reward": "search by reward",

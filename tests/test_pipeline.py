@@ -52,8 +52,12 @@ def test_the_default_plans_a_broken_robot_and_leaves_a_healthy_one_as_learned(
     from hexagait.experiments.sweep import configuration_label
     from hexagait.scenario import Scenario
 
-    def plan(agent, config, free=None):
-        assert free is not None and free.iteration > 0  # learned in the free frame first
+    def plan(agent, config, free=()):
+        # Learned in the free frame first: the robot, and its mirror image.
+        assert [(learner.iteration > 0, image) for learner, image in free] == [
+            (True, False),
+            (True, True),
+        ]
         raise PlannedError(config.scenario.fault_strings)
 
     monkeypatch.setattr(planner, "plan", plan)
@@ -66,11 +70,13 @@ def test_the_default_plans_a_broken_robot_and_leaves_a_healthy_one_as_learned(
     assert configuration_label(broken) == configuration_label(given)  # named as --planner search
     with pytest.raises(PlannedError, match="L3:missing"):
         pipeline.run(broken, tmp_path / "broken")
-    framed = RunDir(tmp_path / "broken").free_frame.load_config()
+    framed = RunDir(tmp_path / "broken").free_frame().load_config()
     assert framed == broken.in_free_frame() and framed.sim.state == "commanded"
+    image = RunDir(tmp_path / "broken").free_frame(mirrored=True).load_config()
+    assert image.scenario.fault_strings == ("R3:missing",) and image.sim == framed.sim
     opted_out = preset_config("default", **SMALL, planner="none", scenario=broken.scenario)
     assert pipeline.run(opted_out, tmp_path / "none").plan is None
-    assert not RunDir(tmp_path / "none").free_frame.path.exists()
+    assert not RunDir(tmp_path / "none").free_frame().path.exists()
     paper = preset_config("paper", **SMALL, scenario=broken.scenario)
     assert paper.planner_used == "none"  # the paper's learner, alone
 

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from hexagait.analysis.evaluate import evaluate_run
-from hexagait.analysis.planner import free_frame_trainer, plan_run
+from hexagait.analysis.planner import free_frame_trainers, plan_run
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.records import Evaluation, PlanRecord
 from hexagait.learning.rundir import RunDir
@@ -115,7 +115,7 @@ def _finish(
     if trainer is not None:
         training = _train(trainer, watch)
         path = trainer.path
-    if (framed := free_frame_trainer(path)) is not None:
+    for framed in free_frame_trainers(path):
         _train(framed, watch)
     with stage("planning: searching the space"):
         plan = plan_run(path)

@@ -355,7 +355,7 @@ def test_the_free_frames_gait_is_its_orbit_from_s0_walked_as_its_learner_walks_i
     from hexagait.analysis import planner
     from hexagait.env import HexapodGaitEnv
     from hexagait.gaits import tripod_from_s0
-    from hexagait.learning.agent import greedy_policy, make_agent
+    from hexagait.learning.agent import greedy_policy, make_agent, mirror_states
     from hexagait.learning.config import FREE_FRAME_SIM, preset_config
     from hexagait.scenario import Scenario
     from hexagait.walk import walk_policy
@@ -376,6 +376,11 @@ def test_the_free_frames_gait_is_its_orbit_from_s0_walked_as_its_learner_walks_i
     assert np.array_equal(own.commanded, candidate.walk.commanded)
     assert np.array_equal(own.x, candidate.walk.x)
     assert np.array_equal(own.yaw_deg, candidate.walk.yaw_deg)
+    # The mirror image's learner's gait, mirrored onto the robot.
+    m = mirror_states()
+    image = planner._free_frame(run, config, free, mirrored=True)
+    assert image.name == "learned, free frame, mirrored"
+    assert image.policy == {int(m[s]): int(m[a]) for s, a in orbit.items()}
 
 
 def test_the_free_frames_gait_joins_after_the_others_and_is_steered_in_its_frame(monkeypatch):
@@ -403,7 +408,7 @@ def test_the_free_frames_gait_joins_after_the_others_and_is_steered_in_its_frame
     agent = QAgent(np.ones((N_STATES, N_STATES), bool))
     free = QAgent(np.ones((N_STATES, N_STATES), bool))
     free.iteration = 4096
-    chosen, candidates, simulated = planner.plan(agent, config, free)
+    chosen, candidates, simulated = planner.plan(agent, config, [(free, False)])
     assert [c.name for c in candidates] == [
         "learned",
         "learned, free frame",

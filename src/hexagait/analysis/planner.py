@@ -59,7 +59,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -95,7 +95,7 @@ from hexagait.learning.trainer import Trainer
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
-__all__ = ["PLANNERS", "choose", "free_frame_trainer", "plan", "plan_run", "toward_cycle", "trims"]
+__all__ = ["PLANNERS", "choose", "free_frame_trainers", "plan", "plan_run", "toward_cycle", "trims"]
 
 EVALUATION_TRANSITIONS = STRAIGHT_OVER_TRANSITIONS
 """Walked from s0 by every candidate: the evaluation's length."""
@@ -288,7 +288,7 @@ def _expected(
 
 
 def plan(
-    agent: QAgent, config: TrainConfig, free: QAgent | None = None
+    agent: QAgent, config: TrainConfig, free: Sequence[tuple[QAgent, bool]] = ()
 ) -> tuple[Candidate, list[Candidate], int]:
     """The chosen candidate, every candidate, and the transitions the planning simulated
     (the search's included, also where this process had searched the robot already).
@@ -299,10 +299,11 @@ def plan(
     candidate's drift (``trims``) and every trimmed robot's candidates join,
     until all of a trim's candidates turn the other way (a larger trim turns
     them further); then the turning candidates faster than every straight one
-    are steered (``_steered``). ``free``, the robot learned in the free gait's frame,
-    joins after them (so that the others are as without it), steered where it turns
-    (``_free_frame``). A domain-randomised run's straight candidates then walk under
-    drawn physics (``_expected``), which ranks them.
+    are steered (``_steered``). The gaits of ``free``, the robot (and, flagged True,
+    its mirror image) learned in the free gait's frame, join after them (so that the
+    others are as without them), steered where they turn (``_free_frame``). A
+    domain-randomised run's straight candidates then walk under drawn physics
+    (``_expected``), which ranks them.
     """
     candidates, simulated = _candidates(agent, config)
     if not config.scenario.left_right_symmetric:
@@ -315,11 +316,12 @@ def plan(
     if not (fastest is None or fastest.straight or command.yaw):
         candidates, cost = _trimmed(agent, config, candidates, fastest)
         simulated += cost
-    if free is not None:
-        framed = _free_frame(agent, config, free)
-        steered = [] if command.yaw else _steered(agent, config, [*candidates, framed], [framed])
-        candidates += [framed, *steered]
-        simulated += free.iteration + EVALUATION_TRANSITIONS * (1 + len(steered))
+    framed = [c for learner, image in free if (c := _free_frame(agent, config, learner, image))]
+    if framed:
+        steered = [] if command.yaw else _steered(agent, config, [*candidates, *framed], framed)
+        candidates += [*framed, *steered]
+        learned = sum(learner.iteration for learner, _ in free)
+        simulated += learned + EVALUATION_TRANSITIONS * (len(framed) + len(steered))
     if config.curriculum.randomize_physics:
         candidates, cost = _expected(agent, config, candidates)
         simulated += cost
@@ -348,22 +350,31 @@ def _trimmed(
     return candidates, simulated
 
 
-def _free_frame(agent: QAgent, config: TrainConfig, free: QAgent) -> Candidate:
-    """The gait learned in the free gait's frame as a candidate for ``agent``'s run.
+def _free_frame(
+    agent: QAgent, config: TrainConfig, free: QAgent, mirrored: bool = False
+) -> Candidate | None:
+    """The gait learned in the free gait's frame (``mirrored``: on the robot's mirror
+    image, mirrored onto it) as a candidate for ``agent``'s run; None where the mirrored
+    gait leaves the run's space.
 
     There the state is the target last commanded, so the greedy walk from s0 meets
     only the states of its own orbit: those choices, imprinted, are the whole gait,
     and it walks in that frame (``Candidate.sim``) as it walked for its learner.
     """
     greedy = greedy_policy(free, config.seed)
-    policy: dict[int, int] = {}
+    orbit: dict[int, int] = {}
     state = 0
-    while state not in policy:
+    while state not in orbit:
         action = greedy(state)
-        policy[state] = action
+        orbit[state] = action
         state = action
+    image = mirror_states() if mirrored else np.arange(N_STATES)  # s0 is its own image
+    policy = {int(image[s]): int(image[a]) for s, a in orbit.items()}
+    if not all(agent.mask[s, a] for s, a in policy.items()):
+        return None
     walk = _walk(agent, dataclasses.replace(config, sim=config.in_free_frame().sim), policy)
-    return Candidate(FREE_FRAME_NAME, walk, policy, sim=FREE_FRAME_SIM)
+    name = FREE_FRAME_NAME + (", mirrored" if mirrored else "")
+    return Candidate(name, walk, policy, sim=FREE_FRAME_SIM)
 
 
 def trims(drift_deg: float, transitions: int, settings: PlannerConfig | None = None) -> list[float]:
@@ -534,7 +545,7 @@ def plan_run(run_dir: str | Path) -> PlanRecord | None:
         else:
             agent = make_agent(config)
             agent.load_state(arrays, str(run.agent_path))
-            chosen, candidates, simulated = plan(agent, config, _free_learner(run, config))
+            chosen, candidates, simulated = plan(agent, config, _free_learners(run, config))
             record = {
                 "planner": config.planner_used,
                 "chosen": chosen.name,
@@ -554,28 +565,45 @@ def plan_run(run_dir: str | Path) -> PlanRecord | None:
     return record
 
 
-def free_frame_trainer(run_dir: str | Path) -> Trainer | None:
-    """The trainer of a run's robot in the free gait's frame, where its planner weighs
-    that gait (``PlannerConfig.free_frame``) and has not planned yet: in
-    ``RunDir.free_frame``, new, or resumed where a stopped run left it."""
+def _free_frames(run: RunDir, config: TrainConfig) -> list[tuple[RunDir, TrainConfig, bool]]:
+    """Where the run's planner weighs gaits learned in the free gait's frame
+    (``PlannerConfig.free_frame``): each learner's folder, configuration, and whether it
+    learns the mirror image. A robot that is not its own mirror image has both: a
+    learner's gait depends on its seed's path (with L1 missing four seeds of five find
+    a 0.653 cycle, the fifth 0.568; R1 missing's seeds find 0.575 to 0.678, and each
+    mirrored walks as fast on the other robot; docs/results.md)."""
+    if config.planner_used == "none" or not config.planner.free_frame:
+        return []
+    framed = config.in_free_frame()
+    frames = [(run.free_frame(), framed, False)]
+    if not config.scenario.left_right_symmetric:
+        mirrored = framed.with_scenario(config.scenario.mirrored())
+        frames.append((run.free_frame(mirrored=True), mirrored, True))
+    return frames
+
+
+def free_frame_trainers(run_dir: str | Path) -> Iterator[Trainer]:
+    """The trainers of a run's free-frame learners (``_free_frames``), one at a time,
+    where it has not planned yet: each new, or resumed where a stopped run left it."""
     run = RunDir(run_dir)
-    config = run.load_config()
-    if config.planner_used == "none" or not config.planner.free_frame or run.planned():
-        return None
-    framed, folder = config.in_free_frame(), run.free_frame
-    if folder.agent_path.is_file() and folder.load_config() == framed:
-        return Trainer.resume(folder.path)
-    return Trainer.create(framed, folder.path, replace=True)
+    if run.planned():
+        return
+    for folder, framed, _ in _free_frames(run, run.load_config()):
+        if folder.agent_path.is_file() and folder.load_config() == framed:
+            yield Trainer.resume(folder.path)
+        else:
+            yield Trainer.create(framed, folder.path, replace=True)
 
 
-def _free_learner(run: RunDir, config: TrainConfig) -> QAgent | None:
-    """The run's robot learned in the free gait's frame (``free_frame_trainer``), where
-    its planner weighs that gait."""
-    if not config.planner.free_frame:
-        return None
-    if not run.free_frame.agent_path.is_file():
-        raise ValueError(
-            f"{run.free_frame} holds no run: its planner weighs the gait learned in the free "
-            f"gait's frame there first (hexagait resume {run})"
-        )
-    return run.free_frame.load_agent()[0]
+def _free_learners(run: RunDir, config: TrainConfig) -> list[tuple[QAgent, bool]]:
+    """The run's free-frame learners (``free_frame_trainers``), each with whether it
+    learned the mirror image."""
+    learners = []
+    for folder, _, mirrored in _free_frames(run, config):
+        if not folder.agent_path.is_file():
+            raise ValueError(
+                f"{folder} holds no run: the planner weighs the gait learned in the free "
+                f"gait's frame there (hexagait train --resume {run})"
+            )
+        learners.append((folder.load_agent()[0], mirrored))
+    return learners

@@ -12,7 +12,8 @@
     RUN/plan.json         what the planner weighed and chose (``[planner] kind = "search"``)
     RUN/export/           servo trajectories for a real robot (``hexagait export``)
     RUN/free-frame/       a run of its own: the robot learned in the free gait's frame
-                          beside a planned run (``[planner] free_frame``)
+                          beside a planned run (``[planner] free_frame``), and in
+    RUN/free-frame-mirrored/  its mirror image's, for a robot that is not its own
     RUN/rules-<sha>.toml  the run's own copy of a rule file it was given (the
                           name holds the first 16 hex digits of its sha256)
     RUN/.lock             held (an OS file lock) by the one process writing the run
@@ -213,11 +214,11 @@ class RunDir:
         """``plan.json``: the planner's candidates and its choice."""
         return self.path / PLAN_FILE
 
-    @property
-    def free_frame(self) -> RunDir:
+    def free_frame(self, mirrored: bool = False) -> RunDir:
         """``free-frame/``, the run that learns this one's robot in the free gait's frame
-        for its planner (``PlannerConfig.free_frame``)."""
-        return RunDir(self.path / FREE_FRAME_DIR)
+        for its planner (``PlannerConfig.free_frame``); ``mirrored``:
+        ``free-frame-mirrored/``, its mirror image's."""
+        return RunDir(self.path / (FREE_FRAME_DIR + ("-mirrored" if mirrored else "")))
 
     # Life cycle ----------------------------------------------------------------
 
