@@ -147,19 +147,27 @@ def test_the_evaluation_and_report_play_the_cycle_back_at_servo_speed(run):
     assert "Played back at servo speed" in page and "hexagait render RUN --playback" in page
 
 
-def test_the_report_says_what_the_planner_kept_and_what_it_expects_under_drawn_physics():
+def test_the_report_says_what_the_planner_kept_why_and_what_it_expects_under_drawn_physics():
     from hexagait.viz.report import _plan_text
 
     plan = {
         "chosen": "search, fastest straight",
         "planning_transitions": 77125,
         "learned_iterations": 50048,
-        "candidates": [{"name": "learned"}, {"name": "search, fastest straight"}],
+        "candidates": [
+            {"name": "learned", "straight": False},
+            {"name": "search, fastest straight", "straight": True},
+        ],
     }
-    kept = "kept search, fastest straight (77,125 transitions simulated after 50,048 learned)"
+    kept = (
+        "kept search, fastest straight: the fastest straight walk from s0 (1 of 2 walk "
+        "straight) (77,125 transitions simulated after 50,048 learned)"
+    )
     assert _plan_text(None) == "none" and _plan_text(plan) == kept
+    framed = plan | {"chosen": "learned, free frame", "sim": {"state": "commanded"}}
+    assert _plan_text(framed).startswith("kept learned, free frame (sim: state commanded): the")
     plan["candidates"][1]["expected_speed_m_s"] = 0.0234
-    assert _plan_text(plan) == f"{kept}; 0.0234 m/s expected under drawn physics"
+    assert _plan_text(plan).endswith("learned); 0.0234 m/s expected under drawn physics")
 
 
 def test_the_figures_are_written_as_one_unit_keeping_a_users_files(run, monkeypatch):

@@ -28,7 +28,7 @@ from hexagait.viz.figures import (
 )
 from hexagait.viz.page import html_page, key_table
 from hexagait.viz.reward_surface import plot_reward_surface
-from hexagait.viz.text import energy_text
+from hexagait.viz.text import energy_text, plan_choice
 
 PAPER_CONVERGENCE_ITERATIONS = 150_000
 FIGURES = (
@@ -231,7 +231,7 @@ def _plan_text(plan: dict | None) -> str:
     kept = next((c for c in plan["candidates"] if c["name"] == plan["chosen"]), {})
     expected = kept.get("expected_speed_m_s")  # a domain-randomised run's ranking
     return (
-        f"kept {plan['chosen']} ({plan['planning_transitions']:,} transitions simulated "
+        f"{plan_choice(plan)} ({plan['planning_transitions']:,} transitions simulated "
         f"after {plan['learned_iterations']:,} learned)"
         + ("" if expected is None else f"; {expected:.4f} m/s expected under drawn physics")
     )

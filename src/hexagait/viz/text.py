@@ -149,15 +149,22 @@ def choice_reason(record: Mapping[str, Any]) -> str:
     return f"the fastest straight walk {measure} ({len(straight)} of {walked} walk straight)"
 
 
-def plan_text(record: Mapping[str, Any]) -> str:
-    """What the planner chose, in lines a person reads."""
+def plan_choice(record: Mapping[str, Any]) -> str:
+    """The gait the planner kept, how it walks, and why (:func:`choice_reason`)."""
     trim, frame = record.get("trim", 0.0), record.get("sim", {})
-    lines = [
-        f"planner ({record['planning_transitions']:,} transitions simulated): "
+    return (
         f"kept {record['chosen']}"
         + (f", walking with trim {trim:+.2f}" if trim else "")
         + (f" (sim: {', '.join(f'{k} {v}' for k, v in frame.items())})" if frame else "")
         + f": {choice_reason(record)}"
+    )
+
+
+def plan_text(record: Mapping[str, Any]) -> str:
+    """What the planner chose, in lines a person reads."""
+    lines = [
+        f"planner ({record['planning_transitions']:,} transitions simulated): "
+        + plan_choice(record)
     ]
     for c in record["candidates"]:
         lines.append(
