@@ -175,9 +175,7 @@ class Candidate:
 
     def walked_in(self, config: TrainConfig) -> TrainConfig:
         """``config`` with the simulator settings this candidate walks with."""
-        if self.sim is None:
-            return config
-        return dataclasses.replace(config, sim=dataclasses.replace(config.sim, **self.sim))
+        return config if self.sim is None else config.with_sim(self.sim)
 
     @property
     def name(self) -> str:
@@ -372,7 +370,7 @@ def _free_frame(
     policy = {int(image[s]): int(image[a]) for s, a in orbit.items()}
     if not all(agent.mask[s, a] for s, a in policy.items()):
         return None
-    walk = _walk(agent, dataclasses.replace(config, sim=config.in_free_frame().sim), policy)
+    walk = _walk(agent, config.with_sim(FREE_FRAME_SIM), policy)
     name = FREE_FRAME_NAME + (", mirrored" if mirrored else "")
     return Candidate(name, walk, policy, sim=FREE_FRAME_SIM)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated
@@ -136,13 +136,14 @@ class TrainConfig:
         """The same training in the free gait's frame (:data:`FREE_FRAME_SIM` and
         :data:`FREE_FRAME_REWARD`), the learner alone: what ``PlannerConfig.free_frame``
         learns beside a run."""
+        framed = self.with_sim(FREE_FRAME_SIM)
         return dataclasses.replace(
-            self,
-            preset="free",
-            reward=FREE_FRAME_REWARD,
-            sim=dataclasses.replace(self.sim, **FREE_FRAME_SIM),
-            planner=PlannerConfig(),
+            framed, preset="free", reward=FREE_FRAME_REWARD, planner=PlannerConfig()
         )
+
+    def with_sim(self, settings: Mapping[str, object]) -> TrainConfig:
+        """The same training with some simulator settings changed (``{"state": ...}``)."""
+        return dataclasses.replace(self, sim=dataclasses.replace(self.sim, **settings))
 
     def with_scenario(self, scenario: Scenario) -> TrainConfig:
         """The same training of another robot or world."""

@@ -361,7 +361,7 @@ class RunDir:
         if trim := plan.get("trim", 0.0):
             config = config.with_command(config.scenario.command.trimmed(trim))
         if frame := plan.get("sim"):
-            config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, **frame))
+            config = config.with_sim(frame)
         return agent, config
 
     def planned(self) -> bool:
