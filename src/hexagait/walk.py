@@ -110,6 +110,10 @@ class Walk:
     command: WalkCommand = FORWARD
     geometry: HexapodGeometry = DEFAULT_GEOMETRY
     mass_kg: float = DEFAULT_GEOMETRY.total_mass_kg
+    feet: np.ndarray | None = None
+    """Per transition: the state the feet's sensors reported (``Measurements.sensed_state``).
+    ``sensed`` is what the policy acted on: the same, except where the state is the target
+    last commanded (``SimConfig.state``), where a missing leg's foot never touches."""
 
     @property
     def transitions(self) -> int:
@@ -181,6 +185,7 @@ def walk_policy(
         every = Measurements.stacked(measured)
         walked["reward"] = env.rewards(every)
         walked |= {k: getattr(every, k) for k in _MEASURED}
+        walked["feet"] = every.sensed_state
     else:
         walked |= {k: np.array([]) for k in ("reward", *_MEASURED)}
     return Walk(

@@ -358,6 +358,7 @@ def test_the_free_frames_gait_is_its_orbit_from_s0_walked_as_its_learner_walks_i
     from hexagait.learning.agent import greedy_policy, make_agent, mirror_states
     from hexagait.learning.config import FREE_FRAME_SIM, preset_config
     from hexagait.scenario import Scenario
+    from hexagait.states import state_string
     from hexagait.walk import walk_policy
 
     config = preset_config("default", scenario=Scenario.build(["L1:missing"]))
@@ -376,6 +377,10 @@ def test_the_free_frames_gait_is_its_orbit_from_s0_walked_as_its_learner_walks_i
     assert np.array_equal(own.commanded, candidate.walk.commanded)
     assert np.array_equal(own.x, candidate.walk.x)
     assert np.array_equal(own.yaw_deg, candidate.walk.yaw_deg)
+    # It acts on the target last commanded; the feet say L1's never touches.
+    feet = [state_string(int(s)) for s in candidate.walk.feet]
+    acted_on = [state_string(int(s)) for s in candidate.walk.sensed]
+    assert all(f[0] == "L" for f in feet) and any(a[0] != "L" for a in acted_on)
     # The mirror image's learner's gait, mirrored onto the robot.
     m = mirror_states()
     image = planner._free_frame(run, config, free, mirrored=True)

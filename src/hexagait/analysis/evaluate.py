@@ -42,6 +42,7 @@ def _trajectory(walk: Walk) -> dict[str, list]:
         "yaw_deg": walk.yaw_deg.tolist(),
         "tilt_deg": walk.tilt_deg.tolist(),
         "sensed": [state_string(s) for s in walk.sensed],
+        "feet": [state_string(s) for s in (walk.sensed if walk.feet is None else walk.feet)],
         "commanded": [state_string(s) for s in walk.commanded],
         "foot_slip_m": walk.foot_slip_m.tolist(),
     }

@@ -71,7 +71,7 @@ def gait_diagram_html(
     walk = evaluation["learned"]["trajectory"]
     data = embedded_png(
         lambda path: plot_gait_diagram(
-            walk["sensed"][:transitions],
+            walk.get("feet", walk["sensed"])[:transitions],  # older evaluations: "sensed"
             evaluation["transition_s"],
             path,
             title=title,

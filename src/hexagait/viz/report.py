@@ -70,7 +70,7 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
             plot_trajectory(evaluation, out / f"trajectory.{suffix}")
             walk = evaluation["learned"]["trajectory"]
             plot_gait_diagram(
-                walk["sensed"][:32],
+                walk.get("feet", walk["sensed"])[:32],  # older evaluations: "sensed"
                 evaluation["transition_s"],
                 out / f"gait_diagram.{suffix}",
                 slip_m=walk.get("foot_slip_m"),
