@@ -269,6 +269,12 @@ def plot_gait_diagram(
     return save_figure(figure, path)
 
 
+def sensed_feet(trajectory: dict) -> list[str]:
+    """The states a walk's feet sensed, from its evaluation record: ``"feet"``, or in an
+    evaluation written before walks kept them, ``"sensed"``."""
+    return trajectory.get("feet", trajectory["sensed"])
+
+
 def _stance_spans(stance: np.ndarray, transition_s: float) -> list[tuple[float, float]]:
     """The (start, duration) of each transition one leg spends in stance, from its
     ``stance`` (T,) at each transition's end.

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from hexagait.viz.figures import plot_gait_diagram
+from hexagait.viz.figures import plot_gait_diagram, sensed_feet
 
 _PAGE = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>{title}</title>
@@ -71,7 +71,7 @@ def gait_diagram_html(
     walk = evaluation["learned"]["trajectory"]
     data = embedded_png(
         lambda path: plot_gait_diagram(
-            walk.get("feet", walk["sensed"])[:transitions],  # older evaluations: "sensed"
+            sensed_feet(walk)[:transitions],
             evaluation["transition_s"],
             path,
             title=title,

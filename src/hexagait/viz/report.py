@@ -24,6 +24,7 @@ from hexagait.viz.figures import (
     plot_learning_curve,
     plot_q_table,
     plot_trajectory,
+    sensed_feet,
     tripod_label,
 )
 from hexagait.viz.page import html_page, key_table
@@ -70,7 +71,7 @@ def make_figures(run_dir: str | Path) -> dict[str, Path]:
             plot_trajectory(evaluation, out / f"trajectory.{suffix}")
             walk = evaluation["learned"]["trajectory"]
             plot_gait_diagram(
-                walk.get("feet", walk["sensed"])[:32],  # older evaluations: "sensed"
+                sensed_feet(walk)[:32],
                 evaluation["transition_s"],
                 out / f"gait_diagram.{suffix}",
                 slip_m=walk.get("foot_slip_m"),
