@@ -1,6 +1,7 @@
 """One pipeline: the same configuration gives the same run from Python as from the CLI."""
 
 import dataclasses
+from contextlib import contextmanager
 
 import pytest
 from typer.testing import CliRunner
@@ -106,12 +107,53 @@ def test_a_planned_run_is_the_same_bytes_with_its_search_cached_or_made_anew(tmp
     config = preset_config("default", **SMALL, scenario=robot)
     assert config.planner_used == "search"
     monkeypatch.setattr(planner, "_searched", {})
+    monkeypatch.setattr(planner, "_free_learned", {})
     pipeline.run(config, tmp_path / "first")  # searches, and keeps the search
-    assert len(planner._searched) == 1
-    pipeline.run(config, tmp_path / "cached")  # takes the kept search
+    assert len(planner._searched) == 1 and len(planner._free_learned) == 1
+    pipeline.run(config, tmp_path / "cached")  # takes the kept search and learner
     planner._searched.clear()
-    pipeline.run(config, tmp_path / "anew")  # searches again
-    for name in ("agent.npz", "plan.json"):
+    planner._free_learned.clear()
+    pipeline.run(config, tmp_path / "anew")  # searches and learns again
+    for name in ("agent.npz", "plan.json", "free-frame/agent.npz"):
         first = (tmp_path / "first" / name).read_bytes()
         assert first == (tmp_path / "cached" / name).read_bytes()
         assert first == (tmp_path / "anew" / name).read_bytes()
+
+
+def test_a_mirror_images_free_frame_learner_is_the_images_own_run_copied(tmp_path, monkeypatch):
+    """L3 missing's learner of its mirror image learns R3 missing in the free frame, which
+    R3 missing's own run of the same seed learned, and the other way round: a later run
+    in the process copies both (the same bytes as learning them again)."""
+    from hexagait.analysis import planner
+    from hexagait.scenario import Scenario
+
+    monkeypatch.setattr(planner, "_free_learned", {})
+    monkeypatch.setattr(pipeline, "plan_run", lambda path: None)  # the learners alone
+    trained = []
+
+    @contextmanager
+    def watch(trainer):
+        trained.append(trainer.config.scenario.fault_strings)
+        yield None
+
+    def learn(fault, folder):
+        config = preset_config("default", **SMALL, scenario=Scenario.build([fault]))
+        pipeline.run(config, tmp_path / folder, watch=watch)
+
+    learn("R3:missing", "right")
+    assert trained == [("R3:missing",), ("R3:missing",), ("L3:missing",)]
+    learn("L3:missing", "left")  # the run's own learner alone: both free learners copied
+    assert trained[3:] == [("L3:missing",)]
+    left, right = tmp_path / "left", tmp_path / "right"
+    copy = (left / "free-frame-mirrored" / "agent.npz").read_bytes()
+    assert copy == (right / "free-frame" / "agent.npz").read_bytes()
+    own = (left / "free-frame" / "agent.npz").read_bytes()
+    assert own == (right / "free-frame-mirrored" / "agent.npz").read_bytes()
+    assert RunDir(tmp_path / "left").free_frame(mirrored=True).load_config().scenario == (
+        RunDir(tmp_path / "right").free_frame().load_config().scenario
+    )
+    planner._free_learned.clear()
+    learn("L3:missing", "again")  # nothing kept: all three learned
+    assert trained[4:] == [("L3:missing",), ("L3:missing",), ("R3:missing",)]
+    assert copy == (tmp_path / "again" / "free-frame-mirrored" / "agent.npz").read_bytes()
+    assert own == (tmp_path / "again" / "free-frame" / "agent.npz").read_bytes()

@@ -580,17 +580,40 @@ def _free_frames(run: RunDir, config: TrainConfig) -> list[tuple[RunDir, TrainCo
     return frames
 
 
+_free_learned: dict[str, RunDir] = {}
+"""The free-frame learners this process trained to their end, by configuration. A
+robot's mirror image's learner is the image's own run's (L1 missing's, seed 2, is R1
+missing's, seed 2), and a sweep gives a robot's seeds and its image's to one worker."""
+
+
 def free_frame_trainers(run_dir: str | Path) -> Iterator[Trainer]:
     """The trainers of a run's free-frame learners (``_free_frames``), one at a time,
-    where it has not planned yet: each new, or resumed where a stopped run left it."""
+    where it has not planned yet: each new, or resumed where a stopped run left it. A
+    learner this process trained before on the same configuration is copied instead
+    (``_free_learned``: the same bytes, since learning is deterministic)."""
     run = RunDir(run_dir)
     if run.planned():
         return
     for folder, framed, _ in _free_frames(run, run.load_config()):
+        key = framed.to_toml()
         if folder.agent_path.is_file() and folder.load_config() == framed:
             yield Trainer.resume(folder.path)
+        elif _copied(_free_learned.get(key), framed, folder):
+            continue
         else:
             yield Trainer.create(framed, folder.path, replace=True)
+        _free_learned[key] = folder
+
+
+def _copied(source: RunDir | None, framed: TrainConfig, folder: RunDir) -> bool:
+    """Whether ``folder`` now holds a copy of ``source``, a learner of ``framed`` this
+    process trained (False where there is none, or it has gone or changed since)."""
+    if source is None or source.path == folder.path or not source.agent_path.is_file():
+        return False
+    if source.load_config() != framed:
+        return False
+    folder.copy_run(source)
+    return True
 
 
 def _free_learners(run: RunDir, config: TrainConfig) -> list[tuple[QAgent, bool]]:

@@ -297,6 +297,17 @@ class RunDir:
                 if figure.suffix in _FIGURE_SUFFIXES:
                     figure.unlink()
 
+    def copy_run(self, source: RunDir) -> None:
+        """Make this folder the run ``source`` holds, byte for byte (its configuration,
+        metrics and checkpoint, the checkpoint last), in place of any run here: a learner
+        another run trained on the very same configuration."""
+        if self.path.is_dir():
+            self.clear()
+        self.path.mkdir(parents=True, exist_ok=True)
+        for name in (CONFIG_FILE, METRICS_FILE, AGENT_FILE):
+            data = (source.path / name).read_bytes()
+            atomic_write(self.path / name, lambda handle, data=data: handle.write(data))
+
     # Configuration and checkpoint ------------------------------------------------
 
     def load_config(self) -> TrainConfig:
