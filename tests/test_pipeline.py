@@ -109,7 +109,7 @@ def test_a_planned_run_is_the_same_bytes_with_its_search_cached_or_made_anew(tmp
     monkeypatch.setattr(planner, "_searched", {})
     monkeypatch.setattr(planner, "_free_learned", {})
     pipeline.run(config, tmp_path / "first")  # searches, and keeps the search
-    assert len(planner._searched) == 1 and len(planner._free_learned) == 1
+    assert len(planner._searched) == 2 and len(planner._free_learned) == 1  # sensed, framed
     pipeline.run(config, tmp_path / "cached")  # takes the kept search and learner
     planner._searched.clear()
     planner._free_learned.clear()

@@ -13,6 +13,7 @@ from hexagait.analysis.gait import analyse_cycle
 from hexagait.gaits import GAITS
 from hexagait.robot.legs import LegState
 from hexagait.scenario import Scenario
+from hexagait.sim.config import SimConfig
 from hexagait.states import state_legs_table
 
 L2_MISSING = Scenario.build(["L2:missing"])
@@ -114,6 +115,24 @@ def test_a_missing_leg_is_lifted_in_every_start_state() -> None:
     assert len(nodes) == 3**5
     assert np.all(state_legs_table()[nodes, 1] == LegState.LIFTED)
     assert len(opt.start_states(None)) == 3**6
+    # Known as the target last commanded, a missing leg is commanded like any.
+    commanded = SimConfig(state="commanded")
+    assert np.array_equal(opt.start_states(L2_MISSING, commanded), np.arange(3**6))
+
+
+def test_searched_where_the_state_holds_the_pose_l1_missing_walks_at_its_five_legged_bound():
+    """As sensed, the search's best straight cycle with L1 missing walks 0.387 of the
+    tripod (docs/results.md): from rest, the sensed state does not say where the body
+    sags. Known as the target last commanded, each transition is measured from the pose
+    it walks in, and the search finds the 0.678 cycle, near the 2/3 a five-legged
+    robot's stroke bounds it by."""
+    robot = Scenario.build(["L1:missing"])
+    frame = SimConfig(state="commanded", footholds="masked")
+    graph = opt.transition_graph("reduced", "fuzzy", robot, frame)
+    found = opt.refined_best(graph, opt.SearchQuery(scenario=robot), "straight", frame)
+    tripod = opt.healthy_tripod()
+    assert found is not None and found.walked.straight and found.walked.falls == 0
+    assert found.walked.speed_m_s >= 0.6 * tripod.speed_m_s
 
 
 @pytest.fixture(scope="module")

@@ -6,6 +6,7 @@ import pytest
 from hexagait.analysis.optimum import OptimalCycle, TransitionGraph
 from hexagait.analysis.planner import Candidate, choose, toward_cycle
 from hexagait.learning.agent import QAgent
+from hexagait.learning.config import FREE_FRAME_SIM
 from hexagait.learning.planning import PlannerConfig
 from hexagait.states import N_STATES
 from hexagait.viz.text import plan_text
@@ -192,7 +193,7 @@ def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypa
     searched = []
 
     def search(config):
-        searched.append(config.scenario.fault_strings)
+        searched.append((*config.scenario.fault_strings, config.sim.state))
         found = Found(_cycle((a, b), (b, a)), None, 1, True)
         graph = _graph([(a, b, b, True), (b, a, a, True)])
         return graph, {"reward": found}, graph.edges
@@ -200,7 +201,7 @@ def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypa
     imprinted = []
 
     def walked(agent, config, policy):
-        imprinted.append(dict(policy))
+        imprinted.append((dict(policy), config.sim.state))
         steps = np.arange(1, 121)
         return _walk(0.03 * steps, 0.0 * steps, 0.0 * steps, reward=0.1)
 
@@ -209,18 +210,34 @@ def test_a_lopsided_robot_also_weighs_its_mirror_images_search_mirrored(monkeypa
     config = preset_config("default", scenario=Scenario.build(["L1:stuck:L"]))
     agent = QAgent(np.ones((N_STATES, N_STATES), bool))
     _, candidates, _ = planner.plan(agent, config)
-    assert searched == [("L1:stuck:L",), ("R1:stuck:L",)]
+    # The robot and its image, as sensed, then both in the free gait's frame.
+    assert searched == [
+        ("L1:stuck:L", "sensed"),
+        ("R1:stuck:L", "sensed"),
+        ("L1:stuck:L", "commanded"),
+        ("R1:stuck:L", "commanded"),
+    ]
     assert [c.name for c in candidates] == [
         "learned",
         "search, most reward",
         "search, most reward, mirrored",
+        "search, most reward, free frame",
+        "search, most reward, free frame, mirrored",
     ]
     m = mirror_states()
-    assert imprinted[2] == {int(m[a]): int(m[b]), int(m[b]): int(m[a])}
-    # A robot that is its own mirror image is searched once.
+    mirrored = {int(m[a]): int(m[b]), int(m[b]): int(m[a])}
+    assert imprinted[2] == (mirrored, "sensed") and imprinted[4] == (mirrored, "commanded")
+    assert [c.sim for c in candidates[3:]] == [FREE_FRAME_SIM, FREE_FRAME_SIM]
+    # A robot that is its own mirror image is searched once a frame; none in the free
+    # frame where the planner does not weigh it, or the run is in it already.
     searched.clear()
     planner.plan(agent, preset_config("default"))
-    assert searched == [()]
+    assert searched == [("sensed",), ("commanded",)]
+    searched.clear()
+    planner.plan(agent, preset_config("default", planner=PlannerConfig(kind="search")))
+    framed = PlannerConfig(kind="search", free_frame=True)
+    planner.plan(agent, preset_config("free", planner=framed))
+    assert searched == [("sensed",), ("commanded",)]
 
 
 def test_a_turning_candidate_faster_than_every_straight_one_is_steered_by_secant(monkeypatch):
@@ -296,7 +313,7 @@ def test_a_domain_randomised_run_keeps_the_straight_walk_that_holds_up_under_dra
     monkeypatch.setattr(planner, "_walk", walked)
     monkeypatch.setattr(planner, "expected_speed_m_s", under_drawn_physics)
     agent = QAgent(np.ones((N_STATES, N_STATES), bool))
-    config = preset_config("default")
+    config = preset_config("default", planner=PlannerConfig(kind="search"))  # as sensed alone
     chosen, candidates, simulated = planner.plan(agent, config)
     assert chosen.name == "search, most reward" and expected == []
     assert "drawn physics" not in plan_text(
@@ -425,8 +442,9 @@ def test_the_free_frames_gait_joins_after_the_others_and_is_steered_in_its_frame
     record = {"planning_transitions": 1, "chosen": chosen.name, "sim": dict(chosen.sim)}
     text = plan_text(record | {"candidates": [c.record() for c in candidates]})
     assert "steered to +0.02 (sim: state commanded, footholds masked): the fastest" in text
-    # The robot's and its mirror image's searches, the free learner, four walks.
-    assert simulated == 2 + 4096 + 4 * planner.EVALUATION_TRANSITIONS
+    # The robot's and its mirror image's searches, sensed and in the free frame (no
+    # cycle found), the free learner, four walks.
+    assert simulated == 4 + 4096 + 4 * planner.EVALUATION_TRANSITIONS
     # Without it the others are as they were.
     walked.clear()
     assert [c.name for c in planner.plan(agent, config)[1]] == ["learned"]

@@ -77,8 +77,11 @@ class TransitionGraph:
         return len(self.source)
 
 
-def start_states(scenario: Scenario | None = None) -> np.ndarray:
-    """States the robot can be sensed in: a missing leg is always sensed LIFTED."""
+def start_states(scenario: Scenario | None = None, config: SimConfig | None = None) -> np.ndarray:
+    """States the robot can know itself in: sensed (the paper's), a missing leg is always
+    LIFTED; as the target last commanded (``SimConfig.state``), any state is one."""
+    if (config or SimConfig()).state == "commanded":
+        return np.arange(N_STATES)
     missing = [LEGS.index(leg) for leg in (scenario or Scenario()).legs_with("missing")]
     legs = state_legs_table()
     keep = np.all(legs[:, missing] == LegState.LIFTED, axis=1)
@@ -101,7 +104,9 @@ def transition_graph(
     ``fault_aware`` only actions that keep missing legs LIFTED are simulated,
     so that the rules judge support by the legs there are. A stuck leg holds
     the pose of each transition's start state, so a cycle whose stuck leg
-    keeps one leg state is that leg stuck there (walking it checks that).
+    keeps one leg state is that leg stuck there (walking it checks that). Where
+    the robot's state is the target last commanded (``SimConfig.state``), every
+    state is a node, a missing leg's commanded pose included (it still swings).
 
     ``progress(done, total)`` is called after each batch of ``batch_size``
     transitions. The healthy robot's reduced space is about 23,000 pairs, its
@@ -110,7 +115,7 @@ def transition_graph(
     if batch_size < 1:
         raise ValueError(f"batch_size must be at least 1, got {batch_size}")
     scenario = scenario or Scenario()
-    nodes = start_states(scenario)
+    nodes = start_states(scenario, config)
     allowed = action_mask(space, scenario.geometry, scenario.command)[nodes]
     if fault_aware:
         allowed = allowed & np.isin(np.arange(N_STATES), nodes)[None, :]

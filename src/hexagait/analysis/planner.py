@@ -297,16 +297,17 @@ def plan(
     candidate's drift (``trims``) and every trimmed robot's candidates join,
     until all of a trim's candidates turn the other way (a larger trim turns
     them further); then the turning candidates faster than every straight one
-    are steered (``_steered``). The gaits of ``free``, the robot (and, flagged True,
-    its mirror image) learned in the free gait's frame, join after them (so that the
-    others are as without them), steered where they turn (``_free_frame``). A
+    are steered (``_steered``). The gaits that walk in the free gait's frame join
+    after them (so that the others are as without them), steered where they turn
+    (``_in_free_frame``): those of ``free``, the robot (and, flagged True, its mirror
+    image) learned in that frame, and the robot's search in that frame. A
     domain-randomised run's straight candidates then walk under drawn physics
     (``_expected``), which ranks them.
     """
-    candidates, simulated = _candidates(agent, config)
-    if not config.scenario.left_right_symmetric:
-        mirrored, cost = _candidates(agent, config, mirrored=True)
-        candidates += mirrored
+    candidates, simulated = [], 0
+    for mirrored in _images(config):
+        more, cost = _candidates(agent, config, mirrored)
+        candidates += more
         simulated += cost
     command = config.scenario.command
     upright = [c for c in candidates if c.summary.falls == 0]
@@ -314,12 +315,10 @@ def plan(
     if not (fastest is None or fastest.straight or command.yaw):
         candidates, cost = _trimmed(agent, config, candidates, fastest)
         simulated += cost
-    framed = [c for learner, image in free if (c := _free_frame(agent, config, learner, image))]
-    if framed:
-        steered = [] if command.yaw else _steered(agent, config, [*candidates, *framed], framed)
-        candidates += [*framed, *steered]
-        learned = sum(learner.iteration for learner, _ in free)
-        simulated += learned + EVALUATION_TRANSITIONS * (len(framed) + len(steered))
+    framed, cost = _in_free_frame(agent, config, free)
+    steered = [] if command.yaw else _steered(agent, config, [*candidates, *framed], framed)
+    candidates += [*framed, *steered]
+    simulated += cost + EVALUATION_TRANSITIONS * len(steered)
     if config.curriculum.randomize_physics:
         candidates, cost = _expected(agent, config, candidates)
         simulated += cost
@@ -346,6 +345,31 @@ def _trimmed(
     candidates += steered
     simulated += EVALUATION_TRANSITIONS * len(steered)
     return candidates, simulated
+
+
+def _in_free_frame(
+    agent: QAgent, config: TrainConfig, free: Sequence[tuple[QAgent, bool]]
+) -> tuple[list[Candidate], int]:
+    """The candidates that walk in the free gait's frame, and the transitions they took:
+    the gaits of ``free`` (``_free_frame``), then, where the run's planner weighs that
+    frame (``PlannerConfig.free_frame``) and the run is not in it, the search of the
+    robot in that frame (and of its mirror image, mirrored): there the state holds the
+    pose, so a cycle's transitions are measured from the pose it walks in."""
+    framed = [c for learner, image in free if (c := _free_frame(agent, config, learner, image))]
+    simulated = sum(learner.iteration for learner, _ in free)
+    simulated += EVALUATION_TRANSITIONS * len(framed)
+    if config.planner.free_frame and config.with_sim(FREE_FRAME_SIM) != config:
+        for mirrored in _images(config):
+            searched, cost = _candidates(agent, config, mirrored, FREE_FRAME_SIM)
+            framed += searched
+            simulated += cost
+    return framed, simulated
+
+
+def _images(config: TrainConfig) -> tuple[bool, ...]:
+    """Whether each robot to search is the mirror image: the robot, and its image where it
+    is not its own."""
+    return (False,) if config.scenario.left_right_symmetric else (False, True)
 
 
 def _free_frame(
@@ -461,7 +485,10 @@ def _on_step(trim: float, step: float) -> float:
 
 
 def _candidates(
-    agent: QAgent, config: TrainConfig, mirrored: bool = False
+    agent: QAgent,
+    config: TrainConfig,
+    mirrored: bool = False,
+    frame: Mapping[str, str] | None = None,
 ) -> tuple[list[Candidate], int]:
     """The learned gait and the search's, walked on ``config``'s robot, and the
     transitions that took; a trimmed command's names say its trim.
@@ -471,12 +498,15 @@ def _candidates(
     because their outcomes differ in the last bits, and with them Karp's ties and
     the refinement's path: with L1 stuck lifted the most rewarded cycle walks
     0.372 of the tripod at -10.1 deg, with R1 stuck lifted 0.391 at +0.3.
+    ``frame``: searched and walked with these simulator settings (the free gait's
+    frame, ``FREE_FRAME_SIM``; no learned gait).
     """
+    walked = config if frame is None else config.with_sim(frame)
     scenario = config.scenario.mirrored() if mirrored else config.scenario
-    graph, searched, simulated = _search(config.with_scenario(scenario))
+    graph, searched, simulated = _search(walked.with_scenario(scenario))
     image = mirror_states() if mirrored else np.arange(N_STATES)
-    suffix = ", mirrored" if mirrored else ""
-    candidates = [] if mirrored else [Candidate("learned", _walk(agent, config, {}), {})]
+    suffix = (", free frame" if frame else "") + (", mirrored" if mirrored else "")
+    candidates = [] if mirrored or frame else [Candidate("learned", _walk(agent, config, {}), {})]
     for weight, found in searched.items():
         if found is None:
             continue
@@ -486,7 +516,7 @@ def _candidates(
         way = toward_cycle(graph, found.cycle, config.planner.way_turn_cost).items()
         policy = {int(image[s]): int(image[a]) for s, a in way if agent.mask[image[s], image[a]]}
         name = CANDIDATE_NAMES[weight] + suffix
-        candidates.append(Candidate(name, _walk(agent, config, policy), policy))
+        candidates.append(Candidate(name, _walk(agent, walked, policy), policy, sim=frame))
     return candidates, simulated + EVALUATION_TRANSITIONS * len(candidates)
 
 
