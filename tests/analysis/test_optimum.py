@@ -303,6 +303,36 @@ def test_the_straight_search_finds_the_fastest_cycle_that_does_not_turn() -> Non
     assert best_cycle(_hand_graph(turning), "straight").states == (4, 5)
 
 
+def test_the_straight_search_finds_at_fewer_prices_the_cycles_of_every_price() -> None:
+    """A cycle best at two prices of turn is best at every price between (the best mean is
+    convex in the price), so the search solves only where a range's ends differ: the
+    same cycles, price for price, as solving at each."""
+    rng = np.random.default_rng(7)
+    prices = opt.SearchSettings().turn_prices_m_per_deg
+    signed = np.concatenate([-prices[::-1], [0.0], prices])
+    solved_at_fewer = 0
+    for _ in range(20):
+        pairs = np.unique(rng.integers(0, 12, size=(60, 2)), axis=0)  # one outcome a pair
+        edges = [
+            (int(a), int(b), float(rng.uniform(-0.01, 0.04)), float(rng.normal(0.0, 3.0)))
+            for a, b in pairs
+        ]
+        graph = _hand_graph(edges)
+        for turn_deg, at in ((graph.turn_deg, signed), (np.abs(graph.turn_deg), prices)):
+            solved = []
+
+            def best_at(price, graph=graph, turn_deg=turn_deg, solved=solved):
+                solved.append(price)
+                values = graph.forward_m - price * turn_deg
+                return opt._heaviest_cycle(graph, values, "straight", np.inf, 0.4)
+
+            every = [best_at(price) for price in at]
+            solved.clear()
+            assert opt._along_prices(best_at, at) == every
+            solved_at_fewer += len(solved) < len(at)
+    assert solved_at_fewer >= 20  # mostly fewer Karps than prices
+
+
 def test_the_straight_search_goes_on_past_an_agreeing_walk_slower_than_one_before(
     monkeypatch,
 ) -> None:

@@ -335,11 +335,16 @@ def _straight_cycles(
     """
     found: dict[tuple[tuple[int, ...], tuple[int, ...]], OptimalCycle] = {}
     prices = np.concatenate([-prices_m_per_deg[::-1], [0.0], prices_m_per_deg])
-    priced_turns = [graph.forward_m - price * graph.turn_deg for price in prices] + [
-        graph.forward_m - price * np.abs(graph.turn_deg) for price in prices_m_per_deg
-    ]
-    for priced in priced_turns:
-        cycle = _heaviest_cycle(graph, priced, "straight", max_tilt_deg, transition_s)
+
+    def priced(turn_deg: np.ndarray) -> Callable[[float], OptimalCycle | None]:
+        return lambda price: _heaviest_cycle(
+            graph, graph.forward_m - price * turn_deg, "straight", max_tilt_deg, transition_s
+        )
+
+    cycles = _along_prices(priced(graph.turn_deg), prices) + _along_prices(
+        priced(np.abs(graph.turn_deg)), prices_m_per_deg
+    )
+    for cycle in cycles:
         if cycle is not None:
             # Keyed by states and actions: two actions can lead from a state to the same one.
             found.setdefault((cycle.states, cycle.actions), cycle)
@@ -348,6 +353,39 @@ def _straight_cycles(
     return sorted(straight, key=lambda c: -c.speed_m_s) + sorted(
         turning, key=lambda c: abs(c.mean_turn_deg)
     )
+
+
+def _along_prices(
+    best_at: Callable[[float], OptimalCycle | None], prices: np.ndarray
+) -> list[OptimalCycle | None]:
+    """``best_at(price)`` for each of ``prices`` (ascending), found at fewer of them.
+
+    The best mean over cycles of progress less a price of turn is a maximum of
+    lines in the price, so convex: a cycle best at two prices is best at every
+    price between (another as good there is a tie in both progress and turn), and
+    only a range whose two ends differ is split, at its middle price.
+    """
+    cycles: list[OptimalCycle | None] = [None] * len(prices)
+    if len(prices) == 0:
+        return cycles
+
+    def key(cycle: OptimalCycle | None) -> object:
+        return None if cycle is None else (cycle.states, cycle.actions)
+
+    def fill(low: int, high: int) -> None:  # the ends are known
+        if key(cycles[low]) == key(cycles[high]):
+            cycles[low + 1 : high] = [cycles[low]] * (high - low - 1)
+        elif high - low > 1:
+            middle = (low + high) // 2
+            cycles[middle] = best_at(float(prices[middle]))
+            fill(low, middle)
+            fill(middle, high)
+
+    cycles[0] = best_at(float(prices[0]))
+    if len(prices) > 1:
+        cycles[-1] = best_at(float(prices[-1]))
+        fill(0, len(prices) - 1)
+    return cycles
 
 
 def _heaviest_cycle(
