@@ -10,8 +10,13 @@
    now runs on the strongly connected components only, against the whole
    graph of safe transitions, for the most forward cycle (the same cycle,
    checked).
+3. **The straight search's prices bisected.** It finds the cycle of greatest
+   progress less a price of turn at 49 prices; a cycle best at two prices is
+   best at every price between, so Karp now runs only where a range's ends
+   differ, against Karp at every price (the same cycles, checked), on the graph
+   as sensed and, with ``--frame``, in the free gait's frame.
 
-    python bench/planner_speed.py [--fault L3:missing] [--transitions 120] [--rounds 5]
+    python bench/planner_speed.py [--fault L3:missing] [--transitions 120] [--rounds 5] [--frame]
 """
 
 from __future__ import annotations
@@ -25,7 +30,9 @@ import numpy as np
 from hexagait.analysis import optimum
 from hexagait.env import HexapodGaitEnv
 from hexagait.gaits import scripted_policy
+from hexagait.learning.config import FREE_FRAME_SIM
 from hexagait.scenario import Scenario
+from hexagait.sim.config import SimConfig
 from hexagait.walk import walk_policy
 
 
@@ -52,6 +59,20 @@ def on_cycles_only(weights: np.ndarray) -> list[int]:
     """Karp on the strongly connected components (how the search runs it now)."""
     nodes, among = optimum._on_cycles(weights)
     return sorted(int(nodes[i]) for i in optimum.max_mean_cycle(among)[0])
+
+
+def straight_at_every_price(graph: optimum.TransitionGraph) -> list[optimum.OptimalCycle]:
+    """The straight search's cycles as it found them before: Karp at each of its prices."""
+    prices = optimum.SearchSettings().turn_prices_m_per_deg
+    signed = np.concatenate([-prices[::-1], [0.0], prices])
+    priced = [graph.forward_m - p * graph.turn_deg for p in signed]
+    priced += [graph.forward_m - p * np.abs(graph.turn_deg) for p in prices]
+    found: dict[object, optimum.OptimalCycle] = {}
+    for values in priced:
+        cycle = optimum._heaviest_cycle(graph, values, "straight", np.inf, 0.4)
+        if cycle is not None:
+            found.setdefault((cycle.states, cycle.actions), cycle)
+    return list(found.values())
 
 
 def timed(ways: dict[str, object], rounds: int) -> dict[str, tuple[float, object]]:
@@ -81,11 +102,16 @@ def main() -> None:
     parser.add_argument("--fault", action="append", help="default: L3:missing")
     parser.add_argument("--transitions", type=int, default=120)
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--frame", action="store_true", help="also in the free gait's frame")
     args = parser.parse_args()
     faults = args.fault or ["L3:missing"]
     robot = ", ".join(faults)
     scenario = Scenario.build(faults=faults)
     graph = optimum.transition_graph("reduced", "fuzzy", scenario)
+    frames = {"as sensed": graph}
+    if args.frame:
+        framed = SimConfig(**FREE_FRAME_SIM)
+        frames["in the free frame"] = optimum.transition_graph("reduced", "fuzzy", scenario, framed)
     cycle = optimum.ranked_cycles(graph, "reward")[0]
     actions = [cycle.actions[k % len(cycle.actions)] for k in range(args.transitions)]
     env = HexapodGaitEnv("fuzzy", scenario=scenario)
@@ -123,6 +149,23 @@ def main() -> None:
         karp,
         whole == pruned,
     )
+    prices = optimum.SearchSettings().turn_prices_m_per_deg
+    for frame, searched in frames.items():
+        straight = timed(
+            {
+                "Karp at every price": lambda g=searched: straight_at_every_price(g),
+                "prices bisected": lambda g=searched: optimum._straight_cycles(
+                    g, np.inf, 0.4, prices
+                ),
+            },
+            args.rounds,
+        )
+        (_, every), (_, bisected) = straight.values()
+        report(
+            f"{robot}, {frame}: the straight search's cycles, {len(searched.nodes)} states",
+            straight,
+            sorted(every, key=repr) == sorted(bisected, key=repr),
+        )
 
 
 if __name__ == "__main__":
