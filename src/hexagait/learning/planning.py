@@ -105,12 +105,12 @@ class PlannerConfig:
         Seed of those draws: the same for every candidate and run, so that
         candidates meet the same physics.
     free_frame:
-        Also learn the robot, and a robot that is not its own mirror image its
-        mirror image, in the free gait's frame (``TrainConfig.in_free_frame``: the
-        state last commanded, the straight rules, feet placed off sensed holes) and
-        weigh their gaits beside the others, walked in that frame: with a front leg
-        missing they walk 0.653 to 0.678 of the tripod where the search's best walks
-        0.387 (docs/results.md).
+        Also search and learn the robot, and a robot that is not its own mirror
+        image its mirror image, in the free gait's frame (the state last commanded,
+        feet placed off sensed holes; its learners ``TrainConfig.in_free_frame``)
+        and weigh their gaits beside the others, walked in that frame: there the
+        state holds the pose, and with L3 missing the search's gait walks 0.517 of
+        the tripod where the search as sensed walks 0.366 (docs/results.md).
     search:
         How the search refines its cycles (:class:`SearchSettings`).
     """
