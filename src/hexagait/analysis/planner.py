@@ -108,7 +108,8 @@ CANDIDATE_NAMES = {
 FREE_FRAME_NAME = "learned, free frame"
 """The candidate learned in the free gait's frame (``PlannerConfig.free_frame``)."""
 SEARCHES_KEPT = 16
-"""Searches a process keeps: a robot's, untrimmed and at the trims its seeds tried."""
+"""Searches a process keeps: a robot's and its mirror image's, untrimmed and at the trims
+their seeds tried, and in the free gait's frame (a sweep worker's pair: about ten)."""
 
 
 def toward_cycle(
