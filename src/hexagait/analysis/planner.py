@@ -604,10 +604,10 @@ def _free_frames(run: RunDir, config: TrainConfig) -> list[tuple[RunDir, TrainCo
     if config.planner_used == "none" or not config.planner.free_frame:
         return []
     framed = config.in_free_frame()
-    frames = [(run.free_frame(), framed, False)]
-    if not config.scenario.left_right_symmetric:
-        mirrored = framed.with_scenario(config.scenario.mirrored())
-        frames.append((run.free_frame(mirrored=True), mirrored, True))
+    frames = []
+    for mirrored in _images(config):
+        scenario = config.scenario.mirrored() if mirrored else config.scenario
+        frames.append((run.free_frame(mirrored), framed.with_scenario(scenario), mirrored))
     return frames
 
 
