@@ -70,20 +70,36 @@ def test_max_mean_cycle_agrees_with_brute_force_on_random_graphs(density, sizes,
 
 
 def test_sparse_and_dense_relaxations_break_ties_alike() -> None:
-    # Integer weights tie often; the edge-wise table must be the dense one exactly.
+    # Integer weights tie often; the edge-wise table must be the dense one exactly, and
+    # the walk retraced from it the walk of lowest nodes before (the dense argmax's).
     rng = np.random.default_rng(2)
     for density in (0.1, 0.2):
         n = 12
         w = np.where(rng.random((n, n)) < density, rng.integers(-2, 3, (n, n)) * 1.0, NO)
-        best, parent = opt._heaviest_walks(w)
+        best = opt._heaviest_walks(w)
         dense_best = np.full((n + 1, n), NO)
         dense_best[0] = 0.0
+        parent = np.zeros((n + 1, n), dtype=np.int64)
         for k in range(1, n + 1):
             walks = dense_best[k - 1][:, None] + w
             dense_best[k] = walks.max(axis=0)
-            reached = np.isfinite(dense_best[k])
-            assert parent[k][reached].tolist() == walks.argmax(axis=0)[reached].tolist()
+            parent[k] = walks.argmax(axis=0)
         np.testing.assert_array_equal(best, dense_best)
+        for end in np.flatnonzero(np.isfinite(best[n])):
+            walk = opt._walk_back(w, best, int(end))
+            assert len(walk) == n + 1 and walk[-1] == end
+            for k in range(n, 0, -1):
+                assert walk[k - 1] == parent[k][walk[k]]
+
+
+def test_the_heaviest_loop_of_a_walk_is_its_best_cycle_once_each() -> None:
+    # A walk round a short cycle closes it from each of its nodes; a longer loop worse.
+    w = np.full((4, 4), NO)
+    w[0, 1], w[1, 0] = 1.0, 2.0  # mean 1.5
+    w[1, 2], w[2, 3], w[3, 1] = 1.0, 1.0, 1.0  # mean 1
+    walk = [2, 3, 1, 0, 1, 0, 1, 0, 1]
+    cycle, mean = opt._heaviest_loop(w, walk)
+    assert sorted(cycle) == [0, 1] and mean == 1.5
 
 
 def test_the_cycle_is_sought_only_where_a_cycle_can_pass() -> None:

@@ -181,7 +181,7 @@ def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
     maximum (or minimum) mean cycle.
     """
     n = len(weights)
-    best, parent = _heaviest_walks(weights)
+    best = _heaviest_walks(weights)
     reachable = np.isfinite(best[n])
     if not reachable.any():
         return [], -np.inf
@@ -189,58 +189,92 @@ def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
         means = (best[n][None, :] - best[:n]) / (n - np.arange(n))[:, None]
     means = np.where(np.isfinite(best[:n]), means, np.inf).min(axis=0)
     means[~reachable] = -np.inf
-    end = int(np.argmax(means))
-    walk = [end]
-    for k in range(n, 0, -1):
-        walk.append(int(parent[k][walk[-1]]))
-    walk.reverse()
     # The n-edge walk to the optimal end holds a cycle of the optimal mean.
-    first_seen: dict[int, int] = {}
-    cycle: list[int] = []
-    cycle_mean = -np.inf
-    for position, node in enumerate(walk):
-        if node in first_seen:
-            loop = walk[first_seen[node] : position]
-            mean = float(np.mean([weights[a, b] for a, b in _cycle_edges(loop)]))
-            if mean > cycle_mean:
-                cycle, cycle_mean = loop, mean
-        first_seen[node] = position
-    return cycle, cycle_mean
+    return _heaviest_loop(weights, _walk_back(weights, best, int(np.argmax(means))))
 
 
-def _heaviest_walks(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _heaviest_walks(weights: np.ndarray) -> np.ndarray:
     """Karp's table: ``best[k, v]``, the heaviest walk of k edges ending at v (from
-    anywhere), and ``parent[k, v]``, the node before v on it; ties go to the lowest.
+    anywhere).
 
     A sparse graph (the reduced space: a few dozen edges a node) relaxes its
     edges only, grouped by head so that a round is one ``reduceat``; a dense one
-    (the full space) relaxes the whole matrix, which is faster there.
+    (the full space) relaxes the whole matrix, which is faster there. The walks
+    themselves are not kept: ``_walk_back`` retraces the one that is needed.
     """
     n = len(weights)
     best = np.full((n + 1, n), -np.inf)
     best[0] = 0.0
-    parent = np.zeros((n + 1, n), dtype=np.int64)
     head, tail = np.nonzero(np.isfinite(weights.T))
     if 4 * len(head) > n * n:
         for k in range(1, n + 1):
-            walks = best[k - 1][:, None] + weights
-            parent[k] = walks.argmax(axis=0)
-            best[k] = walks.max(axis=0)
-        return best, parent
+            np.max(best[k - 1][:, None] + weights, axis=0, out=best[k])
+        return best
     if len(head) == 0:
-        return best, parent
+        return best
     weight = weights[tail, head]
-    heads, starts, counts = np.unique(head, return_index=True, return_counts=True)
-    position = np.arange(len(head))
+    heads, starts = np.unique(head, return_index=True)
+    every = len(heads) == n  # as on cycles: every node has an edge in
     for k in range(1, n + 1):
-        walks = best[k - 1][tail] + weight
-        heaviest = np.maximum.reduceat(walks, starts)
-        at_max = walks == np.repeat(heaviest, counts)
-        first = np.minimum.reduceat(np.where(at_max, position, len(head)), starts)
-        best[k, heads] = heaviest
-        reached = np.isfinite(heaviest)
-        parent[k, heads[reached]] = tail[first[reached]]
-    return best, parent
+        walks = best[k - 1][tail]
+        walks += weight
+        if every:
+            np.maximum.reduceat(walks, starts, out=best[k])
+        else:
+            best[k, heads] = np.maximum.reduceat(walks, starts)
+    return best
+
+
+def _walk_back(weights: np.ndarray, best: np.ndarray, end: int) -> list[int]:
+    """The nodes of the heaviest walk of ``len(weights)`` edges to ``end`` (Karp's table
+    ``best``), first to last; of equally heavy ones, the one whose node before each is
+    the lowest.
+
+    Each node before is one whose walk plus its edge is the table's entry: the
+    same sum of the same floats, so equal exactly.
+    """
+    into = np.ascontiguousarray(weights.T)  # into[v] holds the edges into v
+    walk = [end]
+    for k in range(len(weights), 0, -1):
+        walk.append(int(np.argmax(best[k - 1] + into[walk[-1]])))
+    walk.reverse()
+    return walk
+
+
+def _heaviest_loop(weights: np.ndarray, walk: list[int]) -> tuple[list[int], float]:
+    """The loop of ``walk`` (from a node's previous visit to the next) of greatest mean
+    weight, and that mean; of equal ones, the first closed.
+
+    The loops' means are screened by the walk's running sum of weights, and only
+    those within rounding of the best are summed edge by edge, each cycle once
+    (a walk of n edges round a short cycle closes it n times over, from each of
+    its nodes: the same cycle, its mean differing in the last bits).
+    """
+    nodes = np.asarray(walk)
+    running = np.concatenate([[0.0], np.cumsum(weights[nodes[:-1], nodes[1:]])])
+    first_seen: dict[int, int] = {}
+    loops: list[tuple[int, int]] = []
+    for position, node in enumerate(walk):
+        if node in first_seen:
+            loops.append((first_seen[node], position))
+        first_seen[node] = position
+    starts, ends = np.array(loops).T
+    screened = (running[ends] - running[starts]) / (ends - starts)
+    scale = 1.0 + float(np.abs(weights[nodes[:-1], nodes[1:]]).max())
+    close = np.flatnonzero(screened >= screened.max() - 1e-9 * scale)
+    cycle: list[int] = []
+    cycle_mean = -np.inf
+    seen: set[tuple[int, ...]] = set()
+    for i in close:
+        loop = walk[starts[i] : ends[i]]
+        lowest = loop.index(min(loop))
+        if (key := tuple(loop[lowest:] + loop[:lowest])) in seen:
+            continue
+        seen.add(key)
+        mean = float(np.mean([weights[a, b] for a, b in _cycle_edges(loop)]))
+        if mean > cycle_mean:
+            cycle, cycle_mean = loop, mean
+    return cycle, cycle_mean
 
 
 def _on_cycles(weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
