@@ -15,6 +15,12 @@
    best at every price between, so Karp now runs only where a range's ends
    differ, against Karp at every price (the same cycles, checked), on the graph
    as sensed and, with ``--frame``, in the free gait's frame.
+4. **Karp's table without its parents.** Karp's rounds now keep the heaviest
+   walks' weights only, and the one walk needed is retraced from the table;
+   each loop of that walk's best cycle is summed once. Against the rounds that
+   kept every walk's parent and summed every loop (``karp_with_parents``), on
+   the most forward search's cycles, as sensed and with ``--frame`` in the free
+   gait's frame (the same cycle, checked).
 
     python bench/planner_speed.py [--fault L3:missing] [--transitions 120] [--rounds 5] [--frame]
 """
@@ -73,6 +79,45 @@ def straight_at_every_price(graph: optimum.TransitionGraph) -> list[optimum.Opti
         if cycle is not None:
             found.setdefault((cycle.states, cycle.actions), cycle)
     return list(found.values())
+
+
+def karp_with_parents(weights: np.ndarray) -> list[int]:
+    """The most forward cycle's nodes, sorted, as Karp found it before: every round kept
+    each node's parent, and every loop of the walk was summed."""
+    n = len(weights)
+    best = np.full((n + 1, n), -np.inf)
+    best[0] = 0.0
+    parent = np.zeros((n + 1, n), dtype=np.int64)
+    head, tail = np.nonzero(np.isfinite(weights.T))
+    weight = weights[tail, head]
+    heads, starts, counts = np.unique(head, return_index=True, return_counts=True)
+    position = np.arange(len(head))
+    for k in range(1, n + 1):
+        walks = best[k - 1][tail] + weight
+        heaviest = np.maximum.reduceat(walks, starts)
+        at_max = walks == np.repeat(heaviest, counts)
+        first = np.minimum.reduceat(np.where(at_max, position, len(head)), starts)
+        best[k, heads] = heaviest
+        reached = np.isfinite(heaviest)
+        parent[k, heads[reached]] = tail[first[reached]]
+    with np.errstate(invalid="ignore"):
+        means = (best[n][None, :] - best[:n]) / (n - np.arange(n))[:, None]
+    means = np.where(np.isfinite(best[:n]), means, np.inf).min(axis=0)
+    means[~np.isfinite(best[n])] = -np.inf
+    walk = [int(np.argmax(means))]
+    for k in range(n, 0, -1):
+        walk.append(int(parent[k][walk[-1]]))
+    walk.reverse()
+    first_seen: dict[int, int] = {}
+    cycle, cycle_mean = [], -np.inf
+    for at, node in enumerate(walk):
+        if node in first_seen:
+            loop = walk[first_seen[node] : at]
+            mean = float(np.mean([weights[a, b] for a, b in optimum._cycle_edges(loop)]))
+            if mean > cycle_mean:
+                cycle, cycle_mean = loop, mean
+        first_seen[node] = at
+    return sorted(cycle)
 
 
 def timed(ways: dict[str, object], rounds: int) -> dict[str, tuple[float, object]]:
@@ -149,6 +194,22 @@ def main() -> None:
         karp,
         whole == pruned,
     )
+    for frame, searched in frames.items():
+        nodes, among = optimum._on_cycles(forward_weights(searched))
+        tables = timed(
+            {
+                "every walk's parent kept": lambda a=among: karp_with_parents(a),
+                "the walk retraced": lambda a=among: sorted(optimum.max_mean_cycle(a)[0]),
+            },
+            args.rounds,
+        )
+        (_, kept), (_, retraced) = tables.values()
+        report(
+            f"{robot}, {frame}: Karp's table for the most forward cycle, {len(nodes)} states "
+            f"and {int(np.isfinite(among).sum())} pairs on cycles",
+            tables,
+            kept == retraced,
+        )
     prices = optimum.SearchSettings().turn_prices_m_per_deg
     for frame, searched in frames.items():
         straight = timed(

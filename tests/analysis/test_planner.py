@@ -141,6 +141,23 @@ def test_a_robot_is_searched_once_for_all_its_seeds(monkeypatch):
     assert searched == [("L2:missing",), ()]
 
 
+def test_the_searches_ahead_run_in_worker_processes_into_the_cache(monkeypatch):
+    # Real worker processes (spawned), with the key as the search: each robot not searched
+    # yet is searched once, a seed of a robot searched is not, and the cache keeps order.
+    from hexagait.analysis import planner
+    from hexagait.learning.config import preset_config
+    from hexagait.scenario import Scenario
+
+    robots = [Scenario.build(faults) for faults in (["L2:missing"], ["L3:missing"], [])]
+    configs = [preset_config("default", seed=s, scenario=r) for s, r in enumerate(robots)]
+    keys = [planner._search_key(c) for c in configs]
+    monkeypatch.setattr(planner, "_searched", {keys[2]: "searched before"})
+    monkeypatch.setattr(planner, "search_workers", lambda: 2)
+    again = dataclasses.replace(configs[0], seed=7)
+    planner._search_ahead([*configs, again], search=planner._search_key)
+    assert planner._searched == {keys[2]: "searched before", keys[0]: keys[0], keys[1]: keys[1]}
+
+
 def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkeypatch):
     from hexagait.analysis import planner
     from hexagait.learning.config import preset_config

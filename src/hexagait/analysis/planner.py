@@ -59,7 +59,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Iterator, Mapping, Sequence
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -92,6 +94,7 @@ from hexagait.learning.planning import PLANNERS, PlannerConfig
 from hexagait.learning.records import CandidateRecord, PlanRecord
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.learning.trainer import Trainer
+from hexagait.pool import stoppable_pool
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
@@ -305,6 +308,8 @@ def plan(
     domain-randomised run's straight candidates then walk under drawn physics
     (``_expected``), which ranks them.
     """
+    frames = [None, FREE_FRAME_SIM] if _searches_free_frame(config) else [None]
+    _search_ahead([_searched_robot(config, m, f) for f in frames for m in _images(config)])
     candidates, simulated = [], 0
     for mirrored in _images(config):
         more, cost = _candidates(agent, config, mirrored)
@@ -335,9 +340,13 @@ def _trimmed(
     candidates = list(candidates)
     simulated = 0
     drift_deg = fastest.summary.heading_drift_deg
-    for trim in trims(drift_deg, fastest.summary.transitions, config.planner):
-        total = float(np.clip(command.trim + trim, -1.0, 1.0))  # a user's trim, and more
-        more, cost = _candidates(agent, config.with_command(command.trimmed(total)))
+    trimmed = [  # a user's trim, and more
+        config.with_command(command.trimmed(float(np.clip(command.trim + trim, -1.0, 1.0))))
+        for trim in trims(drift_deg, fastest.summary.transitions, config.planner)
+    ]
+    for at, robot in enumerate(trimmed):
+        _search_ahead(trimmed[at : at + search_workers()])  # the next trims on idle cores
+        more, cost = _candidates(agent, robot)
         candidates += more
         simulated += cost
         if all(c.summary.heading_drift_deg * drift_deg < 0 for c in more):
@@ -359,12 +368,18 @@ def _in_free_frame(
     framed = [c for learner, image in free if (c := _free_frame(agent, config, learner, image))]
     simulated = sum(learner.iteration for learner, _ in free)
     simulated += EVALUATION_TRANSITIONS * len(framed)
-    if config.planner.free_frame and config.with_sim(FREE_FRAME_SIM) != config:
+    if _searches_free_frame(config):
         for mirrored in _images(config):
             searched, cost = _candidates(agent, config, mirrored, FREE_FRAME_SIM)
             framed += searched
             simulated += cost
     return framed, simulated
+
+
+def _searches_free_frame(config: TrainConfig) -> bool:
+    """Whether the run's planner also searches its robot in the free gait's frame
+    (``PlannerConfig.free_frame``, for a run not already in it)."""
+    return config.planner.free_frame and config.with_sim(FREE_FRAME_SIM) != config
 
 
 def _images(config: TrainConfig) -> tuple[bool, ...]:
@@ -503,8 +518,7 @@ def _candidates(
     frame, ``FREE_FRAME_SIM``; no learned gait).
     """
     walked = config if frame is None else config.with_sim(frame)
-    scenario = config.scenario.mirrored() if mirrored else config.scenario
-    graph, searched, simulated = _search(walked.with_scenario(scenario))
+    graph, searched, simulated = _search(_searched_robot(config, mirrored, frame))
     image = mirror_states() if mirrored else np.arange(N_STATES)
     suffix = (", free frame" if frame else "") + (", mirrored" if mirrored else "")
     candidates = [] if mirrored or frame else [Candidate("learned", _walk(agent, config, {}), {})]
@@ -521,31 +535,81 @@ def _candidates(
     return candidates, simulated + EVALUATION_TRANSITIONS * len(candidates)
 
 
-_searched: dict[str, tuple[TransitionGraph, dict[str, Found | None], int]] = {}
+Searched = tuple[TransitionGraph, dict[str, Found | None], int]
+"""A robot's search: its transition graph, each weight's refined best, and the
+transitions it simulated (the graph's and its walks')."""
+_searched: dict[str, Searched] = {}
 """The last ``SEARCHES_KEPT`` searches this process ran, keyed by their run's
 configuration less the seed."""
 
 
-def _search(config: TrainConfig) -> tuple[TransitionGraph, dict[str, Found | None], int]:
-    """The run's robot searched: its transition graph, each weight's refined best, and
-    the transitions the search simulated (the graph's and its walks').
+def _searched_robot(
+    config: TrainConfig, mirrored: bool = False, frame: Mapping[str, str] | None = None
+) -> TrainConfig:
+    """The configuration a candidate's search runs (``_candidates``): the robot or its
+    mirror image, in the run's frame or ``frame``."""
+    walked = config if frame is None else config.with_sim(frame)
+    return walked.with_scenario(config.scenario.mirrored() if mirrored else config.scenario)
+
+
+def _search(config: TrainConfig) -> Searched:
+    """The run's robot searched (``Searched``).
 
     The search does not depend on the seed, and a sweep runs a robot's seeds
     one after another, so each worker process searches a robot (and each of
     its trims) once.
     """
-    key = dataclasses.replace(config, seed=0).to_toml()
+    key = _search_key(config)
     if key not in _searched:
-        graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
-        query = SearchQuery(
-            config.space, config.reward, config.scenario, search=config.planner.search
-        )
-        walks = CycleWalks(query, config.sim)
-        found = {w: refined_best(graph, query, w, config.sim, walks=walks) for w in WEIGHTS}
-        while len(_searched) >= SEARCHES_KEPT:
-            del _searched[next(iter(_searched))]  # the oldest
-        _searched[key] = (graph, found, graph.edges + walks.transitions)
+        _keep(key, _searched_anew(config))
     return _searched[key]
+
+
+def _search_key(config: TrainConfig) -> str:
+    return dataclasses.replace(config, seed=0).to_toml()
+
+
+def _keep(key: str, search: Searched) -> None:
+    while len(_searched) >= SEARCHES_KEPT:
+        del _searched[next(iter(_searched))]  # the oldest
+    _searched[key] = search
+
+
+def _searched_anew(config: TrainConfig) -> Searched:
+    """``_search`` without the process's cache (a worker's task)."""
+    graph = transition_graph(config.space, config.reward, config.scenario, config.sim)
+    query = SearchQuery(config.space, config.reward, config.scenario, search=config.planner.search)
+    walks = CycleWalks(query, config.sim)
+    found = {w: refined_best(graph, query, w, config.sim, walks=walks) for w in WEIGHTS}
+    return graph, found, graph.edges + walks.transitions
+
+
+def _search_ahead(
+    configs: Sequence[TrainConfig], search: Callable[[TrainConfig], Searched] = _searched_anew
+) -> None:
+    """Search (``search``) the robots of ``configs`` this process has not, side by side in
+    worker processes (``search_workers``), into its cache: the searches ``_search`` runs.
+
+    A search is mostly Karp's rounds and single-robot walks, each on one core;
+    a robot, its mirror image and both in the free gait's frame are four
+    searches that do not depend on one another.
+    """
+    todo = {_search_key(c): c for c in configs}
+    todo = {key: c for key, c in todo.items() if key not in _searched}
+    workers = min(len(todo), search_workers())
+    if workers < 2:
+        return
+    with stoppable_pool(workers) as pool:
+        for key, searched in zip(todo, pool.map(search, todo.values()), strict=True):
+            _keep(key, searched)
+
+
+def search_workers() -> int:
+    """Worker processes for a run's searches: one a core, but none in a worker process (a
+    sweep's, whose siblings have the other cores)."""
+    if multiprocessing.parent_process() is not None:
+        return 1
+    return os.cpu_count() or 1
 
 
 def choose(candidates: list[Candidate]) -> Candidate:
