@@ -28,6 +28,11 @@ learner keeps
 2. where none is straight, the one that met the most reward over the walk's
    second half (the learner's own objective, measured on the robot).
 
+The searches that do not depend on one another (the robot, its mirror image,
+both in the free gait's frame, the next trim) run side by side in worker
+processes, one a core (``_search_ahead``): the same searches, into the
+process's cache.
+
 The chosen plan is imprinted into the Q table (``QAgent.imprint``), so every
 consumer of a run (evaluate, render, export) walks it. What the search
 simulated is added to the run's iteration count, and ``plan.json`` records
