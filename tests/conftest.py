@@ -10,9 +10,8 @@ choose_gl_backend()
 
 @pytest.fixture(autouse=True)
 def _searches_in_this_process(monkeypatch):
-    """A run's searches run in the test's own process, one after another: tests replace
-    them with fakes that worker processes would not see, and the suite's workers have
-    the cores already (the worker processes themselves: tests/analysis/test_planner.py)."""
-    from hexagait.analysis import planner
-
-    monkeypatch.setattr(planner, "search_workers", lambda: 1)
+    """A run's searches run in the test's own process, one after another, as they do
+    outside the command line (``hexagait.analysis.planner.search_workers``): tests replace
+    them with fakes that worker processes would not see, and the suite's workers have the
+    cores already (the worker processes themselves: tests/analysis/test_planner.py)."""
+    monkeypatch.setenv("HEXAGAIT_SEARCH_WORKERS", "1")

@@ -287,4 +287,6 @@ def main() -> None:
     from hexagait.glbackend import choose_gl_backend
 
     choose_gl_backend()
+    # A run's searches side by side, one a core (hexagait.analysis.planner.search_workers).
+    os.environ.setdefault("HEXAGAIT_SEARCH_WORKERS", str(os.cpu_count() or 1))
     app(prog_name="hexagait")

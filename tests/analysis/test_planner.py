@@ -152,10 +152,23 @@ def test_the_searches_ahead_run_in_worker_processes_into_the_cache(monkeypatch):
     configs = [preset_config("default", seed=s, scenario=r) for s, r in enumerate(robots)]
     keys = [planner._search_key(c) for c in configs]
     monkeypatch.setattr(planner, "_searched", {keys[2]: "searched before"})
-    monkeypatch.setattr(planner, "search_workers", lambda: 2)
+    monkeypatch.setenv(planner.SEARCH_WORKERS_VARIABLE, "2")
     again = dataclasses.replace(configs[0], seed=7)
     planner._search_ahead([*configs, again], search=planner._search_key)
     assert planner._searched == {keys[2]: "searched before", keys[0]: keys[0], keys[1]: keys[1]}
+
+
+def test_a_runs_search_workers_are_what_the_environment_says_one_where_unsaid(monkeypatch):
+    from hexagait.analysis import planner
+
+    monkeypatch.delenv(planner.SEARCH_WORKERS_VARIABLE)
+    assert planner.search_workers() == 1  # a script's own process: no worker imports it
+    monkeypatch.setenv(planner.SEARCH_WORKERS_VARIABLE, "3")
+    assert planner.search_workers() == 3
+    for bad in ("0", "two", "-1"):
+        monkeypatch.setenv(planner.SEARCH_WORKERS_VARIABLE, bad)
+        with pytest.raises(ValueError, match="HEXAGAIT_SEARCH_WORKERS must be a count"):
+            planner.search_workers()
 
 
 def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkeypatch):

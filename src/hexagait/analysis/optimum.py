@@ -251,7 +251,8 @@ def _heaviest_loop(weights: np.ndarray, walk: list[int]) -> tuple[list[int], flo
     its nodes: the same cycle, its mean differing in the last bits).
     """
     nodes = np.asarray(walk)
-    running = np.concatenate([[0.0], np.cumsum(weights[nodes[:-1], nodes[1:]])])
+    steps = weights[nodes[:-1], nodes[1:]]
+    running = np.concatenate([[0.0], np.cumsum(steps)])
     first_seen: dict[int, int] = {}
     loops: list[tuple[int, int]] = []
     for position, node in enumerate(walk):
@@ -260,7 +261,7 @@ def _heaviest_loop(weights: np.ndarray, walk: list[int]) -> tuple[list[int], flo
         first_seen[node] = position
     starts, ends = np.array(loops).T
     screened = (running[ends] - running[starts]) / (ends - starts)
-    scale = 1.0 + float(np.abs(weights[nodes[:-1], nodes[1:]]).max())
+    scale = 1.0 + float(np.abs(steps).max())
     close = np.flatnonzero(screened >= screened.max() - 1e-9 * scale)
     cycle: list[int] = []
     cycle_mean = -np.inf

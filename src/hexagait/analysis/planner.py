@@ -609,12 +609,24 @@ def _search_ahead(
             _keep(key, searched)
 
 
+SEARCH_WORKERS_VARIABLE = "HEXAGAIT_SEARCH_WORKERS"
+"""The environment variable that gives a run's search workers (``search_workers``)."""
+
+
 def search_workers() -> int:
-    """Worker processes for a run's searches: one a core, but none in a worker process (a
-    sweep's, whose siblings have the other cores)."""
+    """Worker processes for a run's searches: ``HEXAGAIT_SEARCH_WORKERS``, which the
+    command line sets to one a core; 1 (this process) where it is not set, and in a worker
+    process (a sweep's, whose siblings have the other cores).
+
+    Not one a core by default: a spawned worker imports the main module again, and a
+    script without ``if __name__ == "__main__":`` would run itself in each.
+    """
     if multiprocessing.parent_process() is not None:
         return 1
-    return os.cpu_count() or 1
+    given = os.environ.get(SEARCH_WORKERS_VARIABLE, "1")
+    if not given.isdigit() or int(given) < 1:
+        raise ValueError(f"{SEARCH_WORKERS_VARIABLE} must be a count of workers, got {given!r}")
+    return int(given)
 
 
 def choose(candidates: list[Candidate]) -> Candidate:
