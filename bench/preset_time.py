@@ -10,17 +10,21 @@ against the healthy tripod.
 
     python bench/preset_time.py --preset free --fault none --fault L3:missing
 
-``--iterations`` gives every preset that budget instead of its own.
+``--iterations`` gives every preset that budget instead of its own. A run's
+searches run side by side, one worker a core, as ``hexagait train`` runs them
+(``HEXAGAIT_SEARCH_WORKERS``, where it is not set).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
 
 from hexagait import pipeline
+from hexagait.analysis.planner import SEARCH_WORKERS_VARIABLE
 from hexagait.learning.config import preset_config
 from hexagait.scenario import Scenario
 
@@ -35,6 +39,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--iterations", type=int, default=None, help="default: each preset's")
     args = parser.parse_args()
+    os.environ.setdefault(SEARCH_WORKERS_VARIABLE, str(os.cpu_count() or 1))
     presets = ["default", *(p for p in args.preset or ["free"] if p != "default")]
     faults = args.fault or ["none"]
     print("| robot | preset | wall s | against the default's | learned / healthy tripod |")
