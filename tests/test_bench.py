@@ -63,6 +63,7 @@ TINY: dict[str, list[str]] = {
     "random_paths.py": ["--paths", "1", "--waypoints", "2", "--box-m", "0.2"],
     "reward.py": ["--batch", "1000", "--samples", "10", "--rounds", "1"],
     "sb3_compare.py": ["--budget", "2048", "--eval-every", "1024"],
+    "search_ahead.py": [*(a for f in FOUR_MISSING[:3] for a in ("--fault", f)), "--sensed"],
     "search_walks.py": [*(a for f in FOUR_MISSING for a in ("--fault", f)), "--repeats", "2"],
     "servo_sensors.py": ["--rounds", "1"],
     "sim_options.py": ["--robots", "4", "--cycles", "1"],
