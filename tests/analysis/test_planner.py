@@ -1,4 +1,5 @@
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -169,6 +170,14 @@ def test_a_runs_search_workers_are_what_the_environment_says_one_where_unsaid(mo
         monkeypatch.setenv(planner.SEARCH_WORKERS_VARIABLE, bad)
         with pytest.raises(ValueError, match="HEXAGAIT_SEARCH_WORKERS must be a count"):
             planner.search_workers()
+    monkeypatch.setenv(planner.SEARCH_WORKERS_VARIABLE, "3")
+    with planner.searching_alone():  # a sweep's task: one core
+        assert planner.search_workers() == 1
+    assert planner.search_workers() == 3
+    monkeypatch.delenv(planner.SEARCH_WORKERS_VARIABLE)
+    with planner.searching_alone():
+        pass
+    assert planner.SEARCH_WORKERS_VARIABLE not in os.environ
 
 
 def test_where_the_fastest_walk_turns_the_planner_trims_against_its_drift(monkeypatch):

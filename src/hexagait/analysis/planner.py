@@ -67,6 +67,7 @@ import json
 import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -611,6 +612,21 @@ def _search_ahead(
 
 SEARCH_WORKERS_VARIABLE = "HEXAGAIT_SEARCH_WORKERS"
 """The environment variable that gives a run's search workers (``search_workers``)."""
+
+
+@contextmanager
+def searching_alone() -> Iterator[None]:
+    """Within the block, a run's searches run in this process, one after another: a task
+    given one core (a sweep's, on a Ray cluster or a local worker)."""
+    previous = os.environ.get(SEARCH_WORKERS_VARIABLE)
+    os.environ[SEARCH_WORKERS_VARIABLE] = "1"
+    try:
+        yield
+    finally:
+        if previous is None:
+            del os.environ[SEARCH_WORKERS_VARIABLE]
+        else:
+            os.environ[SEARCH_WORKERS_VARIABLE] = previous
 
 
 def search_workers() -> int:

@@ -184,12 +184,15 @@ def configuration_label(config: TrainConfig) -> str:
 def run_task(name: str, config_toml: str, sweep_dir: str) -> dict[str, object]:
     """Train and evaluate one task in ``sweep_dir/name``; return its row (raises on failure)."""
     from hexagait import pipeline
+    from hexagait.analysis.planner import searching_alone
 
     run = RunDir(Path(sweep_dir) / name)
     config = TrainConfig.loads(config_toml, source=name)
     started = time.perf_counter()
-    # A task stopped (Ctrl-C, SIGTERM, a killed worker) goes on where it stopped.
-    result = pipeline.run(config, run.path, existing="continue", evaluate=True)
+    # A task stopped (Ctrl-C, SIGTERM, a killed worker) goes on where it stopped. It has
+    # one core (a Ray task asks for one; a local worker's siblings have the others).
+    with searching_alone():
+        result = pipeline.run(config, run.path, existing="continue", evaluate=True)
     planned, evaluation = result.plan, result.evaluation
     assert evaluation is not None  # evaluate=True
     agent, _ = run.load_agent()
