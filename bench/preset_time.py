@@ -18,14 +18,13 @@ searches run side by side, one worker a core, as ``hexagait train`` runs them
 from __future__ import annotations
 
 import argparse
-import os
 import tempfile
 import time
 from pathlib import Path
 
 from hexagait import pipeline
-from hexagait.analysis.planner import SEARCH_WORKERS_VARIABLE
 from hexagait.learning.config import preset_config
+from hexagait.pool import search_on_every_core
 from hexagait.scenario import Scenario
 
 HEALTHY_TRIPOD_M_S = 0.0745
@@ -39,7 +38,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--iterations", type=int, default=None, help="default: each preset's")
     args = parser.parse_args()
-    os.environ.setdefault(SEARCH_WORKERS_VARIABLE, str(os.cpu_count() or 1))
+    search_on_every_core()
     presets = ["default", *(p for p in args.preset or ["free"] if p != "default")]
     faults = args.fault or ["none"]
     print("| robot | preset | wall s | against the default's | learned / healthy tripod |")

@@ -14,4 +14,6 @@ def _searches_in_this_process(monkeypatch):
     outside the command line (``hexagait.analysis.planner.search_workers``): tests replace
     them with fakes that worker processes would not see, and the suite's workers have the
     cores already (the worker processes themselves: tests/analysis/test_planner.py)."""
-    monkeypatch.setenv("HEXAGAIT_SEARCH_WORKERS", "1")
+    from hexagait.pool import SEARCH_WORKERS_VARIABLE
+
+    monkeypatch.setenv(SEARCH_WORKERS_VARIABLE, "1")

@@ -285,8 +285,8 @@ def main() -> None:
     """Entry point of the ``hexagait`` console script: MuJoCo's offscreen backend chosen
     before anything imports it, then the command."""
     from hexagait.glbackend import choose_gl_backend
+    from hexagait.pool import search_on_every_core
 
     choose_gl_backend()
-    # A run's searches side by side, one a core (hexagait.analysis.planner.search_workers).
-    os.environ.setdefault("HEXAGAIT_SEARCH_WORKERS", str(os.cpu_count() or 1))
+    search_on_every_core()
     app(prog_name="hexagait")

@@ -54,6 +54,17 @@ class PoolStoppedError(BaseException):
         return type(self), (self.signum,)
 
 
+SEARCH_WORKERS_VARIABLE = "HEXAGAIT_SEARCH_WORKERS"
+"""The environment variable that gives a planned run's search workers
+(``hexagait.analysis.planner.search_workers``)."""
+
+
+def search_on_every_core() -> None:
+    """A planned run's searches side by side, one worker a core, unless the environment
+    says otherwise: what the command line, whose main module is guarded, asks for."""
+    os.environ.setdefault(SEARCH_WORKERS_VARIABLE, str(os.cpu_count() or 1))
+
+
 def default_workers() -> int:
     """Local worker processes when none are asked for: half the cores, so that the
     machine stays usable."""

@@ -100,7 +100,7 @@ from hexagait.learning.planning import PLANNERS, PlannerConfig
 from hexagait.learning.records import CandidateRecord, PlanRecord
 from hexagait.learning.rundir import PLAN_KEY, RunDir
 from hexagait.learning.trainer import Trainer
-from hexagait.pool import stoppable_pool
+from hexagait.pool import SEARCH_WORKERS_VARIABLE, stoppable_pool
 from hexagait.states import N_STATES, state_string
 from hexagait.walk import Walk, WalkSummary, summarize, walk_policy
 
@@ -608,10 +608,6 @@ def _search_ahead(
     with stoppable_pool(workers) as pool:
         for key, searched in zip(todo, pool.map(search, todo.values()), strict=True):
             _keep(key, searched)
-
-
-SEARCH_WORKERS_VARIABLE = "HEXAGAIT_SEARCH_WORKERS"
-"""The environment variable that gives a run's search workers (``search_workers``)."""
 
 
 @contextmanager
