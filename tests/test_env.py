@@ -124,6 +124,23 @@ def test_vector_env_truncates_and_resets_in_the_same_step():
     assert np.all(obs == 0)
 
 
+def test_the_learners_step_is_the_envs_less_the_info_and_leaves_work_and_slip_unread():
+    walked, learned = (HexapodGaitVectorEnv(num_envs=3, max_episode_steps=2) for _ in range(2))
+    for vec in (walked, learned):
+        vec.reset(seed=0)
+    rng = np.random.default_rng(4)
+    for _ in range(3):  # the second step truncates and resets every robot
+        actions = rng.integers(0, 729, size=3)
+        obs, reward, terminated, truncated, info = walked.step(actions)
+        step = learned.transition(actions)
+        assert not step.measured.work.settled  # the default reward reads neither
+        np.testing.assert_array_equal(step.observations, obs)
+        np.testing.assert_array_equal(step.reached, info.get("final_obs", obs))
+        np.testing.assert_array_equal(step.reward, reward)
+        np.testing.assert_array_equal(step.terminated | step.truncated, terminated | truncated)
+        np.testing.assert_array_equal(step.measured.foot_slip_m, info["foot_slip_m"])
+
+
 @pytest.mark.parametrize("poison", [np.nan, 1e12])
 def test_the_vector_env_terminates_a_diverged_robot_and_resets_it_once(poison):
     stand = st.parse_state("FBFBFB")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Annotated, Any
 
 import gymnasium as gym
@@ -19,7 +20,7 @@ from hexagait.robot.command import CommandRange, WalkCommand
 from hexagait.scenario import FaultSpec, Physics, Scenario
 from hexagait.sim.config import SimConfig
 from hexagait.sim.render import FrameRenderer, set_physics
-from hexagait.sim.sensing import Measurements, yaw_rad_from_quat
+from hexagait.sim.sensing import MEASURES, Measurements, yaw_rad_from_quat
 from hexagait.sim.simulator import TransitionSimulator
 from hexagait.states import N_STATES, parse_state
 from hexagait.terrain import TerrainCurriculum
@@ -309,6 +310,27 @@ class HexapodGaitEnv(gym.Env[np.int64, np.int64]):
             self._frames.close()
 
 
+@dataclass(frozen=True)
+class VectorStep:
+    """One step of the vector env as a learner takes it (:meth:`HexapodGaitVectorEnv.transition`).
+
+    ``observations`` are the states after any same-step reset, ``reached``
+    the states the transitions reached (``info["final_obs"]``'s where a robot
+    was reset; the same array where none was).
+    """
+
+    measured: Measurements
+    reward_parts: dict[str, np.ndarray]
+    """``info``'s ``reward_<part>`` arrays."""
+    command_twists: np.ndarray
+    """The commands walked, (N, 3): ``info["command_twist"]``."""
+    observations: np.ndarray
+    reached: np.ndarray
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+
+
 class HexapodGaitVectorEnv(VectorEnv):
     """N hexapods in one batched simulator: one ``mujoco.rollout`` call a step.
 
@@ -427,6 +449,21 @@ class HexapodGaitVectorEnv(VectorEnv):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        step = self.transition(actions)
+        values = {name: getattr(step.measured, name) for name in MEASURES} | step.reward_parts
+        values["command_twist"] = step.command_twists
+        info = _with_masks(values, np.ones(self.num_envs, dtype=bool))
+        done = step.terminated | step.truncated
+        if np.any(done):
+            info["final_obs"] = step.reached
+            info["_final_obs"] = done
+            info["final_info"] = _with_masks({k: v.copy() for k, v in values.items()}, done)
+            info["_final_info"] = done
+        return step.observations, step.reward, step.terminated, step.truncated, info
+
+    def transition(self, actions: np.ndarray) -> VectorStep:
+        """:meth:`step` less its ``info``: what a learner needs of a step, without reading
+        every measure (the servos' work and the feet's slip are computed where read)."""
         actions = np.asarray(actions)
         if actions.dtype.kind not in "iu" or not self.action_space.contains(actions):
             raise ValueError(
@@ -443,32 +480,32 @@ class HexapodGaitVectorEnv(VectorEnv):
             if self.max_episode_steps is None
             else (self.episode_steps >= self.max_episode_steps) & ~terminated
         )
-        values = {f: getattr(m, f) for f in m.__dataclass_fields__} | parts
-        values["command_twist"] = self.simulator.command_twists
-        info = _with_masks(values, np.ones(self.num_envs, dtype=bool))
+        twists = self.simulator.command_twists  # those walked: new episodes may draw others
         observations = _observed(self.simulator, m)
+        reached = observations
         done = terminated | truncated
         if np.any(done):
+            reached = observations.copy()
             robots = np.flatnonzero(done)
-            info["final_obs"] = observations.copy()
-            info["_final_obs"] = done
-            info["final_info"] = _with_masks({k: v.copy() for k, v in values.items()}, done)
-            info["_final_info"] = done
-            if self.terrain_curriculum is not None:
-                self._move_levels(robots, m.x[robots])
-            if self._draws:
-                self.episodes[robots] += 1
-            if self.terrain_curriculum is not None:
-                self._draw_terrain(robots)
-            if self.randomize_physics:
-                self._draw_physics(robots)
-            if self.command_range is not None:
-                self._draw_commands(robots)
+            self._start_episodes(robots, m)
             observations[robots] = self.simulator.reset(
                 robots, np.full(len(robots), self.reset_state)
             )
             self.episode_steps[robots] = 0
-        return observations, reward, terminated, truncated, info
+        return VectorStep(m, parts, twists, observations, reached, reward, terminated, truncated)
+
+    def _start_episodes(self, robots: np.ndarray, m: Measurements) -> None:
+        """Draw what the new episodes of ``robots`` walk on, ahead of their reset."""
+        if self.terrain_curriculum is not None:
+            self._move_levels(robots, m.x[robots])
+        if self._draws:
+            self.episodes[robots] += 1
+        if self.terrain_curriculum is not None:
+            self._draw_terrain(robots)
+        if self.randomize_physics:
+            self._draw_physics(robots)
+        if self.command_range is not None:
+            self._draw_commands(robots)
 
     @property
     def _draws(self) -> bool:

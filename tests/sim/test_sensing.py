@@ -178,3 +178,28 @@ def test_the_ground_slope_is_the_plane_through_the_loaded_feet():
     level = np.array([[0.0, 0.0, 0.08, 1.0, 0.0, 0.0, 0.0]])
     assert ground_slope_deg(level, feet, loaded)[0] == pytest.approx(10.0, abs=1e-9)
     assert ground_slope_deg(level, feet, np.zeros((1, 6), dtype=bool))[0] == 0.0
+
+
+def test_work_and_slip_read_after_the_next_step_are_their_own_transitions():
+    """They are computed where first read, from arrays the simulator's next step
+    overwrites: a measurement still held then is settled first."""
+    from dataclasses import fields
+
+    from hexagait.facts import SLIP_THRESHOLD_M
+    from hexagait.sim.sensing import WorkAndSlip
+    from hexagait.sim.simulator import TransitionSimulator
+
+    names = [f.name for f in fields(WorkAndSlip)]
+    hold, drag = st.parse_state("FBFBFB"), np.array([st.parse_state("FFFBFB")] * 2)
+    read_at_once, read_after = TransitionSimulator(2), TransitionSimulator(2)
+    for sim in (read_at_once, read_after):
+        sim.reset(np.arange(2), np.full(2, hold))
+    dragged = read_at_once.step(drag)
+    expected = {name: getattr(dragged, name).copy() for name in names}
+    held = read_after.step(drag)
+    assert not held.work.settled
+    read_after.step(np.full(2, hold))  # its rollout overwrites the arrays of the drag
+    assert held.work.settled
+    for name in names:
+        np.testing.assert_array_equal(getattr(held, name), expected[name])
+    assert expected["foot_slip_m"].max() > SLIP_THRESHOLD_M  # the drag's, not the hold's

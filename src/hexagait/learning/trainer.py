@@ -374,10 +374,10 @@ class Trainer:
                 raise TrainingStoppedError(stop[0], agent.iteration)
             states = self.observations
             actions = agent.select(states)
-            observations, reward, terminated, _, info = self.env.step(actions)
+            step = self.env.transition(actions)  # env.step less the info it does not read
+            observations, reward, terminated = step.observations, step.reward, step.terminated
             self._check_finite("reward", reward)
-            reached = info.get("final_obs", observations)  # s' before any autoreset
-            dq = agent.update(states, actions, reward, reached, terminated)
+            dq = agent.update(states, actions, reward, step.reached, terminated)
             if not math.isfinite(dq):
                 self._check_finite("Q value", agent.q[states, actions])
             window.largest_dq = max(window.largest_dq, dq)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -27,8 +28,27 @@ class RuleEvaluator(Protocol):
     def evaluate(self, inputs: dict[str, np.ndarray]) -> np.ndarray: ...
 
 
-def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
-    """The reward inputs a rule base may name, from a transition's measurements.
+_INPUTS: dict[str, Callable[[Measurements], np.ndarray]] = {
+    "forward": lambda m: m.progress,
+    "lateral": lambda m: m.drift,
+    "turn": lambda m: np.abs(m.turn_error_deg),
+    "heading": lambda m: np.abs(m.heading_error_deg),
+    "tilt": lambda m: m.ground_tilt_deg,
+    "height": lambda m: m.min_height,
+    "slip": lambda m: m.foot_slip_m.sum(axis=1),
+    "work": lambda m: m.positive_work_j,
+    "fallen": lambda m: m.fallen.astype(float),
+    "unstable": lambda m: m.unstable.astype(float),
+    "body_contact": lambda m: m.body_contact.astype(float),
+    "body_on_floor": lambda m: m.body_on_floor.astype(float),
+}
+"""Each reward input a rule base may name, as read from a transition's measurements."""
+
+
+def measured_inputs(m: Measurements, names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
+    """The reward inputs a rule base may name (or those ``names`` gives), from a
+    transition's measurements; only those asked for are read, as the servos' work and
+    the feet's slip are computed where read.
 
     ``forward`` (metres of progress along the walking command: straight ahead,
     along the start heading; turning in place, the arc turned at the turn
@@ -42,20 +62,7 @@ def measured_inputs(m: Measurements) -> dict[str, np.ndarray]:
     ``body_contact``, ``body_on_floor`` as 0.0 / 1.0. Straight ahead, the
     first three are the body's forward, |sideways| and |turn|.
     """
-    return {
-        "forward": m.progress,
-        "lateral": m.drift,
-        "turn": np.abs(m.turn_error_deg),
-        "heading": np.abs(m.heading_error_deg),
-        "tilt": m.ground_tilt_deg,
-        "height": m.min_height,
-        "slip": m.foot_slip_m.sum(axis=1),
-        "work": m.positive_work_j,
-        "fallen": m.fallen.astype(float),
-        "unstable": m.unstable.astype(float),
-        "body_contact": m.body_contact.astype(float),
-        "body_on_floor": m.body_on_floor.astype(float),
-    }
+    return {name: _INPUTS[name](m) for name in (_INPUTS if names is None else names)}
 
 
 @dataclass(frozen=True)
@@ -71,14 +78,13 @@ class MeasuredReward:
 
     def __call__(self, m: Measurements) -> dict[str, np.ndarray]:
         """Parts of the reward of a batch of transitions."""
-        available = measured_inputs(m)
-        unknown = set(self.rules.input_names) - available.keys()
+        unknown = set(self.rules.input_names) - _INPUTS.keys()
         if unknown:
             raise ValueError(
                 f"rule base inputs {sorted(unknown)} are not measured; "
-                f"measured inputs are {', '.join(available)}"
+                f"measured inputs are {', '.join(_INPUTS)}"
             )
-        value = self.rules.evaluate({name: available[name] for name in self.rules.input_names})
+        value = self.rules.evaluate(measured_inputs(m, self.rules.input_names))
         floored = np.zeros(len(value), dtype=bool)
         for condition in FLOOR_CONDITIONS:
             if condition not in self.rules.input_names:

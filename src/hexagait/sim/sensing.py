@@ -7,8 +7,9 @@ simulated trajectory); nothing loops over robots in Python.
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, fields
+from typing import Generic, TypeVar
 
 import mujoco
 import numpy as np
@@ -46,6 +47,61 @@ class SensorLayout:
             actuator_force=np.array([adr(names.actuator_force(j)) for j in names.JOINTS]),
             actuator_velocity=np.array([adr(names.actuator_velocity(j)) for j in names.JOINTS]),
         )
+
+
+@dataclass(frozen=True)
+class WorkAndSlip:
+    """The measures of a transition's servo work and foot slip (:class:`Measurements`' fields
+    of those names)."""
+
+    foot_slip_m: np.ndarray
+    actuator_work_j: np.ndarray
+    positive_work_j: np.ndarray
+    electrical_energy_j: np.ndarray
+    friction_work_j: np.ndarray
+
+
+T = TypeVar("T")
+
+
+class Deferred(Generic[T]):
+    """A value computed the first time it is read, then kept.
+
+    The servo work and the foot slip are summed over every physics step of a
+    transition: a tenth of a training step's time, the largest part after the
+    physics, which the default's training never reads. So they are computed
+    where read. They are computed from the rollout's arrays, which the
+    simulator's next step overwrites: it first settles (:meth:`settle`) a
+    deferred value that is still held.
+    """
+
+    __slots__ = ("_compute", "_value")
+
+    def __init__(self, compute: Callable[[], T]) -> None:
+        self._compute: Callable[[], T] | None = compute
+        self._value: T | None = None
+
+    @classmethod
+    def known(cls, value: T) -> Deferred[T]:
+        """A value already computed."""
+        deferred = cls(lambda: value)
+        deferred.settle()
+        return deferred
+
+    @property
+    def settled(self) -> bool:
+        """Whether the value has been computed."""
+        return self._compute is None
+
+    def settle(self) -> None:
+        """Compute the value now, and let go of what it is computed from."""
+        if self._compute is not None:
+            self._value, self._compute = self._compute(), None
+
+    @property
+    def value(self) -> T:
+        self.settle()
+        return self._value  # type: ignore[return-value]  # settled: computed
 
 
 @dataclass(frozen=True)
@@ -145,28 +201,54 @@ class Measurements:
     fallen: np.ndarray
     unstable: np.ndarray
     foot_force_n: np.ndarray
-    foot_slip_m: np.ndarray
-    actuator_work_j: np.ndarray
-    positive_work_j: np.ndarray
-    electrical_energy_j: np.ndarray
-    friction_work_j: np.ndarray
+    work: Deferred[WorkAndSlip] = field(repr=False, compare=False)
+    """The servos' work and the feet's slip, computed where first read (:class:`Deferred`)."""
+
+    @property
+    def foot_slip_m(self) -> np.ndarray:
+        return self.work.value.foot_slip_m
+
+    @property
+    def actuator_work_j(self) -> np.ndarray:
+        return self.work.value.actuator_work_j
+
+    @property
+    def positive_work_j(self) -> np.ndarray:
+        return self.work.value.positive_work_j
+
+    @property
+    def electrical_energy_j(self) -> np.ndarray:
+        return self.work.value.electrical_energy_j
+
+    @property
+    def friction_work_j(self) -> np.ndarray:
+        return self.work.value.friction_work_j
 
     @classmethod
     def stacked(cls, batches: Sequence[Measurements]) -> Measurements:
         """The robots of ``batches`` one after another, as one batch (a walk's
         transitions, in order)."""
+        works = [b.work.value for b in batches]
+        names = [f.name for f in fields(WorkAndSlip)]
+        work = WorkAndSlip(**{n: np.concatenate([getattr(w, n) for w in works]) for n in names})
         return cls(
-            **{f.name: np.concatenate([getattr(b, f.name) for b in batches]) for f in fields(cls)}
+            **{name: np.concatenate([getattr(b, name) for b in batches]) for name in _SENSED},
+            work=Deferred.known(work),
         )
 
     def robot(self, i: int) -> dict[str, float | int | bool | np.ndarray]:
         """Measurements of robot ``i`` (for an ``info`` dict): plain Python scalars, and the
         per-leg ones as arrays (6,)."""
         out: dict[str, float | int | bool | np.ndarray] = {}
-        for f in fields(self):
-            value = getattr(self, f.name)[i]
-            out[f.name] = value.copy() if np.ndim(value) else value.item()
+        for name in MEASURES:
+            value = getattr(self, name)[i]
+            out[name] = value.copy() if np.ndim(value) else value.item()
         return out
+
+
+_SENSED = tuple(f.name for f in fields(Measurements) if f.name != "work")
+MEASURES = _SENSED + tuple(f.name for f in fields(WorkAndSlip))
+"""Every measure of a transition by name, in the order an ``info`` dict holds them."""
 
 
 def yaw_rad_from_quat(quat: np.ndarray) -> np.ndarray:
@@ -402,22 +484,18 @@ def measure(
     end_sensors = sensordata[:, -1]
     foot_force = sensordata[:, -settings.contact_substeps :, layout.foot_touch].max(axis=1)
     foot_xy = end_sensors[:, layout.foot_position[:, :2]]
-    net_work, positive_work, electrical = servo_work_j(
-        sensordata, layout, settings.timestep_s, settings.geometry
-    )
+    friction = np.array(foot_friction, dtype=float)  # the simulator's changes with its robots
     return Measurements(
         **_motion_fields(start_qpos, end_qpos, completed, frame),
         **_tilt_fields(start_qpos, qpos, end_sensors, foot_force, completed, settings),
-        **_contact_fields(qpos, sensordata, foot_friction, settings),
+        **_belly_fields(sensordata, settings),
         height=end_qpos[:, 2].copy(),
         min_height=qpos[:, :, 2].min(axis=1),
         sensed_state=sense_states(foot_force, foot_xy, frame, settings.contact_force_threshold_n),
         commanded_state=np.asarray(commanded).copy(),
         unstable=~completed,
         foot_force_n=foot_force,
-        actuator_work_j=net_work,
-        positive_work_j=positive_work,
-        electrical_energy_j=electrical,
+        work=Deferred(functools.partial(work_and_slip, qpos, sensordata, friction, settings)),
     )
 
 
@@ -514,15 +592,25 @@ def _tilt_fields(
     }
 
 
-def _contact_fields(
+def _belly_fields(sensordata: np.ndarray, settings: SensingSettings) -> dict[str, np.ndarray]:
+    """Whether the belly touched the floor and lies on it (:class:`Measurements`'
+    ``body_contact`` and ``body_on_floor``), from the touch readings of every physics step."""
+    belly_touch = sensordata[:, :, settings.layout.belly_touch] > settings.body_contact_threshold_n
+    belly = belly_touch.any(axis=1)
+    return {
+        "body_contact": belly,
+        "body_on_floor": belly_touch[:, -1] | (belly & ~belly_touch[:, 0]),
+    }
+
+
+def work_and_slip(
     qpos: np.ndarray,
     sensordata: np.ndarray,
     foot_friction: np.ndarray,
     settings: SensingSettings,
-) -> dict[str, np.ndarray]:
-    """The belly's contacts, how far the loaded feet slid and the work friction took
-    (:class:`Measurements`' ``body_contact``, ``body_on_floor``, ``foot_slip_m`` and
-    ``friction_work_j``), from the touch readings of every physics step."""
+) -> WorkAndSlip:
+    """The servos' work and energy, how far the loaded feet slid and the work friction took,
+    from the trajectories (N, K, nq) and (N, K, nsensordata) of a transition (:func:`measure`)."""
     layout = settings.layout
     foot_touch_n = sensordata[:, :, layout.foot_touch]
     slid = loaded_steps_m(
@@ -530,12 +618,14 @@ def _contact_fields(
         sensordata[:, :, layout.foot_position],
         foot_touch_n > settings.contact_force_threshold_n,
     )
-    belly_touch = sensordata[:, :, layout.belly_touch] > settings.body_contact_threshold_n
-    belly = belly_touch.any(axis=1)
-    return {
-        "body_contact": belly,
-        "body_on_floor": belly_touch[:, -1] | (belly & ~belly_touch[:, 0]),
-        "foot_slip_m": slid.sum(axis=1),
-        "friction_work_j": np.asarray(foot_friction)
+    net_work, positive_work, electrical = servo_work_j(
+        sensordata, layout, settings.timestep_s, settings.geometry
+    )
+    return WorkAndSlip(
+        foot_slip_m=slid.sum(axis=1),
+        actuator_work_j=net_work,
+        positive_work_j=positive_work,
+        electrical_energy_j=electrical,
+        friction_work_j=np.asarray(foot_friction)
         * np.sum(np.maximum(foot_touch_n[:, 1:], 0.0) * slid, axis=(1, 2)),
-    }
+    )

@@ -14,6 +14,7 @@ environment) decides to reset it.
 from __future__ import annotations
 
 import functools
+import weakref
 from collections.abc import Mapping
 
 import mujoco
@@ -193,6 +194,8 @@ class TransitionSimulator:
         self._datas = [mujoco.MjData(self.model) for _ in range(self._threads)]
         self._runner: rollout.Rollout | None = None
         self._outputs: tuple[np.ndarray, np.ndarray] | None = None
+        self._reading_outputs: weakref.ref[Measurements] | None = None
+        """The last step's measurements, whose work and slip may be read from ``_outputs``."""
         self._rest: dict[tuple[int, Physics, WalkCommand, Terrain], tuple[np.ndarray, int]] = {}
         self.physics = np.zeros((n_robots, self._nstate))
         self.last_trajectory = np.zeros((n_robots, 0, self._nstate))
@@ -354,6 +357,7 @@ class TransitionSimulator:
         state = self.__dict__.copy()
         state["_runner"] = None
         state["_outputs"] = None
+        state["_reading_outputs"] = None  # a copy's outputs are its own
         return state
 
     def close(self) -> None:
@@ -373,23 +377,41 @@ class TransitionSimulator:
 
         A transition's trajectories are megabytes; allocating them anew every
         step let glibc's heap grow in a long run (docs/performance.md, the soak).
-        The arrays are valid until the next reusing call.
+        The arrays are valid until the next reusing call, which first settles
+        the deferred work and slip of the measurements read from them, where
+        those are still held.
         """
         if self._runner is None:
             self._runner = rollout.Rollout(nthread=self._threads)
-        if not reuse:
-            return self._runner.rollout(models, self._datas, initial, controls)
+        initial = np.ascontiguousarray(initial, dtype=np.float64)
+        controls = np.ascontiguousarray(controls, dtype=np.float64)
         shape = (len(initial), controls.shape[1])
-        if self._outputs is None or self._outputs[0].shape[:2] != shape:
-            self._outputs = (
-                np.empty((*shape, self._nstate)),
-                np.empty((*shape, self.model.nsensordata)),
+        expected = (len(models), self._nstate, (*shape, self.model.nu))
+        if (shape[0], initial.shape[1], controls.shape) != expected:
+            raise ValueError(
+                f"a rollout of {len(models)} models from states {initial.shape} under "
+                f"controls {controls.shape}"
             )
-        state, sensordata = self._outputs
+        if reuse:
+            held = None if self._reading_outputs is None else self._reading_outputs()
+            if held is not None:  # its work and slip are still to be read from the arrays
+                held.work.settle()
+            if self._outputs is None or self._outputs[0].shape[:2] != shape:
+                self._outputs = self._trajectory_arrays(shape)
+            state, sensordata = self._outputs
+        else:
+            state, sensordata = self._trajectory_arrays(shape)
+        # Shapes and types checked above: the wrapper's own checks copy every input again
+        # (np.tile, even where nothing is tiled), a millisecond a 64-robot transition.
         self._runner.rollout(
-            models, self._datas, initial, controls, state=state, sensordata=sensordata
-        )
+            models, self._datas, initial, controls, skip_checks=True, nstep=shape[1],
+            state=state, sensordata=sensordata,
+        )  # fmt: skip
         return state, sensordata
+
+    def _trajectory_arrays(self, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+        """Empty trajectories of the full physics state and of the sensors, (N, K, ...)."""
+        return np.empty((*shape, self._nstate)), np.empty((*shape, self.model.nsensordata))
 
     def _pose_state(self, state: int, command: WalkCommand) -> np.ndarray:
         """Full physics state in a state's pose, the body just above its nominal height
@@ -668,6 +690,7 @@ class TransitionSimulator:
         self._add_sensor_noise(sensordata)
         self.steps += 1
         result = self._measure(start, trajectory, sensordata, actions)
+        self._reading_outputs = weakref.ref(result) if self.reflex is None else None
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
         self.physics = trajectory[:, -1].copy()
