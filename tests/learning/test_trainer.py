@@ -272,3 +272,22 @@ def test_a_stop_before_a_forced_runs_first_checkpoint_keeps_the_old_run(tmp_path
     assert f"before the new run's first checkpoint: {run} is as it was" in output
     assert (run / "agent.npz").read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_training_steps_never_compute_the_work_and_slip_its_reward_does_not_read(
+    tmp_path, monkeypatch
+):
+    """Only the greedy evaluations' walks read them (a walk keeps them): one settle per
+    evaluation transition, none for the learners' steps."""
+    from hexagait.sim import sensing
+
+    computed = []
+    work_and_slip = sensing.work_and_slip
+
+    def counted(qpos, *args):
+        computed.append(len(qpos))
+        return work_and_slip(qpos, *args)
+
+    monkeypatch.setattr(sensing, "work_and_slip", counted)
+    Trainer.create(small(iterations=512, eval_every=256), tmp_path / "run").run()
+    assert computed and set(computed) == {1}  # one robot: the evaluations' walks

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from hexagait.checkpoint import Checkpointed, check_arrays, gather
-from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv
+from hexagait.env import HexapodGaitEnv, HexapodGaitVectorEnv, VectorStep
 from hexagait.learning.agent import QAgent, greedy_policy, make_agent, mirror_states
 from hexagait.learning.config import TrainConfig
 from hexagait.learning.convergence import ConvergenceMonitor
@@ -149,6 +149,12 @@ def _stop_signals() -> Iterator[list[int]]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+def _learned(step: VectorStep) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What a learner takes of a step: the states after it and those it reached (before any
+    same-step reset), the rewards and which transitions ended an episode."""
+    return step.observations, step.reached, step.reward, step.terminated
 
 
 def cycle_text(cycle: tuple[int, ...]) -> str:
@@ -374,10 +380,11 @@ class Trainer:
                 raise TrainingStoppedError(stop[0], agent.iteration)
             states = self.observations
             actions = agent.select(states)
-            step = self.env.transition(actions)  # env.step less the info it does not read
-            observations, reward, terminated = step.observations, step.reward, step.terminated
+            # env.step less the info it does not read; the step itself is let go at once, so
+            # that the work and slip of its measurements are never computed
+            observations, reached, reward, terminated = _learned(self.env.transition(actions))
             self._check_finite("reward", reward)
-            dq = agent.update(states, actions, reward, step.reached, terminated)
+            dq = agent.update(states, actions, reward, reached, terminated)
             if not math.isfinite(dq):
                 self._check_finite("Q value", agent.q[states, actions])
             window.largest_dq = max(window.largest_dq, dq)
