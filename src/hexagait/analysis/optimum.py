@@ -149,27 +149,43 @@ def _pair_outcomes(
     n = simulator.n_robots
     n_pairs = len(sources)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in _OUTCOMES}
-    robots = np.arange(n)
     for begin in range(0, n_pairs, n):
         chunk = slice(begin, min(begin + n, n_pairs))
         size = chunk.stop - chunk.start
         # The last batch is padded by repeating its first pair; padding is dropped.
         pad = np.full(n - size, chunk.start)
-        simulator.reset(robots, np.concatenate([sources[chunk], sources[pad]]))
-        m = simulator.step(np.concatenate([actions[chunk], actions[pad]]))
-        value = total_reward(rewarder(m))
-        for key, column in (
-            ("target", simulator.observed.copy()),
-            ("forward_m", m.forward),
-            ("turn_deg", m.turn_deg),
-            ("tilt_deg", m.tilt_deg),
-            ("reward", value),
-            ("safe", ~(m.fallen | m.unstable | m.body_contact)),
-        ):
-            parts[key].append(np.asarray(column)[:size])
+        outcomes = _batch_outcomes(
+            simulator,
+            np.concatenate([sources[chunk], sources[pad]]),
+            np.concatenate([actions[chunk], actions[pad]]),
+            rewarder,
+        )
+        for key, column in outcomes.items():
+            parts[key].append(column[:size])
         if progress is not None:
             progress(chunk.stop, n_pairs)
     return parts
+
+
+def _batch_outcomes(
+    simulator: TransitionSimulator,
+    sources: np.ndarray,
+    actions: np.ndarray,
+    rewarder: RewardFunction,
+) -> dict[str, np.ndarray]:
+    """One batch of pairs' outcomes from rest, a robot a pair. Its measurements are let go
+    on return, so that their work and slip, which the graph does not keep, are never
+    computed."""
+    simulator.reset(np.arange(simulator.n_robots), sources)
+    m = simulator.step(actions)
+    return {
+        "target": simulator.observed.copy(),
+        "forward_m": m.forward,
+        "turn_deg": m.turn_deg,
+        "tilt_deg": m.tilt_deg,
+        "reward": np.asarray(total_reward(rewarder(m))),
+        "safe": ~(m.fallen | m.unstable | m.body_contact),
+    }
 
 
 def max_mean_cycle(weights: np.ndarray) -> tuple[list[int], float]:
