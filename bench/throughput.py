@@ -2,8 +2,10 @@
 
 The limit: the same model, the same substeps a transition, the same threads,
 one ``rollout`` call a batch from the same physics states with the same servo
-targets, computed beforehand, and nothing else. The environment adds control
-lookup, sensing, reward and resets on top. Each round times the env's step,
+targets, computed beforehand, into output arrays allocated beforehand, with
+the rollout wrapper's checks skipped, and nothing else (the C++ rollout
+alone). The environment adds control lookup, sensing, reward and resets on
+top. Each round times the env's step,
 then the bare rollout of exactly that step, so that both see the same machine
 load; the medians are compared.
 
@@ -32,6 +34,36 @@ WARMUP_ROUNDS = 3
 TRAINING_ITERATIONS = 8192 * 2
 
 
+class BareRollout:
+    """The C++ rollout and nothing else: the wrapper's checks skipped, outputs kept per shape."""
+
+    def __init__(self, threads: int) -> None:
+        self.runner = rollout.Rollout(nthread=threads)
+        self.outputs: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray]] = {}
+
+    def __call__(self, models, datas, initial: np.ndarray, controls: np.ndarray) -> None:
+        model = models[0]
+        key = (id(model), *controls.shape)
+        if key not in self.outputs:
+            nstate = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            shape = controls.shape[:2]
+            self.outputs[key] = (
+                np.empty((*shape, nstate)),
+                np.empty((*shape, model.nsensordata)),
+            )
+        state, sensordata = self.outputs[key]
+        self.runner.rollout(
+            models, datas, np.ascontiguousarray(initial), np.ascontiguousarray(controls),
+            skip_checks=True, nstep=controls.shape[1], state=state, sensordata=sensordata,
+        )  # fmt: skip
+
+    def __enter__(self) -> BareRollout:
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self.runner.close()
+
+
 def paired_rates(
     step: callable, simulator: TransitionSimulator, robots: int, rounds: int, seed: int
 ) -> tuple[float, float]:
@@ -41,7 +73,7 @@ def paired_rates(
     datas = [mujoco.MjData(simulator.model) for _ in range(threads)]
     models = [simulator.model] * robots
     env_s, bare_s = [], []
-    with rollout.Rollout(nthread=threads) as runner:
+    with BareRollout(threads) as bare:
         for i in range(rounds + WARMUP_ROUNDS):
             actions = rng.integers(0, N_STATES, robots)
             initial = simulator.physics.copy()
@@ -50,7 +82,7 @@ def paired_rates(
             step(actions)
             step_s = time.perf_counter() - start
             start = time.perf_counter()
-            runner.rollout(models, datas, initial, controls)
+            bare(models, datas, initial, controls)
             if i >= WARMUP_ROUNDS:
                 env_s.append(step_s)
                 bare_s.append(time.perf_counter() - start)
@@ -94,11 +126,11 @@ def training_rates(
             best_train = max(best_train, result.iterations / (time.perf_counter() - start))
             threads = sim.config.thread_count(robots)
             datas = [mujoco.MjData(sim.model) for _ in range(threads)]
-            with rollout.Rollout(nthread=threads) as runner:
+            with BareRollout(threads) as bare:
                 start = time.perf_counter()
                 replayed = 0
                 for initial, controls in calls:
-                    runner.rollout([sim.model] * len(initial), datas, initial, controls)
+                    bare([sim.model] * len(initial), datas, initial, controls)
                     replayed += (
                         len(initial) if controls.shape[1] == sim.substeps_per_transition else 0
                     )
@@ -129,12 +161,17 @@ def search_rates(space: str = "reduced", faults: list[str] | None = None) -> tup
         search_s = time.perf_counter() - start
     finally:
         TransitionSimulator._rollout = original
+    kinds = {(id(model), threads): (model, threads) for model, _, _, threads in calls}
+    bares = {key: BareRollout(threads) for key, (_, threads) in kinds.items()}
+    datas = {key: [mujoco.MjData(model) for _ in range(t)] for key, (model, t) in kinds.items()}
     start = time.perf_counter()
     for model, initial, controls, threads in calls:
-        datas = [mujoco.MjData(model) for _ in range(threads)]
-        with rollout.Rollout(nthread=threads) as runner:
-            runner.rollout([model] * len(initial), datas, initial, controls)
-    return graph.edges / search_s, graph.edges / (time.perf_counter() - start)
+        key = (id(model), threads)
+        bares[key]([model] * len(initial), datas[key], initial, controls)
+    bare_s = time.perf_counter() - start
+    for bare in bares.values():
+        bare.runner.close()
+    return graph.edges / search_s, graph.edges / bare_s
 
 
 def main() -> None:
