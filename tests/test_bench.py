@@ -44,6 +44,7 @@ TINY: dict[str, list[str]] = {
         *("--iterations", "4096"),
     ],
     "foot_slip.py": [],
+    "fault_table_bound.py": ["{planned_sweep}", "--rounds", "1"],
     "free_faults.py": ["{plain_sweep}"],
     "hostile_inputs.py": ["{src}", "{tmp_path}/inputs.json", "--inputs", "3"],
     "kalman_faults.py": ["{planned_sweep}", "{kalman_sweep}"],
