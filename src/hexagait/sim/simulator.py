@@ -389,8 +389,9 @@ class TransitionSimulator:
         expected = (len(models), self._nstate, (*shape, self.model.nu))
         if (shape[0], initial.shape[1], controls.shape) != expected:
             raise ValueError(
-                f"a rollout of {len(models)} models from states {initial.shape} under "
-                f"controls {controls.shape}"
+                f"a rollout takes a model and a state a robot and controls (robots, steps, "
+                f"{self.model.nu}); got {len(models)} models, states {initial.shape}, controls "
+                f"{controls.shape}"
             )
         if reuse:
             held = None if self._reading_outputs is None else self._reading_outputs()
@@ -690,6 +691,7 @@ class TransitionSimulator:
         self._add_sensor_noise(sensordata)
         self.steps += 1
         result = self._measure(start, trajectory, sensordata, actions)
+        # Only the reflex-free rollout reuses its arrays: the reflex's chunks are new ones.
         self._reading_outputs = weakref.ref(result) if self.reflex is None else None
         self.last_trajectory = trajectory  # (N, K, nstate), for rendering; until the next step
         self.last_sensordata = sensordata  # (N, K, nsensordata); until the next step
